@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.16)
+project(HSS VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release unless told otherwise.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(BUILD_TESTING "Build the tests" ON)
+option(HSS_WRAP_PYTHON "Wrap the VTK modules for Python (package hss)" ON)
+option(HSS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HSS_BUILD_APP "Build the Qt5 training application" ON)
+option(HSS_RENDERING_TESTS "Add tests that need an X display (run them under xvfb-run)" ON)
+
+# VTK's Python is Debian's /usr/bin/python3, not whatever is first on PATH.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python used by VTK")
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
+
+if(HSS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(CTest)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(HSSDependencies)
+
+# ---- VTK modules (Filters/*, Widgets) -------------------------------------
+set(hss_module_roots "${CMAKE_CURRENT_SOURCE_DIR}/Filters")
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/Widgets/vtk.module")
+  list(APPEND hss_module_roots "${CMAKE_CURRENT_SOURCE_DIR}/Widgets")
+endif()
+vtk_module_find_modules(hss_module_files ${hss_module_roots})
+
+vtk_module_scan(
+  MODULE_FILES        ${hss_module_files}
+  REQUEST_MODULES     ${hss_requested_modules}
+  PROVIDES_MODULES    hss_modules
+  ENABLE_TESTS        "${BUILD_TESTING}")
+
+# ExternalData needs an object store even when baselines are plain files.
+set(ExternalData_OBJECT_STORES "${CMAKE_BINARY_DIR}/ExternalData/Objects")
+vtk_module_build(
+  MODULES             ${hss_modules}
+  INSTALL_EXPORT      HSS
+  ARCHIVE_DESTINATION "lib"
+  HEADERS_DESTINATION "include/hss"
+  CMAKE_DESTINATION   "lib/cmake/hss"
+  LIBRARY_DESTINATION "lib"
+  RUNTIME_DESTINATION "bin"
+  TEST_DIRECTORY_NAME "Testing"
+  TEST_DATA_TARGET    HSSTestData
+  TEST_INPUT_DATA_DIRECTORY  "${CMAKE_CURRENT_SOURCE_DIR}/Testing/Data"
+  TEST_OUTPUT_DATA_DIRECTORY "${CMAKE_BINARY_DIR}/ExternalData/Testing"
+  VERSION             "${PROJECT_VERSION}"
+  SOVERSION           "1")
+
+if(BUILD_TESTING AND TARGET HSSTestData)
+  ExternalData_add_target(HSSTestData)
+endif()
+
+if(HSS_WRAP_PYTHON)
+  include(HSSPython)
+endif()
+
+# ---- plain C++ parts --------------------------------------------------------
+foreach(dir HapticDevice Data App Testing)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
+    add_subdirectory(${dir})
+  endif()
+endforeach()
