@@ -1,0 +1,98 @@
+// hss: the HSS command-line tool.
+#include "hssCommands.h"
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+namespace
+{
+struct Command
+{
+  const char* Name;
+  const char* Help;
+  int (*Run)(int, char**);
+};
+
+// Weak defaults let the tool link while a subcommand's file is not built.
+#define HSS_WEAK __attribute__((weak))
+HSS_WEAK int hssCmdData(int, char**);
+HSS_WEAK int hssCmdCollide(int, char**);
+HSS_WEAK int hssCmdBenchCollision(int, char**);
+HSS_WEAK int hssCmdSimulate(int, char**);
+HSS_WEAK int hssCmdBenchResponse(int, char**);
+HSS_WEAK int hssCmdDevices(int, char**);
+HSS_WEAK int hssCmdDeviceMonitor(int, char**);
+HSS_WEAK int hssCmdBenchHaptic(int, char**);
+HSS_WEAK int hssCmdHapticServer(int, char**);
+
+const Command Commands[] = {
+  { "data", "data --out DIR: generate every mesh and scene, write DIR/manifest.json", hssCmdData },
+  { "collide", "collide [--method M] [--cell-size H] [--self] [--repeat N] [--csv F] OBJ.vtu...",
+    hssCmdCollide },
+  { "simulate", "simulate [SCENE.json] --steps N [--dt S] [--set K=V]... [--out DIR] --json",
+    hssCmdSimulate },
+  { "devices", "devices --json: list supported HID devices", hssCmdDevices },
+  { "device-monitor", "device-monitor [--path P | --virtual T.csv] --seconds S --json",
+    hssCmdDeviceMonitor },
+  { "haptic-server", "haptic-server: run devices and the haptic loop in their own process",
+    hssCmdHapticServer },
+};
+
+const Command Benches[] = {
+  { "collision", "bench collision [--data DIR] [--json OUT]", hssCmdBenchCollision },
+  { "response", "bench response [--data DIR] [--json OUT]", hssCmdBenchResponse },
+  { "haptic", "bench haptic --json", hssCmdBenchHaptic },
+};
+
+int Usage(FILE* out)
+{
+  std::fprintf(out, "usage: hss COMMAND [ARGS]\n\ncommands:\n");
+  for (const auto& c : Commands)
+  {
+    if (c.Run)
+    {
+      std::fprintf(out, "  %s\n", c.Help);
+    }
+  }
+  for (const auto& c : Benches)
+  {
+    if (c.Run)
+    {
+      std::fprintf(out, "  %s\n", c.Help);
+    }
+  }
+  return out == stderr ? 2 : 0;
+}
+
+template <size_t N>
+int Dispatch(const Command (&table)[N], const char* name, int argc, char** argv)
+{
+  for (const auto& c : table)
+  {
+    if (std::strcmp(c.Name, name) == 0 && c.Run)
+    {
+      return c.Run(argc, argv);
+    }
+  }
+  std::fprintf(stderr, "hss: unknown command '%s'\n", name);
+  return Usage(stderr);
+}
+} // namespace
+
+int main(int argc, char** argv)
+{
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))
+  {
+    return Usage(argc < 2 ? stderr : stdout);
+  }
+  if (!std::strcmp(argv[1], "bench"))
+  {
+    if (argc < 3)
+    {
+      return Usage(stderr);
+    }
+    return Dispatch(Benches, argv[2], argc - 3, argv + 3);
+  }
+  return Dispatch(Commands, argv[1], argc - 2, argv + 2);
+}

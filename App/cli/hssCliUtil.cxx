@@ -1,0 +1,89 @@
+#include "hssCliUtil.h"
+
+#include <algorithm>
+
+namespace hss::cli
+{
+Args::Args(int argc, char** argv)
+{
+  for (int i = 0; i < argc; ++i)
+  {
+    this->Items.emplace_back(argv[i]);
+  }
+}
+
+bool Args::Flag(const std::string& name)
+{
+  auto it = std::find(this->Items.begin(), this->Items.end(), "--" + name);
+  if (it == this->Items.end())
+  {
+    return false;
+  }
+  this->Items.erase(it);
+  return true;
+}
+
+std::string Args::Value(const std::string& name, const std::string& fallback)
+{
+  std::string result = fallback;
+  for (auto it = this->Items.begin(); it != this->Items.end();)
+  {
+    if (*it == "--" + name && it + 1 != this->Items.end())
+    {
+      result = *(it + 1);
+      it = this->Items.erase(it, it + 2);
+    }
+    else if (it->rfind("--" + name + "=", 0) == 0)
+    {
+      result = it->substr(name.size() + 3);
+      it = this->Items.erase(it);
+    }
+    else
+    {
+      ++it;
+    }
+  }
+  return result;
+}
+
+std::vector<std::string> Args::Values(const std::string& name)
+{
+  std::vector<std::string> result;
+  for (auto it = this->Items.begin(); it != this->Items.end();)
+  {
+    if (*it == "--" + name && it + 1 != this->Items.end())
+    {
+      result.push_back(*(it + 1));
+      it = this->Items.erase(it, it + 2);
+    }
+    else
+    {
+      ++it;
+    }
+  }
+  return result;
+}
+
+std::string Args::UnknownOption() const
+{
+  for (const auto& s : this->Items)
+  {
+    if (s.size() > 2 && s.rfind("--", 0) == 0)
+    {
+      return "unknown option " + s;
+    }
+  }
+  return {};
+}
+
+double Median(std::vector<double> v)
+{
+  if (v.empty())
+  {
+    return 0.0;
+  }
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+} // namespace hss::cli

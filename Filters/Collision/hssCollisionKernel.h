@@ -1,0 +1,130 @@
+// Collision detection kernel for deformable tetrahedral meshes: hierarchical
+// spatial hashing, uniform spatial hashing and brute force, sharing one
+// vertex-in-tetrahedron narrow phase. Plain C++ (GLM math), no VTK pipeline,
+// callable from the 1 kHz haptic thread.
+#ifndef hssCollisionKernel_h
+#define hssCollisionKernel_h
+
+#include "hssFiltersCollisionModule.h" // export macro
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hss::collision
+{
+enum class Method : int
+{
+  Hierarchical = 0, ///< each tet hashed at its own level l = ceil(log2 s)
+  Uniform = 1,      ///< one cell size for all tets (Teschner et al. 2003)
+  BruteForce = 2    ///< every vertex against every tet: the reference
+};
+HSSFILTERSCOLLISION_EXPORT const char* MethodName(Method m);
+/// Parses "hierarchical", "uniform", "brute"/"bruteforce"; false if unknown.
+HSSFILTERSCOLLISION_EXPORT bool ParseMethod(const std::string& s, Method& m);
+
+/// A tetrahedral object, viewed (not owned). Arrays must stay valid during Detect().
+struct Object
+{
+  const double* Points = nullptr; ///< 3 * NumberOfPoints coordinates
+  std::int64_t NumberOfPoints = 0;
+  const std::int64_t* Tets = nullptr; ///< 4 * NumberOfTets point ids
+  std::int64_t NumberOfTets = 0;
+  /// Changes whenever Points change (e.g. the points' MTime). Objects whose
+  /// version and size are unchanged since the last Detect() are not re-hashed.
+  /// 0 means "unknown": always re-hash.
+  std::uint64_t Version = 0;
+  /// Optional, NumberOfPoints flags: only vertices with a non-zero flag are
+  /// queried (e.g. surface vertices). nullptr queries all vertices.
+  const std::uint8_t* QueryMask = nullptr;
+};
+
+/// One vertex found inside one tetrahedron.
+struct Contact
+{
+  std::int32_t VertexObject;
+  std::int64_t VertexId;
+  std::int32_t TetObject;
+  std::int64_t TetId;
+  double Barycentric[4]; ///< weights of the tet's 4 points, sum 1
+};
+
+struct Settings
+{
+  Method Algorithm = Method::Hierarchical;
+  /// Uniform grid cell size; <= 0 means the average edge length of all tets.
+  double CellSize = 0.0;
+  /// Hash table size per object; 0 picks a prime near 2x the entries.
+  /// Any other value is rounded up to the next prime.
+  std::uint64_t TableSize = 0;
+  /// Test an object's vertices against its own tets too.
+  bool SelfCollision = false;
+  /// Run the query through vtkSMPTools-style threading (see Detector).
+  bool Threaded = true;
+};
+
+/// Phase times (ms) and counts of the last Detect().
+struct Statistics
+{
+  double BuildMs = 0;   ///< AABBs, levels and hash tables
+  double QueryMs = 0;   ///< hash lookups (broad phase)
+  double NarrowMs = 0;  ///< barycentric tests, merge and sort
+  double TotalMs = 0;
+  std::int64_t Candidates = 0;     ///< (vertex, tet) pairs reaching the narrow phase
+  std::int64_t Contacts = 0;
+  std::int64_t DegenerateTets = 0; ///< zero-volume tets skipped
+  std::int64_t RehashedObjects = 0;
+  int Levels = 0;                  ///< distinct hierarchy levels in use
+};
+
+/// Result of Detect(): Ok, or an error that names the problem.
+struct Status
+{
+  bool Ok = true;
+  std::string Message;
+};
+
+class DetectorImpl;
+
+/// Reusable detector: keeps hash tables (with time stamps, never cleared)
+/// between steps. Not thread-safe: one Detector per thread.
+class HSSFILTERSCOLLISION_EXPORT Detector
+{
+public:
+  Detector();
+  ~Detector();
+  Detector(const Detector&) = delete;
+  Detector& operator=(const Detector&) = delete;
+
+  void SetSettings(const Settings& s);
+  const Settings& GetSettings() const;
+
+  /// Object-pair mask: test vertices of `a` against tets of `b` and vice versa.
+  /// Default: every pair of distinct objects on; (i, i) follows SelfCollision.
+  void SetPairEnabled(int a, int b, bool on);
+  void ResetPairMask();
+  bool IsPairEnabled(int a, int b) const;
+
+  /// Finds every (vertex, tet) contact between the enabled object pairs.
+  /// Contacts come out sorted by (VertexObject, VertexId, TetObject, TetId),
+  /// each at most once, identical for any thread count.
+  Status Detect(const std::vector<Object>& objects, std::vector<Contact>& contacts);
+
+  const Statistics& GetStatistics() const;
+
+private:
+  std::unique_ptr<DetectorImpl> Impl;
+};
+
+/// Signed volume (times 6) of tet (a, b, c, d).
+HSSFILTERSCOLLISION_EXPORT double TetVolume6(const double* a, const double* b, const double* c,
+  const double* d);
+
+/// True when a tet's volume is zero relative to its size: |6V| <= 1e-12 * L^3
+/// with L its longest edge (scale-aware).
+HSSFILTERSCOLLISION_EXPORT bool IsDegenerateTet(const double* a, const double* b, const double* c,
+  const double* d);
+} // namespace hss::collision
+
+#endif
