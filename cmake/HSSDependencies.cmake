@@ -10,7 +10,7 @@ set(hss_vtk_components
   RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
   InteractionStyle InteractionWidgets
   TestingCore TestingRendering
-  jsoncpp)
+  jsoncpp zlib)
 if(HSS_WRAP_PYTHON)
   list(APPEND hss_vtk_components Python WrappingPythonCore)
 endif()

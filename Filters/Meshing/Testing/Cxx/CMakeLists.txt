@@ -1,0 +1,1 @@
+# C++ tests of HSS::FiltersMeshing (added with the behaviours).
