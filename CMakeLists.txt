@@ -43,7 +43,7 @@ vtk_module_find_modules(hss_module_files ${hss_module_roots})
 
 vtk_module_scan(
   MODULE_FILES        ${hss_module_files}
-  REQUEST_MODULES     ${hss_requested_modules}
+  WANT_BY_DEFAULT     ON
   PROVIDES_MODULES    hss_modules
   ENABLE_TESTS        "${BUILD_TESTING}")
 

@@ -38,6 +38,10 @@ struct Object
   /// Optional, NumberOfPoints flags: only vertices with a non-zero flag are
   /// queried (e.g. surface vertices). nullptr queries all vertices.
   const std::uint8_t* QueryMask = nullptr;
+  /// Only vertices with ids in [QueryBegin, QueryEnd) are queried (QueryEnd < 0:
+  /// up to NumberOfPoints). Distributed runs split an object's vertices this way.
+  std::int64_t QueryBegin = 0;
+  std::int64_t QueryEnd = -1;
 };
 
 /// One vertex found inside one tetrahedron.
@@ -76,6 +80,8 @@ struct Statistics
   std::int64_t DegenerateTets = 0; ///< zero-volume tets skipped
   std::int64_t RehashedObjects = 0;
   int Levels = 0;                  ///< distinct hierarchy levels in use
+  double CellSize = 0;             ///< uniform cell size used (0 for the others)
+  std::int64_t HashEntries = 0;    ///< (tet, cell) entries in all tables
 };
 
 /// Result of Detect(): Ok, or an error that names the problem.
@@ -116,6 +122,11 @@ public:
 private:
   std::unique_ptr<DetectorImpl> Impl;
 };
+
+/// Flags (1) the vertices that lie on the boundary surface of a tet mesh
+/// (on a triangle used by exactly one tet).
+HSSFILTERSCOLLISION_EXPORT std::vector<std::uint8_t> SurfaceVertexMask(
+  const std::int64_t* tets, std::int64_t numberOfTets, std::int64_t numberOfPoints);
 
 /// Signed volume (times 6) of tet (a, b, c, d).
 HSSFILTERSCOLLISION_EXPORT double TetVolume6(const double* a, const double* b, const double* c,

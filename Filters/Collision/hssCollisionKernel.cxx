@@ -1,0 +1,1092 @@
+// Collision detection kernel: see hssCollisionKernel.h.
+//
+// Data layout per object (rebuilt only when the object changed):
+//  - per tet: its AABB, its hierarchy level (or the uniform level), a flag
+//    for degenerate tets;
+//  - a hash table of `Bucket`s (time stamp, first entry, count) over an
+//    entry array filled by a counting sort. A bucket whose stamp is not the
+//    current one is empty, so the table is never cleared between steps.
+//  - an entry is (tet, offset of the cell inside the tet's cell range). A
+//    vertex looking up cell c accepts an entry only when the entry's cell is
+//    c: hash collisions (other cells, other levels) and the several cells of
+//    one tet can therefore never report a (vertex, tet) pair twice.
+//
+// Narrow phase, the face rule: each face's plane test is evaluated with the
+// face's three point ids in ascending order, d = ((b-a) x (c-a)) . (p-a).
+// Two tets sharing a face evaluate the very same floating-point expression
+// and see d with opposite meaning, so for any d one and only one of them
+// accepts the point: d == 0 goes to the tet on the positive side of the
+// canonically ordered face. The test uses signs only, so it is independent
+// of the scene's scale; degenerate tets are recognised relative to their
+// size (|6V| <= 1e-12 L^3).
+
+#include "hssCollisionKernel.h"
+
+#include <vtkSMPThreadLocal.h>
+#include <vtkSMPTools.h>
+
+#include <glm/vec3.hpp>
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <unordered_map>
+
+namespace hss::collision
+{
+namespace
+{
+using Clock = std::chrono::steady_clock;
+double MsSince(Clock::time_point t0)
+{
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// Four large primes for the cell hash; the first and third are Teschner et
+// al.'s, the second is the prime next to their 19349663 (which is 41 * 471943).
+constexpr std::uint64_t P1 = 73856093ULL;
+constexpr std::uint64_t P2 = 19349669ULL;
+constexpr std::uint64_t P3 = 83492791ULL;
+constexpr std::uint64_t P4 = 67867979ULL;
+
+// Cell indices must stay well inside int64.
+constexpr double MaxCellIndex = 4.0e18;
+// A uniform cell range per axis is packed into 10 bits of an entry.
+constexpr std::int64_t MaxCellsPerAxis = 1024;
+
+bool IsPrime(std::uint64_t n)
+{
+  if (n < 2)
+  {
+    return false;
+  }
+  if (n % 2 == 0)
+  {
+    return n == 2;
+  }
+  for (std::uint64_t d = 3; d * d <= n; d += 2)
+  {
+    if (n % d == 0)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::uint64_t NextPrime(std::uint64_t n)
+{
+  n = std::max<std::uint64_t>(n, 2);
+  while (!IsPrime(n))
+  {
+    ++n;
+  }
+  return n;
+}
+
+/// Exact x mod n with two multiplications instead of a division.
+struct FastMod
+{
+  std::uint64_t N = 1;
+  std::uint64_t M = 0; // floor(2^64 / N) (UINT64_MAX / N for N > 1)
+  void Set(std::uint64_t n)
+  {
+    this->N = n;
+    this->M = n > 1 ? std::numeric_limits<std::uint64_t>::max() / n : 0;
+  }
+  std::uint64_t operator()(std::uint64_t x) const
+  {
+    if (this->N <= 1)
+    {
+      return 0;
+    }
+    const auto q = static_cast<std::uint64_t>((static_cast<unsigned __int128>(x) * this->M) >> 64);
+    std::uint64_t r = x - q * this->N;
+    while (r >= this->N)
+    {
+      r -= this->N;
+    }
+    return r;
+  }
+};
+
+inline std::uint64_t CellHash(std::int64_t x, std::int64_t y, std::int64_t z, std::int64_t l)
+{
+  return (static_cast<std::uint64_t>(x) * P1) ^ (static_cast<std::uint64_t>(y) * P2) ^
+    (static_cast<std::uint64_t>(z) * P3) ^ (static_cast<std::uint64_t>(l) * P4);
+}
+
+/// The cell size of a level: 2^level for the hierarchy; the uniform grid
+/// uses one special level with its own size.
+struct Grid
+{
+  double Size = 1.0;
+  double Inverse = 1.0;
+  bool PowerOfTwo = true;
+  double Cell(double x) const
+  {
+    // For powers of two, x * 2^-l is exact; otherwise divide (monotone).
+    return std::floor(this->PowerOfTwo ? x * this->Inverse : x / this->Size);
+  }
+};
+
+constexpr int UniformLevel = std::numeric_limits<std::int16_t>::min();
+
+Grid LevelGrid(int level, double uniformSize)
+{
+  Grid g;
+  if (level == UniformLevel)
+  {
+    g.Size = uniformSize;
+    g.Inverse = 1.0 / uniformSize;
+    g.PowerOfTwo = false;
+  }
+  else
+  {
+    g.Size = std::ldexp(1.0, level);
+    g.Inverse = std::ldexp(1.0, -level);
+  }
+  return g;
+}
+
+/// l = ceil(log2 s) for s > 0.
+int LevelOf(double s)
+{
+  int e = 0;
+  const double m = std::frexp(s, &e); // s = m * 2^e, m in [0.5, 1)
+  return m == 0.5 ? e - 1 : e;
+}
+
+struct Box
+{
+  double Lo[3];
+  double Hi[3];
+};
+
+inline bool Overlap(const Box& a, const Box& b)
+{
+  return a.Lo[0] <= b.Hi[0] && b.Lo[0] <= a.Hi[0] && a.Lo[1] <= b.Hi[1] && b.Lo[1] <= a.Hi[1] &&
+    a.Lo[2] <= b.Hi[2] && b.Lo[2] <= a.Hi[2];
+}
+
+inline bool Contains(const Box& b, const double* p)
+{
+  return p[0] >= b.Lo[0] && p[0] <= b.Hi[0] && p[1] >= b.Lo[1] && p[1] <= b.Hi[1] &&
+    p[2] >= b.Lo[2] && p[2] <= b.Hi[2];
+}
+
+void EmptyBox(Box& b)
+{
+  for (int k = 0; k < 3; ++k)
+  {
+    b.Lo[k] = std::numeric_limits<double>::infinity();
+    b.Hi[k] = -std::numeric_limits<double>::infinity();
+  }
+}
+
+void Grow(Box& b, const Box& o)
+{
+  for (int k = 0; k < 3; ++k)
+  {
+    b.Lo[k] = std::min(b.Lo[k], o.Lo[k]);
+    b.Hi[k] = std::max(b.Hi[k], o.Hi[k]);
+  }
+}
+
+struct Bucket
+{
+  std::uint32_t Stamp = 0;
+  std::uint32_t Begin = 0;
+  std::uint32_t Count = 0;
+};
+
+struct Entry
+{
+  std::uint32_t Tet;
+  std::uint32_t Offset; // dx | dy << 10 | dz << 20 inside the tet's cell range
+};
+
+struct LevelInfo
+{
+  int Level;
+  Box Bounds; // union of the AABBs of the tets at this level
+};
+
+/// Everything kept per object between steps.
+struct ObjectTable
+{
+  // Identity of what was hashed, to skip unchanged objects.
+  const double* Points = nullptr;
+  const std::int64_t* Tets = nullptr;
+  std::int64_t NumberOfPoints = -1;
+  std::int64_t NumberOfTets = -1;
+  std::uint64_t Version = 0;
+  int BuiltMethod = -1;
+  double BuiltCellSize = 0;
+  std::uint64_t BuiltTableSize = 0;
+  bool Valid = false;
+
+  std::vector<Box> TetBoxes;
+  std::vector<std::int16_t> TetLevel;
+  std::vector<std::uint8_t> TetDegenerate;
+  std::vector<std::uint32_t> EntryStart; // per tet, prefix of its entry count
+  std::vector<std::uint32_t> EntryBucket;
+  std::vector<std::uint32_t> EntryOffset;
+  std::vector<std::uint32_t> Touched;
+  std::vector<Bucket> Buckets;
+  std::vector<Entry> Entries;
+  std::uint32_t Stamp = 0;
+  FastMod Mod;
+  std::vector<LevelInfo> Levels;
+  Box Bounds;       // union of the valid tets' AABBs
+  Box VertexBounds; // bounds of all points
+  std::int64_t Degenerate = 0;
+  double UniformSize = 0;
+};
+
+double Orient(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& p)
+{
+  return glm::dot(glm::cross(b - a, c - a), p - a);
+}
+
+inline glm::dvec3 Pt(const double* pts, std::int64_t id)
+{
+  return glm::dvec3(pts[3 * id], pts[3 * id + 1], pts[3 * id + 2]);
+}
+
+// For vertex i of a tet, the other three in the tet's order.
+constexpr int FaceOf[4][3] = { { 1, 2, 3 }, { 0, 2, 3 }, { 0, 1, 3 }, { 0, 1, 2 } };
+
+/// Vertex-in-tet with the canonical face rule; fills barycentric weights.
+bool InsideTet(const double* pts, const std::int64_t* tet, const double* p, double bary[4])
+{
+  const glm::dvec3 q(p[0], p[1], p[2]);
+  const glm::dvec3 v[4] = { Pt(pts, tet[0]), Pt(pts, tet[1]), Pt(pts, tet[2]), Pt(pts, tet[3]) };
+  const double vol6 = Orient(v[0], v[1], v[2], v[3]);
+  double w[4];
+  double sum = 0;
+  for (int i = 0; i < 4; ++i)
+  {
+    // Sort the face's three ids ascending, tracking the permutation parity.
+    int f[3] = { FaceOf[i][0], FaceOf[i][1], FaceOf[i][2] };
+    bool odd = false;
+    if (tet[f[0]] > tet[f[1]])
+    {
+      std::swap(f[0], f[1]);
+      odd = !odd;
+    }
+    if (tet[f[1]] > tet[f[2]])
+    {
+      std::swap(f[1], f[2]);
+      odd = !odd;
+    }
+    if (tet[f[0]] > tet[f[1]])
+    {
+      std::swap(f[0], f[1]);
+      odd = !odd;
+    }
+    const double d = Orient(v[f[0]], v[f[1]], v[f[2]], q);
+    // Which side of the canonical face the tet lies on: orient(face in tet
+    // order, opposite vertex) has the sign of vol6 times (-1)^i, then the
+    // canonical reordering flips it when odd.
+    const bool tetPositive = ((vol6 > 0) != (i % 2 == 1)) != odd;
+    const bool inside = d == 0.0 ? tetPositive : ((d > 0) == tetPositive);
+    if (!inside)
+    {
+      return false;
+    }
+    w[i] = tetPositive ? d : -d;
+    sum += w[i];
+  }
+  if (bary)
+  {
+    const double inv = sum > 0 ? 1.0 / sum : 0.25;
+    for (int i = 0; i < 4; ++i)
+    {
+      bary[i] = sum > 0 ? w[i] * inv : 0.25;
+    }
+  }
+  return true;
+}
+
+struct Candidate
+{
+  std::int32_t VertexObject;
+  std::int32_t TetObject;
+  std::int64_t VertexId;
+  std::int64_t TetId;
+};
+
+bool ContactLess(const Contact& a, const Contact& b)
+{
+  if (a.VertexObject != b.VertexObject)
+  {
+    return a.VertexObject < b.VertexObject;
+  }
+  if (a.VertexId != b.VertexId)
+  {
+    return a.VertexId < b.VertexId;
+  }
+  if (a.TetObject != b.TetObject)
+  {
+    return a.TetObject < b.TetObject;
+  }
+  return a.TetId < b.TetId;
+}
+
+/// Runs f(begin, end) over [0, n) in parallel or serially.
+template <typename F>
+void ForRange(bool threaded, std::int64_t n, std::int64_t grain, F&& f)
+{
+  if (n <= 0)
+  {
+    return;
+  }
+  if (threaded && n > grain)
+  {
+    vtkSMPTools::For(0, n, grain, f);
+  }
+  else
+  {
+    f(0, n);
+  }
+}
+} // namespace
+
+const char* MethodName(Method m)
+{
+  switch (m)
+  {
+    case Method::Hierarchical:
+      return "hierarchical";
+    case Method::Uniform:
+      return "uniform";
+    case Method::BruteForce:
+      return "brute";
+  }
+  return "unknown";
+}
+
+bool ParseMethod(const std::string& s, Method& m)
+{
+  if (s == "hierarchical" || s == "Hierarchical")
+  {
+    m = Method::Hierarchical;
+  }
+  else if (s == "uniform" || s == "Uniform")
+  {
+    m = Method::Uniform;
+  }
+  else if (s == "brute" || s == "bruteforce" || s == "BruteForce" || s == "brute-force")
+  {
+    m = Method::BruteForce;
+  }
+  else
+  {
+    return false;
+  }
+  return true;
+}
+
+double TetVolume6(const double* a, const double* b, const double* c, const double* d)
+{
+  return Orient(glm::dvec3(a[0], a[1], a[2]), glm::dvec3(b[0], b[1], b[2]),
+    glm::dvec3(c[0], c[1], c[2]), glm::dvec3(d[0], d[1], d[2]));
+}
+
+bool IsDegenerateTet(const double* a, const double* b, const double* c, const double* d)
+{
+  const double* v[4] = { a, b, c, d };
+  double l2 = 0;
+  for (int i = 0; i < 4; ++i)
+  {
+    for (int j = i + 1; j < 4; ++j)
+    {
+      const double dx = v[i][0] - v[j][0];
+      const double dy = v[i][1] - v[j][1];
+      const double dz = v[i][2] - v[j][2];
+      l2 = std::max(l2, dx * dx + dy * dy + dz * dz);
+    }
+  }
+  const double l = std::sqrt(l2);
+  const double vol6 = std::abs(TetVolume6(a, b, c, d));
+  return !(vol6 > 1e-12 * l * l * l) || !std::isfinite(vol6);
+}
+
+std::vector<std::uint8_t> SurfaceVertexMask(
+  const std::int64_t* tets, std::int64_t numberOfTets, std::int64_t numberOfPoints)
+{
+  std::vector<std::uint8_t> mask(static_cast<size_t>(std::max<std::int64_t>(numberOfPoints, 0)), 0);
+  std::vector<std::array<std::int64_t, 3>> faces;
+  faces.reserve(static_cast<size_t>(numberOfTets) * 4);
+  for (std::int64_t t = 0; t < numberOfTets; ++t)
+  {
+    for (const auto& f : FaceOf)
+    {
+      std::array<std::int64_t, 3> face = { tets[4 * t + f[0]], tets[4 * t + f[1]],
+        tets[4 * t + f[2]] };
+      std::sort(face.begin(), face.end());
+      faces.push_back(face);
+    }
+  }
+  std::sort(faces.begin(), faces.end());
+  for (size_t i = 0; i < faces.size();)
+  {
+    size_t j = i + 1;
+    while (j < faces.size() && faces[j] == faces[i])
+    {
+      ++j;
+    }
+    if (j - i == 1)
+    {
+      for (auto id : faces[i])
+      {
+        if (id >= 0 && id < numberOfPoints)
+        {
+          mask[static_cast<size_t>(id)] = 1;
+        }
+      }
+    }
+    i = j;
+  }
+  return mask;
+}
+
+class DetectorImpl
+{
+public:
+  Settings Config;
+  std::unordered_map<std::uint64_t, bool> PairMask; // key a * 2^32 + b
+  std::vector<ObjectTable> Tables;
+  Statistics Stats;
+  double FrozenUniformSize = 0;
+  std::vector<std::int64_t> FrozenSizes;
+
+  static std::uint64_t Key(int a, int b)
+  {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
+      static_cast<std::uint32_t>(b);
+  }
+
+  bool PairOn(int a, int b) const
+  {
+    auto it = this->PairMask.find(Key(std::min(a, b), std::max(a, b)));
+    if (it != this->PairMask.end())
+    {
+      return it->second;
+    }
+    return a != b || this->Config.SelfCollision;
+  }
+
+  static Status Validate(const Object& obj, size_t o);
+  double AverageEdge(const std::vector<Object>& objects) const;
+  Status Build(const Object& obj, ObjectTable& table, double uniformSize);
+  void Query(const std::vector<Object>& objects, std::vector<Candidate>& candidates);
+  void QueryBrute(const std::vector<Object>& objects, std::vector<Candidate>& candidates);
+};
+
+Status DetectorImpl::Validate(const Object& obj, size_t o)
+{
+  {
+    const std::string name = "object " + std::to_string(o);
+    if (obj.NumberOfPoints < 0 || obj.NumberOfTets < 0)
+    {
+      return { false, name + ": negative point or tet count" };
+    }
+    if ((obj.NumberOfPoints > 0 && !obj.Points) || (obj.NumberOfTets > 0 && !obj.Tets))
+    {
+      return { false, name + ": missing point or tet array" };
+    }
+    if (obj.NumberOfTets > std::numeric_limits<std::int32_t>::max())
+    {
+      return { false, name + ": more than 2^31 tets" };
+    }
+    for (std::int64_t i = 0; i < 3 * obj.NumberOfPoints; ++i)
+    {
+      if (!std::isfinite(obj.Points[i]))
+      {
+        return { false, name + ": point " + std::to_string(i / 3) + " has a NaN or infinite coordinate" };
+      }
+    }
+    for (std::int64_t i = 0; i < 4 * obj.NumberOfTets; ++i)
+    {
+      if (obj.Tets[i] < 0 || obj.Tets[i] >= obj.NumberOfPoints)
+      {
+        return { false, name + ": tet " + std::to_string(i / 4) + " refers to point " +
+            std::to_string(obj.Tets[i]) + ", outside 0.." + std::to_string(obj.NumberOfPoints - 1) };
+      }
+    }
+  }
+  return {};
+}
+
+double DetectorImpl::AverageEdge(const std::vector<Object>& objects) const
+{
+  double sum = 0;
+  std::int64_t n = 0;
+  for (const auto& obj : objects)
+  {
+    for (std::int64_t t = 0; t < obj.NumberOfTets; ++t)
+    {
+      const std::int64_t* tet = obj.Tets + 4 * t;
+      for (int i = 0; i < 4; ++i)
+      {
+        for (int j = i + 1; j < 4; ++j)
+        {
+          sum += glm::distance(Pt(obj.Points, tet[i]), Pt(obj.Points, tet[j]));
+          ++n;
+        }
+      }
+    }
+  }
+  return n ? sum / static_cast<double>(n) : 0.0;
+}
+
+Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSize)
+{
+  const std::int64_t nt = obj.NumberOfTets;
+  const bool uniform = this->Config.Algorithm == Method::Uniform;
+  const bool brute = this->Config.Algorithm == Method::BruteForce;
+  tab.TetBoxes.resize(static_cast<size_t>(nt));
+  tab.TetLevel.resize(static_cast<size_t>(nt));
+  tab.TetDegenerate.resize(static_cast<size_t>(nt));
+  tab.EntryStart.resize(static_cast<size_t>(nt) + 1);
+  tab.UniformSize = uniformSize;
+  const Grid ugrid = LevelGrid(UniformLevel, uniform ? uniformSize : 1.0);
+
+  // Pass 1 (parallel): AABB, level, number of cells of every tet.
+  std::vector<std::string> errors;
+  vtkSMPThreadLocal<std::string> localError;
+  ForRange(this->Config.Threaded, nt, 1024, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t t = b; t < e; ++t)
+    {
+      const std::int64_t* tet = obj.Tets + 4 * t;
+      Box& box = tab.TetBoxes[static_cast<size_t>(t)];
+      for (int k = 0; k < 3; ++k)
+      {
+        box.Lo[k] = box.Hi[k] = obj.Points[3 * tet[0] + k];
+      }
+      for (int i = 1; i < 4; ++i)
+      {
+        for (int k = 0; k < 3; ++k)
+        {
+          const double x = obj.Points[3 * tet[i] + k];
+          box.Lo[k] = std::min(box.Lo[k], x);
+          box.Hi[k] = std::max(box.Hi[k], x);
+        }
+      }
+      const bool degenerate = IsDegenerateTet(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
+        obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]);
+      tab.TetDegenerate[static_cast<size_t>(t)] = degenerate ? 1 : 0;
+      std::uint32_t cells = 0;
+      if (!degenerate && !brute)
+      {
+        const double s =
+          std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
+        const int level = uniform ? UniformLevel : LevelOf(s);
+        tab.TetLevel[static_cast<size_t>(t)] = static_cast<std::int16_t>(level);
+        const Grid g = uniform ? ugrid : LevelGrid(level, 0);
+        cells = 1;
+        for (int k = 0; k < 3; ++k)
+        {
+          const double lo = g.Cell(box.Lo[k]);
+          const double hi = g.Cell(box.Hi[k]);
+          if (!(std::abs(lo) < MaxCellIndex && std::abs(hi) < MaxCellIndex))
+          {
+            localError.Local() = "tet " + std::to_string(t) +
+              ": coordinates too large for its cell size (cell index beyond 4e18)";
+            cells = 0;
+            break;
+          }
+          const auto span = static_cast<std::int64_t>(hi - lo) + 1;
+          if (span > MaxCellsPerAxis)
+          {
+            localError.Local() = "tet " + std::to_string(t) + " spans " + std::to_string(span) +
+              " cells per axis at cell size " + std::to_string(g.Size) +
+              " (limit 1024): choose a larger cell size";
+            cells = 0;
+            break;
+          }
+          cells *= static_cast<std::uint32_t>(span);
+        }
+      }
+      else
+      {
+        tab.TetLevel[static_cast<size_t>(t)] = 0;
+      }
+      tab.EntryStart[static_cast<size_t>(t) + 1] = cells;
+    }
+  });
+  for (auto& e : localError)
+  {
+    if (!e.empty())
+    {
+      return { false, e };
+    }
+  }
+
+  // Object bounds, levels and their bounds, degenerate count.
+  EmptyBox(tab.VertexBounds);
+  for (std::int64_t v = 0; v < obj.NumberOfPoints; ++v)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      tab.VertexBounds.Lo[k] = std::min(tab.VertexBounds.Lo[k], obj.Points[3 * v + k]);
+      tab.VertexBounds.Hi[k] = std::max(tab.VertexBounds.Hi[k], obj.Points[3 * v + k]);
+    }
+  }
+  EmptyBox(tab.Bounds);
+  tab.Levels.clear();
+  tab.Degenerate = 0;
+  std::uint64_t total = 0;
+  tab.EntryStart[0] = 0;
+  for (std::int64_t t = 0; t < nt; ++t)
+  {
+    const auto ts = static_cast<size_t>(t);
+    total += tab.EntryStart[ts + 1];
+    if (total > std::numeric_limits<std::uint32_t>::max() / 2)
+    {
+      return { false, "more than 2^31 hash entries: choose a larger cell size" };
+    }
+    tab.EntryStart[ts + 1] = static_cast<std::uint32_t>(total);
+    if (tab.TetDegenerate[ts])
+    {
+      ++tab.Degenerate;
+      continue;
+    }
+    Grow(tab.Bounds, tab.TetBoxes[ts]);
+    if (brute)
+    {
+      continue;
+    }
+    const int level = tab.TetLevel[ts];
+    auto it = std::find_if(
+      tab.Levels.begin(), tab.Levels.end(), [level](const LevelInfo& li) { return li.Level == level; });
+    if (it == tab.Levels.end())
+    {
+      LevelInfo li;
+      li.Level = level;
+      li.Bounds = tab.TetBoxes[ts];
+      tab.Levels.push_back(li);
+    }
+    else
+    {
+      Grow(it->Bounds, tab.TetBoxes[ts]);
+    }
+  }
+  std::sort(tab.Levels.begin(), tab.Levels.end(),
+    [](const LevelInfo& a, const LevelInfo& b) { return a.Level < b.Level; });
+  if (brute)
+  {
+    return {};
+  }
+
+  // Table size: a prime, about twice the entries unless set.
+  const std::uint64_t want =
+    this->Config.TableSize ? this->Config.TableSize : std::max<std::uint64_t>(2 * total, 17);
+  const std::uint64_t tableSize = NextPrime(std::min<std::uint64_t>(want, 1ULL << 31));
+  if (tab.Buckets.size() != tableSize)
+  {
+    tab.Buckets.assign(tableSize, Bucket());
+    tab.Stamp = 0;
+    tab.Mod.Set(tableSize);
+  }
+  if (++tab.Stamp == 0) // wrapped around: the only time the table is cleared
+  {
+    std::fill(tab.Buckets.begin(), tab.Buckets.end(), Bucket());
+    tab.Stamp = 1;
+  }
+  tab.BuiltTableSize = tableSize;
+
+  // Pass 2 (parallel): the bucket and cell offset of every entry.
+  tab.EntryBucket.resize(total);
+  tab.EntryOffset.resize(total);
+  ForRange(this->Config.Threaded, nt, 1024, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t t = b; t < e; ++t)
+    {
+      const auto ts = static_cast<size_t>(t);
+      std::uint32_t out = tab.EntryStart[ts];
+      if (out == tab.EntryStart[ts + 1])
+      {
+        continue;
+      }
+      const int level = tab.TetLevel[ts];
+      const Grid g = uniform ? ugrid : LevelGrid(level, 0);
+      const Box& box = tab.TetBoxes[ts];
+      std::int64_t lo[3], hi[3];
+      for (int k = 0; k < 3; ++k)
+      {
+        lo[k] = static_cast<std::int64_t>(g.Cell(box.Lo[k]));
+        hi[k] = static_cast<std::int64_t>(g.Cell(box.Hi[k]));
+      }
+      for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
+      {
+        for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+        {
+          for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+          {
+            tab.EntryBucket[out] = static_cast<std::uint32_t>(tab.Mod(CellHash(x, y, z, level)));
+            tab.EntryOffset[out] = static_cast<std::uint32_t>(
+              (x - lo[0]) | ((y - lo[1]) << 10) | ((z - lo[2]) << 20));
+            ++out;
+          }
+        }
+      }
+    }
+  });
+
+  // Pass 3 (serial): counting sort into buckets, time-stamped.
+  const std::uint32_t stamp = tab.Stamp;
+  tab.Touched.clear();
+  for (std::uint64_t i = 0; i < total; ++i)
+  {
+    Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
+    if (bk.Stamp != stamp)
+    {
+      bk.Stamp = stamp;
+      bk.Count = 0;
+      tab.Touched.push_back(tab.EntryBucket[i]);
+    }
+    ++bk.Count;
+  }
+  std::uint32_t running = 0;
+  for (std::uint32_t b : tab.Touched)
+  {
+    Bucket& bk = tab.Buckets[b];
+    bk.Begin = running;
+    running += bk.Count;
+    bk.Count = 0; // refilled below
+  }
+  tab.Entries.resize(total);
+  for (std::int64_t t = 0; t < nt; ++t)
+  {
+    const auto ts = static_cast<size_t>(t);
+    for (std::uint32_t i = tab.EntryStart[ts]; i < tab.EntryStart[ts + 1]; ++i)
+    {
+      Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
+      tab.Entries[bk.Begin + bk.Count++] = Entry{ static_cast<std::uint32_t>(t), tab.EntryOffset[i] };
+    }
+  }
+  return {};
+}
+
+void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candidate>& candidates)
+{
+  const int n = static_cast<int>(objects.size());
+  // Partners of each object: enabled pairs whose object bounds overlap.
+  std::vector<std::vector<int>> partners(static_cast<size_t>(n));
+  for (int a = 0; a < n; ++a)
+  {
+    for (int b = 0; b < n; ++b)
+    {
+      const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
+      if (objects[static_cast<size_t>(b)].NumberOfTets > 0 && this->PairOn(a, b) &&
+        Overlap(this->Tables[static_cast<size_t>(a)].VertexBounds, tb.Bounds))
+      {
+        partners[static_cast<size_t>(a)].push_back(b);
+      }
+    }
+  }
+  // One global index over the queried vertices of objects that have partners.
+  std::vector<std::int64_t> start(1, 0);
+  std::vector<int> owner;
+  for (int a = 0; a < n; ++a)
+  {
+    const Object& oa = objects[static_cast<size_t>(a)];
+    const std::int64_t end = oa.QueryEnd < 0 ? oa.NumberOfPoints : std::min(oa.QueryEnd, oa.NumberOfPoints);
+    const std::int64_t begin = std::clamp<std::int64_t>(oa.QueryBegin, 0, end);
+    if (partners[static_cast<size_t>(a)].empty() || end <= begin)
+    {
+      continue;
+    }
+    owner.push_back(a);
+    start.push_back(start.back() + (end - begin));
+  }
+  const bool brute = this->Config.Algorithm == Method::BruteForce;
+  vtkSMPThreadLocal<std::vector<Candidate>> local;
+  ForRange(this->Config.Threaded, start.back(), 512, [&](std::int64_t gb, std::int64_t ge) {
+    auto& out = local.Local();
+    size_t k = static_cast<size_t>(std::upper_bound(start.begin(), start.end(), gb) - start.begin()) - 1;
+    for (std::int64_t g = gb; g < ge; ++g)
+    {
+      while (g >= start[k + 1])
+      {
+        ++k;
+      }
+      const int a = owner[k];
+      const Object& oa = objects[static_cast<size_t>(a)];
+      const std::int64_t v = std::clamp<std::int64_t>(oa.QueryBegin, 0, oa.NumberOfPoints) + (g - start[k]);
+      if (oa.QueryMask && !oa.QueryMask[v])
+      {
+        continue;
+      }
+      const double* p = oa.Points + 3 * v;
+      for (int b : partners[static_cast<size_t>(a)])
+      {
+        const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
+        if (!Contains(tb.Bounds, p))
+        {
+          continue;
+        }
+        const Object& ob = objects[static_cast<size_t>(b)];
+        const auto accept = [&](std::uint32_t t) {
+          if (!Contains(tb.TetBoxes[t], p))
+          {
+            return;
+          }
+          if (a == b)
+          {
+            const std::int64_t* tet = ob.Tets + 4 * static_cast<std::int64_t>(t);
+            if (tet[0] == v || tet[1] == v || tet[2] == v || tet[3] == v)
+            {
+              return;
+            }
+          }
+          out.push_back(Candidate{ a, b, v, static_cast<std::int64_t>(t) });
+        };
+        if (brute)
+        {
+          for (std::int64_t t = 0; t < ob.NumberOfTets; ++t)
+          {
+            if (!tb.TetDegenerate[static_cast<size_t>(t)])
+            {
+              accept(static_cast<std::uint32_t>(t));
+            }
+          }
+          continue;
+        }
+        for (const LevelInfo& li : tb.Levels)
+        {
+          if (!Contains(li.Bounds, p))
+          {
+            continue;
+          }
+          const Grid grid = LevelGrid(li.Level, tb.UniformSize);
+          const auto cx = static_cast<std::int64_t>(grid.Cell(p[0]));
+          const auto cy = static_cast<std::int64_t>(grid.Cell(p[1]));
+          const auto cz = static_cast<std::int64_t>(grid.Cell(p[2]));
+          const Bucket& bk = tb.Buckets[tb.Mod(CellHash(cx, cy, cz, li.Level))];
+          if (bk.Stamp != tb.Stamp)
+          {
+            continue;
+          }
+          for (std::uint32_t i = bk.Begin; i < bk.Begin + bk.Count; ++i)
+          {
+            const Entry& en = tb.Entries[i];
+            if (tb.TetLevel[en.Tet] != li.Level)
+            {
+              continue;
+            }
+            const Box& box = tb.TetBoxes[en.Tet];
+            // The entry's cell must be the vertex's cell.
+            if (static_cast<std::int64_t>(grid.Cell(box.Lo[0])) + (en.Offset & 1023) != cx ||
+              static_cast<std::int64_t>(grid.Cell(box.Lo[1])) + ((en.Offset >> 10) & 1023) != cy ||
+              static_cast<std::int64_t>(grid.Cell(box.Lo[2])) + ((en.Offset >> 20) & 1023) != cz)
+            {
+              continue;
+            }
+            accept(en.Tet);
+          }
+        }
+      }
+    }
+  });
+  candidates.clear();
+  for (auto& l : local)
+  {
+    candidates.insert(candidates.end(), l.begin(), l.end());
+  }
+}
+
+Detector::Detector()
+  : Impl(new DetectorImpl)
+{
+}
+
+Detector::~Detector() = default;
+
+void Detector::SetSettings(const Settings& s)
+{
+  this->Impl->Config = s;
+}
+
+const Settings& Detector::GetSettings() const
+{
+  return this->Impl->Config;
+}
+
+void Detector::SetPairEnabled(int a, int b, bool on)
+{
+  this->Impl->PairMask[DetectorImpl::Key(std::min(a, b), std::max(a, b))] = on;
+}
+
+void Detector::ResetPairMask()
+{
+  this->Impl->PairMask.clear();
+}
+
+bool Detector::IsPairEnabled(int a, int b) const
+{
+  return this->Impl->PairOn(a, b);
+}
+
+const Statistics& Detector::GetStatistics() const
+{
+  return this->Impl->Stats;
+}
+
+Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>& contacts)
+{
+  DetectorImpl& d = *this->Impl;
+  const auto t0 = Clock::now();
+  d.Stats = Statistics();
+  contacts.clear();
+  Status st;
+  const Settings& cfg = d.Config;
+  if (cfg.Algorithm == Method::Uniform && cfg.CellSize > 0 && !std::isfinite(cfg.CellSize))
+  {
+    return { false, "cell size must be a finite positive number" };
+  }
+
+  // Validate every object that changed since it was last hashed (an
+  // unchanged object was validated then).
+  d.Tables.resize(objects.size());
+  for (size_t o = 0; o < objects.size(); ++o)
+  {
+    const Object& obj = objects[o];
+    const ObjectTable& tab = d.Tables[o];
+    const bool unchanged = tab.Valid && obj.Version != 0 && tab.Version == obj.Version &&
+      tab.Points == obj.Points && tab.Tets == obj.Tets &&
+      tab.NumberOfPoints == obj.NumberOfPoints && tab.NumberOfTets == obj.NumberOfTets;
+    if (!unchanged)
+    {
+      st = DetectorImpl::Validate(obj, o);
+      if (!st.Ok)
+      {
+        return st;
+      }
+    }
+  }
+
+  // Uniform cell size: set, or the average edge length, frozen while the
+  // object set keeps its sizes so that unchanged objects need no re-hash.
+  double uniformSize = 0;
+  if (cfg.Algorithm == Method::Uniform)
+  {
+    std::vector<std::int64_t> sizes;
+    for (const auto& o : objects)
+    {
+      sizes.push_back(o.NumberOfPoints);
+      sizes.push_back(o.NumberOfTets);
+    }
+    if (cfg.CellSize > 0)
+    {
+      uniformSize = cfg.CellSize;
+    }
+    else
+    {
+      if (sizes != d.FrozenSizes || d.FrozenUniformSize <= 0)
+      {
+        d.FrozenUniformSize = d.AverageEdge(objects);
+        d.FrozenSizes = sizes;
+      }
+      uniformSize = d.FrozenUniformSize;
+    }
+    if (!(uniformSize > 0))
+    {
+      uniformSize = 1.0; // no edges at all: nothing will be hashed
+    }
+    d.Stats.CellSize = uniformSize;
+  }
+
+  for (size_t o = 0; o < objects.size(); ++o)
+  {
+    const Object& obj = objects[o];
+    ObjectTable& tab = d.Tables[o];
+    const bool same = tab.Valid && obj.Version != 0 && tab.Version == obj.Version &&
+      tab.Points == obj.Points && tab.Tets == obj.Tets &&
+      tab.NumberOfPoints == obj.NumberOfPoints && tab.NumberOfTets == obj.NumberOfTets &&
+      tab.BuiltMethod == static_cast<int>(cfg.Algorithm) && tab.BuiltCellSize == uniformSize &&
+      (cfg.TableSize == 0 || NextPrime(cfg.TableSize) == tab.BuiltTableSize);
+    if (!same)
+    {
+      tab.Valid = false;
+      st = d.Build(obj, tab, uniformSize);
+      if (!st.Ok)
+      {
+        return { false, "object " + std::to_string(o) + ": " + st.Message };
+      }
+      tab.Points = obj.Points;
+      tab.Tets = obj.Tets;
+      tab.NumberOfPoints = obj.NumberOfPoints;
+      tab.NumberOfTets = obj.NumberOfTets;
+      tab.Version = obj.Version;
+      tab.BuiltMethod = static_cast<int>(cfg.Algorithm);
+      tab.BuiltCellSize = uniformSize;
+      tab.Valid = true;
+      ++d.Stats.RehashedObjects;
+    }
+    d.Stats.DegenerateTets += tab.Degenerate;
+    d.Stats.HashEntries += static_cast<std::int64_t>(tab.Entries.size());
+  }
+  {
+    std::vector<int> levels;
+    for (const auto& tab : d.Tables)
+    {
+      for (const auto& li : tab.Levels)
+      {
+        levels.push_back(li.Level);
+      }
+    }
+    std::sort(levels.begin(), levels.end());
+    d.Stats.Levels = static_cast<int>(std::unique(levels.begin(), levels.end()) - levels.begin());
+  }
+  const auto t1 = Clock::now();
+  d.Stats.BuildMs = std::chrono::duration<double, std::milli>(t1 - t0).count();
+
+  std::vector<Candidate> candidates;
+  d.Query(objects, candidates);
+  const auto t2 = Clock::now();
+  d.Stats.QueryMs = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  d.Stats.Candidates = static_cast<std::int64_t>(candidates.size());
+
+  // Narrow phase (parallel over candidates), then a deterministic sort.
+  std::vector<Contact> all(candidates.size());
+  std::vector<std::uint8_t> hit(candidates.size(), 0);
+  ForRange(cfg.Threaded, static_cast<std::int64_t>(candidates.size()), 2048,
+    [&](std::int64_t b, std::int64_t e) {
+      for (std::int64_t i = b; i < e; ++i)
+      {
+        const Candidate& c = candidates[static_cast<size_t>(i)];
+        const Object& ov = objects[static_cast<size_t>(c.VertexObject)];
+        const Object& ot = objects[static_cast<size_t>(c.TetObject)];
+        Contact& out = all[static_cast<size_t>(i)];
+        if (InsideTet(ot.Points, ot.Tets + 4 * c.TetId, ov.Points + 3 * c.VertexId, out.Barycentric))
+        {
+          out.VertexObject = c.VertexObject;
+          out.VertexId = c.VertexId;
+          out.TetObject = c.TetObject;
+          out.TetId = c.TetId;
+          hit[static_cast<size_t>(i)] = 1;
+        }
+      }
+    });
+  contacts.reserve(candidates.size() / 4 + 16);
+  for (size_t i = 0; i < all.size(); ++i)
+  {
+    if (hit[i])
+    {
+      contacts.push_back(all[i]);
+    }
+  }
+  std::sort(contacts.begin(), contacts.end(), ContactLess);
+  d.Stats.NarrowMs = MsSince(t2);
+  d.Stats.Contacts = static_cast<std::int64_t>(contacts.size());
+  d.Stats.TotalMs = MsSince(t0);
+  return {};
+}
+} // namespace hss::collision
