@@ -13,6 +13,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(BUILD_TESTING "Build the tests" ON)
+option(BUILD_SHARED_LIBS "Build the HSS modules as shared libraries" ON)
 option(HSS_WRAP_PYTHON "Wrap the VTK modules for Python (package hss)" ON)
 option(HSS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HSS_BUILD_APP "Build the Qt5 training application" ON)
@@ -57,6 +58,7 @@ vtk_module_build(
   CMAKE_DESTINATION   "lib/cmake/hss"
   LIBRARY_DESTINATION "lib"
   RUNTIME_DESTINATION "bin"
+  LICENSE_DESTINATION "share/licenses/hss"
   TEST_DIRECTORY_NAME "Testing"
   TEST_DATA_TARGET    HSSTestData
   TEST_INPUT_DATA_DIRECTORY  "${CMAKE_CURRENT_SOURCE_DIR}/Testing/Data"
