@@ -5,15 +5,6 @@
 #include <cstring>
 #include <string>
 
-namespace
-{
-struct Command
-{
-  const char* Name;
-  const char* Help;
-  int (*Run)(int, char**);
-};
-
 // Weak defaults let the tool link while a subcommand's file is not built.
 #define HSS_WEAK __attribute__((weak))
 HSS_WEAK int hssCmdData(int, char**);
@@ -25,6 +16,16 @@ HSS_WEAK int hssCmdDevices(int, char**);
 HSS_WEAK int hssCmdDeviceMonitor(int, char**);
 HSS_WEAK int hssCmdBenchHaptic(int, char**);
 HSS_WEAK int hssCmdHapticServer(int, char**);
+
+
+namespace
+{
+struct Command
+{
+  const char* Name;
+  const char* Help;
+  int (*Run)(int, char**);
+};
 
 const Command Commands[] = {
   { "data", "data --out DIR: generate every mesh and scene, write DIR/manifest.json", hssCmdData },
