@@ -41,6 +41,20 @@ if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/Widgets/vtk.module")
   list(APPEND hss_module_roots "${CMAKE_CURRENT_SOURCE_DIR}/Widgets")
 endif()
 vtk_module_find_modules(hss_module_files ${hss_module_roots})
+# Developer knob: HSS_ONLY="Collision;Meshing" builds just those module
+# folders (and skips the plain parts not listed, e.g. add "HapticDevice").
+set(HSS_ONLY "" CACHE STRING "Build only these module/top-level folders (developer option)")
+if(HSS_ONLY)
+  set(kept)
+  foreach(f IN LISTS hss_module_files)
+    get_filename_component(d "${f}" DIRECTORY)
+    get_filename_component(d "${d}" NAME)
+    if(d IN_LIST HSS_ONLY)
+      list(APPEND kept "${f}")
+    endif()
+  endforeach()
+  set(hss_module_files ${kept})
+endif()
 
 vtk_module_scan(
   MODULE_FILES        ${hss_module_files}
@@ -76,6 +90,9 @@ endif()
 
 # ---- plain C++ parts --------------------------------------------------------
 foreach(dir HapticDevice Data App Testing)
+  if(HSS_ONLY AND NOT dir IN_LIST HSS_ONLY AND NOT dir STREQUAL "App" AND NOT dir STREQUAL "Testing")
+    continue()
+  endif()
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
     add_subdirectory(${dir})
   endif()
