@@ -1,12 +1,24 @@
 # The command-line tool build/bin/hss. Each subcommand lives in its own
-# hssCmd*.cxx file and is listed in hssCommands.h / hss.cxx.
-file(GLOB hss_cli_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/hssCmd*.cxx")
-add_executable(hss hss.cxx hssCliUtil.cxx ${hss_cli_sources})
-target_include_directories(hss PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(hss PRIVATE ${hss_modules} VTK::jsoncpp VTK::CommonCore VTK::IOXML glm::glm)
-foreach(lib hssData hssHaptic)
-  if(TARGET ${lib})
-    target_link_libraries(hss PRIVATE ${lib})
+# hssCmd*.cxx file, declared in hssCommands.h and listed in hss.cxx's table;
+# a subcommand is compiled only when the part it needs is built.
+set(hss_cli_sources hss.cxx hssCliUtil.cxx)
+set(hss_cli_libs VTK::jsoncpp VTK::CommonCore VTK::IOXML glm::glm)
+macro(hss_cli_part target)
+  if(TARGET ${target})
+    foreach(cmd ${ARGN})
+      if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/hssCmd${cmd}.cxx")
+        list(APPEND hss_cli_sources "hssCmd${cmd}.cxx")
+      endif()
+    endforeach()
+    list(APPEND hss_cli_libs ${target})
   endif()
-endforeach()
+endmacro()
+hss_cli_part(hssData Data)
+hss_cli_part(HSS::FiltersCollision Collide BenchCollision)
+hss_cli_part(HSS::FiltersResponse Simulate BenchResponse)
+hss_cli_part(hssHaptic Devices DeviceMonitor BenchHaptic HapticServer)
+
+add_executable(hss ${hss_cli_sources})
+target_include_directories(hss PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(hss PRIVATE ${hss_modules} ${hss_cli_libs})
 install(TARGETS hss RUNTIME DESTINATION bin)
