@@ -1,0 +1,268 @@
+// The soft-tissue model: mesh set-up, forces as the energy gradient, the
+// stiff-setting stability of XPBD and implicit Euler, the statics they agree
+// on, and the VTK filter.
+#include "hssTestMeshes.h"
+#include "hssTetModel.h"
+#include "vtkHSSTissueModel.h"
+
+#include "vtkCellArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkUnstructuredGrid.h"
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace hss::deform;
+
+namespace
+{
+Material Stiff(double k, double density = 1000)
+{
+  Material m;
+  m.Density = density;
+  m.DistanceStiffness = k;
+  m.VolumeStiffness = 10 * k;
+  m.AreaStiffness = k;
+  m.Damping = 2.0;
+  return m;
+}
+
+/// A 3x3x3 block of 1 cm cubes, bottom layer (z = 0) fixed.
+TetModel Block(const Material& m, Integrator method, int iterations = 10, int substeps = 1)
+{
+  const auto mesh = hss::test::CubeOfTets(3, 0.01);
+  std::vector<std::uint8_t> fixed(mesh.NumberOfPoints(), 0);
+  for (std::int64_t i = 0; i < mesh.NumberOfPoints(); ++i)
+  {
+    fixed[i] = mesh.Points[3 * i + 2] == 0.0;
+  }
+  TetModel model;
+  model.AddBody(mesh.Points.data(), mesh.NumberOfPoints(), mesh.Tets.data(), mesh.NumberOfTets(), m,
+    fixed.data());
+  std::string error;
+  EXPECT_TRUE(model.Finalize(&error)) << error;
+  IntegratorSettings s;
+  s.Method = method;
+  s.Iterations = iterations;
+  s.Substeps = substeps;
+  model.SetSettings(s);
+  return model;
+}
+
+double TotalEnergy(const TetModel& m)
+{
+  return m.PotentialEnergy() + m.KineticEnergy();
+}
+} // namespace
+
+TEST(TetModel, SetUp)
+{
+  const auto mesh = hss::test::CubeOfTets(2, 0.5);
+  TetModel model;
+  model.AddBody(mesh.Points.data(), mesh.NumberOfPoints(), mesh.Tets.data(), mesh.NumberOfTets(),
+    Stiff(1e3, 800));
+  ASSERT_TRUE(model.Finalize());
+  double mass = 0;
+  for (double m : model.Masses())
+  {
+    mass += m;
+  }
+  EXPECT_NEAR(mass, 800.0 * 1.0, 1e-9);
+  // 6 faces x 4 squares x 2 triangles on the surface, outward.
+  EXPECT_EQ(model.BodySurface(0).size(), 48u);
+  const auto& x = model.Positions();
+  for (const auto& t : model.BodySurface(0))
+  {
+    const glm::dvec3 n = glm::cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]]);
+    const glm::dvec3 c = (x[t[0]] + x[t[1]] + x[t[2]]) / 3.0 - glm::dvec3(0.5);
+    EXPECT_GT(glm::dot(n, c), 0.0);
+  }
+  EXPECT_EQ(model.PotentialEnergy(), 0.0);
+  EXPECT_EQ(model.GetNumberOfDegenerateElements(), 0);
+
+  Integrator m;
+  EXPECT_TRUE(ParseIntegrator("implicit", m));
+  EXPECT_EQ(m, Integrator::ImplicitEuler);
+  EXPECT_FALSE(ParseIntegrator("rk4", m));
+
+  TetModel bad;
+  const std::int64_t tet[4] = { 0, 1, 2, 7 };
+  const double pts[9] = { 0, 0, 0, 1, 0, 0, 0, 1, 0 };
+  bad.AddBody(pts, 3, tet, 1, Material());
+  std::string error;
+  EXPECT_FALSE(bad.Finalize(&error));
+  EXPECT_NE(error.find("point 7"), std::string::npos);
+}
+
+TEST(TetModel, ForcesAreTheNegativeEnergyGradient)
+{
+  TetModel model = Block(Stiff(1e4), Integrator::XPBD);
+  auto& x = model.Positions();
+  for (size_t i = 0; i < x.size(); ++i)
+  {
+    x[i] += 0.002 * glm::dvec3(std::sin(3.0 * i), std::cos(5.0 * i), std::sin(7.0 * i + 1));
+  }
+  std::vector<glm::dvec3> f;
+  model.ComputeElasticForces(f);
+  const double h = 1e-7;
+  double maxErr = 0, maxF = 0;
+  for (size_t i = 0; i < x.size(); i += 7)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      const double keep = x[i][c];
+      x[i][c] = keep + h;
+      const double ep = model.PotentialEnergy();
+      x[i][c] = keep - h;
+      const double em = model.PotentialEnergy();
+      x[i][c] = keep;
+      const double fd = -(ep - em) / (2 * h);
+      maxErr = std::max(maxErr, std::fabs(fd - f[i][c]));
+      maxF = std::max(maxF, std::fabs(f[i][c]));
+    }
+  }
+  EXPECT_GT(maxF, 0.0);
+  EXPECT_LT(maxErr, 1e-5 * maxF + 1e-9);
+}
+
+TEST(TetModel, StiffSettingsStayStable)
+{
+  for (Integrator method : { Integrator::XPBD, Integrator::ImplicitEuler })
+  {
+    for (double dt : { 0.001, 0.033 })
+    {
+      for (double k : { 1e2, 1e5, 1e7 })
+      {
+        TetModel model = Block(Stiff(k), method);
+        // Squash the top layer by 30 % and let go.
+        for (auto& p : model.Positions())
+        {
+          p.z *= p.z > 0.025 ? 0.7 : 1.0;
+        }
+        const double e0 = TotalEnergy(model);
+        double emax = 0;
+        for (int s = 0; s < 60; ++s)
+        {
+          model.Step(dt);
+          emax = std::max(emax, TotalEnergy(model));
+        }
+        ASSERT_TRUE(model.IsFinite()) << IntegratorName(method) << " dt " << dt << " k " << k;
+        EXPECT_LE(emax, e0 * (1 + 1e-6)) << IntegratorName(method) << " dt " << dt << " k " << k;
+        EXPECT_LT(model.MaxDisplacement(), 0.03);
+      }
+    }
+  }
+}
+
+TEST(TetModel, VerletIsOnlyStableForSmallSteps)
+{
+  TetModel soft = Block(Stiff(1e2), Integrator::Verlet);
+  soft.Positions().back().z += 0.002;
+  const double e0 = TotalEnergy(soft);
+  for (int s = 0; s < 200; ++s)
+  {
+    soft.Step(0.001);
+  }
+  EXPECT_TRUE(soft.IsFinite());
+  EXPECT_LE(TotalEnergy(soft), e0 * 1.01);
+
+  TetModel stiff = Block(Stiff(1e7), Integrator::Verlet);
+  stiff.Positions().back().z += 0.002;
+  const double e1 = TotalEnergy(stiff);
+  for (int s = 0; s < 20; ++s)
+  {
+    stiff.Step(0.033);
+  }
+  EXPECT_TRUE(!stiff.IsFinite() || TotalEnergy(stiff) > 1e3 * e1)
+    << "explicit Verlet is expected to blow up at 1e7 Pa and 33 ms";
+}
+
+TEST(TetModel, IntegratorsAgreeOnStatics)
+{
+  // Pull the top layer up with 0.05 N per vertex until it settles.
+  std::vector<double> tops;
+  for (Integrator method : { Integrator::ImplicitEuler, Integrator::XPBD })
+  {
+    // XPBD's stiffness depends on its iteration count: converge it with sub-steps.
+    TetModel model = Block(Stiff(2e3), method, 20, method == Integrator::XPBD ? 10 : 1);
+    std::vector<glm::dvec3> ext(model.GetNumberOfPoints(), glm::dvec3(0.0));
+    for (size_t i = 0; i < ext.size(); ++i)
+    {
+      if (model.RestPositions()[i].z > 0.025)
+      {
+        ext[i].z = 0.05;
+      }
+    }
+    for (int s = 0; s < 150; ++s)
+    {
+      model.Step(0.01, ext.data());
+    }
+    ASSERT_TRUE(model.IsFinite());
+    EXPECT_LT(model.KineticEnergy(), 1e-9);
+    // Static equilibrium: elastic forces balance the pull at the free vertices.
+    std::vector<glm::dvec3> f;
+    model.ComputeElasticForces(f);
+    double residual = 0;
+    for (size_t i = 0; i < ext.size(); ++i)
+    {
+      if (model.InverseMasses()[i] > 0)
+      {
+        residual = std::max(residual, glm::length(f[i] + ext[i]));
+      }
+    }
+    EXPECT_LT(residual, 0.01) << IntegratorName(method);
+    tops.push_back(model.Positions().back().z - model.RestPositions().back().z);
+  }
+  EXPECT_GT(tops[0], 1e-4);
+  EXPECT_NEAR(tops[0], tops[1], 0.05 * tops[0]);
+}
+
+TEST(TetModel, VtkFilter)
+{
+  const auto mesh = hss::test::CubeOfTets(2, 0.01);
+  vtkNew<vtkUnstructuredGrid> grid;
+  vtkNew<vtkPoints> pts;
+  vtkNew<vtkUnsignedCharArray> fixed;
+  fixed->SetName("Fixed");
+  vtkNew<vtkDoubleArray> ext;
+  ext->SetName("ExternalForce");
+  ext->SetNumberOfComponents(3);
+  for (std::int64_t i = 0; i < mesh.NumberOfPoints(); ++i)
+  {
+    pts->InsertNextPoint(&mesh.Points[3 * i]);
+    fixed->InsertNextValue(mesh.Points[3 * i + 2] == 0.0);
+    ext->InsertNextTuple3(0, 0, mesh.Points[3 * i + 2] > 0.015 ? 0.01 : 0.0);
+  }
+  grid->SetPoints(pts);
+  grid->GetPointData()->AddArray(fixed);
+  grid->GetPointData()->AddArray(ext);
+  for (std::int64_t t = 0; t < mesh.NumberOfTets(); ++t)
+  {
+    vtkIdType ids[4];
+    for (int k = 0; k < 4; ++k)
+    {
+      ids[k] = mesh.Tets[4 * t + k];
+    }
+    grid->InsertNextCell(VTK_TETRA, 4, ids);
+  }
+  vtkNew<vtkHSSTissueModel> filter;
+  filter->SetInputData(grid);
+  filter->SetIntegrator("implicit");
+  filter->SetTimeStep(0.01);
+  filter->SetNumberOfSteps(50);
+  filter->Update();
+  vtkUnstructuredGrid* out = filter->GetOutput();
+  ASSERT_EQ(out->GetNumberOfPoints(), grid->GetNumberOfPoints());
+  vtkDataArray* disp = out->GetPointData()->GetArray("Displacement");
+  ASSERT_NE(disp, nullptr);
+  EXPECT_EQ(disp->GetComponent(0, 2), 0.0);                         // fixed
+  EXPECT_GT(disp->GetComponent(mesh.NumberOfPoints() - 1, 2), 0.0); // pulled up
+  EXPECT_GT(out->GetFieldData()->GetArray("PotentialEnergy")->GetComponent(0, 0), 0.0);
+}

@@ -1,0 +1,922 @@
+#include "hssTetModel.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <map>
+
+namespace hss::deform
+{
+using glm::dvec3;
+
+namespace
+{
+std::string Lower(const std::string& s)
+{
+  std::string r;
+  for (char c : s)
+  {
+    r += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  return r;
+}
+
+struct VolumeGradient
+{
+  double Volume;
+  dvec3 G[4];
+};
+
+VolumeGradient TetVolume(const dvec3& x0, const dvec3& x1, const dvec3& x2, const dvec3& x3)
+{
+  const dvec3 a = x1 - x0, b = x2 - x0, c = x3 - x0;
+  VolumeGradient r;
+  r.Volume = glm::dot(a, glm::cross(b, c)) / 6.0;
+  r.G[1] = glm::cross(b, c) / 6.0;
+  r.G[2] = glm::cross(c, a) / 6.0;
+  r.G[3] = glm::cross(a, b) / 6.0;
+  r.G[0] = -(r.G[1] + r.G[2] + r.G[3]);
+  return r;
+}
+
+struct AreaGradient
+{
+  double Area;
+  dvec3 G[3];
+};
+
+AreaGradient TriArea(const dvec3& x0, const dvec3& x1, const dvec3& x2)
+{
+  const dvec3 n = glm::cross(x1 - x0, x2 - x0);
+  const double len = glm::length(n);
+  AreaGradient r;
+  r.Area = 0.5 * len;
+  if (!(len > 0))
+  {
+    r.G[0] = r.G[1] = r.G[2] = dvec3(0.0);
+    return r;
+  }
+  const dvec3 u = n / len;
+  r.G[0] = 0.5 * glm::cross(u, x2 - x1);
+  r.G[1] = 0.5 * glm::cross(u, x0 - x2);
+  r.G[2] = 0.5 * glm::cross(u, x1 - x0);
+  return r;
+}
+
+bool Finite(const dvec3& v)
+{
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+} // namespace
+
+const char* IntegratorName(Integrator m)
+{
+  switch (m)
+  {
+    case Integrator::XPBD:
+      return "xpbd";
+    case Integrator::ImplicitEuler:
+      return "implicit";
+    case Integrator::Verlet:
+      return "verlet";
+  }
+  return "unknown";
+}
+
+bool ParseIntegrator(const std::string& name, Integrator& m)
+{
+  const std::string s = Lower(name);
+  if (s == "xpbd")
+  {
+    m = Integrator::XPBD;
+  }
+  else if (s == "implicit" || s == "implicit-euler" || s == "backward-euler" || s == "euler")
+  {
+    m = Integrator::ImplicitEuler;
+  }
+  else if (s == "verlet" || s == "explicit")
+  {
+    m = Integrator::Verlet;
+  }
+  else
+  {
+    return false;
+  }
+  return true;
+}
+
+int TetModel::AddBody(const double* points, std::int64_t n, const std::int64_t* tets,
+  std::int64_t nt, const Material& material, const std::uint8_t* fixed)
+{
+  Body b;
+  b.Offset = static_cast<std::int64_t>(this->X.size());
+  b.NumberOfPoints = n;
+  b.Mat = material;
+  b.LocalTets.assign(tets, tets + 4 * nt);
+  const int index = static_cast<int>(this->Bodies.size());
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    this->X.emplace_back(points[3 * i], points[3 * i + 1], points[3 * i + 2]);
+    this->Fixed.push_back(fixed && fixed[i] ? 1 : 0);
+    this->VertexBody.push_back(index);
+  }
+  this->Bodies.push_back(std::move(b));
+  this->Finalized = false;
+  return index;
+}
+
+void TetModel::AddAttachment(std::int64_t i, std::int64_t j, double stiffness)
+{
+  this->PendingAttach.push_back({ i, j, 0 });
+  this->PendingAttachK.push_back(stiffness);
+  this->Finalized = false;
+}
+
+bool TetModel::Finalize(std::string* error)
+{
+  auto fail = [error](const std::string& m)
+  {
+    if (error)
+    {
+      *error = m;
+    }
+    return false;
+  };
+  const std::int64_t n = this->GetNumberOfPoints();
+  for (const dvec3& x : this->X)
+  {
+    if (!Finite(x))
+    {
+      return fail("tet model: a point coordinate is not finite");
+    }
+  }
+  this->X0 = this->X;
+  this->V.assign(n, dvec3(0.0));
+  this->Mass.assign(n, 0.0);
+  this->Edges.clear();
+  this->Tets.clear();
+  this->Tris.clear();
+  this->Degenerate = 0;
+  for (int bi = 0; bi < this->GetNumberOfBodies(); ++bi)
+  {
+    Body& b = this->Bodies[bi];
+    const std::int64_t nt = static_cast<std::int64_t>(b.LocalTets.size() / 4);
+    if (b.Mat.Density <= 0 || !std::isfinite(b.Mat.Density))
+    {
+      return fail("tet model: body " + std::to_string(bi) + " has a density that is not > 0");
+    }
+    dvec3 lo(1e300), hi(-1e300);
+    for (std::int64_t i = 0; i < b.NumberOfPoints; ++i)
+    {
+      lo = glm::min(lo, this->X[b.Offset + i]);
+      hi = glm::max(hi, this->X[b.Offset + i]);
+    }
+    const double size = b.NumberOfPoints ? glm::length(hi - lo) : 0.0;
+    std::map<std::array<std::int64_t, 3>, std::array<std::int64_t, 4>>
+      faces; // sorted -> a,b,c,opp / count
+    std::map<std::pair<std::int64_t, std::int64_t>, int> edges;
+    b.Surface.clear();
+    for (std::int64_t t = 0; t < nt; ++t)
+    {
+      std::int64_t v[4];
+      for (int k = 0; k < 4; ++k)
+      {
+        const std::int64_t id = b.LocalTets[4 * t + k];
+        if (id < 0 || id >= b.NumberOfPoints)
+        {
+          return fail("tet model: body " + std::to_string(bi) + " tet " + std::to_string(t) +
+            " references point " + std::to_string(id) + " outside 0.." +
+            std::to_string(b.NumberOfPoints - 1));
+        }
+        v[k] = id + b.Offset;
+      }
+      const auto vg = TetVolume(this->X[v[0]], this->X[v[1]], this->X[v[2]], this->X[v[3]]);
+      double longest = 0;
+      for (int a = 0; a < 4; ++a)
+      {
+        for (int c = a + 1; c < 4; ++c)
+        {
+          longest = std::max(longest, glm::length(this->X[v[a]] - this->X[v[c]]));
+          edges[{ std::min(v[a], v[c]), std::max(v[a], v[c]) }] = 1;
+        }
+      }
+      const double vol = std::fabs(vg.Volume);
+      for (int k = 0; k < 4; ++k)
+      {
+        this->Mass[v[k]] += b.Mat.Density * vol / 4.0;
+      }
+      if (vol <= 1e-12 * longest * longest * longest || !(vol > 0))
+      {
+        ++this->Degenerate;
+      }
+      else
+      {
+        this->Tets.push_back({ { v[0], v[1], v[2], v[3] }, vg.Volume, 0.0, bi });
+      }
+      static const int F[4][4] = { { 1, 2, 3, 0 }, { 0, 2, 3, 1 }, { 0, 1, 3, 2 }, { 0, 1, 2, 3 } };
+      for (const auto& f : F)
+      {
+        std::array<std::int64_t, 3> key = { v[f[0]], v[f[1]], v[f[2]] };
+        std::sort(key.begin(), key.end());
+        auto it = faces.find(key);
+        if (it == faces.end())
+        {
+          faces[key] = { v[f[0]], v[f[1]], v[f[2]], v[f[3]] };
+        }
+        else
+        {
+          it->second[3] = -1; // interior face
+        }
+      }
+    }
+    for (const auto& kv : faces)
+    {
+      const auto& f = kv.second;
+      if (f[3] < 0)
+      {
+        continue;
+      }
+      std::array<std::int64_t, 3> tri = { f[0], f[1], f[2] };
+      const dvec3 nrm =
+        glm::cross(this->X[tri[1]] - this->X[tri[0]], this->X[tri[2]] - this->X[tri[0]]);
+      if (glm::dot(nrm, this->X[f[3]] - this->X[tri[0]]) > 0)
+      {
+        std::swap(tri[1], tri[2]);
+      }
+      b.Surface.push_back(tri);
+      const double area = 0.5 * glm::length(nrm);
+      double longest = 0;
+      for (int a = 0; a < 3; ++a)
+      {
+        longest = std::max(longest, glm::length(this->X[tri[a]] - this->X[tri[(a + 1) % 3]]));
+      }
+      if (area <= 1e-12 * longest * longest || !(area > 0))
+      {
+        ++this->Degenerate;
+      }
+      else
+      {
+        this->Tris.push_back({ { tri[0], tri[1], tri[2] }, area, 0.0, bi });
+      }
+    }
+    for (const auto& kv : edges)
+    {
+      const double d0 = glm::length(this->X[kv.first.first] - this->X[kv.first.second]);
+      if (d0 <= 1e-9 * size || !(d0 > 0))
+      {
+        ++this->Degenerate;
+        continue;
+      }
+      this->Edges.push_back({ kv.first.first, kv.first.second, d0, 0.0, bi });
+    }
+    // Vertices without mass (in no tet, or only in flat tets): the body's mean.
+    double sum = 0;
+    std::int64_t count = 0;
+    for (std::int64_t i = 0; i < b.NumberOfPoints; ++i)
+    {
+      if (this->Mass[b.Offset + i] > 0)
+      {
+        sum += this->Mass[b.Offset + i];
+        ++count;
+      }
+    }
+    const double fallback = count ? sum / count : b.Mat.Density * size * size * size * 1e-6 + 1e-30;
+    for (std::int64_t i = 0; i < b.NumberOfPoints; ++i)
+    {
+      if (!(this->Mass[b.Offset + i] > 0))
+      {
+        this->Mass[b.Offset + i] = fallback;
+      }
+    }
+  }
+  for (size_t a = 0; a < this->PendingAttach.size(); ++a)
+  {
+    const auto i = this->PendingAttach[a][0], j = this->PendingAttach[a][1];
+    if (i < 0 || j < 0 || i >= n || j >= n || i == j)
+    {
+      return fail("tet model: attachment between invalid vertices " + std::to_string(i) + " and " +
+        std::to_string(j));
+    }
+    this->Edges.push_back(
+      { i, j, glm::length(this->X[i] - this->X[j]), this->PendingAttachK[a], -1 });
+  }
+  this->InvMass.resize(n);
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    this->InvMass[i] = this->Fixed[i] ? 0.0 : 1.0 / this->Mass[i];
+  }
+  this->UpdateStiffness();
+  this->Finalized = true;
+  return true;
+}
+
+void TetModel::SetBodyMaterial(int body, const Material& m)
+{
+  const double oldDensity = this->Bodies[body].Mat.Density;
+  this->Bodies[body].Mat = m;
+  if (this->Finalized && m.Density != oldDensity && m.Density > 0)
+  {
+    const Body& b = this->Bodies[body];
+    for (std::int64_t i = b.Offset; i < b.Offset + b.NumberOfPoints; ++i)
+    {
+      this->Mass[i] *= m.Density / oldDensity;
+      this->InvMass[i] = this->Fixed[i] ? 0.0 : 1.0 / this->Mass[i];
+    }
+  }
+  this->UpdateStiffness();
+}
+
+void TetModel::UpdateStiffness()
+{
+  for (Edge& e : this->Edges)
+  {
+    if (e.Body >= 0)
+    {
+      e.Spring = this->Bodies[e.Body].Mat.DistanceStiffness * e.Rest;
+    }
+  }
+  for (Tet& t : this->Tets)
+  {
+    t.Kappa = this->Bodies[t.Body].Mat.VolumeStiffness * std::fabs(t.Rest);
+  }
+  for (Tri& t : this->Tris)
+  {
+    t.Kappa = this->Bodies[t.Body].Mat.AreaStiffness * std::pow(t.Rest, 1.5);
+  }
+}
+
+double TetModel::VertexDamping(std::int64_t i) const
+{
+  return this->Bodies[this->VertexBody[i]].Mat.Damping;
+}
+
+glm::dvec3 TetModel::AnchorForce(const Anchor& a) const
+{
+  dvec3 p(0.0), v(0.0);
+  for (int k = 0; k < 4; ++k)
+  {
+    if (a.Vertex[k] >= 0)
+    {
+      p += a.Weight[k] * this->X[a.Vertex[k]];
+      v += a.Weight[k] * this->V[a.Vertex[k]];
+    }
+  }
+  if (a.Type == Anchor::ZeroLength)
+  {
+    return -a.Stiffness * (p - a.Target);
+  }
+  const double g = glm::dot(a.Direction, p - a.Target);
+  if (g >= 0)
+  {
+    return dvec3(0.0);
+  }
+  return (a.Stiffness * -g - a.Damping * glm::dot(a.Direction, v)) * a.Direction;
+}
+
+void TetModel::ComputeElasticForces(std::vector<glm::dvec3>& f) const
+{
+  f.assign(this->X.size(), dvec3(0.0));
+  for (const Edge& e : this->Edges)
+  {
+    const dvec3 d = this->X[e.J] - this->X[e.I];
+    const double L = glm::length(d);
+    if (!(L > 0))
+    {
+      continue;
+    }
+    const dvec3 fi = (e.Spring * (L - e.Rest) / L) * d;
+    f[e.I] += fi;
+    f[e.J] -= fi;
+  }
+  for (const Tet& t : this->Tets)
+  {
+    const auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
+    const double C = (vg.Volume - t.Rest) / t.Rest;
+    for (int k = 0; k < 4; ++k)
+    {
+      f[t.V[k]] -= (t.Kappa * C / t.Rest) * vg.G[k];
+    }
+  }
+  for (const Tri& t : this->Tris)
+  {
+    const auto ag = TriArea(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]]);
+    const double C = (ag.Area - t.Rest) / t.Rest;
+    for (int k = 0; k < 3; ++k)
+    {
+      f[t.V[k]] -= (t.Kappa * C / t.Rest) * ag.G[k];
+    }
+  }
+}
+
+double TetModel::PotentialEnergy() const
+{
+  double e = 0;
+  for (const Edge& ed : this->Edges)
+  {
+    const double L = glm::length(this->X[ed.J] - this->X[ed.I]);
+    e += 0.5 * ed.Spring * (L - ed.Rest) * (L - ed.Rest);
+  }
+  for (const Tet& t : this->Tets)
+  {
+    const auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
+    const double C = (vg.Volume - t.Rest) / t.Rest;
+    e += 0.5 * t.Kappa * C * C;
+  }
+  for (const Tri& t : this->Tris)
+  {
+    const auto ag = TriArea(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]]);
+    const double C = (ag.Area - t.Rest) / t.Rest;
+    e += 0.5 * t.Kappa * C * C;
+  }
+  return e;
+}
+
+double TetModel::KineticEnergy() const
+{
+  double e = 0;
+  for (size_t i = 0; i < this->X.size(); ++i)
+  {
+    if (!this->Fixed[i])
+    {
+      e += 0.5 * this->Mass[i] * glm::dot(this->V[i], this->V[i]);
+    }
+  }
+  return e;
+}
+
+double TetModel::MaxDisplacement() const
+{
+  double m = 0;
+  for (size_t i = 0; i < this->X.size(); ++i)
+  {
+    m = std::max(m, glm::length(this->X[i] - this->X0[i]));
+  }
+  return m;
+}
+
+bool TetModel::IsFinite() const
+{
+  for (size_t i = 0; i < this->X.size(); ++i)
+  {
+    if (!Finite(this->X[i]) || !Finite(this->V[i]))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+void TetModel::ResetToRest()
+{
+  this->X = this->X0;
+  std::fill(this->V.begin(), this->V.end(), dvec3(0.0));
+}
+
+void TetModel::Step(double dt, const glm::dvec3* external)
+{
+  if (!this->Finalized || !(dt > 0) || !std::isfinite(dt))
+  {
+    return;
+  }
+  const int sub = std::max(1, this->Settings.Substeps);
+  const double h = dt / sub;
+  for (int s = 0; s < sub; ++s)
+  {
+    switch (this->Settings.Method)
+    {
+      case Integrator::XPBD:
+        this->StepXPBD(h, external);
+        break;
+      case Integrator::ImplicitEuler:
+        this->StepImplicit(h, external);
+        break;
+      case Integrator::Verlet:
+        this->StepVerlet(h, external);
+        break;
+    }
+  }
+}
+
+void TetModel::AddForces(std::vector<glm::dvec3>& f, const glm::dvec3* external, bool anchors) const
+{
+  this->ComputeElasticForces(f);
+  if (external)
+  {
+    for (size_t i = 0; i < f.size(); ++i)
+    {
+      f[i] += external[i];
+    }
+  }
+  if (anchors)
+  {
+    for (const Anchor& a : this->Anchors)
+    {
+      const dvec3 fa = this->AnchorForce(a);
+      for (int k = 0; k < 4; ++k)
+      {
+        if (a.Vertex[k] >= 0)
+        {
+          f[a.Vertex[k]] += a.Weight[k] * fa;
+        }
+      }
+    }
+  }
+}
+
+void TetModel::StepVerlet(double h, const glm::dvec3* external)
+{
+  this->AddForces(this->F, external, true);
+  for (size_t i = 0; i < this->X.size(); ++i)
+  {
+    if (this->InvMass[i] == 0)
+    {
+      this->V[i] = dvec3(0.0);
+      continue;
+    }
+    this->V[i] =
+      (this->V[i] + h * this->InvMass[i] * this->F[i]) / (1.0 + h * this->VertexDamping(i));
+    this->X[i] += h * this->V[i];
+  }
+}
+
+void TetModel::StepXPBD(double h, const glm::dvec3* external)
+{
+  const size_t n = this->X.size();
+  this->Xp = this->X;
+  for (size_t i = 0; i < n; ++i)
+  {
+    if (this->InvMass[i] == 0)
+    {
+      this->V[i] = dvec3(0.0);
+      continue;
+    }
+    this->V[i] /= (1.0 + h * this->VertexDamping(i));
+    if (external)
+    {
+      this->V[i] += h * this->InvMass[i] * external[i];
+    }
+    this->X[i] += h * this->V[i];
+  }
+  const size_t nc =
+    this->Edges.size() + this->Tets.size() + this->Tris.size() + this->Anchors.size();
+  this->Lambda.assign(nc, 0.0);
+  const double h2 = h * h;
+  // One constraint: vertices ids[k], gradients g[k], value C, stiffness kappa.
+  auto project = [&](size_t c, const std::int64_t* ids, const dvec3* g, const double* w, int m,
+                   double C, double kappa)
+  {
+    if (!(kappa > 0))
+    {
+      return;
+    }
+    double denom = 0;
+    for (int k = 0; k < m; ++k)
+    {
+      denom += this->InvMass[ids[k]] * w[k] * w[k] * glm::dot(g[k], g[k]);
+    }
+    const double alpha = 1.0 / (kappa * h2);
+    if (!(denom + alpha > 0) || !std::isfinite(denom))
+    {
+      return;
+    }
+    const double dl = (-C - alpha * this->Lambda[c]) / (denom + alpha);
+    if (!std::isfinite(dl))
+    {
+      return;
+    }
+    this->Lambda[c] += dl;
+    for (int k = 0; k < m; ++k)
+    {
+      this->X[ids[k]] += (this->InvMass[ids[k]] * w[k] * dl) * g[k];
+    }
+  };
+  const double ones[4] = { 1, 1, 1, 1 };
+  for (int it = 0; it < std::max(1, this->Settings.Iterations); ++it)
+  {
+    size_t c = 0;
+    for (const Edge& e : this->Edges)
+    {
+      const dvec3 d = this->X[e.J] - this->X[e.I];
+      const double L = glm::length(d);
+      if (L > 0)
+      {
+        const dvec3 u = d / L;
+        const std::int64_t ids[2] = { e.I, e.J };
+        const dvec3 g[2] = { -u, u };
+        project(c, ids, g, ones, 2, L - e.Rest, e.Spring);
+      }
+      ++c;
+    }
+    for (const Tet& t : this->Tets)
+    {
+      auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
+      for (dvec3& g : vg.G)
+      {
+        g /= t.Rest;
+      }
+      project(c++, t.V, vg.G, ones, 4, (vg.Volume - t.Rest) / t.Rest, t.Kappa);
+    }
+    for (const Tri& t : this->Tris)
+    {
+      auto ag = TriArea(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]]);
+      for (dvec3& g : ag.G)
+      {
+        g /= t.Rest;
+      }
+      project(c++, t.V, ag.G, ones, 3, (ag.Area - t.Rest) / t.Rest, t.Kappa);
+    }
+    for (const Anchor& a : this->Anchors)
+    {
+      std::int64_t ids[4];
+      double w[4];
+      int m = 0;
+      dvec3 p(0.0);
+      for (int k = 0; k < 4; ++k)
+      {
+        if (a.Vertex[k] >= 0)
+        {
+          ids[m] = a.Vertex[k];
+          w[m] = a.Weight[k];
+          p += a.Weight[k] * this->X[a.Vertex[k]];
+          ++m;
+        }
+      }
+      dvec3 g[4];
+      double C = 0;
+      if (a.Type == Anchor::ZeroLength)
+      {
+        const dvec3 d = p - a.Target;
+        C = glm::length(d);
+        if (!(C > 0))
+        {
+          ++c;
+          continue;
+        }
+        for (int k = 0; k < m; ++k)
+        {
+          g[k] = d / C;
+        }
+      }
+      else
+      {
+        C = glm::dot(a.Direction, p - a.Target);
+        if (C >= 0)
+        {
+          ++c;
+          continue;
+        }
+        for (int k = 0; k < m; ++k)
+        {
+          g[k] = a.Direction;
+        }
+      }
+      project(c++, ids, g, w, m, C, a.Stiffness);
+    }
+  }
+  for (size_t i = 0; i < n; ++i)
+  {
+    this->V[i] = (this->X[i] - this->Xp[i]) / h;
+  }
+  // Penalty damping along the contact normal (implicit, unconditionally stable).
+  for (const Anchor& a : this->Anchors)
+  {
+    if (a.Type != Anchor::Normal || a.Damping <= 0)
+    {
+      continue;
+    }
+    for (int k = 0; k < 4; ++k)
+    {
+      const std::int64_t i = a.Vertex[k];
+      if (i >= 0 && this->InvMass[i] > 0)
+      {
+        const double vn = glm::dot(this->V[i], a.Direction);
+        const double keep = 1.0 / (1.0 + h * a.Damping * a.Weight[k] * this->InvMass[i]);
+        this->V[i] -= (1.0 - keep) * vn * a.Direction;
+      }
+    }
+  }
+}
+
+void TetModel::MultiplyStiffness(
+  const std::vector<glm::dvec3>& p, std::vector<glm::dvec3>& out) const
+{
+  out.assign(p.size(), dvec3(0.0));
+  for (const Edge& e : this->Edges)
+  {
+    const dvec3 d = this->X[e.J] - this->X[e.I];
+    const double L = glm::length(d);
+    if (!(L > 0))
+    {
+      continue;
+    }
+    const dvec3 u = d / L;
+    const dvec3 dp = p[e.J] - p[e.I];
+    const double t = std::max(0.0, 1.0 - e.Rest / L); // clamped: positive semi-definite
+    const dvec3 kd = e.Spring * (glm::dot(u, dp) * u + t * (dp - glm::dot(u, dp) * u));
+    out[e.J] += kd;
+    out[e.I] -= kd;
+  }
+  for (const Tet& t : this->Tets)
+  {
+    const auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
+    double gp = 0;
+    for (int k = 0; k < 4; ++k)
+    {
+      gp += glm::dot(vg.G[k], p[t.V[k]]);
+    }
+    const double s = t.Kappa * gp / (t.Rest * t.Rest);
+    for (int k = 0; k < 4; ++k)
+    {
+      out[t.V[k]] += s * vg.G[k];
+    }
+  }
+  for (const Tri& t : this->Tris)
+  {
+    const auto ag = TriArea(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]]);
+    double gp = 0;
+    for (int k = 0; k < 3; ++k)
+    {
+      gp += glm::dot(ag.G[k], p[t.V[k]]);
+    }
+    const double s = t.Kappa * gp / (t.Rest * t.Rest);
+    for (int k = 0; k < 3; ++k)
+    {
+      out[t.V[k]] += s * ag.G[k];
+    }
+  }
+  for (const Anchor& a : this->Anchors)
+  {
+    dvec3 pp(0.0), x(0.0);
+    for (int k = 0; k < 4; ++k)
+    {
+      if (a.Vertex[k] >= 0)
+      {
+        pp += a.Weight[k] * p[a.Vertex[k]];
+        x += a.Weight[k] * this->X[a.Vertex[k]];
+      }
+    }
+    dvec3 kp;
+    if (a.Type == Anchor::ZeroLength)
+    {
+      kp = a.Stiffness * pp;
+    }
+    else
+    {
+      if (glm::dot(a.Direction, x - a.Target) >= 0)
+      {
+        continue;
+      }
+      kp = a.Stiffness * glm::dot(a.Direction, pp) * a.Direction;
+    }
+    for (int k = 0; k < 4; ++k)
+    {
+      if (a.Vertex[k] >= 0)
+      {
+        out[a.Vertex[k]] += a.Weight[k] * kp;
+      }
+    }
+  }
+}
+
+void TetModel::StepImplicit(double h, const glm::dvec3* external)
+{
+  // (M (1 + h c) + h D_n + h^2 K) dv = h (f(x, v) - h K v), x += h (v + dv).
+  const size_t n = this->X.size();
+  this->AddForces(this->F, external, true);
+  for (size_t i = 0; i < n; ++i)
+  {
+    this->F[i] -= this->VertexDamping(i) * this->Mass[i] * this->V[i];
+  }
+  std::vector<glm::dvec3>& kv = this->Ap;
+  this->MultiplyStiffness(this->V, kv);
+  std::vector<glm::dvec3>& b = this->R;
+  b.resize(n);
+  for (size_t i = 0; i < n; ++i)
+  {
+    b[i] = this->InvMass[i] > 0 ? h * (this->F[i] - h * kv[i]) : dvec3(0.0);
+  }
+  // Diagonal (Jacobi) preconditioner: mass plus a scalar estimate of K's diagonal.
+  std::vector<double> diag(n, 0.0);
+  for (const Edge& e : this->Edges)
+  {
+    diag[e.I] += e.Spring;
+    diag[e.J] += e.Spring;
+  }
+  for (const Tet& t : this->Tets)
+  {
+    const auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
+    for (int k = 0; k < 4; ++k)
+    {
+      diag[t.V[k]] += t.Kappa * glm::dot(vg.G[k], vg.G[k]) / (3.0 * t.Rest * t.Rest);
+    }
+  }
+  for (const Anchor& a : this->Anchors)
+  {
+    for (int k = 0; k < 4; ++k)
+    {
+      if (a.Vertex[k] >= 0)
+      {
+        diag[a.Vertex[k]] += a.Stiffness * a.Weight[k] * a.Weight[k];
+      }
+    }
+  }
+  for (size_t i = 0; i < n; ++i)
+  {
+    diag[i] = this->Mass[i] * (1.0 + h * this->VertexDamping(i)) + h * h * diag[i];
+  }
+  auto apply = [&](const std::vector<glm::dvec3>& p, std::vector<glm::dvec3>& out)
+  {
+    this->MultiplyStiffness(p, out);
+    for (size_t i = 0; i < n; ++i)
+    {
+      out[i] = this->InvMass[i] > 0
+        ? this->Mass[i] * (1.0 + h * this->VertexDamping(i)) * p[i] + h * h * out[i]
+        : dvec3(0.0);
+    }
+    for (const Anchor& a : this->Anchors)
+    {
+      if (a.Type != Anchor::Normal || a.Damping <= 0)
+      {
+        continue;
+      }
+      for (int k = 0; k < 4; ++k)
+      {
+        const std::int64_t i = a.Vertex[k];
+        if (i >= 0 && this->InvMass[i] > 0)
+        {
+          out[i] +=
+            h * a.Damping * a.Weight[k] * a.Weight[k] * glm::dot(a.Direction, p[i]) * a.Direction;
+        }
+      }
+    }
+  };
+  std::vector<glm::dvec3> dv(n, dvec3(0.0));
+  std::vector<glm::dvec3>& r = b; // residual (x0 = 0)
+  std::vector<glm::dvec3>& z = this->Z;
+  std::vector<glm::dvec3>& p = this->P;
+  std::vector<glm::dvec3> q(n);
+  z.resize(n);
+  for (size_t i = 0; i < n; ++i)
+  {
+    z[i] = r[i] / diag[i];
+  }
+  p = z;
+  double rz = 0, bnorm = 0;
+  for (size_t i = 0; i < n; ++i)
+  {
+    rz += glm::dot(r[i], z[i]);
+    bnorm += glm::dot(r[i], r[i]);
+  }
+  const double tol2 = this->Settings.Tolerance * this->Settings.Tolerance * bnorm;
+  const int maxIt = std::max(1, 5 * this->Settings.Iterations);
+  for (int it = 0; it < maxIt && bnorm > 0; ++it)
+  {
+    apply(p, q);
+    double pq = 0;
+    for (size_t i = 0; i < n; ++i)
+    {
+      pq += glm::dot(p[i], q[i]);
+    }
+    if (!(pq > 0) || !std::isfinite(pq))
+    {
+      break;
+    }
+    const double alpha = rz / pq;
+    double rr = 0;
+    for (size_t i = 0; i < n; ++i)
+    {
+      dv[i] += alpha * p[i];
+      r[i] -= alpha * q[i];
+      rr += glm::dot(r[i], r[i]);
+    }
+    if (rr <= tol2)
+    {
+      break;
+    }
+    double rzNew = 0;
+    for (size_t i = 0; i < n; ++i)
+    {
+      z[i] = r[i] / diag[i];
+      rzNew += glm::dot(r[i], z[i]);
+    }
+    const double beta = rzNew / rz;
+    rz = rzNew;
+    for (size_t i = 0; i < n; ++i)
+    {
+      p[i] = z[i] + beta * p[i];
+    }
+  }
+  for (size_t i = 0; i < n; ++i)
+  {
+    if (this->InvMass[i] == 0)
+    {
+      this->V[i] = dvec3(0.0);
+      continue;
+    }
+    this->V[i] += dv[i];
+    this->X[i] += h * this->V[i];
+  }
+}
+} // namespace hss::deform

@@ -1,0 +1,194 @@
+// Tetrahedral soft-tissue model in SI units (m, kg, s, N) with the energies
+// of Teschner et al. 2004: distance (edges), volume (tets) and area (surface
+// triangles) preservation, each with its own stiffness. Constraint functions
+// are the normalised ones of that paper, C_D = (|x_j - x_i| - D0) / D0,
+// C_V = (V - V0) / V0, C_A = (A - A0) / A0; each element's energy is
+// E = 1/2 k w C^2 with the element's rest measure as weight (w = D0^3, V0,
+// A0^1.5), so every stiffness is a modulus in Pa and the model keeps its
+// dynamics when the scene is scaled. Lumped masses from a density,
+// mass-proportional damping, fixed vertices, and "anchors" (zero-rest-length
+// or one-sided normal springs from a material point to a moving target) that
+// the collision response inserts and that every integrator treats like its
+// own elements.
+//
+// Integrators: XPBD (Gauss-Seidel over all constraints, compliance 1 / (k w)),
+// linearised backward Euler with a matrix-free conjugate-gradient solve
+// (Gauss-Newton stiffness, always positive semi-definite), both stable for
+// stiff settings at 1 ms and 33 ms; and explicit Verlet (symplectic Euler
+// form) for comparison only: it is unstable beyond dt ~ 2 sqrt(m / k).
+//
+// Plain C++ with GLM; no VTK, no allocation inside Step() after the first
+// call of a given size. Not thread-safe: one model per thread.
+#ifndef hssTetModel_h
+#define hssTetModel_h
+
+#include <glm/vec3.hpp>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hss::deform
+{
+struct Material
+{
+  double Density = 1050.0;          ///< kg / m^3 (soft tissue)
+  double DistanceStiffness = 3.0e3; ///< Pa
+  double VolumeStiffness = 3.0e4;   ///< Pa
+  double AreaStiffness = 1.0e3;     ///< Pa
+  double Damping = 5.0;             ///< 1 / s, mass-proportional
+};
+
+enum class Integrator : int
+{
+  XPBD = 0,
+  ImplicitEuler = 1,
+  Verlet = 2
+};
+const char* IntegratorName(Integrator m);
+/// Parses "xpbd", "implicit" / "implicit-euler" / "backward-euler", "verlet".
+bool ParseIntegrator(const std::string& name, Integrator& m);
+
+struct IntegratorSettings
+{
+  Integrator Method = Integrator::XPBD;
+  int Iterations = 10;     ///< XPBD iterations, or CG iteration limit (x 5)
+  double Tolerance = 1e-6; ///< CG relative residual
+  int Substeps = 1;        ///< each Step() is split into this many sub-steps
+};
+
+/// A spring from a material point (weights over up to 4 vertices) to a target.
+struct Anchor
+{
+  enum Kind : int
+  {
+    ZeroLength = 0, ///< f = -k (p - target)
+    Normal = 1      ///< one-sided: f = k max(0, -n.(p - target)) n, damped along n
+  };
+  std::int64_t Vertex[4] = { -1, -1, -1, -1 };
+  double Weight[4] = { 0, 0, 0, 0 };
+  glm::dvec3 Target{ 0.0 };
+  glm::dvec3 Direction{ 0.0 }; ///< unit n for Normal anchors
+  double Stiffness = 0;        ///< N / m
+  double Damping = 0;          ///< N s / m, along n (Normal anchors only)
+  int Type = ZeroLength;
+};
+
+class TetModel
+{
+public:
+  /// Adds a body. `fixed` (optional, n flags) marks vertices that never move.
+  /// Returns the body's index; its vertices start at BodyOffset(index).
+  int AddBody(const double* points, std::int64_t numberOfPoints, const std::int64_t* tets,
+    std::int64_t numberOfTets, const Material& material, const std::uint8_t* fixed = nullptr);
+  /// A distance spring (N/m) holding global vertices i and j at their current distance.
+  void AddAttachment(std::int64_t i, std::int64_t j, double stiffness);
+  /// Builds edges, surface triangles and masses. False with a message on bad input.
+  bool Finalize(std::string* error = nullptr);
+
+  void SetSettings(const IntegratorSettings& s) { this->Settings = s; }
+  const IntegratorSettings& GetSettings() const { return this->Settings; }
+  /// Multiplies every element stiffness of a body (e.g. a stiffness sweep).
+  void SetBodyMaterial(int body, const Material& m);
+  const Material& GetBodyMaterial(int body) const { return this->Bodies[body].Mat; }
+
+  /// Advances by dt. `external` (optional) holds NumberOfPoints forces (N);
+  /// anchors set with SetAnchors() act during the step.
+  void Step(double dt, const glm::dvec3* external = nullptr);
+  void SetAnchors(const std::vector<Anchor>& anchors) { this->Anchors = anchors; }
+  const std::vector<Anchor>& GetAnchors() const { return this->Anchors; }
+  /// Force (on the material point) of anchor i at the current state.
+  glm::dvec3 AnchorForce(const Anchor& a) const;
+
+  /// Internal elastic forces f = -dE/dx (anchors excluded), NumberOfPoints entries.
+  void ComputeElasticForces(std::vector<glm::dvec3>& f) const;
+  double PotentialEnergy() const; ///< elastic energy (J), anchors excluded
+  double KineticEnergy() const;   ///< J
+  /// Largest |x - rest| (m).
+  double MaxDisplacement() const;
+  /// True when every position and velocity is finite.
+  bool IsFinite() const;
+  void ResetToRest();
+
+  std::int64_t GetNumberOfPoints() const { return static_cast<std::int64_t>(this->X.size()); }
+  int GetNumberOfBodies() const { return static_cast<int>(this->Bodies.size()); }
+  std::int64_t BodyOffset(int b) const { return this->Bodies[b].Offset; }
+  std::int64_t BodyNumberOfPoints(int b) const { return this->Bodies[b].NumberOfPoints; }
+  /// Local (0-based within the body) tet ids of body b, 4 per tet.
+  const std::vector<std::int64_t>& BodyTets(int b) const { return this->Bodies[b].LocalTets; }
+  /// Surface triangles (global vertex ids, outward orientation) of body b.
+  const std::vector<std::array<std::int64_t, 3>>& BodySurface(int b) const
+  {
+    return this->Bodies[b].Surface;
+  }
+
+  std::vector<glm::dvec3>& Positions() { return this->X; }
+  const std::vector<glm::dvec3>& Positions() const { return this->X; }
+  std::vector<glm::dvec3>& Velocities() { return this->V; }
+  const std::vector<glm::dvec3>& RestPositions() const { return this->X0; }
+  const std::vector<double>& InverseMasses() const { return this->InvMass; }
+  const std::vector<double>& Masses() const { return this->Mass; }
+  /// Elements skipped because their rest measure was (near) zero.
+  std::int64_t GetNumberOfDegenerateElements() const { return this->Degenerate; }
+
+private:
+  struct Body
+  {
+    std::int64_t Offset = 0;
+    std::int64_t NumberOfPoints = 0;
+    std::vector<std::int64_t> LocalTets;
+    std::vector<std::array<std::int64_t, 3>> Surface;
+    Material Mat;
+  };
+  struct Edge
+  {
+    std::int64_t I, J;
+    double Rest;   ///< m
+    double Spring; ///< N/m (k D0 for material edges)
+    int Body;      ///< -1 for attachments
+  };
+  struct Tet
+  {
+    std::int64_t V[4];
+    double Rest; ///< V0
+    double Kappa;
+    int Body;
+  };
+  struct Tri
+  {
+    std::int64_t V[3];
+    double Rest; ///< A0
+    double Kappa;
+    int Body;
+  };
+
+  void UpdateStiffness();
+  void StepXPBD(double dt, const glm::dvec3* external);
+  void StepImplicit(double dt, const glm::dvec3* external);
+  void StepVerlet(double dt, const glm::dvec3* external);
+  void AddForces(std::vector<glm::dvec3>& f, const glm::dvec3* external, bool anchors) const;
+  void MultiplyStiffness(const std::vector<glm::dvec3>& p, std::vector<glm::dvec3>& out) const;
+  double VertexDamping(std::int64_t i) const;
+
+  IntegratorSettings Settings;
+  std::vector<Body> Bodies;
+  std::vector<int> VertexBody;
+  std::vector<glm::dvec3> X, V, X0;
+  std::vector<double> Mass, InvMass;
+  std::vector<std::uint8_t> Fixed;
+  std::vector<Edge> Edges;
+  std::vector<Tet> Tets;
+  std::vector<Tri> Tris;
+  std::vector<Anchor> Anchors;
+  std::vector<std::array<std::int64_t, 3>> PendingAttach; // i, j, stiffness bits
+  std::vector<double> PendingAttachK;
+  std::int64_t Degenerate = 0;
+  bool Finalized = false;
+  // scratch
+  std::vector<glm::dvec3> F, R, P, Ap, Z, Xp;
+  std::vector<double> Lambda;
+};
+} // namespace hss::deform
+
+#endif

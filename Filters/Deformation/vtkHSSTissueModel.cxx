@@ -1,0 +1,178 @@
+#include "vtkHSSTissueModel.h"
+
+#include "hssTetModel.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellType.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkIdList.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkUnstructuredGrid.h"
+
+#include <cmath>
+#include <vector>
+
+vtkStandardNewMacro(vtkHSSTissueModel);
+
+int vtkHSSTissueModel::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkUnstructuredGrid* input = vtkUnstructuredGrid::GetData(inputVector[0]);
+  vtkUnstructuredGrid* output = vtkUnstructuredGrid::GetData(outputVector);
+  if (!input || !input->GetPoints())
+  {
+    vtkErrorMacro("input is not an unstructured grid with points");
+    return 0;
+  }
+  hss::deform::Integrator method;
+  if (!hss::deform::ParseIntegrator(this->Integrator, method))
+  {
+    vtkErrorMacro("unknown integrator '" << this->Integrator << "': use xpbd, implicit or verlet");
+    return 0;
+  }
+  if (!(this->TimeStep > 0) || !std::isfinite(this->TimeStep))
+  {
+    vtkErrorMacro("TimeStep must be finite and > 0, got " << this->TimeStep);
+    return 0;
+  }
+  const vtkIdType np = input->GetNumberOfPoints();
+  std::vector<double> pts(3 * np);
+  for (vtkIdType i = 0; i < np; ++i)
+  {
+    input->GetPoint(i, &pts[3 * i]);
+  }
+  std::vector<std::int64_t> tets;
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < input->GetNumberOfCells(); ++c)
+  {
+    if (input->GetCellType(c) != VTK_TETRA)
+    {
+      continue;
+    }
+    input->GetCellPoints(c, ids);
+    for (int k = 0; k < 4; ++k)
+    {
+      tets.push_back(ids->GetId(k));
+    }
+  }
+  if (tets.empty())
+  {
+    vtkErrorMacro("input has no tetrahedra");
+    return 0;
+  }
+  std::vector<std::uint8_t> fixed(np, 0);
+  if (vtkDataArray* fa = input->GetPointData()->GetArray("Fixed"))
+  {
+    for (vtkIdType i = 0; i < np; ++i)
+    {
+      fixed[i] = fa->GetComponent(i, 0) != 0 ? 1 : 0;
+    }
+  }
+  hss::deform::Material mat;
+  mat.Density = this->Density;
+  mat.DistanceStiffness = this->DistanceStiffness;
+  mat.VolumeStiffness = this->VolumeStiffness;
+  mat.AreaStiffness = this->AreaStiffness;
+  mat.Damping = this->Damping;
+  hss::deform::TetModel model;
+  model.AddBody(
+    pts.data(), np, tets.data(), static_cast<std::int64_t>(tets.size() / 4), mat, fixed.data());
+  std::string error;
+  if (!model.Finalize(&error))
+  {
+    vtkErrorMacro(<< error);
+    return 0;
+  }
+  hss::deform::IntegratorSettings s;
+  s.Method = method;
+  s.Iterations = this->Iterations;
+  model.SetSettings(s);
+  std::vector<glm::dvec3> external;
+  if (vtkDataArray* ea = input->GetPointData()->GetArray("ExternalForce"))
+  {
+    if (ea->GetNumberOfComponents() != 3)
+    {
+      vtkErrorMacro("ExternalForce must have 3 components, has " << ea->GetNumberOfComponents());
+      return 0;
+    }
+    external.resize(np);
+    for (vtkIdType i = 0; i < np; ++i)
+    {
+      external[i] =
+        glm::dvec3(ea->GetComponent(i, 0), ea->GetComponent(i, 1), ea->GetComponent(i, 2));
+    }
+  }
+  for (int step = 0; step < this->NumberOfSteps; ++step)
+  {
+    model.Step(this->TimeStep, external.empty() ? nullptr : external.data());
+    if (step % 16 == 0)
+    {
+      this->UpdateProgress(static_cast<double>(step) / this->NumberOfSteps);
+    }
+  }
+  if (!model.IsFinite())
+  {
+    vtkWarningMacro("the state is not finite after "
+      << this->NumberOfSteps << " steps of " << this->TimeStep << " s with " << this->Integrator);
+  }
+  output->ShallowCopy(input);
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(np);
+  vtkNew<vtkDoubleArray> disp, vel, force;
+  disp->SetName("Displacement");
+  vel->SetName("Velocity");
+  force->SetName("ElasticForce");
+  for (auto* a : { disp.Get(), vel.Get(), force.Get() })
+  {
+    a->SetNumberOfComponents(3);
+    a->SetNumberOfTuples(np);
+  }
+  std::vector<glm::dvec3> f;
+  model.ComputeElasticForces(f);
+  for (vtkIdType i = 0; i < np; ++i)
+  {
+    const glm::dvec3& x = model.Positions()[i];
+    const glm::dvec3& x0 = model.RestPositions()[i];
+    const glm::dvec3& v = model.Velocities()[i];
+    points->SetPoint(i, x.x, x.y, x.z);
+    disp->SetTuple3(i, x.x - x0.x, x.y - x0.y, x.z - x0.z);
+    vel->SetTuple3(i, v.x, v.y, v.z);
+    force->SetTuple3(i, f[i].x, f[i].y, f[i].z);
+  }
+  output->SetPoints(points);
+  output->GetPointData()->AddArray(disp);
+  output->GetPointData()->AddArray(vel);
+  output->GetPointData()->AddArray(force);
+  vtkNew<vtkFieldData> fd;
+  for (auto [name, value] :
+    { std::pair<const char*, double>{ "PotentialEnergy", model.PotentialEnergy() },
+      std::pair<const char*, double>{ "KineticEnergy", model.KineticEnergy() } })
+  {
+    vtkNew<vtkDoubleArray> a;
+    a->SetName(name);
+    a->InsertNextValue(value);
+    fd->AddArray(a);
+  }
+  output->SetFieldData(fd);
+  return 1;
+}
+
+void vtkHSSTissueModel::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Density: " << this->Density << "\n";
+  os << indent << "DistanceStiffness: " << this->DistanceStiffness << "\n";
+  os << indent << "VolumeStiffness: " << this->VolumeStiffness << "\n";
+  os << indent << "AreaStiffness: " << this->AreaStiffness << "\n";
+  os << indent << "Damping: " << this->Damping << "\n";
+  os << indent << "Integrator: " << this->Integrator << "\n";
+  os << indent << "Iterations: " << this->Iterations << "\n";
+  os << indent << "TimeStep: " << this->TimeStep << "\n";
+  os << indent << "NumberOfSteps: " << this->NumberOfSteps << "\n";
+}
