@@ -17,7 +17,6 @@ HSS_WEAK int hssCmdDeviceMonitor(int, char**);
 HSS_WEAK int hssCmdBenchHaptic(int, char**);
 HSS_WEAK int hssCmdHapticServer(int, char**);
 
-
 namespace
 {
 struct Command
@@ -66,7 +65,7 @@ int Usage(FILE* out)
   return out == stderr ? 2 : 0;
 }
 
-template <size_t N>
+template<size_t N>
 int Dispatch(const Command (&table)[N], const char* name, int argc, char** argv)
 {
   for (const auto& c : table)

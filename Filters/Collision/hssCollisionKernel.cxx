@@ -12,21 +12,25 @@
 //    one tet can therefore never report a (vertex, tet) pair twice.
 //
 // Narrow phase, the face rule: each face's plane test is evaluated with the
-// face's three point ids in ascending order, d = ((b-a) x (c-a)) . (p-a).
-// Two tets sharing a face evaluate the very same floating-point expression
-// and see d with opposite meaning, so for any d one and only one of them
-// accepts the point: d == 0 goes to the tet on the positive side of the
-// canonically ordered face. The test uses signs only, so it is independent
-// of the scene's scale; degenerate tets are recognised relative to their
-// size (|6V| <= 1e-12 L^3).
+// face's three point ids in ascending order, d = n . (p - a) with
+// n = (b - a) x (c - a). Two tets sharing a face evaluate the very same
+// floating-point expression and read its sign in opposite ways, so one and
+// only one of them accepts a point near or on that face. A point exactly on
+// the plane (d == 0) is decided as if it were moved by (e, e^2, e^3) for an
+// infinitesimal e > 0: by the sign of n.x, else n.y, else n.z. Where the
+// arithmetic is exact (e.g. points and vertices on a dyadic grid), this also
+// puts a point on an edge or a vertex shared by many tets in exactly one of
+// them. The test uses signs only, so it is independent of the scene's scale
+// (no absolute tolerance); degenerate tets are recognised relative to their
+// size (|6V| <= 1e-12 L^3) and skipped.
 
 #include "hssCollisionKernel.h"
 
 #include <vtkSMPThreadLocal.h>
 #include <vtkSMPTools.h>
 
-#include <glm/vec3.hpp>
 #include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
 
 #include <algorithm>
 #include <array>
@@ -289,17 +293,25 @@ bool InsideTet(const double* pts, const std::int64_t* tet, const double* p, doub
       std::swap(f[0], f[1]);
       odd = !odd;
     }
-    const double d = Orient(v[f[0]], v[f[1]], v[f[2]], q);
+    const glm::dvec3 n = glm::cross(v[f[1]] - v[f[0]], v[f[2]] - v[f[0]]);
+    const double raw = glm::dot(n, q - v[f[0]]);
+    double d = raw;
+    if (d == 0.0)
+    {
+      // On the plane: decide as for the point moved by (e, e^2, e^3), e -> 0+.
+      d = n.x != 0.0 ? n.x : (n.y != 0.0 ? n.y : n.z);
+    }
     // Which side of the canonical face the tet lies on: orient(face in tet
-    // order, opposite vertex) has the sign of vol6 times (-1)^i, then the
+    // order, opposite vertex) is -vol6, +vol6, -vol6, +vol6 for i = 0..3
+    // (moving vertex i to the end is a permutation of parity 3 - i), and the
     // canonical reordering flips it when odd.
-    const bool tetPositive = ((vol6 > 0) != (i % 2 == 1)) != odd;
-    const bool inside = d == 0.0 ? tetPositive : ((d > 0) == tetPositive);
+    const bool tetPositive = ((vol6 > 0) == (i % 2 == 1)) != odd;
+    const bool inside = (d > 0) == tetPositive;
     if (!inside)
     {
       return false;
     }
-    w[i] = tetPositive ? d : -d;
+    w[i] = std::max(0.0, tetPositive ? raw : -raw);
     sum += w[i];
   }
   if (bary)
@@ -339,7 +351,7 @@ bool ContactLess(const Contact& a, const Contact& b)
 }
 
 /// Runs f(begin, end) over [0, n) in parallel or serially.
-template <typename F>
+template<typename F>
 void ForRange(bool threaded, std::int64_t n, std::int64_t grain, F&& f)
 {
   if (n <= 0)
@@ -509,15 +521,18 @@ Status DetectorImpl::Validate(const Object& obj, size_t o)
     {
       if (!std::isfinite(obj.Points[i]))
       {
-        return { false, name + ": point " + std::to_string(i / 3) + " has a NaN or infinite coordinate" };
+        return { false,
+          name + ": point " + std::to_string(i / 3) + " has a NaN or infinite coordinate" };
       }
     }
     for (std::int64_t i = 0; i < 4 * obj.NumberOfTets; ++i)
     {
       if (obj.Tets[i] < 0 || obj.Tets[i] >= obj.NumberOfPoints)
       {
-        return { false, name + ": tet " + std::to_string(i / 4) + " refers to point " +
-            std::to_string(obj.Tets[i]) + ", outside 0.." + std::to_string(obj.NumberOfPoints - 1) };
+        return { false,
+          name + ": tet " + std::to_string(i / 4) + " refers to point " +
+            std::to_string(obj.Tets[i]) + ", outside 0.." +
+            std::to_string(obj.NumberOfPoints - 1) };
       }
     }
   }
@@ -561,66 +576,68 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // Pass 1 (parallel): AABB, level, number of cells of every tet.
   std::vector<std::string> errors;
   vtkSMPThreadLocal<std::string> localError;
-  ForRange(this->Config.Threaded, nt, 1024, [&](std::int64_t b, std::int64_t e) {
-    for (std::int64_t t = b; t < e; ++t)
+  ForRange(this->Config.Threaded, nt, 1024,
+    [&](std::int64_t b, std::int64_t e)
     {
-      const std::int64_t* tet = obj.Tets + 4 * t;
-      Box& box = tab.TetBoxes[static_cast<size_t>(t)];
-      for (int k = 0; k < 3; ++k)
+      for (std::int64_t t = b; t < e; ++t)
       {
-        box.Lo[k] = box.Hi[k] = obj.Points[3 * tet[0] + k];
-      }
-      for (int i = 1; i < 4; ++i)
-      {
+        const std::int64_t* tet = obj.Tets + 4 * t;
+        Box& box = tab.TetBoxes[static_cast<size_t>(t)];
         for (int k = 0; k < 3; ++k)
         {
-          const double x = obj.Points[3 * tet[i] + k];
-          box.Lo[k] = std::min(box.Lo[k], x);
-          box.Hi[k] = std::max(box.Hi[k], x);
+          box.Lo[k] = box.Hi[k] = obj.Points[3 * tet[0] + k];
         }
-      }
-      const bool degenerate = IsDegenerateTet(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
-        obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]);
-      tab.TetDegenerate[static_cast<size_t>(t)] = degenerate ? 1 : 0;
-      std::uint32_t cells = 0;
-      if (!degenerate && !brute)
-      {
-        const double s =
-          std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
-        const int level = uniform ? UniformLevel : LevelOf(s);
-        tab.TetLevel[static_cast<size_t>(t)] = static_cast<std::int16_t>(level);
-        const Grid g = uniform ? ugrid : LevelGrid(level, 0);
-        cells = 1;
-        for (int k = 0; k < 3; ++k)
+        for (int i = 1; i < 4; ++i)
         {
-          const double lo = g.Cell(box.Lo[k]);
-          const double hi = g.Cell(box.Hi[k]);
-          if (!(std::abs(lo) < MaxCellIndex && std::abs(hi) < MaxCellIndex))
+          for (int k = 0; k < 3; ++k)
           {
-            localError.Local() = "tet " + std::to_string(t) +
-              ": coordinates too large for its cell size (cell index beyond 4e18)";
-            cells = 0;
-            break;
+            const double x = obj.Points[3 * tet[i] + k];
+            box.Lo[k] = std::min(box.Lo[k], x);
+            box.Hi[k] = std::max(box.Hi[k], x);
           }
-          const auto span = static_cast<std::int64_t>(hi - lo) + 1;
-          if (span > MaxCellsPerAxis)
-          {
-            localError.Local() = "tet " + std::to_string(t) + " spans " + std::to_string(span) +
-              " cells per axis at cell size " + std::to_string(g.Size) +
-              " (limit 1024): choose a larger cell size";
-            cells = 0;
-            break;
-          }
-          cells *= static_cast<std::uint32_t>(span);
         }
+        const bool degenerate = IsDegenerateTet(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
+          obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]);
+        tab.TetDegenerate[static_cast<size_t>(t)] = degenerate ? 1 : 0;
+        std::uint32_t cells = 0;
+        if (!degenerate && !brute)
+        {
+          const double s =
+            std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
+          const int level = uniform ? UniformLevel : LevelOf(s);
+          tab.TetLevel[static_cast<size_t>(t)] = static_cast<std::int16_t>(level);
+          const Grid g = uniform ? ugrid : LevelGrid(level, 0);
+          cells = 1;
+          for (int k = 0; k < 3; ++k)
+          {
+            const double lo = g.Cell(box.Lo[k]);
+            const double hi = g.Cell(box.Hi[k]);
+            if (!(std::abs(lo) < MaxCellIndex && std::abs(hi) < MaxCellIndex))
+            {
+              localError.Local() = "tet " + std::to_string(t) +
+                ": coordinates too large for its cell size (cell index beyond 4e18)";
+              cells = 0;
+              break;
+            }
+            const auto span = static_cast<std::int64_t>(hi - lo) + 1;
+            if (span > MaxCellsPerAxis)
+            {
+              localError.Local() = "tet " + std::to_string(t) + " spans " + std::to_string(span) +
+                " cells per axis at cell size " + std::to_string(g.Size) +
+                " (limit 1024): choose a larger cell size";
+              cells = 0;
+              break;
+            }
+            cells *= static_cast<std::uint32_t>(span);
+          }
+        }
+        else
+        {
+          tab.TetLevel[static_cast<size_t>(t)] = 0;
+        }
+        tab.EntryStart[static_cast<size_t>(t) + 1] = cells;
       }
-      else
-      {
-        tab.TetLevel[static_cast<size_t>(t)] = 0;
-      }
-      tab.EntryStart[static_cast<size_t>(t) + 1] = cells;
-    }
-  });
+    });
   for (auto& e : localError)
   {
     if (!e.empty())
@@ -664,8 +681,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
       continue;
     }
     const int level = tab.TetLevel[ts];
-    auto it = std::find_if(
-      tab.Levels.begin(), tab.Levels.end(), [level](const LevelInfo& li) { return li.Level == level; });
+    auto it = std::find_if(tab.Levels.begin(), tab.Levels.end(),
+      [level](const LevelInfo& li) { return li.Level == level; });
     if (it == tab.Levels.end())
     {
       LevelInfo li;
@@ -705,39 +722,41 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // Pass 2 (parallel): the bucket and cell offset of every entry.
   tab.EntryBucket.resize(total);
   tab.EntryOffset.resize(total);
-  ForRange(this->Config.Threaded, nt, 1024, [&](std::int64_t b, std::int64_t e) {
-    for (std::int64_t t = b; t < e; ++t)
+  ForRange(this->Config.Threaded, nt, 1024,
+    [&](std::int64_t b, std::int64_t e)
     {
-      const auto ts = static_cast<size_t>(t);
-      std::uint32_t out = tab.EntryStart[ts];
-      if (out == tab.EntryStart[ts + 1])
+      for (std::int64_t t = b; t < e; ++t)
       {
-        continue;
-      }
-      const int level = tab.TetLevel[ts];
-      const Grid g = uniform ? ugrid : LevelGrid(level, 0);
-      const Box& box = tab.TetBoxes[ts];
-      std::int64_t lo[3], hi[3];
-      for (int k = 0; k < 3; ++k)
-      {
-        lo[k] = static_cast<std::int64_t>(g.Cell(box.Lo[k]));
-        hi[k] = static_cast<std::int64_t>(g.Cell(box.Hi[k]));
-      }
-      for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
-      {
-        for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+        const auto ts = static_cast<size_t>(t);
+        std::uint32_t out = tab.EntryStart[ts];
+        if (out == tab.EntryStart[ts + 1])
         {
-          for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+          continue;
+        }
+        const int level = tab.TetLevel[ts];
+        const Grid g = uniform ? ugrid : LevelGrid(level, 0);
+        const Box& box = tab.TetBoxes[ts];
+        std::int64_t lo[3], hi[3];
+        for (int k = 0; k < 3; ++k)
+        {
+          lo[k] = static_cast<std::int64_t>(g.Cell(box.Lo[k]));
+          hi[k] = static_cast<std::int64_t>(g.Cell(box.Hi[k]));
+        }
+        for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
+        {
+          for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
           {
-            tab.EntryBucket[out] = static_cast<std::uint32_t>(tab.Mod(CellHash(x, y, z, level)));
-            tab.EntryOffset[out] = static_cast<std::uint32_t>(
-              (x - lo[0]) | ((y - lo[1]) << 10) | ((z - lo[2]) << 20));
-            ++out;
+            for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+            {
+              tab.EntryBucket[out] = static_cast<std::uint32_t>(tab.Mod(CellHash(x, y, z, level)));
+              tab.EntryOffset[out] =
+                static_cast<std::uint32_t>((x - lo[0]) | ((y - lo[1]) << 10) | ((z - lo[2]) << 20));
+              ++out;
+            }
           }
         }
       }
-    }
-  });
+    });
 
   // Pass 3 (serial): counting sort into buckets, time-stamped.
   const std::uint32_t stamp = tab.Stamp;
@@ -768,7 +787,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     for (std::uint32_t i = tab.EntryStart[ts]; i < tab.EntryStart[ts + 1]; ++i)
     {
       Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
-      tab.Entries[bk.Begin + bk.Count++] = Entry{ static_cast<std::uint32_t>(t), tab.EntryOffset[i] };
+      tab.Entries[bk.Begin + bk.Count++] =
+        Entry{ static_cast<std::uint32_t>(t), tab.EntryOffset[i] };
     }
   }
   return {};
@@ -797,7 +817,8 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
   for (int a = 0; a < n; ++a)
   {
     const Object& oa = objects[static_cast<size_t>(a)];
-    const std::int64_t end = oa.QueryEnd < 0 ? oa.NumberOfPoints : std::min(oa.QueryEnd, oa.NumberOfPoints);
+    const std::int64_t end =
+      oa.QueryEnd < 0 ? oa.NumberOfPoints : std::min(oa.QueryEnd, oa.NumberOfPoints);
     const std::int64_t begin = std::clamp<std::int64_t>(oa.QueryBegin, 0, end);
     if (partners[static_cast<size_t>(a)].empty() || end <= begin)
     {
@@ -808,93 +829,99 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
   }
   const bool brute = this->Config.Algorithm == Method::BruteForce;
   vtkSMPThreadLocal<std::vector<Candidate>> local;
-  ForRange(this->Config.Threaded, start.back(), 512, [&](std::int64_t gb, std::int64_t ge) {
-    auto& out = local.Local();
-    size_t k = static_cast<size_t>(std::upper_bound(start.begin(), start.end(), gb) - start.begin()) - 1;
-    for (std::int64_t g = gb; g < ge; ++g)
+  ForRange(this->Config.Threaded, start.back(), 512,
+    [&](std::int64_t gb, std::int64_t ge)
     {
-      while (g >= start[k + 1])
+      auto& out = local.Local();
+      size_t k =
+        static_cast<size_t>(std::upper_bound(start.begin(), start.end(), gb) - start.begin()) - 1;
+      for (std::int64_t g = gb; g < ge; ++g)
       {
-        ++k;
-      }
-      const int a = owner[k];
-      const Object& oa = objects[static_cast<size_t>(a)];
-      const std::int64_t v = std::clamp<std::int64_t>(oa.QueryBegin, 0, oa.NumberOfPoints) + (g - start[k]);
-      if (oa.QueryMask && !oa.QueryMask[v])
-      {
-        continue;
-      }
-      const double* p = oa.Points + 3 * v;
-      for (int b : partners[static_cast<size_t>(a)])
-      {
-        const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
-        if (!Contains(tb.Bounds, p))
+        while (g >= start[k + 1])
+        {
+          ++k;
+        }
+        const int a = owner[k];
+        const Object& oa = objects[static_cast<size_t>(a)];
+        const std::int64_t v =
+          std::clamp<std::int64_t>(oa.QueryBegin, 0, oa.NumberOfPoints) + (g - start[k]);
+        if (oa.QueryMask && !oa.QueryMask[v])
         {
           continue;
         }
-        const Object& ob = objects[static_cast<size_t>(b)];
-        const auto accept = [&](std::uint32_t t) {
-          if (!Contains(tb.TetBoxes[t], p))
+        const double* p = oa.Points + 3 * v;
+        for (int b : partners[static_cast<size_t>(a)])
+        {
+          const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
+          if (!Contains(tb.Bounds, p))
           {
-            return;
+            continue;
           }
-          if (a == b)
+          const Object& ob = objects[static_cast<size_t>(b)];
+          const auto accept = [&](std::uint32_t t)
           {
-            const std::int64_t* tet = ob.Tets + 4 * static_cast<std::int64_t>(t);
-            if (tet[0] == v || tet[1] == v || tet[2] == v || tet[3] == v)
+            if (!Contains(tb.TetBoxes[t], p))
             {
               return;
             }
-          }
-          out.push_back(Candidate{ a, b, v, static_cast<std::int64_t>(t) });
-        };
-        if (brute)
-        {
-          for (std::int64_t t = 0; t < ob.NumberOfTets; ++t)
-          {
-            if (!tb.TetDegenerate[static_cast<size_t>(t)])
+            if (a == b)
             {
-              accept(static_cast<std::uint32_t>(t));
+              const std::int64_t* tet = ob.Tets + 4 * static_cast<std::int64_t>(t);
+              if (tet[0] == v || tet[1] == v || tet[2] == v || tet[3] == v)
+              {
+                return;
+              }
             }
-          }
-          continue;
-        }
-        for (const LevelInfo& li : tb.Levels)
-        {
-          if (!Contains(li.Bounds, p))
+            out.push_back(Candidate{ a, b, v, static_cast<std::int64_t>(t) });
+          };
+          if (brute)
           {
+            for (std::int64_t t = 0; t < ob.NumberOfTets; ++t)
+            {
+              if (!tb.TetDegenerate[static_cast<size_t>(t)])
+              {
+                accept(static_cast<std::uint32_t>(t));
+              }
+            }
             continue;
           }
-          const Grid grid = LevelGrid(li.Level, tb.UniformSize);
-          const auto cx = static_cast<std::int64_t>(grid.Cell(p[0]));
-          const auto cy = static_cast<std::int64_t>(grid.Cell(p[1]));
-          const auto cz = static_cast<std::int64_t>(grid.Cell(p[2]));
-          const Bucket& bk = tb.Buckets[tb.Mod(CellHash(cx, cy, cz, li.Level))];
-          if (bk.Stamp != tb.Stamp)
+          for (const LevelInfo& li : tb.Levels)
           {
-            continue;
-          }
-          for (std::uint32_t i = bk.Begin; i < bk.Begin + bk.Count; ++i)
-          {
-            const Entry& en = tb.Entries[i];
-            if (tb.TetLevel[en.Tet] != li.Level)
+            if (!Contains(li.Bounds, p))
             {
               continue;
             }
-            const Box& box = tb.TetBoxes[en.Tet];
-            // The entry's cell must be the vertex's cell.
-            if (static_cast<std::int64_t>(grid.Cell(box.Lo[0])) + (en.Offset & 1023) != cx ||
-              static_cast<std::int64_t>(grid.Cell(box.Lo[1])) + ((en.Offset >> 10) & 1023) != cy ||
-              static_cast<std::int64_t>(grid.Cell(box.Lo[2])) + ((en.Offset >> 20) & 1023) != cz)
+            const Grid grid = LevelGrid(li.Level, tb.UniformSize);
+            const auto cx = static_cast<std::int64_t>(grid.Cell(p[0]));
+            const auto cy = static_cast<std::int64_t>(grid.Cell(p[1]));
+            const auto cz = static_cast<std::int64_t>(grid.Cell(p[2]));
+            const Bucket& bk = tb.Buckets[tb.Mod(CellHash(cx, cy, cz, li.Level))];
+            if (bk.Stamp != tb.Stamp)
             {
               continue;
             }
-            accept(en.Tet);
+            for (std::uint32_t i = bk.Begin; i < bk.Begin + bk.Count; ++i)
+            {
+              const Entry& en = tb.Entries[i];
+              if (tb.TetLevel[en.Tet] != li.Level)
+              {
+                continue;
+              }
+              const Box& box = tb.TetBoxes[en.Tet];
+              // The entry's cell must be the vertex's cell.
+              if (static_cast<std::int64_t>(grid.Cell(box.Lo[0])) + (en.Offset & 1023) != cx ||
+                static_cast<std::int64_t>(grid.Cell(box.Lo[1])) + ((en.Offset >> 10) & 1023) !=
+                  cy ||
+                static_cast<std::int64_t>(grid.Cell(box.Lo[2])) + ((en.Offset >> 20) & 1023) != cz)
+              {
+                continue;
+              }
+              accept(en.Tet);
+            }
           }
         }
       }
-    }
-  });
+    });
   candidates.clear();
   for (auto& l : local)
   {
@@ -1058,14 +1085,16 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
   std::vector<Contact> all(candidates.size());
   std::vector<std::uint8_t> hit(candidates.size(), 0);
   ForRange(cfg.Threaded, static_cast<std::int64_t>(candidates.size()), 2048,
-    [&](std::int64_t b, std::int64_t e) {
+    [&](std::int64_t b, std::int64_t e)
+    {
       for (std::int64_t i = b; i < e; ++i)
       {
         const Candidate& c = candidates[static_cast<size_t>(i)];
         const Object& ov = objects[static_cast<size_t>(c.VertexObject)];
         const Object& ot = objects[static_cast<size_t>(c.TetObject)];
         Contact& out = all[static_cast<size_t>(i)];
-        if (InsideTet(ot.Points, ot.Tets + 4 * c.TetId, ov.Points + 3 * c.VertexId, out.Barycentric))
+        if (InsideTet(
+              ot.Points, ot.Tets + 4 * c.TetId, ov.Points + 3 * c.VertexId, out.Barycentric))
         {
           out.VertexObject = c.VertexObject;
           out.VertexId = c.VertexId;

@@ -71,17 +71,17 @@ struct Settings
 /// Phase times (ms) and counts of the last Detect().
 struct Statistics
 {
-  double BuildMs = 0;   ///< AABBs, levels and hash tables
-  double QueryMs = 0;   ///< hash lookups (broad phase)
-  double NarrowMs = 0;  ///< barycentric tests, merge and sort
+  double BuildMs = 0;  ///< AABBs, levels and hash tables
+  double QueryMs = 0;  ///< hash lookups (broad phase)
+  double NarrowMs = 0; ///< barycentric tests, merge and sort
   double TotalMs = 0;
-  std::int64_t Candidates = 0;     ///< (vertex, tet) pairs reaching the narrow phase
+  std::int64_t Candidates = 0; ///< (vertex, tet) pairs reaching the narrow phase
   std::int64_t Contacts = 0;
   std::int64_t DegenerateTets = 0; ///< zero-volume tets skipped
   std::int64_t RehashedObjects = 0;
-  int Levels = 0;                  ///< distinct hierarchy levels in use
-  double CellSize = 0;             ///< uniform cell size used (0 for the others)
-  std::int64_t HashEntries = 0;    ///< (tet, cell) entries in all tables
+  int Levels = 0;               ///< distinct hierarchy levels in use
+  double CellSize = 0;          ///< uniform cell size used (0 for the others)
+  std::int64_t HashEntries = 0; ///< (tet, cell) entries in all tables
 };
 
 /// Result of Detect(): Ok, or an error that names the problem.
@@ -129,13 +129,13 @@ HSSFILTERSCOLLISION_EXPORT std::vector<std::uint8_t> SurfaceVertexMask(
   const std::int64_t* tets, std::int64_t numberOfTets, std::int64_t numberOfPoints);
 
 /// Signed volume (times 6) of tet (a, b, c, d).
-HSSFILTERSCOLLISION_EXPORT double TetVolume6(const double* a, const double* b, const double* c,
-  const double* d);
+HSSFILTERSCOLLISION_EXPORT double TetVolume6(
+  const double* a, const double* b, const double* c, const double* d);
 
 /// True when a tet's volume is zero relative to its size: |6V| <= 1e-12 * L^3
 /// with L its longest edge (scale-aware).
-HSSFILTERSCOLLISION_EXPORT bool IsDegenerateTet(const double* a, const double* b, const double* c,
-  const double* d);
+HSSFILTERSCOLLISION_EXPORT bool IsDegenerateTet(
+  const double* a, const double* b, const double* c, const double* d);
 } // namespace hss::collision
 
 #endif

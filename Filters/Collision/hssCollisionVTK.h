@@ -32,8 +32,8 @@ struct GridObject
 /// for non-tetrahedral cells (types and counts) or non-finite points. When
 /// `surfaceOnly`, the view's QueryMask marks the boundary vertices. The view
 /// points into `grid` when it can: keep the grid alive and unchanged.
-HSSFILTERSCOLLISION_EXPORT bool ExtractGridObject(vtkUnstructuredGrid* grid, bool surfaceOnly,
-  GridObject& out, std::string& error);
+HSSFILTERSCOLLISION_EXPORT bool ExtractGridObject(
+  vtkUnstructuredGrid* grid, bool surfaceOnly, GridObject& out, std::string& error);
 } // namespace hss::collision
 
 #endif

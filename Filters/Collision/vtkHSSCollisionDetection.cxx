@@ -4,6 +4,7 @@
 #include "hssCollisionVTK.h"
 
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkIdTypeArray.h>
@@ -13,7 +14,6 @@
 #include <vtkMultiBlockDataSet.h>
 #include <vtkObjectFactory.h>
 #include <vtkPointData.h>
-#include <vtkCellData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
@@ -190,7 +190,7 @@ int vtkHSSCollisionDetection::RequestUpdateExtent(
 
 namespace
 {
-template <typename A>
+template<typename A>
 vtkSmartPointer<A> NamedArray(const char* name, int comps, vtkIdType n)
 {
   auto a = vtkSmartPointer<A>::New();

@@ -1,0 +1,418 @@
+// The collision kernel against brute force on randomised scenes, the face
+// rule on exact ties, the pair mask, re-hash skipping and bad input.
+#include "hssCollisionKernel.h"
+#include "hssTestMeshes.h"
+
+#include <vtkSMPTools.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <random>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+namespace
+{
+using namespace hss::collision;
+using hss::test::Mesh;
+
+int Failures = 0;
+#define CHECK(cond, what)                                                                          \
+  do                                                                                               \
+  {                                                                                                \
+    if (!(cond))                                                                                   \
+    {                                                                                              \
+      std::cerr << "FAILED: " << what << " (" #cond ") at line " << __LINE__ << "\n";              \
+      ++Failures;                                                                                  \
+    }                                                                                              \
+  } while (0)
+
+using Key = std::tuple<int, std::int64_t, int, std::int64_t>;
+
+std::vector<Object> Views(const std::vector<Mesh>& meshes)
+{
+  std::vector<Object> v;
+  for (const auto& m : meshes)
+  {
+    Object o;
+    o.Points = m.Points.data();
+    o.NumberOfPoints = m.NumberOfPoints();
+    o.Tets = m.Tets.data();
+    o.NumberOfTets = m.NumberOfTets();
+    v.push_back(o);
+  }
+  return v;
+}
+
+std::vector<Key> Run(const std::vector<Object>& objects, Settings s, Statistics* stats = nullptr)
+{
+  Detector d;
+  d.SetSettings(s);
+  std::vector<Contact> c;
+  const Status st = d.Detect(objects, c);
+  if (!st.Ok)
+  {
+    std::cerr << "FAILED: detection error: " << st.Message << "\n";
+    ++Failures;
+  }
+  if (stats)
+  {
+    *stats = d.GetStatistics();
+  }
+  std::vector<Key> keys;
+  for (const auto& x : c)
+  {
+    keys.emplace_back(x.VertexObject, x.VertexId, x.TetObject, x.TetId);
+    const double sum = x.Barycentric[0] + x.Barycentric[1] + x.Barycentric[2] + x.Barycentric[3];
+    if (std::abs(sum - 1.0) > 1e-9 || *std::min_element(x.Barycentric, x.Barycentric + 4) < -1e-12)
+    {
+      std::cerr << "FAILED: barycentric weights off (sum " << sum << ")\n";
+      ++Failures;
+    }
+  }
+  return keys;
+}
+
+/// Compares a method's contacts with brute force: missed, extra, duplicates.
+void Compare(const std::vector<Key>& ref, const std::vector<Key>& got, const std::string& what)
+{
+  std::set<Key> r(ref.begin(), ref.end());
+  std::set<Key> g(got.begin(), got.end());
+  CHECK(r.size() == ref.size(), what << ": brute force reported duplicates");
+  CHECK(g.size() == got.size(), what << ": " << got.size() - g.size() << " duplicate contacts");
+  std::vector<Key> missed;
+  std::vector<Key> extra;
+  std::set_difference(r.begin(), r.end(), g.begin(), g.end(), std::back_inserter(missed));
+  std::set_difference(g.begin(), g.end(), r.begin(), r.end(), std::back_inserter(extra));
+  CHECK(missed.empty(), what << ": missed " << missed.size() << " of " << ref.size());
+  CHECK(extra.empty(), what << ": " << extra.size() << " extra contacts");
+  CHECK(std::is_sorted(got.begin(), got.end()), what << ": contacts not sorted");
+}
+
+void CheckAllMethods(
+  const std::vector<Mesh>& meshes, bool self, const std::string& what, std::int64_t minContacts = 1)
+{
+  const auto objects = Views(meshes);
+  Settings s;
+  s.SelfCollision = self;
+  s.Algorithm = Method::BruteForce;
+  s.Threaded = false;
+  const auto ref = Run(objects, s);
+  CHECK(static_cast<std::int64_t>(ref.size()) >= minContacts,
+    what << ": scene has only " << ref.size() << " contacts");
+  for (bool threaded : { false, true })
+  {
+    s.Threaded = threaded;
+    const std::string t = threaded ? " threaded" : " serial";
+    s.Algorithm = Method::Hierarchical;
+    Compare(ref, Run(objects, s), what + ": hierarchical" + t);
+    s.Algorithm = Method::Uniform;
+    s.CellSize = 0;
+    Compare(ref, Run(objects, s), what + ": uniform" + t);
+  }
+  // Uniform at several cell sizes, hierarchical with a tiny table (forces
+  // many hash collisions).
+  Statistics st;
+  s.Algorithm = Method::Uniform;
+  Run(objects, s, &st);
+  for (double f : { 0.3, 2.0, 5.0 })
+  {
+    s.CellSize = st.CellSize * f;
+    std::ostringstream name;
+    name << what << ": uniform x" << f;
+    Compare(ref, Run(objects, s), name.str());
+  }
+  s.Algorithm = Method::Hierarchical;
+  s.CellSize = 0;
+  s.TableSize = 7;
+  Compare(ref, Run(objects, s), what + ": hierarchical, table size 7");
+}
+
+void RandomScenes()
+{
+  std::mt19937_64 rng(12345);
+  std::uniform_int_distribution<int> res(2, 5);
+  std::uniform_real_distribution<double> unit(0.5, 1.5);
+  for (double scale : { 1e-6, 1e-3, 1.0, 1e3, 1e6 })
+  {
+    for (int trial = 0; trial < 3; ++trial)
+    {
+      std::vector<Mesh> meshes;
+      for (int o = 0; o < 4; ++o)
+      {
+        Mesh m = hss::test::CubeMesh(res(rng), unit(rng));
+        hss::test::RandomRigid(m, rng, scale, 0.6 * scale);
+        if (o == 3)
+        {
+          hss::test::Invert(m);
+        }
+        meshes.push_back(std::move(m));
+      }
+      std::ostringstream what;
+      what << "random scene, scale " << scale << ", trial " << trial;
+      CheckAllMethods(meshes, false, what.str());
+      CheckAllMethods(meshes, true, what.str() + ", self");
+    }
+  }
+}
+
+void ManySmallAgainstOneBig()
+{
+  std::mt19937_64 rng(7);
+  std::vector<Mesh> meshes;
+  meshes.push_back(hss::test::CubeMesh(6, 10.0));
+  for (int i = 0; i < 40; ++i)
+  {
+    Mesh m = hss::test::CubeMesh(2, 0.2);
+    hss::test::RandomRigid(m, rng, 1.0, 5.0);
+    for (size_t k = 0; k < m.Points.size(); ++k)
+    {
+      m.Points[k] += 5.0;
+    }
+    meshes.push_back(std::move(m));
+  }
+  CheckAllMethods(meshes, false, "many small objects in one big one", 100);
+}
+
+/// Points exactly on the shared faces, edges and vertices of a cube mesh
+/// (dyadic coordinates: the plane tests are exact zeros) are inside exactly
+/// one tet.
+void FaceTies()
+{
+  Mesh big = hss::test::CubeMesh(5, 4.0); // unit cells, integer vertices
+  Mesh probe;
+  std::mt19937_64 rng(99);
+  std::uniform_int_distribution<int> q(1, 4 * 16 - 1); // sixteenths inside (0, 4)
+  for (int i = 0; i < 3000; ++i)
+  {
+    double p[3] = { q(rng) / 16.0, q(rng) / 16.0, q(rng) / 16.0 };
+    // Put every other point on a grid plane, some on a diagonal plane.
+    if (i % 2 == 0)
+    {
+      p[i % 3] = std::floor(p[i % 3]);
+      if (p[i % 3] == 0)
+      {
+        p[i % 3] = 1;
+      }
+    }
+    if (i % 5 == 0)
+    {
+      p[1] = p[0]; // on the x = y diagonal planes of the 6-tet split
+    }
+    if (i % 7 == 0)
+    {
+      p[0] = std::max(1.0, std::floor(p[0])); // with the above: on edges
+      p[2] = std::max(1.0, std::floor(p[2]));
+    }
+    if (i % 11 == 0)
+    {
+      p[0] = 1 + i % 3; // exactly on interior mesh vertices
+      p[1] = 1 + (i / 3) % 3;
+      p[2] = 1 + (i / 9) % 3;
+    }
+    probe.Points.insert(probe.Points.end(), p, p + 3);
+  }
+  // The probe object has points only; give it one far-away tet so it is valid.
+  probe.Points.insert(
+    probe.Points.end(), { 100, 100, 100, 101, 100, 100, 100, 101, 100, 100, 100, 101 });
+  const std::int64_t base = probe.NumberOfPoints() - 4;
+  probe.Tets = { base, base + 1, base + 2, base + 3 };
+  const std::vector<Mesh> meshes = { big, probe };
+  const auto objects = Views(meshes);
+  for (Method m : { Method::BruteForce, Method::Hierarchical, Method::Uniform })
+  {
+    Settings s;
+    s.Algorithm = m;
+    const auto keys = Run(objects, s);
+    std::vector<int> count(static_cast<size_t>(probe.NumberOfPoints()), 0);
+    for (const auto& k : keys)
+    {
+      if (std::get<0>(k) == 1)
+      {
+        ++count[static_cast<size_t>(std::get<1>(k))];
+      }
+    }
+    int wrong = 0;
+    for (std::int64_t v = 0; v < base; ++v)
+    {
+      wrong += count[static_cast<size_t>(v)] != 1;
+    }
+    CHECK(wrong == 0,
+      MethodName(m) << ": " << wrong << " of " << base
+                    << " points on faces not in exactly one tet");
+  }
+  // The same with the big mesh inverted.
+  Mesh inv = big;
+  hss::test::Invert(inv);
+  const std::vector<Mesh> invMeshes = { inv, probe };
+  const auto keys = Run(Views(invMeshes), Settings());
+  CHECK(static_cast<std::int64_t>(keys.size()) >= base, "inverted mesh: points lost on faces");
+}
+
+void PairMaskAndRehash()
+{
+  std::mt19937_64 rng(3);
+  std::vector<Mesh> meshes;
+  for (int o = 0; o < 3; ++o)
+  {
+    Mesh m = hss::test::CubeMesh(4, 1.0);
+    hss::test::RandomRigid(m, rng, 1.0, 0.1);
+    meshes.push_back(std::move(m));
+  }
+  meshes[2] = meshes[0];
+  for (size_t k = 0; k < meshes[2].Points.size(); k += 3)
+  {
+    meshes[2].Points[k] += 0.31;
+  }
+  auto objects = Views(meshes);
+  for (size_t i = 0; i < objects.size(); ++i)
+  {
+    objects[i].Version = 100 + i;
+  }
+  Detector d;
+  std::vector<Contact> all;
+  CHECK(d.Detect(objects, all).Ok, "detect");
+  CHECK(d.GetStatistics().RehashedObjects == 3, "first step hashes all objects");
+  d.SetPairEnabled(0, 1, false);
+  d.SetPairEnabled(1, 2, false);
+  std::vector<Contact> some;
+  CHECK(d.Detect(objects, some).Ok, "detect");
+  CHECK(d.GetStatistics().RehashedObjects == 0, "unchanged objects are not re-hashed");
+  bool onlyPair02 = true;
+  std::size_t expected = 0;
+  for (const auto& c : all)
+  {
+    const int a = std::min(c.VertexObject, c.TetObject);
+    const int b = std::max(c.VertexObject, c.TetObject);
+    expected += (a == 0 && b == 2);
+  }
+  for (const auto& c : some)
+  {
+    onlyPair02 &=
+      std::min(c.VertexObject, c.TetObject) == 0 && std::max(c.VertexObject, c.TetObject) == 2;
+  }
+  CHECK(onlyPair02, "pair mask leaves only pair 0-2");
+  CHECK(some.size() == expected && expected > 0,
+    "pair mask keeps all of pair 0-2's contacts: " << some.size() << " vs " << expected);
+  // Move object 1: only it is re-hashed.
+  for (auto& x : meshes[1].Points)
+  {
+    x += 0.01;
+  }
+  objects[1].Version = 999;
+  CHECK(d.Detect(objects, some).Ok, "detect");
+  CHECK(d.GetStatistics().RehashedObjects == 1, "only the moved object is re-hashed");
+}
+
+void SurfaceOnlyMisses()
+{
+  // A big cube fully inside a bigger one: interior vertices are missed when
+  // only surface vertices are queried.
+  Mesh outer = hss::test::CubeMesh(3, 10.0);
+  Mesh inner = hss::test::CubeMesh(5, 2.0);
+  for (auto& x : inner.Points)
+  {
+    x += 4.1;
+  }
+  const std::vector<Mesh> meshes = { outer, inner };
+  auto objects = Views(meshes);
+  const auto full = Run(objects, Settings());
+  const auto mask =
+    SurfaceVertexMask(inner.Tets.data(), inner.NumberOfTets(), inner.NumberOfPoints());
+  std::int64_t surface = 0;
+  for (auto m : mask)
+  {
+    surface += m;
+  }
+  CHECK(surface == 125 - 27, "surface vertices of a 5^3 cube: got " << surface);
+  objects[1].QueryMask = mask.data();
+  const auto partial = Run(objects, Settings());
+  CHECK(partial.size() < full.size(), "surface-only queries miss interior vertices");
+  // Vertex range restriction (distributed runs): union of pieces = whole.
+  objects[1].QueryMask = nullptr;
+  std::vector<Key> joined;
+  for (int piece = 0; piece < 3; ++piece)
+  {
+    auto o = objects;
+    for (auto& x : o)
+    {
+      x.QueryBegin = x.NumberOfPoints * piece / 3;
+      x.QueryEnd = x.NumberOfPoints * (piece + 1) / 3;
+    }
+    const auto part = Run(o, Settings());
+    joined.insert(joined.end(), part.begin(), part.end());
+  }
+  std::sort(joined.begin(), joined.end());
+  Compare(full, joined, "three vertex pieces joined");
+}
+
+void BadInput()
+{
+  Mesh m = hss::test::CubeMesh(3, 1.0);
+  Mesh nan = m;
+  nan.Points[5] = std::nan("");
+  Detector d;
+  std::vector<Contact> c;
+  Status st = d.Detect(Views({ m, nan }), c);
+  CHECK(
+    !st.Ok && st.Message.find("NaN") != std::string::npos, "NaN point is an error: " << st.Message);
+  Mesh bad = m;
+  bad.Tets[7] = 1000;
+  st = d.Detect(Views({ m, bad }), c);
+  CHECK(!st.Ok && st.Message.find("point") != std::string::npos, "bad tet index is an error");
+  // Zero-volume tets are skipped and counted.
+  Mesh flat = m;
+  flat.Points.insert(
+    flat.Points.end(), { 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.6, 0.5, 0.5, 0.7, 0.5, 0.5 });
+  const std::int64_t b = flat.NumberOfPoints() - 4;
+  flat.Tets.insert(flat.Tets.end(), { b, b + 1, b + 2, b + 3 });
+  st = d.Detect(Views({ m, flat }), c);
+  CHECK(st.Ok && d.GetStatistics().DegenerateTets == 1, "one zero-volume tet skipped");
+  // Empty objects give no contacts and no error.
+  st = d.Detect(Views({ Mesh(), m }), c);
+  CHECK(st.Ok && c.empty(), "empty object");
+  st = d.Detect({}, c);
+  CHECK(st.Ok && c.empty(), "no objects");
+  // A cell size far too small for the scene: a clear error, not wrong cells.
+  Settings s;
+  s.Algorithm = Method::Uniform;
+  s.CellSize = 1e-9;
+  d.SetSettings(s);
+  st = d.Detect(Views({ m, m }), c);
+  CHECK(!st.Ok && st.Message.find("cell size") != std::string::npos,
+    "uniform cell size too small is an error: " << st.Message);
+  // Micrometre tets a thousand kilometres from the origin.
+  std::mt19937_64 rng(5);
+  std::vector<Mesh> far;
+  for (int i = 0; i < 3; ++i)
+  {
+    Mesh f = hss::test::CubeMesh(3, 1e-6);
+    hss::test::RandomRigid(f, rng, 1.0, 3e-7);
+    for (auto& x : f.Points)
+    {
+      x += 1e6;
+    }
+    far.push_back(std::move(f));
+  }
+  CheckAllMethods(far, false, "1e-6 m tets at 1e6 m");
+}
+} // namespace
+
+int TestHSSCollisionKernel(int, char*[])
+{
+  vtkSMPTools::Initialize(2);
+  RandomScenes();
+  ManySmallAgainstOneBig();
+  FaceTies();
+  PairMaskAndRehash();
+  SurfaceOnlyMisses();
+  BadInput();
+  if (Failures)
+  {
+    std::cerr << Failures << " check(s) failed\n";
+    return EXIT_FAILURE;
+  }
+  return EXIT_SUCCESS;
+}
