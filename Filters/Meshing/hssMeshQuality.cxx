@@ -57,6 +57,12 @@ double SignedTetVolume(const double a[3], const double b[3], const double c[3], 
   return Dot(n, w) / 6.0;
 }
 
+bool IsDegenerateTet(const double a[3], const double b[3], const double c[3], const double d[3])
+{
+  const double* p[4] = { a, b, c, d };
+  return IsDegenerate(6.0 * SignedTetVolume(a, b, c, d), p);
+}
+
 bool TetDihedralAngles(
   const double a[3], const double b[3], const double c[3], const double d[3], double angles[6])
 {

@@ -36,6 +36,10 @@ struct TetQuality
 HSSFILTERSMESHING_EXPORT double SignedTetVolume(
   const double a[3], const double b[3], const double c[3], const double d[3]);
 
+/// True when |6V| <= 1e-12 L^3 (L the longest edge): a zero-volume tet.
+HSSFILTERSMESHING_EXPORT bool IsDegenerateTet(
+  const double a[3], const double b[3], const double c[3], const double d[3]);
+
 /// The six dihedral angles (degrees) of the tet (a, b, c, d), at the edges
 /// ab, ac, ad, bc, bd, cd. Returns false for a degenerate tet.
 HSSFILTERSMESHING_EXPORT bool TetDihedralAngles(

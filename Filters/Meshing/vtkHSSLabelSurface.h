@@ -14,8 +14,8 @@
 //   mesher->SetInputConnection(surface->GetOutputPort());
 //
 // Steps: discrete flying edges on the label, windowed sinc smoothing,
-// quadric decimation to the target point count (repeated while far above
-// it), largest connected component, clean, triangles only, consistent
+// quadric decimation to the target point count (in steps that keep the
+// surface closed and manifold), largest connected component, clean, triangles only, consistent
 // outward normals. Errors (label absent, surface not closed) are reported
 // with vtkErrorMacro and leave the output empty.
 #ifndef vtkHSSLabelSurface_h
@@ -60,6 +60,8 @@ public:
 
   /// Number of boundary edges of the last output (0 when closed).
   vtkGetMacro(NumberOfBoundaryEdges, vtkIdType);
+  /// Number of non-manifold edges of the last output (0 when manifold).
+  vtkGetMacro(NumberOfNonManifoldEdges, vtkIdType);
 
 protected:
   vtkHSSLabelSurface();
@@ -75,6 +77,7 @@ protected:
   bool LargestComponentOnly = true;
   double Scale = 1.0;
   vtkIdType NumberOfBoundaryEdges = 0;
+  vtkIdType NumberOfNonManifoldEdges = 0;
 
 private:
   vtkHSSLabelSurface(const vtkHSSLabelSurface&) = delete;

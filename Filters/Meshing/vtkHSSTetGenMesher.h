@@ -72,6 +72,15 @@ public:
   vtkGetMacro(UseSubprocess, bool);
   vtkBooleanMacro(UseSubprocess, bool);
 
+  /// Seconds the TetGen process may run before it is stopped (an error);
+  /// <= 0 means no limit. Only with UseSubprocess. Default 600.
+  vtkSetMacro(TimeLimit, double);
+  vtkGetMacro(TimeLimit, double);
+
+  /// The volume bound the switches use: the smaller of MaxTetVolume and the
+  /// TargetEdgeLength bound (0 = none).
+  double GetEffectiveMaxTetVolume() const;
+
   /// The TetGen switches the last update used, e.g. "pq2.000000a0.1Q".
   const char* GetSwitches() const { return this->Switches.c_str(); }
 
@@ -97,6 +106,10 @@ protected:
   bool PreserveSurface = false;
   bool CheckSelfIntersections = true;
   bool UseSubprocess = true;
+  double TimeLimit = 600.0;
+
+  std::string BuildSwitches() const;
+  int Fail(const std::string& message); ///< reports, keeps the message, returns 0
 
   std::string Switches;
   std::string ErrorMessage;

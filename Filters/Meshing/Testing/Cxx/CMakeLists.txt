@@ -1,1 +1,28 @@
-# C++ tests of HSS::FiltersMeshing (added with the behaviours).
+# The real CT label image (libcgal-demo's data.tar.gz) is extracted at test
+# time into the build tree; the other tests write or build their inputs.
+set(hss_cgal_data "/usr/share/doc/libcgal-dev/data.tar.gz")
+set(hss_liver_dir "${CMAKE_CURRENT_BINARY_DIR}/cgal")
+set(TestHSSLiverMesh_ARGS --liver "${hss_liver_dir}/data/images/liver.inr.gz")
+
+vtk_add_test_cxx(hssFiltersMeshingCxxTests tests
+  NO_DATA NO_VALID
+  TestHSSINRReader.cxx
+  TestHSSMeshQuality.cxx
+  TestHSSTetGenMesher.cxx
+  TestHSSLabelSurface.cxx
+  TestHSSLiverMesh.cxx)
+vtk_test_cxx_executable(hssFiltersMeshingCxxTests tests)
+
+file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/extract-liver.cmake"
+"file(MAKE_DIRECTORY \"${hss_liver_dir}\")
+execute_process(COMMAND tar -xzf \"${hss_cgal_data}\" -C \"${hss_liver_dir}\" data/images/liver.inr.gz
+  RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR \"cannot extract liver.inr.gz from ${hss_cgal_data} (install libcgal-demo)\")
+endif()
+")
+add_test(NAME hssFiltersMeshing.ExtractLiver
+  COMMAND ${CMAKE_COMMAND} -P "${CMAKE_CURRENT_BINARY_DIR}/extract-liver.cmake")
+set_tests_properties(hssFiltersMeshing.ExtractLiver PROPERTIES FIXTURES_SETUP HSSLiverImage)
+set_tests_properties("HSS::FiltersMeshingCxx-TestHSSLiverMesh" PROPERTIES
+  FIXTURES_REQUIRED HSSLiverImage)

@@ -1,0 +1,251 @@
+// vtkHSSINRReader on small synthetic INRIA files: values, spacing, byte
+// order, multi-block headers, gzip; errors on truncated and malformed files.
+#include "hssMeshingTestUtil.h"
+#include "vtkHSSINRReader.h"
+
+#include "vtkDataArray.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkSmartPointer.h"
+#include "vtk_zlib.h"
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+using hss::meshing::test::Errors;
+
+/// A header of `blocks` * 256 bytes with the given KEY=VALUE lines.
+std::string Header(const std::string& fields, int blocks = 1)
+{
+  std::string h = "#INRIMAGE-4#{\n" + fields;
+  const std::string end = "##}\n";
+  h.append(static_cast<size_t>(blocks) * 256 - h.size() - end.size(), '\n');
+  return h + end;
+}
+
+void WriteFile(const std::string& path, const std::string& bytes)
+{
+  std::ofstream f(path, std::ios::binary);
+  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+void WriteGz(const std::string& path, const std::string& bytes)
+{
+  gzFile f = gzopen(path.c_str(), "wb");
+  gzwrite(f, bytes.data(), static_cast<unsigned>(bytes.size()));
+  gzclose(f);
+}
+
+/// 5 x 4 x 3 voxels with value x + 10 y + 100 z, as 16-bit big-endian.
+std::string BigEndianShorts()
+{
+  std::string v;
+  for (int z = 0; z < 3; ++z)
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 5; ++x)
+      {
+        const std::uint16_t s = static_cast<std::uint16_t>(x + 10 * y + 100 * z);
+        v.push_back(static_cast<char>(s >> 8));
+        v.push_back(static_cast<char>(s & 0xff));
+      }
+  return v;
+}
+
+/// Reads `path` expecting success; null (and a message) on any error.
+vtkSmartPointer<vtkHSSINRReader> ReadOk(const std::string& path)
+{
+  auto r = vtkSmartPointer<vtkHSSINRReader>::New();
+  Errors e(r);
+  r->SetFileName(path.c_str());
+  r->Update();
+  if (e.Any())
+  {
+    std::cerr << path << ": unexpected failure: " << e.Message() << "\n";
+    return nullptr;
+  }
+  return r;
+}
+
+/// Reads `path`; returns the error message ("" if none).
+std::string ReadExpectingError(const std::string& path)
+{
+  vtkNew<vtkHSSINRReader> r;
+  Errors e(r);
+  r->SetFileName(path.c_str());
+  r->Update();
+  if (!e.Any())
+  {
+    return "";
+  }
+  if (r->GetOutput()->GetNumberOfPoints() != 0)
+  {
+    return "(output not empty after an error)";
+  }
+  return e.Message().empty() ? "(executive error only)" : e.Message();
+}
+
+bool Contains(const std::string& s, const std::string& part)
+{
+  if (s.find(part) == std::string::npos)
+  {
+    std::cerr << "message \"" << s << "\" does not name \"" << part << "\"\n";
+    return false;
+  }
+  return true;
+}
+}
+
+int TestHSSINRReader(int argc, char* argv[])
+{
+  std::string dir = hss::meshing::test::Arg(argc, argv, "-T");
+  HSS_CHECK(!dir.empty());
+  dir += "/TestHSSINRReader_";
+
+  const std::string fields16 =
+    "XDIM=5\nYDIM=4\nZDIM=3\nVDIM=1\nTYPE=unsigned fixed\nPIXSIZE=16 bits\nSCALE=2**0\n"
+    "CPU=sun\nVX=0.5\nVY=0.25\nVZ=2\n";
+
+  // 1. Big-endian 16-bit voxels, plain file.
+  {
+    const std::string path = dir + "u16.inr";
+    WriteFile(path, Header(fields16) + BigEndianShorts());
+    HSS_CHECK(vtkHSSINRReader::CanReadFile(path.c_str()) == 1);
+    vtkSmartPointer<vtkHSSINRReader> r = ReadOk(path);
+    HSS_CHECK(r != nullptr);
+    vtkImageData* im = r->GetOutput();
+    int dims[3];
+    im->GetDimensions(dims);
+    HSS_CHECK(dims[0] == 5 && dims[1] == 4 && dims[2] == 3);
+    double sp[3];
+    im->GetSpacing(sp);
+    HSS_CHECK(sp[0] == 0.5 && sp[1] == 0.25 && sp[2] == 2.0);
+    HSS_CHECK(im->GetScalarType() == VTK_UNSIGNED_SHORT);
+    HSS_CHECK(r->GetHeaderSize() == 256);
+    for (int z = 0; z < 3; ++z)
+      for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 5; ++x)
+        {
+          HSS_CHECK(im->GetScalarComponentAsDouble(x, y, z, 0) == x + 10 * y + 100 * z);
+        }
+  }
+
+  // 2. The same, gzip-compressed.
+  {
+    const std::string path = dir + "u16.inr.gz";
+    WriteGz(path, Header(fields16) + BigEndianShorts());
+    HSS_CHECK(vtkHSSINRReader::CanReadFile(path.c_str()) == 1);
+    vtkSmartPointer<vtkHSSINRReader> r = ReadOk(path);
+    HSS_CHECK(r != nullptr);
+    HSS_CHECK(r->GetOutput()->GetScalarComponentAsDouble(4, 3, 2, 0) == 234.0);
+  }
+
+  // 3. Little-endian float with two components and a 512-byte header.
+  {
+    const std::string path = dir + "f32.inr";
+    std::string voxels;
+    for (int i = 0; i < 2 * 3 * 1 * 2; ++i)
+    {
+      const float f = 0.5f * static_cast<float>(i) - 1.0f;
+      char b[4];
+      std::memcpy(b, &f, 4); // this machine is little-endian, like CPU=pc
+      voxels.append(b, 4);
+    }
+    WriteFile(path,
+      Header("XDIM=2\nYDIM=3\nZDIM=1\nVDIM=2\nTYPE=float\nPIXSIZE=32 bits\nCPU=pc\n"
+             "VX=1.5\nVY=1.5\nVZ=3\n#a comment\n",
+        2) +
+        voxels);
+    vtkSmartPointer<vtkHSSINRReader> r = ReadOk(path);
+    HSS_CHECK(r != nullptr);
+    vtkImageData* im = r->GetOutput();
+    HSS_CHECK(r->GetHeaderSize() == 512);
+    HSS_CHECK(im->GetScalarType() == VTK_FLOAT);
+    HSS_CHECK(im->GetNumberOfScalarComponents() == 2);
+    HSS_CHECK(im->GetSpacing()[2] == 3.0);
+    // voxel (1, 2, 0) is voxel 5: components 10 and 11.
+    HSS_CHECK(im->GetScalarComponentAsDouble(1, 2, 0, 0) == 4.0);
+    HSS_CHECK(im->GetScalarComponentAsDouble(1, 2, 0, 1) == 4.5);
+  }
+
+  // 4. Signed 8-bit.
+  {
+    const std::string path = dir + "s8.inr";
+    WriteFile(path,
+      Header("XDIM=2\nYDIM=1\nZDIM=1\nTYPE=signed fixed\nPIXSIZE=8 bits\nCPU=decm\n") +
+        std::string("\xfe\x07", 2));
+    vtkSmartPointer<vtkHSSINRReader> r = ReadOk(path);
+    HSS_CHECK(r != nullptr);
+    HSS_CHECK(r->GetOutput()->GetScalarType() == VTK_SIGNED_CHAR);
+    HSS_CHECK(r->GetOutput()->GetScalarComponentAsDouble(0, 0, 0, 0) == -2.0);
+    HSS_CHECK(r->GetOutput()->GetScalarComponentAsDouble(1, 0, 0, 0) == 7.0);
+    HSS_CHECK(r->GetOutput()->GetSpacing()[0] == 1.0); // VX absent: 1
+  }
+
+  // 5. Truncated voxels (plain and gzip): the error gives both sizes.
+  {
+    const std::string voxels = BigEndianShorts().substr(0, 50);
+    WriteFile(dir + "trunc.inr", Header(fields16) + voxels);
+    WriteGz(dir + "trunc.inr.gz", Header(fields16) + voxels);
+    for (const char* name : { "trunc.inr", "trunc.inr.gz" })
+    {
+      const std::string msg = ReadExpectingError(dir + name);
+      HSS_CHECK(Contains(msg, "truncated: expected 120 bytes of voxels, found 50"));
+    }
+  }
+
+  // 6. Malformed headers.
+  {
+    struct Case
+    {
+      const char* Name;
+      std::string Bytes;
+      const char* Expect;
+    };
+    std::string noEnd = "#INRIMAGE-4#{\nXDIM=2\nYDIM=1\nZDIM=1\n";
+    noEnd.append(512 - noEnd.size(), '\n');
+    const Case cases[] = {
+      { "magic.inr", std::string("P5\n2 2\n255\n") + std::string(300, 'x'), "not an INRIA image" },
+      { "shorthdr.inr", "#INRIMAGE-4#{\nXDIM=2\n", "truncated header" },
+      { "noend.inr", noEnd, "no \"##}\" end marker" },
+      { "type.inr", Header("XDIM=2\nYDIM=1\nZDIM=1\nTYPE=complex\nPIXSIZE=8 bits\n") + "ab",
+        "unknown TYPE=complex" },
+      { "nox.inr", Header("YDIM=1\nZDIM=1\nTYPE=float\nPIXSIZE=32 bits\n") + "abcd",
+        "XDIM is missing" },
+      { "negdim.inr", Header("XDIM=-4\nYDIM=1\nZDIM=1\nTYPE=float\n") + "abcd", "XDIM=-4" },
+      { "bits.inr", Header("XDIM=1\nYDIM=1\nZDIM=1\nTYPE=float\nPIXSIZE=16 bits\n") + "ab",
+        "PIXSIZE=16 bits is not supported" },
+      { "cpu.inr", Header("XDIM=1\nYDIM=1\nZDIM=1\nTYPE=float\nCPU=vax\n") + "abcd",
+        "unknown CPU=vax" },
+      { "vx.inr", Header("XDIM=1\nYDIM=1\nZDIM=1\nTYPE=float\nVX=abc\n") + "abcd",
+        "VX=abc is not a positive voxel size" },
+      { "line.inr", Header("XDIM=1\nYDIM 1\n") + "abcd", "expected KEY=VALUE" },
+    };
+    for (const Case& c : cases)
+    {
+      WriteFile(dir + c.Name, c.Bytes);
+      const std::string msg = ReadExpectingError(dir + c.Name);
+      std::cout << c.Name << ": " << msg << "\n";
+      HSS_CHECK(Contains(msg, c.Expect));
+    }
+    HSS_CHECK(vtkHSSINRReader::CanReadFile((dir + "magic.inr").c_str()) == 0);
+  }
+
+  // 7. Missing file and no file name.
+  {
+    HSS_CHECK(vtkHSSINRReader::CanReadFile((dir + "absent.inr").c_str()) == 0);
+    HSS_CHECK(Contains(ReadExpectingError(dir + "absent.inr"), "cannot open"));
+    vtkNew<vtkHSSINRReader> r;
+    Errors e(r);
+    r->Update();
+    HSS_CHECK(e.Any() && Contains(e.Message(), "no file name set"));
+  }
+  return EXIT_SUCCESS;
+}

@@ -1,0 +1,276 @@
+// vtkHSSTetGenMesher: a closed sphere gives positive, non-degenerate tets
+// filling the sphere; open, non-manifold, non-triangle, NaN and
+// self-intersecting surfaces give errors naming the problem; a TetGen crash
+// is contained; the output is deterministic.
+#include "hssMeshingTestUtil.h"
+#include "vtkHSSTetGenMesher.h"
+#include "vtkHSSTetQuality.h"
+
+#include "vtkAppendPolyData.h"
+#include "vtkCellArray.h"
+#include "vtkCellArrayIterator.h"
+#include "vtkCellTypes.h"
+#include "vtkDataArray.h"
+#include "vtkMassProperties.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSphereSource.h"
+#include "vtkTriangleFilter.h"
+#include "vtkUnstructuredGrid.h"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace
+{
+using hss::meshing::test::Errors;
+
+vtkSmartPointer<vtkPolyData> Sphere(double cx, double radius, int res)
+{
+  vtkNew<vtkSphereSource> s;
+  s->SetCenter(cx, 0.0, 0.0);
+  s->SetRadius(radius);
+  s->SetThetaResolution(res);
+  s->SetPhiResolution(res);
+  vtkNew<vtkTriangleFilter> tri;
+  tri->SetInputConnection(s->GetOutputPort());
+  tri->Update();
+  return tri->GetOutput();
+}
+
+/// A copy of `in` without its first polygon, with an extra polygon, or both.
+vtkSmartPointer<vtkPolyData> Edit(
+  vtkPolyData* in, bool dropFirst, const vtkIdType* extra, vtkIdType nExtra)
+{
+  auto out = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPoints> pts;
+  pts->DeepCopy(in->GetPoints());
+  out->SetPoints(pts);
+  vtkNew<vtkCellArray> polys;
+  auto it = vtk::TakeSmartPointer(in->GetPolys()->NewIterator());
+  for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell())
+  {
+    if (dropFirst && it->GetCurrentCellId() == 0)
+    {
+      continue;
+    }
+    polys->InsertNextCell(it->GetCurrentCell());
+  }
+  if (extra)
+  {
+    polys->InsertNextCell(nExtra, extra);
+  }
+  out->SetPolys(polys);
+  return out;
+}
+
+/// Runs the mesher on `surface` expecting an error that names `expect`.
+bool ExpectError(vtkHSSTetGenMesher* m, vtkPolyData* surface, const std::string& expect)
+{
+  Errors e(m);
+  m->SetInputData(surface);
+  m->Update();
+  const std::string msg = m->GetErrorMessage();
+  std::cout << "expected failure: " << msg << "\n";
+  if (!e.Any() || msg.find(expect) == std::string::npos ||
+    e.Message().find(expect) == std::string::npos)
+  {
+    std::cerr << "no error naming \"" << expect << "\" (got \"" << msg << "\")\n";
+    return false;
+  }
+  if (m->GetOutput()->GetNumberOfCells() != 0)
+  {
+    std::cerr << "output not empty after an error\n";
+    return false;
+  }
+  return true;
+}
+}
+
+int TestHSSTetGenMesher(int, char*[])
+{
+  vtkSmartPointer<vtkPolyData> sphere = Sphere(0.0, 1.0, 16);
+
+  // 1. Closed sphere.
+  vtkNew<vtkHSSTetGenMesher> mesher;
+  Errors e(mesher);
+  mesher->SetInputData(sphere);
+  mesher->SetRadiusEdgeRatio(1.5);
+  mesher->SetTargetEdgeLength(0.3);
+  mesher->Update();
+  HSS_CHECK(!e.Any());
+  HSS_CHECK(std::string(mesher->GetErrorMessage()).empty());
+  std::cout << "switches " << mesher->GetSwitches() << "\n";
+  HSS_CHECK(std::string(mesher->GetSwitches()).find("pzq1.5a") == 0);
+  HSS_CHECK(std::fabs(mesher->GetEffectiveMaxTetVolume() - 0.027 / (6.0 * std::sqrt(2.0))) < 1e-15);
+  vtkUnstructuredGrid* grid = mesher->GetOutput();
+  const vtkIdType nt = grid->GetNumberOfCells();
+  std::cout << grid->GetNumberOfPoints() << " points, " << nt << " tets\n";
+  HSS_CHECK(nt > 0);
+  vtkNew<vtkCellTypes> types;
+  grid->GetCellTypes(types);
+  HSS_CHECK(types->GetNumberOfTypes() == 1 && types->GetCellType(0) == VTK_TETRA);
+
+  vtkNew<vtkHSSTetQuality> quality;
+  HSS_CHECK(quality->Compute(grid));
+  std::cout << "dihedral " << quality->GetMinDihedralDeg() << " .. " << quality->GetMaxDihedralDeg()
+            << "\n";
+  HSS_CHECK(quality->GetNumberOfTets() == nt);
+  HSS_CHECK(quality->GetInverted() == 0);
+  HSS_CHECK(quality->GetDegenerate() == 0);
+  HSS_CHECK(quality->GetMinVolume() > 0.0);
+  HSS_CHECK(quality->GetMinDihedralDeg() > 1.0 && quality->GetMaxDihedralDeg() < 179.0);
+  // The volume bound holds for every tet.
+  {
+    double vmax = 0.0;
+    for (vtkIdType c = 0; c < nt; ++c)
+    {
+      vtkNew<vtkIdList> ids;
+      grid->GetCellPoints(c, ids);
+      double p[4][3];
+      for (int k = 0; k < 4; ++k)
+      {
+        grid->GetPoint(ids->GetId(k), p[k]);
+      }
+      vmax = std::max(vmax, hss::meshing::SignedTetVolume(p[0], p[1], p[2], p[3]));
+    }
+    HSS_CHECK(vmax <= mesher->GetEffectiveMaxTetVolume() * (1.0 + 1e-9));
+  }
+  // The tets fill the surface exactly: same bounds, same volume.
+  double sb[6], gb[6];
+  sphere->GetBounds(sb);
+  grid->GetBounds(gb);
+  for (int i = 0; i < 6; ++i)
+  {
+    HSS_CHECK(std::fabs(sb[i] - gb[i]) < 1e-9);
+  }
+  vtkNew<vtkMassProperties> mass;
+  mass->SetInputData(sphere);
+  mass->Update();
+  HSS_CHECK(
+    std::fabs(quality->GetTotalVolume() - mass->GetVolume()) < 1e-9 * mass->GetVolume() + 1e-12);
+  // Boundary points are flagged; the sphere's own points are all on it.
+  vtkDataArray* boundary = grid->GetPointData()->GetArray("Boundary");
+  HSS_CHECK(boundary != nullptr);
+  vtkIdType nb = 0;
+  for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i)
+  {
+    nb += boundary->GetTuple1(i) != 0.0 ? 1 : 0;
+  }
+  HSS_CHECK(nb >= sphere->GetNumberOfPoints() && nb < grid->GetNumberOfPoints());
+
+  // 2. Deterministic, in or out of a child process.
+  {
+    vtkNew<vtkHSSTetGenMesher> again;
+    again->SetInputData(sphere);
+    again->SetRadiusEdgeRatio(1.5);
+    again->SetTargetEdgeLength(0.3);
+    again->UseSubprocessOff();
+    again->Update();
+    vtkUnstructuredGrid* g2 = again->GetOutput();
+    HSS_CHECK(g2->GetNumberOfPoints() == grid->GetNumberOfPoints());
+    HSS_CHECK(g2->GetNumberOfCells() == nt);
+    for (vtkIdType i = 0; i < g2->GetNumberOfPoints(); ++i)
+    {
+      double a[3], b[3];
+      grid->GetPoint(i, a);
+      g2->GetPoint(i, b);
+      HSS_CHECK(a[0] == b[0] && a[1] == b[1] && a[2] == b[2]);
+    }
+    for (vtkIdType c = 0; c < nt; ++c)
+    {
+      vtkNew<vtkIdList> a, b;
+      grid->GetCellPoints(c, a);
+      g2->GetCellPoints(c, b);
+      for (int k = 0; k < 4; ++k)
+      {
+        HSS_CHECK(a->GetId(k) == b->GetId(k));
+      }
+    }
+  }
+
+  // 3. Open surface: one triangle removed, three boundary edges.
+  {
+    vtkNew<vtkHSSTetGenMesher> m;
+    HSS_CHECK(ExpectError(m, Edit(sphere, true, nullptr, 0), "open surface: 3 boundary edges"));
+    HSS_CHECK(m->GetNumberOfBoundaryEdges() == 3);
+  }
+  // 4. Non-manifold: a fin triangle on an edge of the sphere.
+  {
+    vtkIdType tri[3];
+    vtkNew<vtkIdList> first;
+    sphere->GetCellPoints(0, first);
+    tri[0] = first->GetId(0);
+    tri[1] = first->GetId(1);
+    vtkNew<vtkPoints> pts;
+    pts->DeepCopy(sphere->GetPoints());
+    tri[2] = pts->InsertNextPoint(3.0, 3.0, 3.0);
+    vtkSmartPointer<vtkPolyData> fin = Edit(sphere, false, tri, 3);
+    fin->SetPoints(pts);
+    vtkNew<vtkHSSTetGenMesher> m;
+    HSS_CHECK(ExpectError(m, fin, "non-manifold surface: 1 non-manifold edges"));
+    HSS_CHECK(m->GetNumberOfNonManifoldEdges() == 1);
+  }
+  // 5. Not triangles only.
+  {
+    vtkNew<vtkPolyData> square;
+    vtkNew<vtkPoints> pts;
+    pts->InsertNextPoint(0, 0, 0);
+    pts->InsertNextPoint(1, 0, 0);
+    pts->InsertNextPoint(1, 1, 0);
+    pts->InsertNextPoint(0, 1, 0);
+    square->SetPoints(pts);
+    vtkNew<vtkCellArray> polys;
+    const vtkIdType q[4] = { 0, 1, 2, 3 };
+    polys->InsertNextCell(4, q);
+    square->SetPolys(polys);
+    vtkNew<vtkHSSTetGenMesher> m;
+    HSS_CHECK(ExpectError(m, square, "not triangles only"));
+  }
+  // 6. NaN coordinates.
+  {
+    vtkSmartPointer<vtkPolyData> bad = Edit(sphere, false, nullptr, 0);
+    bad->GetPoints()->SetPoint(5, std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);
+    vtkNew<vtkHSSTetGenMesher> m;
+    HSS_CHECK(ExpectError(m, bad, "NaN or infinite"));
+  }
+  // 7. Empty input.
+  {
+    vtkNew<vtkPolyData> empty;
+    vtkNew<vtkHSSTetGenMesher> m;
+    HSS_CHECK(ExpectError(m, empty, "empty input"));
+  }
+  // 8. Self-intersecting: two overlapping closed spheres in one polydata.
+  vtkNew<vtkAppendPolyData> two;
+  two->AddInputData(Sphere(0.0, 1.0, 12));
+  two->AddInputData(Sphere(0.8, 1.0, 12));
+  two->Update();
+  {
+    vtkNew<vtkHSSTetGenMesher> m;
+    HSS_CHECK(ExpectError(m, two->GetOutput(), "self-intersecting surface"));
+    HSS_CHECK(m->GetNumberOfIntersectingFaces() > 0);
+  }
+  // 9. The same without the check: TetGen itself fails (it may crash), in
+  //    the child process; this process goes on.
+  {
+    vtkNew<vtkHSSTetGenMesher> m;
+    m->CheckSelfIntersectionsOff();
+    HSS_CHECK(ExpectError(m, two->GetOutput(), "TetGen"));
+  }
+  // 10. A quality bound below 1 is refused before TetGen runs.
+  {
+    vtkNew<vtkHSSTetGenMesher> m;
+    m->SetRadiusEdgeRatio(0.5);
+    HSS_CHECK(ExpectError(m, sphere, "RadiusEdgeRatio"));
+  }
+  // 11. The first filter still works after all that.
+  mesher->SetTargetEdgeLength(0.0);
+  mesher->SetMaxTetVolume(0.05);
+  mesher->Update();
+  HSS_CHECK(!e.Any());
+  HSS_CHECK(mesher->GetOutput()->GetNumberOfCells() > 0);
+  return EXIT_SUCCESS;
+}
