@@ -1,0 +1,34 @@
+# HSS haptic device layer: devices, the haptic loop, hidapi drivers.
+# No VTK, no Qt.
+set(hss_haptic_sources
+  hssHapticDevice.cxx
+  hssHapticLoop.cxx
+  hssHidReports.cxx
+  hssSessionRecorder.cxx)
+if(TARGET PkgConfig::HIDAPI)
+  list(APPEND hss_haptic_sources hssHidDevice.cxx)
+endif()
+add_library(hssHaptic ${hss_haptic_sources})
+target_include_directories(hssHaptic PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_features(hssHaptic PUBLIC cxx_std_17)
+target_link_libraries(hssHaptic PUBLIC Threads::Threads)
+if(TARGET PkgConfig::HIDAPI)
+  target_link_libraries(hssHaptic PUBLIC PkgConfig::HIDAPI)
+  target_compile_definitions(hssHaptic PUBLIC HSS_HAVE_HIDAPI)
+endif()
+target_link_libraries(hssHaptic PUBLIC rt)
+# The response step's force map is the default output filter once it exists.
+if(TARGET hssForceMap)
+  target_link_libraries(hssHaptic PRIVATE hssForceMap)
+  target_compile_definitions(hssHaptic PRIVATE HSS_HAVE_FORCE_MAP)
+endif()
+set_target_properties(hssHaptic PROPERTIES
+  OUTPUT_NAME hssHaptic
+  VERSION "${PROJECT_VERSION}" SOVERSION 1)
+install(TARGETS hssHaptic LIBRARY DESTINATION lib ARCHIVE DESTINATION lib)
+
+set(HSS_FF_REPORT_DESCRIPTOR "${CMAKE_CURRENT_SOURCE_DIR}/hss-ff-report-descriptor.txt")
+
+if(BUILD_TESTING)
+  add_subdirectory(Testing)
+endif()

@@ -1,0 +1,667 @@
+#include "hssHidDevice.h"
+
+#include <hidapi.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <pthread.h>
+
+namespace hss::haptic
+{
+namespace
+{
+std::once_flag HidInitOnce;
+bool HidInitOk = false;
+
+bool EnsureHidInit()
+{
+  std::call_once(HidInitOnce, [] { HidInitOk = hid_init() == 0; });
+  return HidInitOk;
+}
+
+// A no-op handler without SA_RESTART: pthread_kill with it makes a blocking
+// read() in the reader thread return EINTR so that Close() can join it.
+int WakeSignal()
+{
+  static const int sig = []
+  {
+    const int s = SIGRTMIN + 5;
+    struct sigaction sa;
+    std::memset(&sa, 0, sizeof(sa));
+    sa.sa_handler = [](int) {};
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;
+    sigaction(s, &sa, nullptr);
+    return s;
+  }();
+  return sig;
+}
+
+std::string Narrow(const wchar_t* w)
+{
+  std::string out;
+  if (!w)
+  {
+    return out;
+  }
+  for (; *w; ++w)
+  {
+    const uint32_t c = uint32_t(*w);
+    if (c < 0x80)
+    {
+      out += char(c);
+    }
+    else if (c < 0x800)
+    {
+      out += char(0xC0 | (c >> 6));
+      out += char(0x80 | (c & 0x3F));
+    }
+    else if (c < 0x10000)
+    {
+      out += char(0xE0 | (c >> 12));
+      out += char(0x80 | ((c >> 6) & 0x3F));
+      out += char(0x80 | (c & 0x3F));
+    }
+    else
+    {
+      out += char(0xF0 | (c >> 18));
+      out += char(0x80 | ((c >> 12) & 0x3F));
+      out += char(0x80 | ((c >> 6) & 0x3F));
+      out += char(0x80 | (c & 0x3F));
+    }
+  }
+  return out;
+}
+
+const char* DriverFor(uint16_t vid, uint16_t pid)
+{
+  if (vid == hssff::VendorId && pid == hssff::ProductId)
+  {
+    return "hss-ff";
+  }
+  if (IsSpaceMouse(vid, pid))
+  {
+    return "spacemouse";
+  }
+  return nullptr;
+}
+
+void QuatFromRotationVector(const double r[3], double q[4])
+{
+  const double a = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+  if (a < 1e-12)
+  {
+    q[0] = 1, q[1] = 0.5 * r[0], q[2] = 0.5 * r[1], q[3] = 0.5 * r[2];
+  }
+  else
+  {
+    const double s = std::sin(0.5 * a) / a;
+    q[0] = std::cos(0.5 * a), q[1] = r[0] * s, q[2] = r[1] * s, q[3] = r[2] * s;
+  }
+  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  for (int i = 0; i < 4; ++i)
+  {
+    q[i] /= n;
+  }
+}
+
+void QuatMultiply(const double a[4], const double b[4], double out[4])
+{
+  const double w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+  const double x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+  const double y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+  const double z = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+  out[0] = w, out[1] = x, out[2] = y, out[3] = z;
+}
+
+std::vector<DeviceInfo> EnumerateMatching(uint16_t vid, uint16_t pid)
+{
+  std::vector<DeviceInfo> out;
+  if (!EnsureHidInit())
+  {
+    return out;
+  }
+  hid_device_info* list = hid_enumerate(vid, pid);
+  for (hid_device_info* d = list; d; d = d->next)
+  {
+    const char* driver = DriverFor(d->vendor_id, d->product_id);
+    if (!driver || !d->path)
+    {
+      continue;
+    }
+    DeviceInfo info;
+    info.Driver = driver;
+    info.VendorId = d->vendor_id;
+    info.ProductId = d->product_id;
+    info.Path = d->path;
+    const std::string maker = Narrow(d->manufacturer_string);
+    const std::string product = Narrow(d->product_string);
+    info.Name = maker.empty() ? product : (product.empty() ? maker : maker + " " + product);
+    info.ForceOutput = info.Driver == "hss-ff";
+    bool dup = false;
+    for (const auto& o : out)
+    {
+      dup = dup || o.Path == info.Path;
+    }
+    if (!dup)
+    {
+      out.push_back(info);
+    }
+  }
+  hid_free_enumeration(list);
+  return out;
+}
+} // namespace
+
+std::vector<DeviceInfo> EnumerateHidDevices(std::string* error)
+{
+  if (!EnsureHidInit())
+  {
+    if (error)
+    {
+      *error = "hid_init failed";
+    }
+    return {};
+  }
+  return EnumerateMatching(0, 0);
+}
+
+// ---- HidDevice ----------------------------------------------------------------
+HidDevice::HidDevice()
+{
+  WakeSignal();
+}
+
+HidDevice::~HidDevice()
+{
+  this->Close();
+}
+
+bool HidDevice::OpenHandle(std::string& error)
+{
+  hid_device* h = hid_open_path(this->Desc.Path.c_str());
+  if (!h)
+  {
+    // The device may have come back under another node: look it up by ids.
+    for (const auto& info : EnumerateMatching(this->Desc.VendorId, this->Desc.ProductId))
+    {
+      h = hid_open_path(info.Path.c_str());
+      if (h)
+      {
+        this->Desc.Path = info.Path;
+        break;
+      }
+    }
+  }
+  if (!h)
+  {
+    error = "cannot open HID device '" + this->Desc.Path + "'";
+    return false;
+  }
+  hid_set_nonblocking(h, 0);
+  {
+    std::lock_guard<std::mutex> lock(this->HandleMutex);
+    this->Handle = h;
+  }
+  this->NOpens.fetch_add(1);
+  this->IsConnected = true;
+  return true;
+}
+
+void HidDevice::CloseHandle()
+{
+  std::lock_guard<std::mutex> lock(this->HandleMutex);
+  if (this->Handle)
+  {
+    hid_close(this->Handle);
+    this->Handle = nullptr;
+  }
+  this->IsConnected = false;
+}
+
+bool HidDevice::Open(const std::string& path, std::string& error)
+{
+  this->Close();
+  if (!EnsureHidInit())
+  {
+    error = "hid_init failed";
+    return false;
+  }
+  // Identify the device to fill in ids and name.
+  bool found = false;
+  for (const auto& info : EnumerateMatching(0, 0))
+  {
+    if (info.Path == path)
+    {
+      this->Desc = info;
+      found = true;
+    }
+  }
+  if (!found)
+  {
+    error = "no supported HID device at '" + path + "' (see: hss devices --json)";
+    return false;
+  }
+  if (!this->OpenHandle(error))
+  {
+    return false;
+  }
+  this->StopFlag = false;
+  this->ReaderDone = false;
+  this->OnConnected();
+  this->Reader = std::thread([this] { this->ReaderMain(); });
+  return true;
+}
+
+void HidDevice::Close()
+{
+  if (this->Reader.joinable())
+  {
+    if (this->IsConnected)
+    {
+      this->OnClosing();
+    }
+    this->StopFlag = true;
+    this->Wake.notify_all();
+    // The reader may sit in a blocking read: let a report arrive, then
+    // interrupt the read with a signal until the thread has left.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
+    while (!this->ReaderDone && std::chrono::steady_clock::now() < deadline)
+    {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    while (!this->ReaderDone)
+    {
+      pthread_kill(this->Reader.native_handle(), WakeSignal());
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    this->Reader.join();
+  }
+  this->CloseHandle();
+}
+
+void HidDevice::ReaderMain()
+{
+  uint8_t buf[256];
+  while (!this->StopFlag)
+  {
+    if (!this->IsConnected)
+    {
+      std::unique_lock<std::mutex> lock(this->WakeMutex);
+      this->Wake.wait_for(lock, std::chrono::milliseconds(100),
+        [this] { return this->StopFlag.load() || this->ReconnectRequested.load(); });
+      if (this->StopFlag)
+      {
+        break;
+      }
+      if (!this->ReconnectRequested.exchange(false))
+      {
+        continue;
+      }
+      lock.unlock();
+      std::string err;
+      if (this->OpenHandle(err))
+      {
+        this->OnConnected();
+      }
+      else
+      {
+        std::lock_guard<std::mutex> elock(this->ErrorMutex);
+        this->Error = err;
+      }
+      continue;
+    }
+    const int n = hid_read(this->Handle, buf, sizeof(buf));
+    if (this->StopFlag)
+    {
+      break;
+    }
+    if (n < 0)
+    {
+      {
+        std::lock_guard<std::mutex> elock(this->ErrorMutex);
+        const wchar_t* e = hid_error(this->Handle);
+        this->Error = "HID read failed on '" + this->Desc.Path + "' (device unplugged?)" +
+          (e ? ": " + Narrow(e) : std::string());
+      }
+      this->NReadErrors.fetch_add(1);
+      this->CloseHandle();
+      continue;
+    }
+    if (n > 0)
+    {
+      this->OnReport(buf, size_t(n));
+    }
+  }
+  this->ReaderDone = true;
+}
+
+void HidDevice::Reconnect()
+{
+  if (!this->IsConnected && this->Reader.joinable())
+  {
+    this->ReconnectRequested = true;
+    this->Wake.notify_all();
+  }
+}
+
+std::string HidDevice::LastError() const
+{
+  if (this->IsConnected)
+  {
+    return {};
+  }
+  std::lock_guard<std::mutex> lock(this->ErrorMutex);
+  return this->Error.empty() ? "HID device not open" : this->Error;
+}
+
+DeviceInfo HidDevice::Info() const
+{
+  return this->Desc;
+}
+
+HidCounters HidDevice::Counters() const
+{
+  HidCounters c;
+  c.Reports = this->NReports.load();
+  c.Rejected = this->NRejected.load();
+  c.Ignored = this->NIgnored.load();
+  c.ReadErrors = this->NReadErrors.load();
+  c.Writes = this->NWrites.load();
+  c.WriteErrors = this->NWriteErrors.load();
+  c.Opens = this->NOpens.load();
+  return c;
+}
+
+bool HidDevice::Write(const uint8_t* data, size_t size)
+{
+  std::lock_guard<std::mutex> lock(this->HandleMutex);
+  if (!this->Handle)
+  {
+    return false;
+  }
+  const int n = hid_write(this->Handle, data, size);
+  if (n < 0 || size_t(n) != size)
+  {
+    this->NWriteErrors.fetch_add(1);
+    return false;
+  }
+  this->NWrites.fetch_add(1);
+  return true;
+}
+
+void HidDevice::CountReport(ReportResult r)
+{
+  if (r == ReportResult::Ok)
+  {
+    this->NReports.fetch_add(1);
+  }
+  else if (r == ReportResult::UnknownId)
+  {
+    this->NIgnored.fetch_add(1);
+  }
+  else
+  {
+    this->NRejected.fetch_add(1);
+  }
+}
+
+// ---- SpaceMouseDevice -----------------------------------------------------------
+SpaceMouseDevice::SpaceMouseDevice()
+  : SpaceMouseDevice(Mapping{})
+{
+}
+
+SpaceMouseDevice::SpaceMouseDevice(const Mapping& m)
+  : Map(m)
+{
+}
+
+DeviceLimits SpaceMouseDevice::Limits() const
+{
+  DeviceLimits l;
+  l.MaxForce = 0;
+  l.MaxStiffness = 0;
+  l.WorkspaceRadius =
+    this->Map.Mode == Control::Rate ? this->Map.WorkspaceRadius : this->Map.Translation;
+  return l;
+}
+
+void SpaceMouseDevice::OnReport(const uint8_t* data, size_t size)
+{
+  const ReportResult r = ParseSpaceMouseReport(data, size, this->Accum);
+  this->CountReport(r);
+  if (r == ReportResult::Ok)
+  {
+    this->Latest.Write(this->Accum);
+  }
+}
+
+void SpaceMouseDevice::MapPosition(const SpaceMouseState& s, const Mapping& m, DevicePose& pose)
+{
+  const double k = m.Translation / m.FullScale;
+  pose.Position[0] = k * s.Axes[0];
+  pose.Position[1] = -k * s.Axes[2];
+  pose.Position[2] = k * s.Axes[1];
+  const double kr = m.Rotation / m.FullScale;
+  const double r[3] = { kr * s.Axes[3], -kr * s.Axes[5], kr * s.Axes[4] };
+  QuatFromRotationVector(r, pose.Orientation);
+  pose.Buttons = s.Buttons;
+  pose.HasVelocity = 0;
+}
+
+DeviceStatus SpaceMouseDevice::Read(double t, DevicePose& pose)
+{
+  if (!this->Connected())
+  {
+    this->LastT = -1;
+    return DeviceStatus::Disconnected;
+  }
+  const SpaceMouseState s = this->Latest.Read();
+  if (this->Map.Mode == Control::Position)
+  {
+    MapPosition(s, this->Map, pose);
+    return DeviceStatus::Ok;
+  }
+  // Rate control: deflection is a velocity, integrated inside the workspace.
+  const double dt = this->LastT < 0 ? 0.0 : std::max(0.0, t - this->LastT);
+  this->LastT = t;
+  const double k = this->Map.Speed / this->Map.FullScale;
+  const double v[3] = { k * s.Axes[0], -k * s.Axes[2], k * s.Axes[1] };
+  double* p = this->RatePose.Position;
+  for (int i = 0; i < 3; ++i)
+  {
+    p[i] += v[i] * dt;
+    this->RatePose.Velocity[i] = v[i];
+  }
+  const double n = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+  if (n > this->Map.WorkspaceRadius)
+  {
+    for (int i = 0; i < 3; ++i)
+    {
+      p[i] *= this->Map.WorkspaceRadius / n;
+    }
+  }
+  const double kw = this->Map.AngularSpeed / this->Map.FullScale * dt;
+  const double r[3] = { kw * s.Axes[3], -kw * s.Axes[5], kw * s.Axes[4] };
+  double dq[4], q[4];
+  QuatFromRotationVector(r, dq);
+  QuatMultiply(dq, this->RatePose.Orientation, q);
+  const double qn = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  for (int i = 0; i < 4; ++i)
+  {
+    this->RatePose.Orientation[i] = q[i] / qn;
+  }
+  this->RatePose.Buttons = s.Buttons;
+  this->RatePose.HasVelocity = 1;
+  pose = this->RatePose;
+  return DeviceStatus::Ok;
+}
+
+bool SpaceMouseDevice::WriteForce(const double*)
+{
+  return false;
+}
+
+std::vector<double> SpaceMouseDevice::RawAxes() const
+{
+  const SpaceMouseState s = this->Latest.Read();
+  return std::vector<double>(s.Axes, s.Axes + 6);
+}
+
+// ---- ForceFeedbackDevice --------------------------------------------------------
+ForceFeedbackDevice::ForceFeedbackDevice(const DeviceLimits& limits)
+{
+  this->DefaultLimits = limits;
+  this->Pending.Write(Command{ { 0, 0, 0 } });
+  this->Writer = std::thread([this] { this->WriterMain(); });
+}
+
+ForceFeedbackDevice::~ForceFeedbackDevice()
+{
+  this->Close();
+  this->WriterStop = true;
+  this->WriterWake.notify_all();
+  this->Writer.join();
+}
+
+void ForceFeedbackDevice::OnConnected()
+{
+  this->HaveReport = false;
+  uint8_t en[hssff::EnableReportSize];
+  hssff::EncodeEnableReport(true, 50, en);
+  this->Write(en, sizeof(en));
+}
+
+void ForceFeedbackDevice::OnClosing()
+{
+  uint8_t f[hssff::ForceReportSize];
+  const double zero[3] = { 0, 0, 0 };
+  hssff::EncodeForceReport(zero, this->Sequence, false, f);
+  this->Write(f, sizeof(f));
+  uint8_t en[hssff::EnableReportSize];
+  hssff::EncodeEnableReport(false, 50, en);
+  this->Write(en, sizeof(en));
+}
+
+void ForceFeedbackDevice::OnReport(const uint8_t* data, size_t size)
+{
+  hssff::InputReport r;
+  const ReportResult res = hssff::ParseInputReport(data, size, r);
+  this->CountReport(res);
+  if (res == ReportResult::Ok)
+  {
+    this->Latest.Write(r);
+    this->HaveReport = true;
+  }
+}
+
+DeviceStatus ForceFeedbackDevice::Read(double, DevicePose& pose)
+{
+  if (!this->Connected())
+  {
+    return DeviceStatus::Disconnected;
+  }
+  if (!this->HaveReport)
+  {
+    return DeviceStatus::Disconnected; // open, but no valid report yet
+  }
+  const hssff::InputReport r = this->Latest.Read();
+  for (int i = 0; i < 3; ++i)
+  {
+    pose.Position[i] = r.PositionUm[i] * 1e-6;
+  }
+  double q[4], n = 0;
+  for (int i = 0; i < 4; ++i)
+  {
+    q[i] = r.Quaternion[i] / 32767.0;
+    n += q[i] * q[i];
+  }
+  n = std::sqrt(n);
+  for (int i = 0; i < 4; ++i)
+  {
+    pose.Orientation[i] = q[i] / n;
+  }
+  pose.Buttons = r.Buttons;
+  pose.HasVelocity = 0;
+  if (r.Status & (hssff::Fault | hssff::EmergencyStop))
+  {
+    return DeviceStatus::Error;
+  }
+  return DeviceStatus::Ok;
+}
+
+bool ForceFeedbackDevice::WriteForce(const double f[3])
+{
+  if (!this->Connected())
+  {
+    return false;
+  }
+  this->Pending.Write(Command{ { f[0], f[1], f[2] } });
+  this->WriterWake.notify_one();
+  return true;
+}
+
+void ForceFeedbackDevice::WriterMain()
+{
+  uint64_t sent = this->Pending.Version();
+  while (!this->WriterStop)
+  {
+    {
+      std::unique_lock<std::mutex> lock(this->WriterMutex);
+      this->WriterWake.wait_for(lock, std::chrono::milliseconds(2),
+        [&] { return this->WriterStop.load() || this->Pending.Version() != sent; });
+    }
+    uint64_t version = 0;
+    const Command c = this->Pending.Read(&version);
+    if (version == sent || this->WriterStop)
+    {
+      continue;
+    }
+    sent = version;
+    uint8_t rep[hssff::ForceReportSize];
+    hssff::EncodeForceReport(c.F, this->Sequence++, true, rep);
+    this->Write(rep, sizeof(rep));
+  }
+}
+
+std::vector<double> ForceFeedbackDevice::RawAxes() const
+{
+  const hssff::InputReport r = this->Latest.Read();
+  return { double(r.PositionUm[0]), double(r.PositionUm[1]), double(r.PositionUm[2]),
+    double(r.Quaternion[0]), double(r.Quaternion[1]), double(r.Quaternion[2]),
+    double(r.Quaternion[3]) };
+}
+
+std::unique_ptr<HidDevice> OpenHidDevice(const std::string& path, std::string& error)
+{
+  for (const auto& info : EnumerateHidDevices(&error))
+  {
+    if (info.Path != path)
+    {
+      continue;
+    }
+    std::unique_ptr<HidDevice> dev;
+    if (info.Driver == "hss-ff")
+    {
+      dev = std::make_unique<ForceFeedbackDevice>();
+    }
+    else
+    {
+      dev = std::make_unique<SpaceMouseDevice>();
+    }
+    if (!dev->Open(path, error))
+    {
+      return nullptr;
+    }
+    return dev;
+  }
+  if (error.empty())
+  {
+    error = "no supported HID device at '" + path + "' (see: hss devices --json)";
+  }
+  return nullptr;
+}
+} // namespace hss::haptic

@@ -1,0 +1,103 @@
+// Single-writer, many-reader lock-free exchange of a trivially copyable value
+// (a sequence lock). The payload is kept in relaxed atomic words so that a
+// reader racing with the writer is well defined; a reader retries until it
+// sees the same even sequence number before and after its copy, so it never
+// returns a torn value. The object is standard layout and address free, so it
+// can live in POSIX shared memory (see hssHapticSharedMemory.h).
+#ifndef hssSeqLock_h
+#define hssSeqLock_h
+
+#include <atomic>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+
+namespace hss::haptic
+{
+template<typename T>
+class SeqLock
+{
+  static_assert(std::is_trivially_copyable<T>::value, "SeqLock needs a trivially copyable type");
+
+public:
+  static constexpr size_t Words = (sizeof(T) + sizeof(uint64_t) - 1) / sizeof(uint64_t);
+
+  SeqLock()
+  {
+    this->Store(T{});
+    this->Sequence.store(0, std::memory_order_relaxed);
+  }
+  explicit SeqLock(const T& v)
+  {
+    this->Store(v);
+    this->Sequence.store(0, std::memory_order_relaxed);
+  }
+
+  /// Publish a new value (one writer thread only). Wait free.
+  void Write(const T& v)
+  {
+    const uint64_t s = this->Sequence.load(std::memory_order_relaxed);
+    this->Sequence.store(s + 1, std::memory_order_relaxed);
+    std::atomic_thread_fence(std::memory_order_release);
+    this->Store(v);
+    this->Sequence.store(s + 2, std::memory_order_release);
+  }
+
+  /// One attempt to read; false when a write was in progress.
+  bool TryRead(T& out, uint64_t* version = nullptr) const
+  {
+    const uint64_t s1 = this->Sequence.load(std::memory_order_acquire);
+    if (s1 & 1u)
+    {
+      return false;
+    }
+    uint64_t buf[Words];
+    for (size_t i = 0; i < Words; ++i)
+    {
+      buf[i] = this->Data[i].load(std::memory_order_relaxed);
+    }
+    std::atomic_thread_fence(std::memory_order_acquire);
+    const uint64_t s2 = this->Sequence.load(std::memory_order_relaxed);
+    if (s1 != s2)
+    {
+      return false;
+    }
+    std::memcpy(&out, buf, sizeof(T));
+    if (version)
+    {
+      *version = s1 / 2;
+    }
+    return true;
+  }
+
+  /// Read the latest value. The writer's critical section is a few word
+  /// stores, so this retries only while one is in flight.
+  T Read(uint64_t* version = nullptr) const
+  {
+    T out;
+    while (!this->TryRead(out, version))
+    {
+    }
+    return out;
+  }
+
+  /// Number of completed writes.
+  uint64_t Version() const { return this->Sequence.load(std::memory_order_acquire) / 2; }
+
+private:
+  void Store(const T& v)
+  {
+    uint64_t buf[Words] = {};
+    std::memcpy(buf, &v, sizeof(T));
+    for (size_t i = 0; i < Words; ++i)
+    {
+      this->Data[i].store(buf[i], std::memory_order_relaxed);
+    }
+  }
+
+  alignas(64) std::atomic<uint64_t> Sequence{ 0 };
+  std::atomic<uint64_t> Data[Words];
+};
+} // namespace hss::haptic
+
+#endif
