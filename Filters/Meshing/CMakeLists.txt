@@ -6,6 +6,7 @@ set(classes
 
 vtk_module_add_module(HSS::FiltersMeshing
   CLASSES ${classes}
-  SOURCES hssMeshQuality.cxx
+  SOURCES hssMeshQuality.cxx hssTetGenProcess.cxx
+  PRIVATE_HEADERS hssTetGenProcess.h
   HEADERS hssMeshQuality.h)
 vtk_module_link(HSS::FiltersMeshing PRIVATE HSS::tetgen)

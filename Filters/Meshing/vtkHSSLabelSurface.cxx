@@ -1,5 +1,7 @@
 #include "vtkHSSLabelSurface.h"
 
+#include "hssTetGenProcess.h"
+
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
 #include "vtkCleanPolyData.h"
@@ -22,6 +24,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 vtkStandardNewMacro(vtkHSSLabelSurface);
@@ -100,6 +103,27 @@ EdgeDefects CountEdgeDefects(vtkPolyData* pd)
   return d;
 }
 
+void ToSurface(vtkPolyData* pd, hss::meshing::detail::Surface& s)
+{
+  s.Points.resize(3 * static_cast<size_t>(pd->GetNumberOfPoints()));
+  for (vtkIdType i = 0; i < pd->GetNumberOfPoints(); ++i)
+  {
+    pd->GetPoint(i, &s.Points[3 * i]);
+  }
+  auto it = vtk::TakeSmartPointer(pd->GetPolys()->NewIterator());
+  for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell())
+  {
+    vtkIdType n;
+    const vtkIdType* ids;
+    it->GetCurrentCell(n, ids);
+    if (n == 3)
+    {
+      s.Triangles.push_back(
+        { static_cast<int>(ids[0]), static_cast<int>(ids[1]), static_cast<int>(ids[2]) });
+    }
+  }
+}
+
 vtkSmartPointer<vtkPolyData> LargestComponent(vtkPolyData* in)
 {
   vtkNew<vtkPolyDataConnectivityFilter> conn;
@@ -111,6 +135,88 @@ vtkSmartPointer<vtkPolyData> LargestComponent(vtkPolyData* in)
   clean->Update();
   return clean->GetOutput();
 }
+}
+
+vtkSmartPointer<vtkPolyData> vtkHSSLabelSurface::Finish(vtkPolyData* smoothed, double maxStep)
+{
+  vtkSmartPointer<vtkPolyData> pd = smoothed;
+  // 4. Decimation to the target point count. Quadric decimation counts
+  //    triangles; on a closed surface T = 2 (V - 2), so the reduction of
+  //    triangles that takes V to the target is 1 - (target - 2) / (V - 2).
+  //    One large reduction can tear the surface (holes, non-manifold edges),
+  //    so it goes in steps of at most maxStep (a half at first), and a step that breaks the
+  //    topology is redone with a smaller reduction.
+  if (this->TargetNumberOfPoints > 0)
+  {
+    const double target = static_cast<double>(std::max<vtkIdType>(this->TargetNumberOfPoints, 4));
+    for (int pass = 0; pass < 64; ++pass)
+    {
+      const vtkIdType current = pd->GetNumberOfPoints();
+      if (current <= target * 1.01)
+      {
+        break;
+      }
+      double reduction = std::min(maxStep, 1.0 - (target - 2.0) / static_cast<double>(current - 2));
+      vtkSmartPointer<vtkPolyData> next;
+      for (int attempt = 0; attempt < 4 && !next; ++attempt, reduction *= 0.5)
+      {
+        vtkNew<vtkQuadricDecimation> decimate;
+        decimate->SetInputData(pd);
+        decimate->SetTargetReduction(reduction);
+        decimate->VolumePreservationOn();
+        decimate->AttributeErrorMetricOff();
+        decimate->Update();
+        vtkPolyData* d = decimate->GetOutput();
+        if (d->GetNumberOfPoints() < current && CountEdgeDefects(d).Ok())
+        {
+          next = d;
+        }
+      }
+      if (!next)
+      {
+        vtkWarningMacro("decimation of label " << this->Label << " stopped at " << current
+                                               << " points (target " << this->TargetNumberOfPoints
+                                               << "): further steps break the surface");
+        break;
+      }
+      pd = next;
+    }
+  }
+
+  // 5. Largest component again, triangles, consistent outward orientation.
+  if (this->LargestComponentOnly)
+  {
+    pd = LargestComponent(pd);
+  }
+  vtkNew<vtkTriangleFilter> triangles;
+  triangles->SetInputData(pd);
+  triangles->PassVertsOff();
+  triangles->PassLinesOff();
+  vtkNew<vtkPolyDataNormals> normals;
+  normals->SetInputConnection(triangles->GetOutputPort());
+  normals->ConsistencyOn();
+  normals->AutoOrientNormalsOn();
+  normals->SplittingOff();
+  normals->ComputeCellNormalsOff();
+  normals->ComputePointNormalsOn();
+  normals->NonManifoldTraversalOff();
+  normals->Update();
+
+  vtkSmartPointer<vtkPolyData> result = normals->GetOutput();
+  if (this->Scale != 1.0)
+  {
+    vtkNew<vtkPoints> scaled;
+    scaled->SetDataTypeToDouble();
+    scaled->SetNumberOfPoints(result->GetNumberOfPoints());
+    for (vtkIdType i = 0; i < result->GetNumberOfPoints(); ++i)
+    {
+      double x[3];
+      result->GetPoint(i, x);
+      scaled->SetPoint(i, this->Scale * x[0], this->Scale * x[1], this->Scale * x[2]);
+    }
+    result->SetPoints(scaled);
+  }
+  return result;
 }
 
 vtkHSSLabelSurface::vtkHSSLabelSurface() = default;
@@ -130,6 +236,7 @@ int vtkHSSLabelSurface::RequestData(
   output->Initialize();
   this->NumberOfBoundaryEdges = 0;
   this->NumberOfNonManifoldEdges = 0;
+  this->NumberOfIntersectingFaces = 0;
   vtkDataArray* scalars = image ? image->GetPointData()->GetScalars() : nullptr;
   if (!scalars || image->GetNumberOfPoints() == 0)
   {
@@ -231,84 +338,51 @@ int vtkHSSLabelSurface::RequestData(
   }
   this->UpdateProgress(0.5);
 
-  // 4. Decimation to the target point count. Quadric decimation counts
-  //    triangles; on a closed surface T = 2 (V - 2), so the reduction of
-  //    triangles that takes V to the target is 1 - (target - 2) / (V - 2).
-  //    One large reduction can tear the surface (holes, non-manifold edges),
-  //    so it goes in steps of at most a half, and a step that breaks the
-  //    topology is redone with a smaller reduction.
-  if (this->TargetNumberOfPoints > 0)
+  // 4.-5. Decimation, orientation, scale; then the self-intersection check.
+  //    Decimation can fold the surface through itself; smaller decimation
+  //    steps usually avoid that, so a folded result is redone with them.
+  vtkSmartPointer<vtkPolyData> result;
+  std::string intersections;
+  const double steps[] = { 0.5, 0.3, 0.2, 0.125 };
+  for (double maxStep : steps)
   {
-    const double target = static_cast<double>(std::max<vtkIdType>(this->TargetNumberOfPoints, 4));
-    for (int pass = 0; pass < 64; ++pass)
+    result = this->Finish(pd, maxStep);
+    this->NumberOfIntersectingFaces = 0;
+    if (!this->CheckSelfIntersections || CountEdgeDefects(result).Ok() == false)
     {
-      const vtkIdType current = pd->GetNumberOfPoints();
-      if (current <= target * 1.01)
-      {
-        break;
-      }
-      double reduction = std::min(0.5, 1.0 - (target - 2.0) / static_cast<double>(current - 2));
-      vtkSmartPointer<vtkPolyData> next;
-      for (int attempt = 0; attempt < 4 && !next; ++attempt, reduction *= 0.5)
-      {
-        vtkNew<vtkQuadricDecimation> decimate;
-        decimate->SetInputData(pd);
-        decimate->SetTargetReduction(reduction);
-        decimate->VolumePreservationOn();
-        decimate->AttributeErrorMetricOff();
-        decimate->Update();
-        vtkPolyData* d = decimate->GetOutput();
-        if (d->GetNumberOfPoints() < current && CountEdgeDefects(d).Ok())
-        {
-          next = d;
-        }
-      }
-      if (!next)
-      {
-        vtkWarningMacro("decimation of label " << this->Label << " stopped at " << current
-                                               << " points (target " << this->TargetNumberOfPoints
-                                               << "): further steps break the surface");
-        break;
-      }
-      pd = next;
-      this->UpdateProgress(0.5 + 0.3 * std::min(1.0, target / static_cast<double>(current)));
+      break; // the topology error below names the problem
+    }
+    hss::meshing::detail::Surface s;
+    ToSurface(result, s);
+    hss::meshing::detail::TetGenRequest check;
+    check.Mesh = false;
+    std::string err;
+    const hss::meshing::detail::TetGenResult r =
+      hss::meshing::detail::RunTetGenInChild(s, check, 600.0, {}, err);
+    if (!err.empty())
+    {
+      vtkErrorMacro("self-intersection check of label " << this->Label << " failed: " << err);
+      return 0;
+    }
+    this->NumberOfIntersectingFaces = r.IntersectingFaces;
+    if (r.StatusCode == hss::meshing::detail::TetGenResult::Ok)
+    {
+      break;
+    }
+    if (this->TargetNumberOfPoints == 0)
+    {
+      break; // no decimation to redo
     }
   }
-  this->UpdateProgress(0.8);
-
-  // 5. Largest component again, triangles, consistent outward orientation.
-  if (this->LargestComponentOnly)
+  if (this->NumberOfIntersectingFaces > 0)
   {
-    pd = LargestComponent(pd);
+    vtkErrorMacro("self-intersecting surface for label "
+      << this->Label << ": " << this->NumberOfIntersectingFaces
+      << " intersecting faces after decimation to " << result->GetNumberOfPoints()
+      << " points (try another TargetNumberOfPoints or more smoothing)");
+    return 0;
   }
-  vtkNew<vtkTriangleFilter> triangles;
-  triangles->SetInputData(pd);
-  triangles->PassVertsOff();
-  triangles->PassLinesOff();
-  vtkNew<vtkPolyDataNormals> normals;
-  normals->SetInputConnection(triangles->GetOutputPort());
-  normals->ConsistencyOn();
-  normals->AutoOrientNormalsOn();
-  normals->SplittingOff();
-  normals->ComputeCellNormalsOff();
-  normals->ComputePointNormalsOn();
-  normals->NonManifoldTraversalOff();
-  normals->Update();
-
-  vtkPolyData* result = normals->GetOutput();
-  if (this->Scale != 1.0)
-  {
-    vtkNew<vtkPoints> scaled;
-    scaled->SetDataTypeToDouble();
-    scaled->SetNumberOfPoints(result->GetNumberOfPoints());
-    for (vtkIdType i = 0; i < result->GetNumberOfPoints(); ++i)
-    {
-      double x[3];
-      result->GetPoint(i, x);
-      scaled->SetPoint(i, this->Scale * x[0], this->Scale * x[1], this->Scale * x[2]);
-    }
-    result->SetPoints(scaled);
-  }
+  this->UpdateProgress(0.9);
   output->SetPoints(result->GetPoints());
   output->SetPolys(result->GetPolys());
   output->GetPointData()->SetNormals(result->GetPointData()->GetNormals());
@@ -337,5 +411,6 @@ void vtkHSSLabelSurface::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "TargetNumberOfPoints: " << this->TargetNumberOfPoints << "\n";
   os << indent << "LargestComponentOnly: " << this->LargestComponentOnly << "\n";
   os << indent << "Scale: " << this->Scale << "\n";
+  os << indent << "CheckSelfIntersections: " << this->CheckSelfIntersections << "\n";
   os << indent << "NumberOfBoundaryEdges: " << this->NumberOfBoundaryEdges << "\n";
 }

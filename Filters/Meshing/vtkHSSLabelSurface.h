@@ -16,13 +16,16 @@
 // Steps: discrete flying edges on the label, windowed sinc smoothing,
 // quadric decimation to the target point count (in steps that keep the
 // surface closed and manifold), largest connected component, clean, triangles only, consistent
-// outward normals. Errors (label absent, surface not closed) are reported
+// outward normals, then a self-intersection check (decimation redone in
+// smaller steps if the surface folds through itself). Errors (label absent,
+// surface not closed or self-intersecting) are reported
 // with vtkErrorMacro and leave the output empty.
 #ifndef vtkHSSLabelSurface_h
 #define vtkHSSLabelSurface_h
 
 #include "hssFiltersMeshingModule.h" // export macro
 #include "vtkPolyDataAlgorithm.h"
+#include "vtkSmartPointer.h" // for Finish
 
 class HSSFILTERSMESHING_EXPORT vtkHSSLabelSurface : public vtkPolyDataAlgorithm
 {
@@ -58,6 +61,16 @@ public:
   vtkSetMacro(Scale, double);
   vtkGetMacro(Scale, double);
 
+  /// Check the result for self-intersections (TetGen "d", in a child
+  /// process) and redo the decimation in smaller steps when it folds through
+  /// itself. Default on.
+  vtkSetMacro(CheckSelfIntersections, bool);
+  vtkGetMacro(CheckSelfIntersections, bool);
+  vtkBooleanMacro(CheckSelfIntersections, bool);
+
+  /// Number of intersecting faces of the last result (0 when none or unchecked).
+  vtkGetMacro(NumberOfIntersectingFaces, vtkIdType);
+
   /// Number of boundary edges of the last output (0 when closed).
   vtkGetMacro(NumberOfBoundaryEdges, vtkIdType);
   /// Number of non-manifold edges of the last output (0 when manifold).
@@ -69,6 +82,9 @@ protected:
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  /// Decimation (steps of at most maxStep), largest component, triangles,
+  /// outward normals and Scale, from the smoothed surface.
+  vtkSmartPointer<vtkPolyData> Finish(vtkPolyData* smoothed, double maxStep);
 
   double Label = 1.0;
   int SmoothingIterations = 20;
@@ -76,6 +92,8 @@ protected:
   vtkIdType TargetNumberOfPoints = 0;
   bool LargestComponentOnly = true;
   double Scale = 1.0;
+  bool CheckSelfIntersections = true;
+  vtkIdType NumberOfIntersectingFaces = 0;
   vtkIdType NumberOfBoundaryEdges = 0;
   vtkIdType NumberOfNonManifoldEdges = 0;
 

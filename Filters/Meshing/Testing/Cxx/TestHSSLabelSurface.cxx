@@ -117,6 +117,7 @@ int TestHSSLabelSurface(int, char*[])
   HSS_CHECK(surface->GetNumberOfBoundaryEdges() == 0);
   HSS_CHECK(CountOpenEdges(pd) == 0);
   HSS_CHECK(CountRegions(pd) == 1);
+  HSS_CHECK(surface->GetNumberOfIntersectingFaces() == 0);
   // The big ball (centre (22, 10, 8) in world coordinates, radius 6): outward
   // orientation, about its volume, and around its centre.
   const double ball = 4.0 / 3.0 * 3.14159265358979 * 216.0;
