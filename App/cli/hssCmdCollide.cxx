@@ -174,6 +174,14 @@ int hssCmdCollide(int argc, char** argv)
   }
   j["threads"] = s.Threaded ? "all" : "1";
   j["surface_only"] = surfaceOnly;
+  {
+    const Statistics& last = det.GetStatistics();
+    Json::Value ph;
+    ph["build"] = last.BuildMs;
+    ph["query"] = last.QueryMs;
+    ph["narrow"] = last.NarrowMs;
+    j["last_step_phases_ms"] = ph;
+  }
   if (repeat > 0)
   {
     j["repeat"] = repeat;

@@ -36,6 +36,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
@@ -140,6 +141,19 @@ struct Grid
 
 constexpr int UniformLevel = std::numeric_limits<std::int16_t>::min();
 
+/// 2^e, exactly, without a library call for the normal range.
+inline double Pow2(int e)
+{
+  if (e >= -1022 && e <= 1023)
+  {
+    const std::uint64_t bits = static_cast<std::uint64_t>(e + 1023) << 52;
+    double d;
+    std::memcpy(&d, &bits, sizeof d);
+    return d;
+  }
+  return std::ldexp(1.0, e);
+}
+
 Grid LevelGrid(int level, double uniformSize)
 {
   Grid g;
@@ -151,8 +165,8 @@ Grid LevelGrid(int level, double uniformSize)
   }
   else
   {
-    g.Size = std::ldexp(1.0, level);
-    g.Inverse = std::ldexp(1.0, -level);
+    g.Size = Pow2(level);
+    g.Inverse = Pow2(-level);
   }
   return g;
 }
@@ -208,11 +222,50 @@ struct Bucket
   std::uint32_t Count = 0;
 };
 
+/// A (tet, cell) entry carries the tet's level and a float copy of its AABB
+/// rounded outwards, so a bucket scan reads one contiguous block.
 struct Entry
 {
+  float Lo[3];
+  float Hi[3];
   std::uint32_t Tet;
-  std::uint32_t Offset; // dx | dy << 10 | dz << 20 inside the tet's cell range
+  std::int32_t Level;
 };
+
+/// The float next to f towards -inf (dir < 0) or +inf, for finite f.
+inline float NextFloat(float f, int dir)
+{
+  if (f == 0.0f)
+  {
+    return dir < 0 ? -std::numeric_limits<float>::denorm_min()
+                   : std::numeric_limits<float>::denorm_min();
+  }
+  std::uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  // Away from zero: magnitude up; towards zero: magnitude down.
+  const bool away = (f > 0) == (dir > 0);
+  bits = away ? bits + 1 : bits - 1;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
+inline float Down(double x)
+{
+  const float f = static_cast<float>(x);
+  return (static_cast<double>(f) > x && std::isfinite(f)) ? NextFloat(f, -1) : f;
+}
+
+inline float Up(double x)
+{
+  const float f = static_cast<float>(x);
+  return (static_cast<double>(f) < x && std::isfinite(f)) ? NextFloat(f, +1) : f;
+}
+
+inline bool InEntry(const Entry& e, const double* p)
+{
+  return p[0] >= e.Lo[0] && p[0] <= e.Hi[0] && p[1] >= e.Lo[1] && p[1] <= e.Hi[1] &&
+    p[2] >= e.Lo[2] && p[2] <= e.Hi[2];
+}
 
 struct LevelInfo
 {
@@ -239,7 +292,7 @@ struct ObjectTable
   std::vector<std::uint8_t> TetDegenerate;
   std::vector<std::uint32_t> EntryStart; // per tet, prefix of its entry count
   std::vector<std::uint32_t> EntryBucket;
-  std::vector<std::uint32_t> EntryOffset;
+  std::vector<Entry> TetEntry; // per tet: what it puts into each of its cells
   std::vector<std::uint32_t> Touched;
   std::vector<Bucket> Buckets;
   std::vector<Entry> Entries;
@@ -410,23 +463,25 @@ double TetVolume6(const double* a, const double* b, const double* c, const doubl
     glm::dvec3(c[0], c[1], c[2]), glm::dvec3(d[0], d[1], d[2]));
 }
 
+namespace
+{
+/// |6V| <= 1e-12 s^3 with s the longest side of the tet's AABB.
+inline bool Degenerate(double vol6, double s)
+{
+  return !(std::abs(vol6) > 1e-12 * s * s * s) || !std::isfinite(vol6);
+}
+} // namespace
+
 bool IsDegenerateTet(const double* a, const double* b, const double* c, const double* d)
 {
-  const double* v[4] = { a, b, c, d };
-  double l2 = 0;
-  for (int i = 0; i < 4; ++i)
+  double s = 0;
+  for (int k = 0; k < 3; ++k)
   {
-    for (int j = i + 1; j < 4; ++j)
-    {
-      const double dx = v[i][0] - v[j][0];
-      const double dy = v[i][1] - v[j][1];
-      const double dz = v[i][2] - v[j][2];
-      l2 = std::max(l2, dx * dx + dy * dy + dz * dz);
-    }
+    const double lo = std::min({ a[k], b[k], c[k], d[k] });
+    const double hi = std::max({ a[k], b[k], c[k], d[k] });
+    s = std::max(s, hi - lo);
   }
-  const double l = std::sqrt(l2);
-  const double vol6 = std::abs(TetVolume6(a, b, c, d));
-  return !(vol6 > 1e-12 * l * l * l) || !std::isfinite(vol6);
+  return Degenerate(TetVolume6(a, b, c, d), s);
 }
 
 std::vector<std::uint8_t> SurfaceVertexMask(
@@ -476,6 +531,9 @@ public:
   std::vector<ObjectTable> Tables;
   Statistics Stats;
   double FrozenUniformSize = 0;
+  std::vector<Candidate> CandidateBuffer;
+  std::vector<Contact> ContactBuffer;
+  std::vector<std::uint8_t> HitBuffer;
   std::vector<std::int64_t> FrozenSizes;
 
   static std::uint64_t Key(int a, int b)
@@ -566,23 +624,25 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   const std::int64_t nt = obj.NumberOfTets;
   const bool uniform = this->Config.Algorithm == Method::Uniform;
   const bool brute = this->Config.Algorithm == Method::BruteForce;
-  tab.TetBoxes.resize(static_cast<size_t>(nt));
-  tab.TetLevel.resize(static_cast<size_t>(nt));
-  tab.TetDegenerate.resize(static_cast<size_t>(nt));
-  tab.EntryStart.resize(static_cast<size_t>(nt) + 1);
+  const auto nts = static_cast<size_t>(nt);
+  tab.TetBoxes.resize(nts);
+  tab.TetLevel.resize(nts);
+  tab.TetDegenerate.resize(nts);
+  tab.EntryStart.resize(nts + 1);
+  tab.TetEntry.resize(brute ? 0 : nts);
   tab.UniformSize = uniformSize;
   const Grid ugrid = LevelGrid(UniformLevel, uniform ? uniformSize : 1.0);
 
-  // Pass 1 (parallel): AABB, level, number of cells of every tet.
-  std::vector<std::string> errors;
+  // Pass 1 (parallel): AABB, degeneracy, level and number of cells of every tet.
   vtkSMPThreadLocal<std::string> localError;
   ForRange(this->Config.Threaded, nt, 1024,
     [&](std::int64_t b, std::int64_t e)
     {
       for (std::int64_t t = b; t < e; ++t)
       {
+        const auto ts = static_cast<size_t>(t);
         const std::int64_t* tet = obj.Tets + 4 * t;
-        Box& box = tab.TetBoxes[static_cast<size_t>(t)];
+        Box& box = tab.TetBoxes[ts];
         for (int k = 0; k < 3; ++k)
         {
           box.Lo[k] = box.Hi[k] = obj.Points[3 * tet[0] + k];
@@ -596,16 +656,19 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             box.Hi[k] = std::max(box.Hi[k], x);
           }
         }
-        const bool degenerate = IsDegenerateTet(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
-          obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]);
-        tab.TetDegenerate[static_cast<size_t>(t)] = degenerate ? 1 : 0;
+        const double side =
+          std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
+        const bool degenerate =
+          Degenerate(TetVolume6(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
+                       obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]),
+            side);
+        tab.TetDegenerate[ts] = degenerate ? 1 : 0;
+        tab.TetLevel[ts] = 0;
         std::uint32_t cells = 0;
         if (!degenerate && !brute)
         {
-          const double s =
-            std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
-          const int level = uniform ? UniformLevel : LevelOf(s);
-          tab.TetLevel[static_cast<size_t>(t)] = static_cast<std::int16_t>(level);
+          const int level = uniform ? UniformLevel : LevelOf(side);
+          tab.TetLevel[ts] = static_cast<std::int16_t>(level);
           const Grid g = uniform ? ugrid : LevelGrid(level, 0);
           cells = 1;
           for (int k = 0; k < 3; ++k)
@@ -630,12 +693,16 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             }
             cells *= static_cast<std::uint32_t>(span);
           }
+          Entry& te = tab.TetEntry[ts];
+          for (int k = 0; k < 3; ++k)
+          {
+            te.Lo[k] = Down(box.Lo[k]);
+            te.Hi[k] = Up(box.Hi[k]);
+          }
+          te.Tet = static_cast<std::uint32_t>(t);
+          te.Level = level;
         }
-        else
-        {
-          tab.TetLevel[static_cast<size_t>(t)] = 0;
-        }
-        tab.EntryStart[static_cast<size_t>(t) + 1] = cells;
+        tab.EntryStart[ts + 1] = cells;
       }
     });
   for (auto& e : localError)
@@ -661,9 +728,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   tab.Degenerate = 0;
   std::uint64_t total = 0;
   tab.EntryStart[0] = 0;
-  for (std::int64_t t = 0; t < nt; ++t)
+  for (size_t ts = 0; ts < nts; ++ts)
   {
-    const auto ts = static_cast<size_t>(t);
     total += tab.EntryStart[ts + 1];
     if (total > std::numeric_limits<std::uint32_t>::max() / 2)
     {
@@ -681,30 +747,32 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
       continue;
     }
     const int level = tab.TetLevel[ts];
-    auto it = std::find_if(tab.Levels.begin(), tab.Levels.end(),
-      [level](const LevelInfo& li) { return li.Level == level; });
-    if (it == tab.Levels.end())
+    if (tab.Levels.empty() || tab.Levels.back().Level != level)
     {
-      LevelInfo li;
-      li.Level = level;
-      li.Bounds = tab.TetBoxes[ts];
-      tab.Levels.push_back(li);
+      auto it = std::find_if(tab.Levels.begin(), tab.Levels.end(),
+        [level](const LevelInfo& li) { return li.Level == level; });
+      if (it == tab.Levels.end())
+      {
+        tab.Levels.push_back(LevelInfo{ level, tab.TetBoxes[ts] });
+        continue;
+      }
+      // Keep the level just used at the back: meshes come in runs of a level.
+      std::iter_swap(it, tab.Levels.end() - 1);
     }
-    else
-    {
-      Grow(it->Bounds, tab.TetBoxes[ts]);
-    }
+    Grow(tab.Levels.back().Bounds, tab.TetBoxes[ts]);
   }
   std::sort(tab.Levels.begin(), tab.Levels.end(),
     [](const LevelInfo& a, const LevelInfo& b) { return a.Level < b.Level; });
+  tab.Entries.resize(brute ? 0 : total);
   if (brute)
   {
     return {};
   }
 
-  // Table size: a prime, about twice the entries unless set.
+  // Table size: a prime near a quarter of the entries unless set (a cell
+  // holds several entries, so this keeps the load factor near one).
   const std::uint64_t want =
-    this->Config.TableSize ? this->Config.TableSize : std::max<std::uint64_t>(2 * total, 17);
+    this->Config.TableSize ? this->Config.TableSize : std::max<std::uint64_t>(total / 4, 17);
   const std::uint64_t tableSize = NextPrime(std::min<std::uint64_t>(want, 1ULL << 31));
   if (tab.Buckets.size() != tableSize)
   {
@@ -719,9 +787,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   }
   tab.BuiltTableSize = tableSize;
 
-  // Pass 2 (parallel): the bucket and cell offset of every entry.
+  // Pass 2 (parallel): the bucket of every (tet, cell) entry.
   tab.EntryBucket.resize(total);
-  tab.EntryOffset.resize(total);
   ForRange(this->Config.Threaded, nt, 1024,
     [&](std::int64_t b, std::int64_t e)
     {
@@ -736,7 +803,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         const int level = tab.TetLevel[ts];
         const Grid g = uniform ? ugrid : LevelGrid(level, 0);
         const Box& box = tab.TetBoxes[ts];
-        std::int64_t lo[3], hi[3];
+        std::int64_t lo[3];
+        std::int64_t hi[3];
         for (int k = 0; k < 3; ++k)
         {
           lo[k] = static_cast<std::int64_t>(g.Cell(box.Lo[k]));
@@ -748,17 +816,16 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
           {
             for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
             {
-              tab.EntryBucket[out] = static_cast<std::uint32_t>(tab.Mod(CellHash(x, y, z, level)));
-              tab.EntryOffset[out] =
-                static_cast<std::uint32_t>((x - lo[0]) | ((y - lo[1]) << 10) | ((z - lo[2]) << 20));
-              ++out;
+              tab.EntryBucket[out++] =
+                static_cast<std::uint32_t>(tab.Mod(CellHash(x, y, z, level)));
             }
           }
         }
       }
     });
 
-  // Pass 3 (serial): counting sort into buckets, time-stamped.
+  // Pass 3 (serial): counting sort into buckets, time-stamped; entries are
+  // filled tet by tet, so one tet's entries in a bucket are adjacent.
   const std::uint32_t stamp = tab.Stamp;
   tab.Touched.clear();
   for (std::uint64_t i = 0; i < total; ++i)
@@ -780,15 +847,12 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     running += bk.Count;
     bk.Count = 0; // refilled below
   }
-  tab.Entries.resize(total);
-  for (std::int64_t t = 0; t < nt; ++t)
+  for (size_t ts = 0; ts < nts; ++ts)
   {
-    const auto ts = static_cast<size_t>(t);
     for (std::uint32_t i = tab.EntryStart[ts]; i < tab.EntryStart[ts + 1]; ++i)
     {
       Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
-      tab.Entries[bk.Begin + bk.Count++] =
-        Entry{ static_cast<std::uint32_t>(t), tab.EntryOffset[i] };
+      tab.Entries[bk.Begin + bk.Count++] = tab.TetEntry[ts];
     }
   }
   return {};
@@ -797,7 +861,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
 void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candidate>& candidates)
 {
   const int n = static_cast<int>(objects.size());
-  // Partners of each object: enabled pairs whose object bounds overlap.
+  // Partners of each object: enabled pairs whose bounds overlap.
   std::vector<std::vector<int>> partners(static_cast<size_t>(n));
   for (int a = 0; a < n; ++a)
   {
@@ -814,6 +878,7 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
   // One global index over the queried vertices of objects that have partners.
   std::vector<std::int64_t> start(1, 0);
   std::vector<int> owner;
+  std::vector<std::int64_t> first;
   for (int a = 0; a < n; ++a)
   {
     const Object& oa = objects[static_cast<size_t>(a)];
@@ -825,6 +890,7 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
       continue;
     }
     owner.push_back(a);
+    first.push_back(begin);
     start.push_back(start.back() + (end - begin));
   }
   const bool brute = this->Config.Algorithm == Method::BruteForce;
@@ -843,8 +909,7 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
         }
         const int a = owner[k];
         const Object& oa = objects[static_cast<size_t>(a)];
-        const std::int64_t v =
-          std::clamp<std::int64_t>(oa.QueryBegin, 0, oa.NumberOfPoints) + (g - start[k]);
+        const std::int64_t v = first[k] + (g - start[k]);
         if (oa.QueryMask && !oa.QueryMask[v])
         {
           continue;
@@ -860,10 +925,6 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
           const Object& ob = objects[static_cast<size_t>(b)];
           const auto accept = [&](std::uint32_t t)
           {
-            if (!Contains(tb.TetBoxes[t], p))
-            {
-              return;
-            }
             if (a == b)
             {
               const std::int64_t* tet = ob.Tets + 4 * static_cast<std::int64_t>(t);
@@ -878,7 +939,8 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
           {
             for (std::int64_t t = 0; t < ob.NumberOfTets; ++t)
             {
-              if (!tb.TetDegenerate[static_cast<size_t>(t)])
+              if (!tb.TetDegenerate[static_cast<size_t>(t)] &&
+                Contains(tb.TetBoxes[static_cast<size_t>(t)], p))
               {
                 accept(static_cast<std::uint32_t>(t));
               }
@@ -900,23 +962,23 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
             {
               continue;
             }
-            for (std::uint32_t i = bk.Begin; i < bk.Begin + bk.Count; ++i)
+            // A tet's entries in one bucket are adjacent (filled tet by tet), so
+            // skipping a repeat of the previous tet removes every duplicate that
+            // hash collisions between its own cells could cause. Entries of
+            // other levels or whose box misses the vertex are filtered out; the
+            // narrow phase is exact, so the float boxes (rounded outwards) only
+            // need to be conservative.
+            std::uint32_t prev = std::numeric_limits<std::uint32_t>::max();
+            const Entry* e = tb.Entries.data() + bk.Begin;
+            const Entry* const end = e + bk.Count;
+            for (; e != end; ++e)
             {
-              const Entry& en = tb.Entries[i];
-              if (tb.TetLevel[en.Tet] != li.Level)
+              if (e->Level != li.Level || !InEntry(*e, p) || e->Tet == prev)
               {
                 continue;
               }
-              const Box& box = tb.TetBoxes[en.Tet];
-              // The entry's cell must be the vertex's cell.
-              if (static_cast<std::int64_t>(grid.Cell(box.Lo[0])) + (en.Offset & 1023) != cx ||
-                static_cast<std::int64_t>(grid.Cell(box.Lo[1])) + ((en.Offset >> 10) & 1023) !=
-                  cy ||
-                static_cast<std::int64_t>(grid.Cell(box.Lo[2])) + ((en.Offset >> 20) & 1023) != cz)
-              {
-                continue;
-              }
-              accept(en.Tet);
+              prev = e->Tet;
+              accept(e->Tet);
             }
           }
         }
@@ -1075,15 +1137,17 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
   const auto t1 = Clock::now();
   d.Stats.BuildMs = std::chrono::duration<double, std::milli>(t1 - t0).count();
 
-  std::vector<Candidate> candidates;
+  std::vector<Candidate>& candidates = d.CandidateBuffer;
   d.Query(objects, candidates);
   const auto t2 = Clock::now();
   d.Stats.QueryMs = std::chrono::duration<double, std::milli>(t2 - t1).count();
   d.Stats.Candidates = static_cast<std::int64_t>(candidates.size());
 
   // Narrow phase (parallel over candidates), then a deterministic sort.
-  std::vector<Contact> all(candidates.size());
-  std::vector<std::uint8_t> hit(candidates.size(), 0);
+  std::vector<Contact>& all = d.ContactBuffer;
+  all.resize(candidates.size());
+  std::vector<std::uint8_t>& hit = d.HitBuffer;
+  hit.assign(candidates.size(), 0);
   ForRange(cfg.Threaded, static_cast<std::int64_t>(candidates.size()), 2048,
     [&](std::int64_t b, std::int64_t e)
     {

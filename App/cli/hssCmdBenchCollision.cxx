@@ -1,0 +1,521 @@
+// hss bench collision: the paper's Table 1 scenes with every method, error
+// against run time, single- and all-thread, the VTK-native locator way, and
+// the tool-against-kidney step of the haptic loop.
+#include "hssCliUtil.h"
+#include "hssCollisionKernel.h"
+#include "hssCollisionVTK.h"
+
+#include <vtkGenericCell.h>
+#include <vtkNew.h>
+#include <vtkSMPThreadLocalObject.h>
+#include <vtkSMPTools.h>
+#include <vtkSmartPointer.h>
+#include <vtkStaticCellLocator.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridReader.h>
+#include <vtk_jsoncpp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <tuple>
+#include <unistd.h>
+
+namespace
+{
+using namespace hss::collision;
+using Clock = std::chrono::steady_clock;
+using Key = std::tuple<int, std::int64_t, int, std::int64_t>;
+
+struct Scene
+{
+  std::string Name;
+  std::vector<std::string> Meshes;
+  std::vector<vtkSmartPointer<vtkUnstructuredGrid>> Grids;
+  std::vector<GridObject> Data;
+  std::vector<Object> Objects;
+  std::int64_t Points = 0;
+  std::int64_t Tets = 0;
+};
+
+std::string DefaultDataDir()
+{
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  if (n <= 0)
+  {
+    return "Data";
+  }
+  std::string exe(buf, static_cast<size_t>(n));
+  const auto slash = exe.rfind('/');
+  return exe.substr(0, slash) + "/../Data";
+}
+
+bool LoadScene(const std::string& dir, const Json::Value& manifest, const std::string& name,
+  Scene& scene, std::string& error)
+{
+  scene.Name = name;
+  const Json::Value& list = manifest["scenes"][name];
+  if (!list.isArray() || list.empty())
+  {
+    error = "manifest has no scene " + name;
+    return false;
+  }
+  for (const auto& m : list)
+  {
+    const std::string mesh = m.asString();
+    const std::string file = dir + "/" + manifest["meshes"][mesh]["file"].asString();
+    vtkNew<vtkXMLUnstructuredGridReader> r;
+    r->SetFileName(file.c_str());
+    r->Update();
+    if (r->GetErrorCode() != 0 || !r->GetOutput() || r->GetOutput()->GetNumberOfCells() == 0)
+    {
+      error = "cannot read " + file;
+      return false;
+    }
+    scene.Meshes.push_back(mesh);
+    scene.Grids.emplace_back(r->GetOutput());
+  }
+  scene.Data.resize(scene.Grids.size());
+  for (size_t i = 0; i < scene.Grids.size(); ++i)
+  {
+    if (!ExtractGridObject(scene.Grids[i], false, scene.Data[i], error))
+    {
+      return false;
+    }
+    scene.Data[i].View.Version = 0; // always re-hash: full steps
+    scene.Objects.push_back(scene.Data[i].View);
+    scene.Points += scene.Data[i].View.NumberOfPoints;
+    scene.Tets += scene.Data[i].View.NumberOfTets;
+  }
+  return true;
+}
+
+std::vector<Key> Keys(const std::vector<Contact>& c)
+{
+  std::vector<Key> k;
+  k.reserve(c.size());
+  for (const auto& x : c)
+  {
+    k.emplace_back(x.VertexObject, x.VertexId, x.TetObject, x.TetId);
+  }
+  return k;
+}
+
+void MissedExtra(
+  const std::vector<Key>& ref, std::vector<Key> got, std::int64_t& missed, std::int64_t& extra)
+{
+  std::sort(got.begin(), got.end());
+  got.erase(std::unique(got.begin(), got.end()), got.end());
+  std::vector<Key> d;
+  std::set_difference(ref.begin(), ref.end(), got.begin(), got.end(), std::back_inserter(d));
+  missed = static_cast<std::int64_t>(d.size());
+  d.clear();
+  std::set_difference(got.begin(), got.end(), ref.begin(), ref.end(), std::back_inserter(d));
+  extra = static_cast<std::int64_t>(d.size());
+}
+
+/// Median ms of `fn` over enough repeats to fill about `budgetMs`.
+template<typename F>
+double MedianMs(F&& fn, int minRepeats, double budgetMs)
+{
+  std::vector<double> t;
+  const auto start = Clock::now();
+  for (int i = 0; i < 10000; ++i)
+  {
+    const auto t0 = Clock::now();
+    fn();
+    t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    const double spent = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    if (i + 1 >= minRepeats && spent > budgetMs)
+    {
+      break;
+    }
+  }
+  return hss::cli::Median(t);
+}
+
+/// The VTK-native way: one vtkStaticCellLocator per object rebuilt each step,
+/// FindCell for every vertex of the other objects (one cell per vertex).
+std::vector<Key> LocatorStep(const Scene& s, bool threaded)
+{
+  const size_t n = s.Grids.size();
+  std::vector<vtkSmartPointer<vtkStaticCellLocator>> locs(n);
+  for (size_t i = 0; i < n; ++i)
+  {
+    locs[i] = vtkSmartPointer<vtkStaticCellLocator>::New();
+    locs[i]->SetDataSet(s.Grids[i]);
+    locs[i]->BuildLocator();
+  }
+  std::vector<Key> keys;
+  for (size_t a = 0; a < n; ++a)
+  {
+    for (size_t b = 0; b < n; ++b)
+    {
+      if (a == b)
+      {
+        continue;
+      }
+      vtkUnstructuredGrid* ga = s.Grids[a];
+      const vtkIdType np = ga->GetNumberOfPoints();
+      vtkSMPThreadLocalObject<vtkGenericCell> cell;
+      vtkSMPThreadLocal<std::vector<Key>> local;
+      auto work = [&](vtkIdType begin, vtkIdType end)
+      {
+        vtkGenericCell* gc = cell.Local();
+        auto& out = local.Local();
+        double pc[3];
+        double w[8];
+        for (vtkIdType v = begin; v < end; ++v)
+        {
+          double x[3];
+          ga->GetPoint(v, x);
+          const vtkIdType c = locs[b]->FindCell(x, 0.0, gc, pc, w);
+          if (c >= 0)
+          {
+            out.emplace_back(static_cast<int>(a), v, static_cast<int>(b), c);
+          }
+        }
+      };
+      if (threaded)
+      {
+        vtkSMPTools::For(0, np, 256, work);
+      }
+      else
+      {
+        work(0, np);
+      }
+      for (auto& l : local)
+      {
+        keys.insert(keys.end(), l.begin(), l.end());
+      }
+    }
+  }
+  return keys;
+}
+
+struct Row
+{
+  std::string Scene;
+  std::string Method;
+  std::string Setting;
+  bool Threaded;
+  double Ms;
+  std::int64_t Contacts;
+  std::int64_t Missed;
+  std::int64_t Extra;
+};
+
+Json::Value RowJson(const Row& r)
+{
+  Json::Value j;
+  j["scene"] = r.Scene;
+  j["method"] = r.Method;
+  j["setting"] = r.Setting;
+  j["threads"] = r.Threaded ? "all" : "1";
+  j["median_ms"] = r.Ms;
+  j["contacts"] = static_cast<Json::Int64>(r.Contacts);
+  j["missed"] = static_cast<Json::Int64>(r.Missed);
+  j["extra"] = static_cast<Json::Int64>(r.Extra);
+  return j;
+}
+} // namespace
+
+int hssCmdBenchCollision(int argc, char** argv)
+{
+  hss::cli::Args args(argc, argv);
+  const std::string dir = args.Value("data", DefaultDataDir());
+  const std::string jsonOut = args.Value("json");
+  const bool quick = args.Flag("quick");
+  const std::string only = args.Value("scenes", "A,B,C,D");
+  if (!args.UnknownOption().empty())
+  {
+    std::cerr << "hss bench collision: " << args.UnknownOption() << "\n";
+    return 2;
+  }
+  const double budget = quick ? 150.0 : 1500.0;
+  const int minRepeats = quick ? 3 : 15;
+
+  Json::Value manifest;
+  {
+    std::ifstream in(dir + "/manifest.json");
+    Json::CharReaderBuilder rb;
+    std::string errs;
+    if (!in || !Json::parseFromStream(rb, in, &manifest, &errs))
+    {
+      std::cerr << "hss bench collision: cannot read " << dir
+                << "/manifest.json (run `hss data --out " << dir << "` first)\n";
+      return 1;
+    }
+  }
+
+  std::vector<Row> rows;
+  Json::Value result;
+  result["threads_available"] = vtkSMPTools::GetEstimatedNumberOfThreads();
+  result["smp_backend"] = vtkSMPTools::GetBackend();
+  Json::Value table1(Json::arrayValue);
+
+  std::vector<std::string> names;
+  {
+    std::string cur;
+    for (char c : only + ",")
+    {
+      if (c == ',')
+      {
+        if (!cur.empty())
+        {
+          names.push_back(cur);
+        }
+        cur.clear();
+      }
+      else
+      {
+        cur += c;
+      }
+    }
+  }
+  for (const auto& name : names)
+  {
+    Scene scene;
+    std::string error;
+    if (!LoadScene(dir, manifest, name, scene, error))
+    {
+      std::cerr << "hss bench collision: " << error << "\n";
+      return 1;
+    }
+    Detector det;
+    std::vector<Contact> contacts;
+    Settings s;
+    // The reference.
+    s.Algorithm = Method::BruteForce;
+    s.Threaded = true;
+    det.SetSettings(s);
+    det.Detect(scene.Objects, contacts);
+    std::vector<Key> ref = Keys(contacts);
+    const auto t0 = Clock::now();
+    det.Detect(scene.Objects, contacts);
+    const double bruteMs = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    rows.push_back(
+      { name, "brute", "reference", true, bruteMs, static_cast<std::int64_t>(ref.size()), 0, 0 });
+
+    // Average edge length: the uniform grid's default cell size.
+    s.Algorithm = Method::Uniform;
+    det.SetSettings(s);
+    det.Detect(scene.Objects, contacts);
+    const double avgEdge = det.GetStatistics().CellSize;
+
+    double hierMs[2] = { 0, 0 };
+    double uniformMs[2] = { 0, 0 };
+    double bestUniformMs[2] = { 1e300, 1e300 };
+    double locatorMs[2] = { 0, 0 };
+    for (int th = 0; th < 2; ++th)
+    {
+      const bool threaded = th == 1;
+      auto run = [&](const Settings& cfg, const std::string& method, const std::string& setting,
+                   const std::vector<std::uint8_t>* mask)
+      {
+        Detector d;
+        d.SetSettings(cfg);
+        std::vector<Object> objs = scene.Objects;
+        std::vector<std::vector<std::uint8_t>> masks;
+        if (mask)
+        {
+          for (auto& o : objs)
+          {
+            masks.push_back(SurfaceVertexMask(o.Tets, o.NumberOfTets, o.NumberOfPoints));
+          }
+          for (size_t i = 0; i < objs.size(); ++i)
+          {
+            objs[i].QueryMask = masks[i].data();
+          }
+        }
+        std::vector<Contact> c;
+        const double ms = MedianMs([&] { d.Detect(objs, c); }, minRepeats, budget);
+        Row r{ name, method, setting, threaded, ms, static_cast<std::int64_t>(c.size()), 0, 0 };
+        MissedExtra(ref, Keys(c), r.Missed, r.Extra);
+        rows.push_back(r);
+        return ms;
+      };
+      Settings cfg;
+      cfg.Threaded = threaded;
+      cfg.Algorithm = Method::Hierarchical;
+      hierMs[th] = run(cfg, "hierarchical", "", nullptr);
+      const std::vector<std::uint8_t> dummy;
+      run(cfg, "hierarchical", "surface-only", &dummy);
+      cfg.Algorithm = Method::Uniform;
+      for (double f : { 0.25, 0.5, 1.0, 2.0, 4.0 })
+      {
+        cfg.CellSize = f * avgEdge;
+        char setting[64];
+        std::snprintf(setting, sizeof setting, "cell %.2gx avg edge", f);
+        const double ms = run(cfg, "uniform", setting, nullptr);
+        bestUniformMs[th] = std::min(bestUniformMs[th], ms);
+        if (f == 1.0)
+        {
+          uniformMs[th] = ms;
+        }
+      }
+      std::vector<Key> lk;
+      locatorMs[th] = MedianMs([&] { lk = LocatorStep(scene, threaded); }, quick ? 2 : 5, budget);
+      Row r{ name, "vtkStaticCellLocator", "FindCell per vertex", threaded, locatorMs[th],
+        static_cast<std::int64_t>(lk.size()), 0, 0 };
+      MissedExtra(ref, lk, r.Missed, r.Extra);
+      rows.push_back(r);
+    }
+    Json::Value t;
+    t["scene"] = name;
+    t["objects"] = static_cast<Json::UInt64>(scene.Objects.size());
+    t["tets"] = static_cast<Json::Int64>(scene.Tets);
+    t["vertices"] = static_cast<Json::Int64>(scene.Points);
+    t["contacts"] = static_cast<Json::UInt64>(ref.size());
+    t["average_edge_m"] = avgEdge;
+    for (int th = 0; th < 2; ++th)
+    {
+      Json::Value x;
+      x["hierarchical_ms"] = hierMs[th];
+      x["uniform_ms"] = uniformMs[th];
+      x["best_uniform_ms"] = bestUniformMs[th];
+      x["locator_ms"] = locatorMs[th];
+      x["gain_P"] = uniformMs[th] > 0 ? (uniformMs[th] - hierMs[th]) / uniformMs[th] : 0.0;
+      x["hierarchical_over_best_uniform"] = hierMs[th] / bestUniformMs[th];
+      x["locator_over_hierarchical"] = locatorMs[th] / hierMs[th];
+      t[th ? "all_threads" : "single_thread"] = x;
+    }
+    table1.append(t);
+  }
+  result["table1"] = table1;
+
+  // Tool against kidney only, kidney unchanged: the haptic-rate query.
+  if (manifest["scenes"].isMember("training"))
+  {
+    Scene tr;
+    std::string error;
+    if (LoadScene(dir, manifest, "training", tr, error))
+    {
+      int tool = -1;
+      int kidney = -1;
+      for (size_t i = 0; i < tr.Meshes.size(); ++i)
+      {
+        tool = tr.Meshes[i] == "tool" ? static_cast<int>(i) : tool;
+        kidney = tr.Meshes[i] == "kidney" ? static_cast<int>(i) : kidney;
+      }
+      if (tool >= 0 && kidney >= 0)
+      {
+        Detector d;
+        Settings cfg;
+        cfg.Threaded = false;
+        d.SetSettings(cfg);
+        const int n = static_cast<int>(tr.Objects.size());
+        for (int a = 0; a < n; ++a)
+        {
+          for (int b = a; b < n; ++b)
+          {
+            d.SetPairEnabled(a, b, (a == tool && b == kidney) || (a == kidney && b == tool));
+          }
+        }
+        std::vector<Object> objs = tr.Objects;
+        for (size_t i = 0; i < objs.size(); ++i)
+        {
+          objs[i].Version = 1; // unchanged
+        }
+        // Move the tool through the kidney's bounds along a line.
+        std::vector<double> base(tr.Data[static_cast<size_t>(tool)].View.Points,
+          tr.Data[static_cast<size_t>(tool)].View.Points +
+            3 * objs[static_cast<size_t>(tool)].NumberOfPoints);
+        std::vector<double> moved = base;
+        objs[static_cast<size_t>(tool)].Points = moved.data();
+        double kb[6];
+        tr.Grids[static_cast<size_t>(kidney)]->GetBounds(kb);
+        double tb[6];
+        tr.Grids[static_cast<size_t>(tool)]->GetBounds(tb);
+        const double from[3] = { (tb[0] + tb[1]) / 2, (tb[2] + tb[3]) / 2, (tb[4] + tb[5]) / 2 };
+        const double to[3] = { (kb[0] + kb[1]) / 2, (kb[2] + kb[3]) / 2, (kb[4] + kb[5]) / 2 };
+        std::vector<double> us;
+        std::vector<Contact> c;
+        std::int64_t maxContacts = 0;
+        std::int64_t rehashKidney = 0;
+        const int steps = quick ? 400 : 4000;
+        for (int step = 0; step < steps; ++step)
+        {
+          const double f = 1.2 * step / steps; // the tool ends inside the kidney
+          for (size_t k = 0; k < moved.size(); ++k)
+          {
+            moved[k] = base[k] + f * (to[k % 3] - from[k % 3]);
+          }
+          objs[static_cast<size_t>(tool)].Version = 10 + static_cast<std::uint64_t>(step);
+          const auto t1 = Clock::now();
+          d.Detect(objs, c);
+          us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t1).count());
+          maxContacts = std::max<std::int64_t>(maxContacts, static_cast<std::int64_t>(c.size()));
+          rehashKidney += (step > 0 && d.GetStatistics().RehashedObjects > 1) ? 1 : 0;
+        }
+        Json::Value h;
+        h["steps"] = steps;
+        h["median_us"] = hss::cli::Median(us);
+        h["max_contacts"] = static_cast<Json::Int64>(maxContacts);
+        h["kidney_rehashed_steps"] = static_cast<Json::Int64>(rehashKidney);
+        h["threads"] = "1";
+        result["tool_vs_kidney"] = h;
+      }
+    }
+  }
+
+  Json::Value jr(Json::arrayValue);
+  for (const auto& r : rows)
+  {
+    jr.append(RowJson(r));
+  }
+  result["runs"] = jr;
+
+  // The terminal table, like the paper's Table 1, then error against time.
+  std::printf("\nscene objects   tets  verts contacts | threads  hier ms  unif ms  best-unif  "
+              "locator   gain P\n");
+  for (const auto& t : table1)
+  {
+    for (const char* th : { "single_thread", "all_threads" })
+    {
+      const Json::Value& x = t[th];
+      std::printf("%-5s %7d %6lld %6lld %8lld | %-7s %8.3f %8.3f %10.3f %8.2f %7.1f%%\n",
+        t["scene"].asCString(), t["objects"].asInt(), static_cast<long long>(t["tets"].asInt64()),
+        static_cast<long long>(t["vertices"].asInt64()),
+        static_cast<long long>(t["contacts"].asInt64()), th[0] == 's' ? "1" : "all",
+        x["hierarchical_ms"].asDouble(), x["uniform_ms"].asDouble(),
+        x["best_uniform_ms"].asDouble(), x["locator_ms"].asDouble(),
+        100.0 * x["gain_P"].asDouble());
+    }
+  }
+  std::printf("\nerror against run time (missed / extra against brute force)\n");
+  std::printf("%-5s %-22s %-22s %-4s %10s %9s %7s %7s\n", "scene", "method", "setting", "thr",
+    "median ms", "contacts", "missed", "extra");
+  for (const auto& r : rows)
+  {
+    std::printf("%-5s %-22s %-22s %-4s %10.3f %9lld %7lld %7lld\n", r.Scene.c_str(),
+      r.Method.c_str(), r.Setting.c_str(), r.Threaded ? "all" : "1", r.Ms,
+      static_cast<long long>(r.Contacts), static_cast<long long>(r.Missed),
+      static_cast<long long>(r.Extra));
+  }
+  if (result.isMember("tool_vs_kidney"))
+  {
+    std::printf("\ntool vs kidney (kidney unchanged, 1 thread): median %.2f us per step, up to "
+                "%lld contacts\n",
+      result["tool_vs_kidney"]["median_us"].asDouble(),
+      static_cast<long long>(result["tool_vs_kidney"]["max_contacts"].asInt64()));
+  }
+  Json::StreamWriterBuilder w;
+  w["indentation"] = "  ";
+  const std::string text = Json::writeString(w, result);
+  if (!jsonOut.empty())
+  {
+    std::ofstream out(jsonOut);
+    out << text << "\n";
+    std::printf("\nwrote %s\n", jsonOut.c_str());
+  }
+  else
+  {
+    std::cout << text << "\n";
+  }
+  return 0;
+}
