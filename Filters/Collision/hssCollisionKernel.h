@@ -132,8 +132,8 @@ HSSFILTERSCOLLISION_EXPORT std::vector<std::uint8_t> SurfaceVertexMask(
 HSSFILTERSCOLLISION_EXPORT double TetVolume6(
   const double* a, const double* b, const double* c, const double* d);
 
-/// True when a tet's volume is zero relative to its size: |6V| <= 1e-12 * L^3
-/// with L its longest edge (scale-aware).
+/// True when a tet's volume is zero relative to its size: |6V| <= 1e-12 s^3
+/// with s the longest side of its bounding box (scale-aware), or not finite.
 HSSFILTERSCOLLISION_EXPORT bool IsDegenerateTet(
   const double* a, const double* b, const double* c, const double* d);
 } // namespace hss::collision
