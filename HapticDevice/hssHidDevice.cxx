@@ -123,9 +123,15 @@ std::vector<DeviceInfo> EnumerateMatching(uint16_t vid, uint16_t pid)
   {
     return out;
   }
-  hid_device_info* list = hid_enumerate(vid, pid);
+  // Enumerate everything and filter here (hidapi's own id filter did not
+  // match the emulated devices).
+  hid_device_info* list = hid_enumerate(0, 0);
   for (hid_device_info* d = list; d; d = d->next)
   {
+    if ((vid && d->vendor_id != vid) || (pid && d->product_id != pid))
+    {
+      continue;
+    }
     const char* driver = DriverFor(d->vendor_id, d->product_id);
     if (!driver || !d->path)
     {
@@ -181,29 +187,38 @@ HidDevice::~HidDevice()
 
 bool HidDevice::OpenHandle(std::string& error)
 {
-  hid_device* h = hid_open_path(this->Desc.Path.c_str());
-  if (!h)
+  // Open only nodes that are enumerated now: the device may have come back
+  // under another node, and hidapi 0.13 must not be asked to open a node
+  // whose device is gone (its error path frees an unset pointer).
+  hid_device* h = nullptr;
+  const auto found = EnumerateMatching(this->Desc.VendorId, this->Desc.ProductId);
+  for (int pass = 0; pass < 2 && !h; ++pass)
   {
-    // The device may have come back under another node: look it up by ids.
-    for (const auto& info : EnumerateMatching(this->Desc.VendorId, this->Desc.ProductId))
+    for (const auto& info : found)
     {
-      h = hid_open_path(info.Path.c_str());
-      if (h)
+      if ((pass == 0) == (info.Path == this->Desc.Path))
       {
-        this->Desc.Path = info.Path;
-        break;
+        h = hid_open_path(info.Path.c_str());
+        if (h)
+        {
+          this->Desc.Path = info.Path;
+          break;
+        }
       }
     }
   }
   if (!h)
   {
-    error = "cannot open HID device '" + this->Desc.Path + "'";
+    const wchar_t* e = hid_error(nullptr);
+    error = "cannot open HID device '" + this->Desc.Path + "'" +
+      (found.empty() ? std::string(" (not present)") : std::string()) +
+      (e ? ": " + Narrow(e) : std::string());
     return false;
   }
   hid_set_nonblocking(h, 0);
   {
-    std::lock_guard<std::mutex> lock(this->HandleMutex);
-    this->Handle = h;
+    std::lock_guard<std::mutex> lock(this->S->M);
+    this->S->Handle = h;
   }
   this->NOpens.fetch_add(1);
   this->IsConnected = true;
@@ -212,11 +227,11 @@ bool HidDevice::OpenHandle(std::string& error)
 
 void HidDevice::CloseHandle()
 {
-  std::lock_guard<std::mutex> lock(this->HandleMutex);
-  if (this->Handle)
+  std::lock_guard<std::mutex> lock(this->S->M);
+  if (this->S->Handle)
   {
-    hid_close(this->Handle);
-    this->Handle = nullptr;
+    hid_close(this->S->Handle);
+    this->S->Handle = nullptr;
   }
   this->IsConnected = false;
 }
@@ -244,6 +259,7 @@ bool HidDevice::Open(const std::string& path, std::string& error)
     error = "no supported HID device at '" + path + "' (see: hss devices --json)";
     return false;
   }
+  this->S = std::make_shared<Shared>();
   if (!this->OpenHandle(error))
   {
     return false;
@@ -251,7 +267,7 @@ bool HidDevice::Open(const std::string& path, std::string& error)
   this->StopFlag = false;
   this->ReaderDone = false;
   this->OnConnected();
-  this->Reader = std::thread([this] { this->ReaderMain(); });
+  this->Reader = std::thread([this, s = this->S] { this->ReaderMain(s); });
   return true;
 }
 
@@ -272,17 +288,36 @@ void HidDevice::Close()
     {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
-    while (!this->ReaderDone)
+    const auto giveUp = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
+    while (!this->ReaderDone && std::chrono::steady_clock::now() < giveUp)
     {
       pthread_kill(this->Reader.native_handle(), WakeSignal());
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    bool orphaned = false;
+    {
+      std::lock_guard<std::mutex> lock(this->S->M);
+      if (!this->ReaderDone)
+      {
+        // The read could not be interrupted (e.g. an emulated device that
+        // ignores signals): the thread closes the handle when its read
+        // returns and never touches this object again.
+        this->S->Orphaned = orphaned = true;
+      }
+    }
+    if (orphaned)
+    {
+      this->Reader.detach();
+      this->S = std::make_shared<Shared>();
+      this->IsConnected = false;
+      return;
     }
     this->Reader.join();
   }
   this->CloseHandle();
 }
 
-void HidDevice::ReaderMain()
+void HidDevice::ReaderMain(std::shared_ptr<Shared> shared)
 {
   uint8_t buf[256];
   while (!this->StopFlag)
@@ -309,11 +344,26 @@ void HidDevice::ReaderMain()
       else
       {
         std::lock_guard<std::mutex> elock(this->ErrorMutex);
-        this->Error = err;
+        const size_t cut = this->Error.find("; reconnect: ");
+        this->Error = this->Error.substr(0, cut) + "; reconnect: " + err;
       }
       continue;
     }
-    const int n = hid_read(this->Handle, buf, sizeof(buf));
+    hid_device* handle = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(shared->M);
+      handle = shared->Handle;
+    }
+    const int n = hid_read(handle, buf, sizeof(buf));
+    {
+      std::lock_guard<std::mutex> lock(shared->M);
+      if (shared->Orphaned)
+      {
+        hid_close(shared->Handle);
+        shared->Handle = nullptr;
+        return; // the device object may be gone
+      }
+    }
     if (this->StopFlag)
     {
       break;
@@ -322,7 +372,7 @@ void HidDevice::ReaderMain()
     {
       {
         std::lock_guard<std::mutex> elock(this->ErrorMutex);
-        const wchar_t* e = hid_error(this->Handle);
+        const wchar_t* e = hid_error(handle);
         this->Error = "HID read failed on '" + this->Desc.Path + "' (device unplugged?)" +
           (e ? ": " + Narrow(e) : std::string());
       }
@@ -334,6 +384,16 @@ void HidDevice::ReaderMain()
     {
       this->OnReport(buf, size_t(n));
     }
+  }
+  std::lock_guard<std::mutex> lock(shared->M);
+  if (shared->Orphaned)
+  {
+    if (shared->Handle)
+    {
+      hid_close(shared->Handle);
+      shared->Handle = nullptr;
+    }
+    return;
   }
   this->ReaderDone = true;
 }
@@ -377,12 +437,12 @@ HidCounters HidDevice::Counters() const
 
 bool HidDevice::Write(const uint8_t* data, size_t size)
 {
-  std::lock_guard<std::mutex> lock(this->HandleMutex);
-  if (!this->Handle)
+  std::lock_guard<std::mutex> lock(this->S->M);
+  if (!this->S->Handle)
   {
     return false;
   }
-  const int n = hid_write(this->Handle, data, size);
+  const int n = hid_write(this->S->Handle, data, size);
   if (n < 0 || size_t(n) != size)
   {
     this->NWriteErrors.fetch_add(1);

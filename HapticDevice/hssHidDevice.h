@@ -73,12 +73,19 @@ protected:
   DeviceInfo Desc;
 
 private:
+  /// Shared with the reader thread, which may outlive the device when a
+  /// blocking read cannot be interrupted (it then closes the handle itself).
+  struct Shared
+  {
+    std::mutex M; // guards Handle and Orphaned
+    hid_device_* Handle = nullptr;
+    bool Orphaned = false;
+  };
   bool OpenHandle(std::string& error);
   void CloseHandle();
-  void ReaderMain();
+  void ReaderMain(std::shared_ptr<Shared> shared);
 
-  std::mutex HandleMutex; // guards Handle for writes and close
-  hid_device_* Handle = nullptr;
+  std::shared_ptr<Shared> S = std::make_shared<Shared>();
   std::thread Reader;
   std::atomic<bool> StopFlag{ false };
   std::atomic<bool> ReaderDone{ false };

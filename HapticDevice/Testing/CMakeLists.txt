@@ -15,3 +15,22 @@ foreach(t IN LISTS hss_haptic_unit_tests)
   add_test(NAME ${t} COMMAND ${t})
   set_tests_properties(${t} PROPERTIES LABELS "haptic" TIMEOUT 120)
 endforeach()
+
+# End-to-end driver tests against umockdev-emulated hidraw devices.
+pkg_check_modules(UMOCKDEV IMPORTED_TARGET umockdev-1.0)
+if(TARGET PkgConfig::UMOCKDEV AND TARGET PkgConfig::HIDAPI AND TARGET GTest::gtest)
+  add_executable(hssHapticUmockdevTest hssHapticUmockdevTest.cxx)
+  target_link_libraries(hssHapticUmockdevTest PRIVATE hssHaptic PkgConfig::UMOCKDEV GTest::gtest)
+  target_compile_definitions(hssHapticUmockdevTest PRIVATE
+    HSS_FF_REPORT_DESCRIPTOR="${HSS_FF_REPORT_DESCRIPTOR}"
+    HSS_UMOCKDEV_DIR="${CMAKE_CURRENT_SOURCE_DIR}/umockdev")
+  if(HSS_SANITIZE)
+    # The client runs under LD_PRELOAD; ASan insists on being first in it.
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+      OUTPUT_VARIABLE hss_asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+    get_filename_component(hss_asan_runtime "${hss_asan_runtime}" REALPATH)
+    target_compile_definitions(hssHapticUmockdevTest PRIVATE HSS_ASAN_RUNTIME="${hss_asan_runtime}")
+  endif()
+  add_test(NAME hssHapticUmockdevTest COMMAND hssHapticUmockdevTest)
+  set_tests_properties(hssHapticUmockdevTest PROPERTIES LABELS "haptic;umockdev" TIMEOUT 120)
+endif()
