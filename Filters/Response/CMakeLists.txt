@@ -10,6 +10,11 @@ install(TARGETS hssForceMap EXPORT HSS ARCHIVE DESTINATION lib)
 vtk_module_add_module(HSS::FiltersResponse
   CLASSES
     vtkHSSForceFilter
+  SOURCES
+    hssBacktrack.cxx
+    hssSimulation.cxx
   NOWRAP_HEADERS
-    hssForceMap.h)
+    hssForceMap.h
+    hssBacktrack.h
+    hssSimulation.h)
 vtk_module_link(HSS::FiltersResponse PUBLIC hssForceMap)

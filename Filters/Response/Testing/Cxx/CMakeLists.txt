@@ -1,4 +1,4 @@
-# Kernel tests (GTest): the force map, backtracking, deformation responses.
+# Kernel tests (GTest): the force map, backtracking, responses, the stability sweep.
 if(NOT TARGET GTest::gtest_main)
   find_package(GTest REQUIRED)
 endif()
@@ -6,3 +6,10 @@ add_executable(hssForceMapTest TestForceMap.cxx)
 target_link_libraries(hssForceMapTest PRIVATE hssForceMap HSS::FiltersResponse VTK::CommonCore
   VTK::TestingCore GTest::gtest_main)
 add_test(NAME hss.response.ForceMap COMMAND hssForceMapTest)
+
+add_executable(hssResponseTest TestResponse.cxx)
+target_include_directories(hssResponseTest PRIVATE
+  "${CMAKE_CURRENT_SOURCE_DIR}/../../../Deformation/Testing/Cxx")
+target_link_libraries(hssResponseTest PRIVATE HSS::FiltersResponse HSS::FiltersDeformation
+  HSS::FiltersCollision VTK::CommonCore GTest::gtest_main)
+add_test(NAME hss.response.Response COMMAND hssResponseTest)

@@ -1,0 +1,223 @@
+// hss simulate [SCENE.json] --steps N [--dt S] [--set KEY=VALUE ...] [--data DIR] [--out DIR]
+// --json
+#include "hssCliUtil.h"
+#include "hssCommands.h"
+
+#include "hssSimulation.h"
+
+#include <vtk_jsoncpp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <sys/stat.h>
+
+namespace
+{
+/// The source tree's root, from this file's compile-time path (Ninja passes
+/// absolute paths): the default scene is Data/scenes/training.json there.
+std::string SourceRoot()
+{
+  std::string f = __FILE__;
+  const auto pos = f.rfind("App/cli/");
+  return pos == std::string::npos ? std::string(".") : f.substr(0, pos);
+}
+
+void WriteVtu(
+  const std::string& file, const double* pts, std::int64_t n, const std::vector<std::int64_t>& tets)
+{
+  std::ofstream out(file);
+  out.precision(9);
+  const std::int64_t nt = static_cast<std::int64_t>(tets.size() / 4);
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n"
+      << "<UnstructuredGrid><Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << nt << "\">\n"
+      << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (std::int64_t i = 0; i < 3 * n; ++i)
+    out << pts[i] << (i % 3 == 2 ? '\n' : ' ');
+  out << "</DataArray></Points>\n<Cells><DataArray type=\"Int64\" Name=\"connectivity\" "
+         "format=\"ascii\">\n";
+  for (size_t i = 0; i < tets.size(); ++i)
+    out << tets[i] << (i % 4 == 3 ? '\n' : ' ');
+  out << "</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::int64_t i = 1; i <= nt; ++i)
+    out << 4 * i << '\n';
+  out << "</DataArray><DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+  for (std::int64_t i = 0; i < nt; ++i)
+    out << "10\n";
+  out << "</DataArray></Cells></Piece></UnstructuredGrid></VTKFile>\n";
+}
+} // namespace
+
+int hssCmdSimulate(int argc, char** argv)
+{
+  hss::cli::Args args(argc, argv);
+  const bool json = args.Flag("json");
+  const std::string stepsText = args.Value("steps", "100");
+  const std::string dtText = args.Value("dt", "0.001");
+  const std::string outDir = args.Value("out");
+  const std::string dataDir = args.Value("data");
+  const auto sets = args.Values("set");
+  const std::string unknown = args.UnknownOption();
+  if (!unknown.empty())
+  {
+    std::fprintf(stderr, "hss simulate: %s\n", unknown.c_str());
+    return 2;
+  }
+  char* end = nullptr;
+  const long steps = std::strtol(stepsText.c_str(), &end, 10);
+  if (!end || *end || steps < 0)
+  {
+    std::fprintf(
+      stderr, "hss simulate: --steps must be an integer >= 0, got '%s'\n", stepsText.c_str());
+    return 2;
+  }
+  const double dt = std::strtod(dtText.c_str(), &end);
+  if (!end || *end || !(dt > 0) || !std::isfinite(dt))
+  {
+    std::fprintf(stderr, "hss simulate: --dt must be a number > 0, got '%s'\n", dtText.c_str());
+    return 2;
+  }
+  std::string scene = args.Rest().empty() ? "" : args.Rest()[0];
+  if (scene.empty())
+  {
+    const char* env = std::getenv("HSS_SCENE");
+    scene = env ? env : SourceRoot() + "Data/scenes/training.json";
+  }
+  hss::response::Simulation sim;
+  std::string error;
+  if (!sim.LoadScene(scene, &error))
+  {
+    std::fprintf(stderr, "hss simulate: %s\n", error.c_str());
+    return 1;
+  }
+  if (!dataDir.empty())
+    sim.Settings().DataDir = dataDir;
+  else if (sim.Settings().DataDir.empty())
+  {
+    const char* env = std::getenv("HSS_DATA_DIR");
+    sim.Settings().DataDir = env ? env : "data";
+  }
+  for (const std::string& kv : sets)
+  {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || !sim.Set(kv.substr(0, eq), kv.substr(eq + 1), &error))
+    {
+      std::fprintf(stderr, "hss simulate: %s\n",
+        eq == std::string::npos ? ("--set expects KEY=VALUE, got '" + kv + "'").c_str()
+                                : error.c_str());
+      return 2;
+    }
+  }
+  if (!sim.Initialize(&error))
+  {
+    std::fprintf(stderr, "hss simulate: %s\n", error.c_str());
+    return 1;
+  }
+  std::ofstream csv;
+  std::ostringstream pvd;
+  if (!outDir.empty())
+  {
+    ::mkdir(outDir.c_str(), 0755);
+    csv.open(outDir + "/forces.csv");
+    if (!csv)
+    {
+      std::fprintf(stderr, "hss simulate: cannot write %s/forces.csv\n", outDir.c_str());
+      return 1;
+    }
+    csv
+      << "time_s,tool_x,tool_y,tool_z,feedback_x,feedback_y,feedback_z,device_x,device_y,device_z,"
+         "contacts,penetration_m\n";
+    pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
+  }
+  const int frames = 20; // frames written to the .pvd
+  const long every = std::max(1L, steps / frames);
+  std::vector<double> ms;
+  bool finite = sim.IsFinite();
+  double maxPen = 0, emax = sim.GetEnergy(), fmax = 0, dmax = 0, maxDisp = 0;
+  const double e0 = sim.GetEnergy();
+  for (long s = 0; s < steps; ++s)
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    finite = sim.Step(dt) && finite;
+    ms.push_back(
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    finite = finite && sim.IsFinite();
+    double f[3], d[3], p[3];
+    sim.GetFeedbackForce(f);
+    sim.GetDeviceForce(d);
+    sim.GetToolPosition(p);
+    maxPen = std::max(maxPen, sim.GetStatistics().PenetrationAfter);
+    emax = std::max(emax, sim.GetEnergy());
+    fmax = std::max(fmax, std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
+    dmax = std::max(dmax, std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
+    maxDisp = std::max(maxDisp, sim.GetMaxDisplacement());
+    if (csv)
+    {
+      csv << sim.GetTime() << ',' << p[0] << ',' << p[1] << ',' << p[2] << ',' << f[0] << ','
+          << f[1] << ',' << f[2] << ',' << d[0] << ',' << d[1] << ',' << d[2] << ','
+          << sim.GetStatistics().Contacts << ',' << sim.GetStatistics().PenetrationAfter << '\n';
+      if (s % every == 0 || s + 1 == steps)
+      {
+        for (int o = 0; o <= sim.GetNumberOfOrgans(); ++o)
+        {
+          const bool tool = o == sim.GetNumberOfOrgans();
+          const std::string name = tool ? "tool" : sim.GetOrganName(o);
+          const std::string file = name + "_" + std::to_string(s) + ".vtu";
+          if (tool)
+            WriteVtu(outDir + "/" + file, &sim.GetToolPoints()[0].x,
+              static_cast<std::int64_t>(sim.GetToolPoints().size()), sim.GetToolTets());
+          else
+            WriteVtu(outDir + "/" + file, sim.GetOrganPoints(o), sim.GetOrganNumberOfPoints(o),
+              sim.GetOrganTets(o));
+          pvd << "<DataSet timestep=\"" << sim.GetTime() << "\" part=\"" << o << "\" name=\""
+              << name << "\" file=\"" << file << "\"/>\n";
+        }
+      }
+    }
+  }
+  if (csv)
+  {
+    pvd << "</Collection>\n</VTKFile>\n";
+    std::ofstream(outDir + "/simulation.pvd") << pvd.str();
+  }
+  const auto& st = sim.Settings();
+  Json::Value r;
+  r["scene"] = scene;
+  r["steps"] = static_cast<Json::Int64>(steps);
+  r["dt_s"] = dt;
+  r["finite"] = finite;
+  r["max_displacement_m"] = maxDisp;
+  r["max_penetration_m"] = maxPen;
+  r["energy_initial_J"] = e0;
+  r["energy_max_J"] = emax;
+  r["energy_final_J"] = sim.GetEnergy();
+  r["work_done_J"] = sim.GetWorkDone();
+  r["feedback_force_max_N"] = fmax;
+  r["device_force_max_N"] = dmax;
+  r["step_ms_median"] = hss::cli::Median(ms);
+  r["deformation"] = hss::response::DeformationName(st.Deformation);
+  r["feedback"] = hss::response::FeedbackName(st.Feedback);
+  r["integrator"] = hss::deform::IntegratorName(st.Integrator.Method);
+  r["force_mapping"] = hss::response::ForceMappingName(st.ForceMap.Mapping);
+  r["force_threshold_N"] = st.ForceMap.ForceThreshold;
+  r["small_signal_gain"] = hss::response::SmallSignalGain(st.ForceMap);
+  r["contacts_final"] = sim.GetStatistics().Contacts;
+  r["springs_final"] = sim.GetStatistics().Springs;
+  if (!sim.GetLastError().empty())
+    r["warning"] = sim.GetLastError();
+  if (!outDir.empty())
+    r["out"] = outDir;
+  Json::StreamWriterBuilder w;
+  w["indentation"] = "  ";
+  if (json)
+    std::cout << Json::writeString(w, r) << std::endl;
+  else
+    std::printf("%ld steps, finite %s, max displacement %.4g m, device force max %.3g N, median "
+                "step %.3f ms\n",
+      steps, finite ? "yes" : "no", maxDisp, dmax, hss::cli::Median(ms));
+  return finite ? 0 : 3;
+}

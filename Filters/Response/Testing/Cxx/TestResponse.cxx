@@ -1,0 +1,310 @@
+// Backtracking, the three deformation responses, the feedback forces and the
+// stability sweep of the simulation, on small meshes built in code.
+#include "hssBacktrack.h"
+#include "hssSimulation.h"
+#include "hssTestMeshes.h"
+#include "hssTetModel.h"
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace hss::response;
+using glm::dvec3;
+
+namespace
+{
+struct Block
+{
+  hss::deform::TetModel Model;
+  std::vector<dvec3> Points;
+  std::vector<std::int64_t> Tets;
+};
+
+void BuildBlock(Block& b, int n, double h, double ox = 0, double oy = 0, double oz = 0)
+{
+  const auto mesh = hss::test::CubeOfTets(n, h, ox, oy, oz);
+  b.Model.AddBody(mesh.Points.data(), mesh.NumberOfPoints(), mesh.Tets.data(), mesh.NumberOfTets(),
+    hss::deform::Material());
+  ASSERT_TRUE(b.Model.Finalize());
+  b.Points = b.Model.Positions();
+  b.Tets = mesh.Tets;
+}
+
+/// Organ: 4 x 4 x 4 cells of 5 mm (bottom fixed); tool: 2 x 2 x 2 cells of 2 mm
+/// centred 2 mm above the organ's top; pushed down by `travel`.
+void MakeScene(Simulation& sim, double scale = 1.0, double density = 1050)
+{
+  const auto organ = hss::test::CubeOfTets(4, 0.005 * scale);
+  std::vector<std::uint8_t> fixed(organ.NumberOfPoints(), 0);
+  for (std::int64_t i = 0; i < organ.NumberOfPoints(); ++i)
+    fixed[i] = organ.Points[3 * i + 2] == 0.0;
+  sim.AddOrgan("organ", organ.Points, organ.Tets, fixed);
+  const auto tool =
+    hss::test::CubeOfTets(2, 0.002 * scale, 0.008 * scale, 0.008 * scale, 0.022 * scale);
+  sim.SetTool(tool.Points, tool.Tets);
+  std::string e;
+  ASSERT_TRUE(sim.Set("tool.speed", std::to_string(0.05 * scale), &e)) << e;
+  ASSERT_TRUE(sim.Set("tool.travel", std::to_string(0.006 * scale), &e)) << e;
+  ASSERT_TRUE(sim.Set("tissue.density", std::to_string(density), &e)) << e;
+}
+
+struct RunResult
+{
+  bool Finite = true;
+  double EnergyMax = 0, Bound = 0, DisplacementMax = 0, DeviceMax = 0, PenetrationAfter = 0;
+  double FeedbackMax = 0;
+  int ContactSteps = 0;
+};
+
+RunResult RunSteps(Simulation& sim, int steps, double dt)
+{
+  RunResult r;
+  for (int s = 0; s < steps; ++s)
+  {
+    r.Finite = sim.Step(dt) && sim.IsFinite() && r.Finite;
+    r.EnergyMax = std::max(r.EnergyMax, sim.GetEnergy());
+    r.DisplacementMax = std::max(r.DisplacementMax, sim.GetMaxDisplacement());
+    double d[3], f[3];
+    sim.GetDeviceForce(d);
+    sim.GetFeedbackForce(f);
+    r.DeviceMax = std::max(r.DeviceMax, glm::length(dvec3(d[0], d[1], d[2])));
+    r.FeedbackMax = std::max(r.FeedbackMax, glm::length(dvec3(f[0], f[1], f[2])));
+    if (sim.GetStatistics().Contacts > 0)
+    {
+      ++r.ContactSteps;
+      r.PenetrationAfter = std::max(r.PenetrationAfter, sim.GetStatistics().PenetrationAfter);
+    }
+  }
+  r.Bound = sim.GetInitialEnergy() + sim.GetWorkDone();
+  return r;
+}
+} // namespace
+
+TEST(Backtrack, ErrorBoundHonoured)
+{
+  Block b;
+  BuildBlock(b, 2, 0.5); // unit cube
+  SurfaceQuery q;
+  q.Build(b.Points.data(), b.Tets.data(), static_cast<std::int64_t>(b.Tets.size() / 4),
+    b.Model.BodySurface(0), 0.5);
+  EXPECT_TRUE(q.Inside(dvec3(0.3, 0.4, 0.5)));
+  EXPECT_FALSE(q.Inside(dvec3(1.3, 0.4, 0.5)));
+  const dvec3 from(0.37, 0.41, 1.6), to(0.52, 0.45, 0.7); // crosses z = 1
+  const double tTrue = (1.6 - 1.0) / (1.6 - 0.7);
+  const dvec3 truth = from + tTrue * (to - from);
+  for (int steps = 1; steps <= 20; ++steps)
+  {
+    BacktrackSettings s;
+    s.StepAmount = steps;
+    const auto r = Backtrack(q, from, to, s);
+    ASSERT_TRUE(r.Hit);
+    EXPECT_FALSE(r.Tunnelled);
+    EXPECT_NEAR(r.ErrorBound, glm::length(to - from) * std::ldexp(1.0, -steps), 1e-15);
+    EXPECT_LE(glm::length(r.Point - truth), r.ErrorBound + 1e-15) << steps;
+    EXPECT_NEAR(r.Normal.z, 1.0, 1e-12);
+    EXPECT_NEAR(r.Depth, glm::length(to - truth), r.ErrorBound + 1e-15);
+  }
+  BacktrackSettings eps;
+  eps.StepAmount = 50;
+  eps.Epsilon = 1e-3;
+  const auto r = Backtrack(q, from, to, eps);
+  EXPECT_LT(r.Steps, 50);
+  EXPECT_LE(glm::length(r.Point - truth), 1e-3);
+}
+
+TEST(Backtrack, TunnellingCaught)
+{
+  Block b;
+  BuildBlock(b, 1, 0.01); // a 1 cm cube, one cell thick
+  SurfaceQuery q;
+  q.Build(b.Points.data(), b.Tets.data(), static_cast<std::int64_t>(b.Tets.size() / 4),
+    b.Model.BodySurface(0), 0.01);
+  const dvec3 from(0.004, 0.006, 0.05), to(0.005, 0.005, -0.05); // passes right through
+  EXPECT_FALSE(q.Inside(to));
+  const auto r = Backtrack(q, from, to, BacktrackSettings());
+  ASSERT_TRUE(r.Hit);
+  EXPECT_TRUE(r.Tunnelled);
+  EXPECT_NEAR(r.Point.z, 0.01, 1e-12); // the entry face, not the exit face
+  EXPECT_NEAR(r.Normal.z, 1.0, 1e-12);
+  const auto miss = Backtrack(q, dvec3(0.02, 0, 0.05), dvec3(0.02, 0, -0.05), BacktrackSettings());
+  EXPECT_FALSE(miss.Hit);
+}
+
+TEST(Simulation, SettingsByName)
+{
+  Simulation sim;
+  std::string e;
+  EXPECT_TRUE(sim.Set("response.preset", "clinical", &e));
+  EXPECT_EQ(sim.Settings().Deformation, DeformationResponse::Contact);
+  EXPECT_EQ(sim.Settings().Feedback, FeedbackResponse::Spring);
+  EXPECT_EQ(sim.Settings().ForceMap.ForceThreshold, 2.0);
+  EXPECT_FALSE(sim.Set("response.deformation", "glue", &e));
+  EXPECT_NE(e.find("penalty, contact or spring"), std::string::npos);
+  EXPECT_FALSE(sim.Set("no.such.key", "1", &e));
+  EXPECT_NE(e.find("unknown key"), std::string::npos);
+  EXPECT_FALSE(sim.Set("tissue.stiffness", "-3", &e));
+  EXPECT_FALSE(sim.Set("tissue.stiffness", "nan", &e));
+  EXPECT_TRUE(sim.Set("integrator", "implicit", &e));
+  EXPECT_FALSE(sim.Initialize(&e)); // no meshes in the current directory
+  EXPECT_NE(e.find("not found"), std::string::npos);
+}
+
+TEST(Simulation, EachDeformationOption)
+{
+  for (const char* def : { "penalty", "contact", "spring" })
+  {
+    for (const char* fb : { "penalty", "deformable", "spring" })
+    {
+      Simulation sim;
+      MakeScene(sim);
+      std::string e;
+      ASSERT_TRUE(sim.Set("response.deformation", def, &e));
+      ASSERT_TRUE(sim.Set("response.feedback", fb, &e));
+      ASSERT_TRUE(sim.Initialize(&e)) << e;
+      const RunResult r = RunSteps(sim, 160, 0.001);
+      ASSERT_TRUE(r.Finite) << def << "/" << fb;
+      EXPECT_GT(r.ContactSteps, 10) << def;
+      // The tool went 4 mm below the organ's top: the organ gave way.
+      EXPECT_GT(r.DisplacementMax, 1e-3) << def;
+      EXPECT_LT(r.DisplacementMax, 0.02) << def;
+      EXPECT_GT(r.FeedbackMax, 0.0) << def << "/" << fb;
+      EXPECT_LE(r.DeviceMax, 2.0) << def << "/" << fb;
+      if (std::string(def) == "contact")
+      {
+        // No penetration of the contact set beyond the stated tolerance (1e-3 tool edge).
+        EXPECT_LE(r.PenetrationAfter, 1e-3 * 0.0024 + 1e-12) << fb;
+      }
+      else
+      {
+        EXPECT_LT(r.PenetrationAfter, 0.004) << def;
+      }
+    }
+  }
+}
+
+TEST(Simulation, StabilitySweep)
+{
+  for (const char* def : { "penalty", "contact", "spring" })
+  {
+    for (double k : { 1e2, 1e4, 1e7 })
+    {
+      for (double dt : { 0.001, 0.033 })
+      {
+        Simulation sim;
+        MakeScene(sim);
+        std::string e;
+        ASSERT_TRUE(sim.Set("response.deformation", def, &e));
+        ASSERT_TRUE(sim.Set("tissue.stiffness", std::to_string(k), &e));
+        ASSERT_TRUE(sim.Set("integrator", "implicit", &e));
+        ASSERT_TRUE(sim.Initialize(&e)) << e;
+        const RunResult r = RunSteps(sim, dt > 0.01 ? 12 : 150, dt);
+        ASSERT_TRUE(r.Finite) << def << " k " << k << " dt " << dt;
+        EXPECT_LE(r.EnergyMax, r.Bound * 1.05 + 1e-9) << def << " k " << k << " dt " << dt;
+        EXPECT_LT(r.DisplacementMax, 0.02) << def << " k " << k << " dt " << dt;
+        EXPECT_LE(r.DeviceMax, 2.0);
+      }
+    }
+  }
+}
+
+TEST(Simulation, StabilitySweepXPBD)
+{
+  // XPBD at stiff settings is stable but its iteration-limited solve leaves
+  // strain that the nominal-stiffness energy over-counts, so only finiteness
+  // and bounds are checked here (the energy bound is checked with implicit Euler).
+  for (const char* def : { "penalty", "contact", "spring" })
+  {
+    for (double k : { 1e2, 1e7 })
+    {
+      for (double dt : { 0.001, 0.033 })
+      {
+        Simulation sim;
+        MakeScene(sim);
+        std::string e;
+        ASSERT_TRUE(sim.Set("response.deformation", def, &e));
+        ASSERT_TRUE(sim.Set("tissue.stiffness", std::to_string(k), &e));
+        ASSERT_TRUE(sim.Initialize(&e)) << e;
+        const RunResult r = RunSteps(sim, dt > 0.01 ? 12 : 100, dt);
+        ASSERT_TRUE(r.Finite) << def << " k " << k << " dt " << dt;
+        EXPECT_LT(r.DisplacementMax, 0.02) << def << " k " << k << " dt " << dt;
+        EXPECT_LE(r.DeviceMax, 2.0);
+      }
+    }
+  }
+}
+
+TEST(Simulation, Extremes)
+{
+  const double inf = 1e300;
+  (void)inf;
+  struct Case
+  {
+    const char* Name;
+    double Scale, Density;
+    std::vector<std::pair<std::string, std::string>> Sets;
+    bool Teleport;
+  };
+  const std::vector<Case> cases = {
+    { "1e6 N push", 1, 1050,
+      { { "response.deformation", "penalty" }, { "response.feedback", "penalty" },
+        { "response.penalty_stiffness", "1e9" } },
+      false },
+    { "teleport", 1, 1050, { { "response.deformation", "spring" } }, true },
+    { "teleport contact", 1, 1050, { { "response.deformation", "contact" } }, true },
+    { "1e-9 kg masses", 1, 1050 * 1e-9 / 1.6e-5, { { "response.deformation", "contact" } }, false },
+    { "1000x smaller", 1e-3, 1050, { { "response.deformation", "contact" } }, false },
+    { "1000x larger", 1e3, 1050, { { "response.deformation", "penalty" } }, false },
+  };
+  for (const Case& c : cases)
+  {
+    Simulation sim;
+    MakeScene(sim, c.Scale, c.Density);
+    std::string e;
+    for (const auto& kv : c.Sets)
+      ASSERT_TRUE(sim.Set(kv.first, kv.second, &e)) << e;
+    ASSERT_TRUE(sim.Initialize(&e)) << e;
+    RunResult r;
+    if (c.Teleport)
+    {
+      const double below[3] = { 0.01, 0.01, -0.01 }; // through the organ in one step
+      sim.SetToolTarget(below);
+      r = RunSteps(sim, 30, 0.001);
+    }
+    else
+    {
+      r = RunSteps(sim, 150, 0.001);
+    }
+    ASSERT_TRUE(r.Finite) << c.Name;
+    EXPECT_LT(r.DisplacementMax, 0.05 * c.Scale) << c.Name;
+    EXPECT_LE(r.DeviceMax, 2.0) << c.Name;
+    if (std::string(c.Name) == "1e6 N push")
+      EXPECT_GT(r.FeedbackMax, 1e5) << "the raw force is huge, the device force is bounded";
+  }
+}
+
+TEST(Simulation, DegenerateInput)
+{
+  // Coincident vertices and a near-degenerate tet in the organ.
+  auto organ = hss::test::CubeOfTets(3, 0.005);
+  const std::int64_t n = organ.NumberOfPoints();
+  organ.Points.insert(organ.Points.end(),
+    { 0.0, 0.0, 0.015, 0.0, 0.0, 0.015, 0.005, 0.0, 0.015, 0.0025, 1e-12, 0.015 });
+  organ.Tets.insert(organ.Tets.end(), { n, n + 1, n + 2, n + 3 });
+  std::vector<std::uint8_t> fixed(organ.NumberOfPoints(), 0);
+  for (std::int64_t i = 0; i < n; ++i)
+    fixed[i] = organ.Points[3 * i + 2] == 0.0;
+  Simulation sim;
+  sim.AddOrgan("organ", organ.Points, organ.Tets, fixed);
+  const auto tool = hss::test::CubeOfTets(1, 0.003, 0.0, 0.0, 0.017);
+  sim.SetTool(tool.Points, tool.Tets);
+  std::string e;
+  ASSERT_TRUE(sim.Set("tool.speed", "0.05", &e));
+  ASSERT_TRUE(sim.Initialize(&e)) << e;
+  EXPECT_GT(sim.GetModel().GetNumberOfDegenerateElements(), 0);
+  const RunResult r = RunSteps(sim, 150, 0.001);
+  EXPECT_TRUE(r.Finite);
+  EXPECT_LT(r.DisplacementMax, 0.05);
+  EXPECT_LE(r.DeviceMax, 2.0);
+}

@@ -1,0 +1,1166 @@
+#include "hssSimulation.h"
+
+#include "hssCollisionKernel.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellType.h"
+#include "vtkDataArray.h"
+#include "vtkIdList.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkUnstructuredGrid.h"
+#include "vtkXMLUnstructuredGridReader.h"
+#include <vtk_jsoncpp.h>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace hss::response
+{
+using glm::dvec3;
+
+namespace
+{
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b)
+{
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+std::string Lower(std::string s)
+{
+  for (char& c : s)
+  {
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  return s;
+}
+
+bool ToDouble(const std::string& v, double& out)
+{
+  char* end = nullptr;
+  out = std::strtod(v.c_str(), &end);
+  return end && *end == 0 && !v.empty() && std::isfinite(out);
+}
+
+bool ToBool(const std::string& v, bool& out)
+{
+  const std::string s = Lower(v);
+  if (s == "1" || s == "true" || s == "on" || s == "yes")
+  {
+    out = true;
+  }
+  else if (s == "0" || s == "false" || s == "off" || s == "no")
+  {
+    out = false;
+  }
+  else
+  {
+    return false;
+  }
+  return true;
+}
+
+void Flatten(const Json::Value& v, const std::string& prefix,
+  std::vector<std::pair<std::string, std::string>>& out)
+{
+  if (v.isObject())
+  {
+    for (const auto& name : v.getMemberNames())
+    {
+      Flatten(v[name], prefix.empty() ? name : prefix + "." + name, out);
+    }
+  }
+  else if (v.isArray())
+  {
+    std::string s;
+    for (Json::ArrayIndex i = 0; i < v.size(); ++i)
+    {
+      s += (i ? "," : "") + v[i].asString();
+    }
+    out.emplace_back(prefix, s);
+  }
+  else if (v.isDouble())
+  {
+    std::ostringstream os;
+    os.precision(17);
+    os << v.asDouble();
+    out.emplace_back(prefix, os.str());
+  }
+  else
+  {
+    out.emplace_back(prefix, v.asString());
+  }
+}
+} // namespace
+
+const char* DeformationName(DeformationResponse d)
+{
+  switch (d)
+  {
+    case DeformationResponse::Penalty:
+      return "penalty";
+    case DeformationResponse::Contact:
+      return "contact";
+    case DeformationResponse::Spring:
+      return "spring";
+  }
+  return "unknown";
+}
+
+bool ParseDeformation(const std::string& s, DeformationResponse& d)
+{
+  const std::string l = Lower(s);
+  if (l == "penalty")
+    d = DeformationResponse::Penalty;
+  else if (l == "contact" || l == "lcp")
+    d = DeformationResponse::Contact;
+  else if (l == "spring")
+    d = DeformationResponse::Spring;
+  else
+    return false;
+  return true;
+}
+
+const char* FeedbackName(FeedbackResponse f)
+{
+  switch (f)
+  {
+    case FeedbackResponse::Penalty:
+      return "penalty";
+    case FeedbackResponse::Deformable:
+      return "deformable";
+    case FeedbackResponse::Spring:
+      return "spring";
+  }
+  return "unknown";
+}
+
+bool ParseFeedback(const std::string& s, FeedbackResponse& f)
+{
+  const std::string l = Lower(s);
+  if (l == "penalty")
+    f = FeedbackResponse::Penalty;
+  else if (l == "deformable")
+    f = FeedbackResponse::Deformable;
+  else if (l == "spring")
+    f = FeedbackResponse::Spring;
+  else
+    return false;
+  return true;
+}
+
+Simulation::Simulation() = default;
+Simulation::~Simulation() = default;
+
+bool Simulation::Set(const std::string& key, const std::string& value, std::string* error)
+{
+  auto fail = [&](const std::string& why)
+  {
+    if (error)
+    {
+      *error = "setting " + key + "=" + value + ": " + why;
+    }
+    return false;
+  };
+  SimulationSettings& s = this->S;
+  double d = 0;
+  bool b = false;
+  auto num = [&](double& target, bool positive)
+  {
+    if (!ToDouble(value, d) || (positive && !(d > 0)) || d < 0)
+    {
+      return fail(positive ? "expected a finite number > 0" : "expected a finite number >= 0");
+    }
+    target = d;
+    return true;
+  };
+  const std::string k = Lower(key);
+  if (k == "data.dir")
+    s.DataDir = value;
+  else if (k == "meshes.organs")
+  {
+    s.Organs.clear();
+    std::stringstream ss(value);
+    std::string item;
+    while (std::getline(ss, item, ','))
+    {
+      if (!item.empty())
+        s.Organs.push_back(item);
+    }
+    if (s.Organs.empty())
+      return fail("expected at least one organ");
+  }
+  else if (k == "meshes.tool")
+    s.Tool = value;
+  else if (k == "meshes.attach_to")
+    s.AttachTo = value;
+  else if (k == "meshes.fixed_array")
+    s.FixedArray = value;
+  else if (k == "scene.scale")
+    return num(s.Scale, true);
+  else if (k == "tissue.stiffness")
+  {
+    if (!num(d, true))
+      return false;
+    s.Tissue.DistanceStiffness = d;
+    s.Tissue.VolumeStiffness = 10 * d;
+    s.Tissue.AreaStiffness = d / 3;
+  }
+  else if (k == "tissue.distance_stiffness")
+    return num(s.Tissue.DistanceStiffness, false);
+  else if (k == "tissue.volume_stiffness")
+    return num(s.Tissue.VolumeStiffness, false);
+  else if (k == "tissue.area_stiffness")
+    return num(s.Tissue.AreaStiffness, false);
+  else if (k == "tissue.density")
+    return num(s.Tissue.Density, true);
+  else if (k == "tissue.damping")
+    return num(s.Tissue.Damping, false);
+  else if (k == "tumour.stiffness_factor")
+    return num(s.TumourStiffnessFactor, true);
+  else if (k == "tumour.attach_stiffness")
+    return num(s.AttachStiffness, false);
+  else if (k == "integrator" || k == "integrator.method")
+  {
+    if (!hss::deform::ParseIntegrator(value, s.Integrator.Method))
+      return fail("unknown integrator: use xpbd, implicit or verlet");
+  }
+  else if (k == "integrator.iterations" || k == "integrator.substeps")
+  {
+    if (!ToDouble(value, d) || d < 1 || d > 10000 || d != std::floor(d))
+      return fail("expected an integer in 1..10000");
+    (k == "integrator.iterations" ? s.Integrator.Iterations : s.Integrator.Substeps) =
+      static_cast<int>(d);
+  }
+  else if (k == "integrator.tolerance")
+    return num(s.Integrator.Tolerance, true);
+  else if (k == "response.preset")
+  {
+    if (Lower(value) != "clinical")
+      return fail("the only preset is 'clinical'");
+    s.Deformation = DeformationResponse::Contact;
+    s.Feedback = FeedbackResponse::Spring;
+    s.ForceMap.ForceThreshold = 2.0;
+    s.ForceMap.Mapping = ForceMapping::A3Norm;
+  }
+  else if (k == "response.preprocessing")
+  {
+    const std::string l = Lower(value);
+    if (l != "backtracking" && l != "none")
+      return fail("use backtracking or none");
+    s.Preprocessing = l == "backtracking";
+  }
+  else if (k == "response.step_amount")
+  {
+    if (!ToDouble(value, d) || d < 0 || d > 60 || d != std::floor(d))
+      return fail("expected an integer in 0..60");
+    s.Backtrack.StepAmount = static_cast<int>(d);
+  }
+  else if (k == "response.epsilon")
+    return num(s.Backtrack.Epsilon, false);
+  else if (k == "response.deformation")
+  {
+    if (!ParseDeformation(value, s.Deformation))
+      return fail("use penalty, contact or spring");
+  }
+  else if (k == "response.feedback")
+  {
+    if (!ParseFeedback(value, s.Feedback))
+      return fail("use penalty, deformable or spring");
+  }
+  else if (k == "response.penalty_stiffness")
+    return num(s.PenaltyStiffness, true);
+  else if (k == "response.penalty_damping")
+    return num(s.PenaltyDamping, false);
+  else if (k == "response.spring_stiffness")
+    return num(s.SpringStiffness, true);
+  else if (k == "response.contact_iterations")
+  {
+    if (!ToDouble(value, d) || d < 1 || d > 100000)
+      return fail("expected an integer >= 1");
+    s.ContactIterations = static_cast<int>(d);
+  }
+  else if (k == "response.contact_tolerance")
+    return num(s.ContactTolerance, false);
+  else if (k == "force.threshold")
+    return num(s.ForceMap.ForceThreshold, true);
+  else if (k == "force.common_force")
+    return num(s.ForceMap.CommonForce, true);
+  else if (k == "force.mapping")
+  {
+    if (!ParseForceMapping(value, s.ForceMap.Mapping))
+      return fail("use A1, A2, A3 or A3Norm");
+  }
+  else if (k == "tool.scripted")
+  {
+    if (!ToBool(value, b))
+      return fail("expected true or false");
+    s.ScriptedTool = b;
+  }
+  else if (k == "tool.speed")
+    return num(s.ToolSpeed, false);
+  else if (k == "tool.travel")
+    return num(s.ToolTravel, false);
+  else if (k == "device")
+  {
+    const std::string l = Lower(value);
+    if (l != "virtual" && l != "none")
+      return fail("use virtual or none");
+    s.Device = l;
+  }
+  else if (k == "collision.method")
+  {
+    hss::collision::Method m;
+    if (!hss::collision::ParseMethod(value, m))
+      return fail("use hierarchical, uniform or brute");
+    s.CollisionMethod = value;
+  }
+  else if (k == "name" || k == "description")
+  {
+    // informative only
+  }
+  else
+  {
+    return fail("unknown key");
+  }
+  return true;
+}
+
+bool Simulation::LoadScene(const std::string& path, std::string* error)
+{
+  std::ifstream in(path);
+  if (!in)
+  {
+    if (error)
+      *error = "cannot open scene file " + path;
+    return false;
+  }
+  Json::Value root;
+  Json::CharReaderBuilder builder;
+  std::string errs;
+  if (!Json::parseFromStream(builder, in, &root, &errs) || !root.isObject())
+  {
+    if (error)
+      *error = "scene file " + path + " is not a JSON object: " + errs;
+    return false;
+  }
+  std::vector<std::pair<std::string, std::string>> items;
+  Flatten(root, "", items);
+  for (const auto& kv : items)
+  {
+    std::string msg;
+    if (!this->Set(kv.first, kv.second, &msg))
+    {
+      if (error)
+        *error = path + ": " + msg;
+      return false;
+    }
+  }
+  if (!this->S.DataDir.empty() && this->S.DataDir[0] != '/')
+  {
+    const auto slash = path.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
+    this->S.DataDir = dir + "/" + this->S.DataDir;
+  }
+  return true;
+}
+
+void Simulation::AddOrgan(const std::string& name, const std::vector<double>& points,
+  const std::vector<std::int64_t>& tets, const std::vector<std::uint8_t>& fixed)
+{
+  Organ o;
+  o.Name = name;
+  o.Points = points;
+  o.Tets = tets;
+  o.Fixed = fixed;
+  this->Organs.push_back(std::move(o));
+}
+
+void Simulation::SetTool(const std::vector<double>& points, const std::vector<std::int64_t>& tets)
+{
+  this->ToolPointsIn = points;
+  this->ToolTets = tets;
+}
+
+bool Simulation::LoadMesh(const std::string& name, std::vector<double>& pts,
+  std::vector<std::int64_t>& tets, std::vector<std::uint8_t>* fixed, std::string* error)
+{
+  const std::string file =
+    (this->S.DataDir.empty() ? std::string(".") : this->S.DataDir) + "/" + name + ".vtu";
+  std::ifstream probe(file);
+  if (!probe)
+  {
+    if (error)
+      *error =
+        "mesh '" + name + "' not found: " + file + " (run `hss data --out DIR`, set data.dir)";
+    return false;
+  }
+  vtkNew<vtkXMLUnstructuredGridReader> reader;
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  vtkUnstructuredGrid* g = reader->GetOutput();
+  if (!g || g->GetNumberOfPoints() == 0)
+  {
+    if (error)
+      *error = "mesh file " + file + " has no points";
+    return false;
+  }
+  pts.resize(3 * g->GetNumberOfPoints());
+  for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i)
+  {
+    g->GetPoint(i, &pts[3 * i]);
+  }
+  tets.clear();
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c)
+  {
+    if (g->GetCellType(c) == VTK_TETRA)
+    {
+      g->GetCellPoints(c, ids);
+      for (int k = 0; k < 4; ++k)
+        tets.push_back(ids->GetId(k));
+    }
+  }
+  if (tets.empty())
+  {
+    if (error)
+      *error = "mesh file " + file + " has no tetrahedra";
+    return false;
+  }
+  if (fixed)
+  {
+    fixed->assign(g->GetNumberOfPoints(), 0);
+    if (vtkDataArray* a = g->GetPointData()->GetArray(this->S.FixedArray.c_str()))
+    {
+      for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i)
+        (*fixed)[i] = a->GetComponent(i, 0) != 0;
+    }
+  }
+  return true;
+}
+
+namespace
+{
+double AverageEdge(const std::vector<double>& p, const std::vector<std::int64_t>& t)
+{
+  double sum = 0;
+  std::int64_t n = 0;
+  for (size_t i = 0; i + 3 < t.size(); i += 4)
+  {
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b)
+      {
+        const double* x = &p[3 * t[i + a]];
+        const double* y = &p[3 * t[i + b]];
+        sum += std::sqrt((x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) +
+          (x[2] - y[2]) * (x[2] - y[2]));
+        ++n;
+      }
+  }
+  return n ? sum / n : 0.0;
+}
+} // namespace
+
+bool Simulation::Initialize(std::string* error)
+{
+  auto fail = [&](const std::string& m)
+  {
+    this->Error = m;
+    if (error)
+      *error = m;
+    return false;
+  };
+  if (this->Initialized)
+    return fail("simulation already initialised");
+  std::string msg;
+  if (this->Organs.empty())
+  {
+    for (const std::string& name : this->S.Organs)
+    {
+      Organ o;
+      o.Name = name;
+      if (!this->LoadMesh(name, o.Points, o.Tets, &o.Fixed, &msg))
+        return fail(msg);
+      this->Organs.push_back(std::move(o));
+    }
+  }
+  if (this->ToolTets.empty() &&
+    !this->LoadMesh(this->S.Tool, this->ToolPointsIn, this->ToolTets, nullptr, &msg))
+    return fail(msg);
+  const double sc = this->S.Scale;
+  for (Organ& o : this->Organs)
+    for (double& v : o.Points)
+      v *= sc;
+  for (double& v : this->ToolPointsIn)
+    v *= sc;
+  // Organs: one model; the first organ has the tissue material, the others
+  // are stiffer (tumour) and attached to AttachTo by springs.
+  for (size_t i = 0; i < this->Organs.size(); ++i)
+  {
+    Organ& o = this->Organs[i];
+    hss::deform::Material m = this->S.Tissue;
+    if (i > 0)
+    {
+      m.DistanceStiffness *= this->S.TumourStiffnessFactor;
+      m.VolumeStiffness *= this->S.TumourStiffnessFactor;
+      m.AreaStiffness *= this->S.TumourStiffnessFactor;
+    }
+    const std::int64_t n = static_cast<std::int64_t>(o.Points.size() / 3);
+    if (!o.Fixed.empty() && static_cast<std::int64_t>(o.Fixed.size()) != n)
+      return fail("organ " + o.Name + ": fixed flags do not match its points");
+    o.Body = this->Model.AddBody(o.Points.data(), n, o.Tets.data(),
+      static_cast<std::int64_t>(o.Tets.size() / 4), m, o.Fixed.empty() ? nullptr : o.Fixed.data());
+  }
+  this->OrganEdge = AverageEdge(this->Organs[0].Points, this->Organs[0].Tets);
+  int attachBody = -1;
+  for (const Organ& o : this->Organs)
+    if (o.Name == this->S.AttachTo)
+      attachBody = o.Body;
+  if (attachBody >= 0)
+  {
+    const Organ& host = this->Organs[attachBody];
+    const double reach = this->OrganEdge;
+    const double k = this->S.AttachStiffness > 0 ? this->S.AttachStiffness
+                                                 : this->S.Tissue.DistanceStiffness * reach * 4;
+    for (const Organ& o : this->Organs)
+    {
+      if (o.Body == attachBody)
+        continue;
+      for (size_t v = 0; v < o.Points.size() / 3; ++v)
+      {
+        double best = 1e300;
+        std::int64_t bestId = -1;
+        for (size_t h = 0; h < host.Points.size() / 3; ++h)
+        {
+          double d2 = 0;
+          for (int c = 0; c < 3; ++c)
+            d2 += (o.Points[3 * v + c] - host.Points[3 * h + c]) *
+              (o.Points[3 * v + c] - host.Points[3 * h + c]);
+          if (d2 < best)
+            best = d2, bestId = static_cast<std::int64_t>(h);
+        }
+        if (bestId >= 0 && std::sqrt(best) <= reach)
+        {
+          this->Model.AddAttachment(this->Model.BodyOffset(o.Body) + static_cast<std::int64_t>(v),
+            this->Model.BodyOffset(attachBody) + bestId, k);
+        }
+      }
+    }
+  }
+  if (!this->Model.Finalize(&msg))
+    return fail(msg);
+  this->Model.SetSettings(this->S.Integrator);
+  for (Organ& o : this->Organs)
+  {
+    o.GlobalTets = o.Tets;
+    for (auto& id : o.GlobalTets)
+      id += this->Model.BodyOffset(o.Body);
+    o.Query.reset(new SurfaceQuery);
+  }
+  // Tool: rigid, local frame = its mesh; surface from a throw-away model.
+  const std::int64_t nt = static_cast<std::int64_t>(this->ToolPointsIn.size() / 3);
+  for (std::int64_t t : this->ToolTets)
+    if (t < 0 || t >= nt)
+      return fail(
+        "tool tet references point " + std::to_string(t) + " outside 0.." + std::to_string(nt - 1));
+  dvec3 centre(0.0);
+  for (std::int64_t i = 0; i < nt; ++i)
+    centre += dvec3(
+      this->ToolPointsIn[3 * i], this->ToolPointsIn[3 * i + 1], this->ToolPointsIn[3 * i + 2]);
+  centre /= std::max<std::int64_t>(1, nt);
+  this->ToolLocal.resize(nt);
+  for (std::int64_t i = 0; i < nt; ++i)
+    this->ToolLocal[i] = dvec3(this->ToolPointsIn[3 * i], this->ToolPointsIn[3 * i + 1],
+                           this->ToolPointsIn[3 * i + 2]) -
+      centre;
+  {
+    hss::deform::TetModel toolModel;
+    toolModel.AddBody(this->ToolPointsIn.data(), nt, this->ToolTets.data(),
+      static_cast<std::int64_t>(this->ToolTets.size() / 4), hss::deform::Material());
+    if (!toolModel.Finalize(&msg))
+      return fail("tool: " + msg);
+    this->ToolSurface = toolModel.BodySurface(0);
+  }
+  this->ToolEdge = AverageEdge(this->ToolPointsIn, this->ToolTets);
+  this->ToolQuery.reset(new SurfaceQuery);
+  this->ToolQuery->Build(this->ToolLocal.data(), this->ToolTets.data(),
+    static_cast<std::int64_t>(this->ToolTets.size() / 4), this->ToolSurface, this->ToolEdge);
+  this->Tolerance = this->S.ContactTolerance > 0 ? this->S.ContactTolerance : 1e-3 * this->ToolEdge;
+  // Scripted path: from the tool's mesh position toward the nearest organ point.
+  this->ToolStart = this->ToolPos = this->ToolPrev = this->ToolTarget = centre;
+  double best = 1e300;
+  dvec3 nearest = centre;
+  for (const dvec3& x : this->Model.Positions())
+  {
+    const double d = glm::length(x - centre);
+    if (d < best)
+      best = d, nearest = x;
+  }
+  this->ToolDir = best > 0 && best < 1e300 ? (nearest - centre) / best : dvec3(0, 0, -1);
+  this->ToolWorld.resize(nt);
+  for (std::int64_t i = 0; i < nt; ++i)
+    this->ToolWorld[i] = this->ToolLocal[i] + this->ToolPos;
+  this->ToolPrevWorld = this->ToolWorld;
+  this->ToolFree = this->ToolWorld;
+  this->OrganFree.resize(this->Model.GetNumberOfPoints());
+  for (size_t i = 0; i < this->OrganFree.size(); ++i)
+    this->OrganFree[i] = this->Model.Positions()[i] - this->ToolPos;
+  // Detector: tool vs organs only.
+  this->Detector.reset(new hss::collision::Detector);
+  hss::collision::Settings ds;
+  hss::collision::ParseMethod(this->S.CollisionMethod, ds.Algorithm);
+  ds.SelfCollision = false;
+  ds.Threaded = false;
+  this->Detector->SetSettings(ds);
+  const int no = static_cast<int>(this->Organs.size());
+  for (int a = 0; a < no; ++a)
+    for (int b = 0; b < no; ++b)
+      if (a != b)
+        this->Detector->SetPairEnabled(a, b, false);
+  this->InitialEnergy = this->GetEnergy();
+  this->Initialized = true;
+  return true;
+}
+
+void Simulation::SetToolTarget(const double p[3])
+{
+  this->S.ScriptedTool = false;
+  this->ToolTarget = dvec3(p[0], p[1], p[2]);
+}
+
+void Simulation::Preprocess()
+{
+  this->Contacts.clear();
+  const int no = static_cast<int>(this->Organs.size());
+  const auto& X = this->Model.Positions();
+  // Region of interest: the tool's swept box, grown by two organ cells.
+  dvec3 lo(1e300), hi(-1e300);
+  for (size_t i = 0; i < this->ToolWorld.size(); ++i)
+  {
+    lo = glm::min(lo, glm::min(this->ToolWorld[i], this->ToolPrevWorld[i]));
+    hi = glm::max(hi, glm::max(this->ToolWorld[i], this->ToolPrevWorld[i]));
+  }
+  const dvec3 grow(2 * this->OrganEdge);
+  lo -= grow;
+  hi += grow;
+  for (Organ& o : this->Organs)
+    o.Query->Build(X.data(), o.GlobalTets.data(),
+      static_cast<std::int64_t>(o.GlobalTets.size() / 4), this->Model.BodySurface(o.Body),
+      this->OrganEdge, &lo, &hi);
+
+  std::vector<hss::collision::Object> objects(no + 1);
+  for (int i = 0; i < no; ++i)
+  {
+    const Organ& o = this->Organs[i];
+    objects[i].Points = &X[this->Model.BodyOffset(o.Body)].x;
+    objects[i].NumberOfPoints = this->Model.BodyNumberOfPoints(o.Body);
+    objects[i].Tets = o.Tets.data();
+    objects[i].NumberOfTets = static_cast<std::int64_t>(o.Tets.size() / 4);
+    objects[i].Version = 0;
+  }
+  objects[no].Points = &this->ToolWorld[0].x;
+  objects[no].NumberOfPoints = static_cast<std::int64_t>(this->ToolWorld.size());
+  objects[no].Tets = this->ToolTets.data();
+  objects[no].NumberOfTets = static_cast<std::int64_t>(this->ToolTets.size() / 4);
+  objects[no].Version = 0;
+  std::vector<hss::collision::Contact> found;
+  auto t0 = Clock::now();
+  const auto status = this->Detector->Detect(objects, found);
+  auto t1 = Clock::now();
+  this->Stats.DetectMs = Ms(t0, t1);
+  if (!status.Ok)
+  {
+    this->Error = "collision detection: " + status.Message;
+    found.clear();
+  }
+  std::set<std::int64_t> organHit, toolHit;
+  for (const auto& c : found)
+  {
+    if (c.VertexObject < no && c.TetObject == no)
+    {
+      const std::int64_t v = this->Model.BodyOffset(this->Organs[c.VertexObject].Body) + c.VertexId;
+      if (this->Model.InverseMasses()[v] > 0)
+        organHit.insert(v);
+    }
+    else if (c.VertexObject == no && c.TetObject < no)
+      toolHit.insert(c.VertexId);
+  }
+  auto organContact = [&](std::int64_t v, bool requireHit)
+  {
+    const dvec3 now = X[v] - this->ToolPos;
+    BacktrackResult r;
+    if (this->S.Preprocessing)
+      r = Backtrack(*this->ToolQuery, this->OrganFree[v], now, this->S.Backtrack);
+    else
+    {
+      r.Hit = this->ToolQuery->Nearest(now, r.Face, r.Bary);
+      if (r.Hit)
+      {
+        r.Normal = this->ToolQuery->Normal(r.Face);
+        r.Point = this->ToolQuery->SurfacePoint(r.Face, r.Bary);
+        r.Depth = glm::length(now - r.Point);
+      }
+    }
+    if (!r.Hit || (requireHit && !r.Tunnelled && !this->ToolQuery->Inside(now)))
+      return false;
+    ContactPoint c;
+    c.Kind = 0;
+    c.Vertex = v;
+    c.Ids[0] = v;
+    c.W[0] = 1;
+    c.Reference = r.Point + this->ToolPos;
+    c.Direction = c.Normal = r.Normal;
+    c.Depth = r.Depth;
+    c.ErrorBound = r.ErrorBound;
+    c.Tunnelled = r.Tunnelled;
+    this->Contacts.push_back(c);
+    return true;
+  };
+  for (std::int64_t v : organHit)
+    organContact(v, false);
+  // Tunnelling of organ vertices through the tool (relative motion, tool frame).
+  if (this->S.Preprocessing)
+  {
+    for (std::int64_t v = 0; v < this->Model.GetNumberOfPoints(); ++v)
+    {
+      if (organHit.count(v) || this->Model.InverseMasses()[v] == 0)
+        continue;
+      const dvec3 a = this->OrganFree[v] + this->ToolPos, b = X[v];
+      const dvec3 sl = glm::min(a, b), sh = glm::max(a, b);
+      if (sl.x > hi.x || sh.x < lo.x || sl.y > hi.y || sh.y < lo.y || sl.z > hi.z || sh.z < lo.z)
+        continue;
+      if (glm::length(this->OrganFree[v] - (X[v] - this->ToolPos)) > 0.5 * this->ToolEdge)
+        organContact(v, true);
+    }
+  }
+  auto toolContact = [&](std::int64_t u, bool tunnelOnly)
+  {
+    for (const Organ& o : this->Organs)
+    {
+      BacktrackResult r;
+      if (this->S.Preprocessing)
+        r = Backtrack(*o.Query, this->ToolFree[u], this->ToolWorld[u], this->S.Backtrack);
+      else if (o.Query->Inside(this->ToolWorld[u]) &&
+        o.Query->Nearest(this->ToolWorld[u], r.Face, r.Bary))
+      {
+        r.Hit = true;
+        r.Normal = o.Query->Normal(r.Face);
+        r.Point = o.Query->SurfacePoint(r.Face, r.Bary);
+        r.Depth = glm::length(this->ToolWorld[u] - r.Point);
+      }
+      if (!r.Hit || r.Face < 0 || (tunnelOnly && !r.Tunnelled))
+        continue;
+      ContactPoint c;
+      c.Kind = 1;
+      c.Vertex = u;
+      const auto& tri = o.Query->Triangle(r.Face);
+      bool movable = false;
+      for (int k = 0; k < 3; ++k)
+      {
+        c.Ids[k] = tri[k];
+        c.W[k] = r.Bary[k];
+        movable = movable || this->Model.InverseMasses()[tri[k]] > 0;
+      }
+      if (!movable)
+        continue;
+      c.Reference = this->ToolWorld[u];
+      c.Normal = r.Normal;
+      c.Direction = -r.Normal;
+      c.Depth = r.Depth;
+      c.ErrorBound = r.ErrorBound;
+      c.Tunnelled = r.Tunnelled;
+      this->Contacts.push_back(c);
+      return true;
+    }
+    return false;
+  };
+  for (std::int64_t u : toolHit)
+    toolContact(u, false);
+  if (this->S.Preprocessing)
+    for (std::int64_t u = 0; u < static_cast<std::int64_t>(this->ToolWorld.size()); ++u)
+      if (!toolHit.count(u) &&
+        glm::length(this->ToolWorld[u] - this->ToolFree[u]) > 0.5 * this->OrganEdge)
+        toolContact(u, true);
+  // Last collision-free positions.
+  for (std::int64_t v = 0; v < this->Model.GetNumberOfPoints(); ++v)
+    if (!organHit.count(v))
+      this->OrganFree[v] = X[v] - this->ToolPos;
+  for (const ContactPoint& c : this->Contacts)
+    if (c.Kind == 0)
+      organHit.insert(c.Vertex);
+    else
+      toolHit.insert(c.Vertex);
+  for (std::int64_t v = 0; v < this->Model.GetNumberOfPoints(); ++v)
+    if (!organHit.count(v))
+      this->OrganFree[v] = X[v] - this->ToolPos;
+  for (std::int64_t u = 0; u < static_cast<std::int64_t>(this->ToolWorld.size()); ++u)
+    if (!toolHit.count(u))
+      this->ToolFree[u] = this->ToolWorld[u];
+  double depth = 0;
+  int tunnelled = 0;
+  for (const ContactPoint& c : this->Contacts)
+  {
+    depth = std::max(depth, c.Depth);
+    tunnelled += c.Tunnelled;
+  }
+  this->Stats.PenetrationBefore = depth;
+  this->Stats.Tunnelled = tunnelled;
+  this->Stats.Contacts = static_cast<int>(this->Contacts.size());
+  this->Stats.PreprocessMs = Ms(t1, Clock::now());
+}
+
+glm::dvec3 Simulation::SpringToolEnd(const Spring& s) const
+{
+  return s.Kind == 0 ? s.ToolLocal + this->ToolPos : this->ToolWorld[s.ToolVertex];
+}
+
+glm::dvec3 Simulation::SpringOrganEnd(const Spring& s) const
+{
+  if (this->S.Deformation != DeformationResponse::Spring)
+    return s.Entry; // feedback only: the undeformed surface point where contact began
+  dvec3 p(0.0);
+  for (int k = 0; k < 4; ++k)
+    if (s.Ids[k] >= 0)
+      p += s.W[k] * this->Model.Positions()[s.Ids[k]];
+  return p;
+}
+
+void Simulation::UpdateSprings()
+{
+  for (const ContactPoint& c : this->Contacts)
+  {
+    const auto key = std::make_pair(c.Kind, c.Vertex);
+    if (this->Springs.count(key))
+      continue;
+    Spring s;
+    s.Kind = c.Kind;
+    std::copy(c.Ids, c.Ids + 4, s.Ids);
+    std::copy(c.W, c.W + 4, s.W);
+    s.ToolLocal = c.Reference - this->ToolPos;
+    s.ToolVertex = c.Kind == 1 ? c.Vertex : -1;
+    s.Entry = c.Reference;
+    if (c.Kind == 1)
+    {
+      // The entry point on the organ surface, where the tool vertex crossed it.
+      s.Entry = dvec3(0.0);
+      for (int k = 0; k < 3; ++k)
+        s.Entry += c.W[k] * this->Model.Positions()[c.Ids[k]];
+    }
+    else
+    {
+      s.Entry = this->Model.Positions()[c.Vertex];
+    }
+    s.Direction = c.Direction;
+    this->Springs[key] = s;
+  }
+  // Release: the tool-side end is back on the outside of the organ-side end.
+  for (auto it = this->Springs.begin(); it != this->Springs.end();)
+  {
+    const dvec3 d = this->SpringToolEnd(it->second) - this->SpringOrganEnd(it->second);
+    const double along =
+      it->second.Kind == 0 ? glm::dot(it->second.Direction, d) : glm::dot(it->second.Direction, d);
+    if (!(along > 0))
+      it = this->Springs.erase(it);
+    else
+      ++it;
+  }
+}
+
+double Simulation::Violation(const ContactPoint& c) const
+{
+  dvec3 p(0.0);
+  for (int k = 0; k < 4; ++k)
+    if (c.Ids[k] >= 0)
+      p += c.W[k] * this->Model.Positions()[c.Ids[k]];
+  // The tool does not move between preprocessing and the solve.
+  const dvec3 ref = c.Kind == 0 ? c.Reference : this->ToolWorld[c.Vertex];
+  return glm::dot(c.Direction, p - ref);
+}
+
+void Simulation::SolveContacts(double dt)
+{
+  auto& X = this->Model.Positions();
+  auto& V = this->Model.Velocities();
+  const auto& invm = this->Model.InverseMasses();
+  std::vector<double> lambda(this->Contacts.size(), 0.0);
+  std::vector<dvec3> moved(X.size(), dvec3(0.0));
+  int it = 0;
+  for (; it < this->S.ContactIterations; ++it)
+  {
+    double worst = 0;
+    for (size_t i = 0; i < this->Contacts.size(); ++i)
+    {
+      const ContactPoint& c = this->Contacts[i];
+      const double g = this->Violation(c);
+      double denom = 0;
+      for (int k = 0; k < 4; ++k)
+        if (c.Ids[k] >= 0)
+          denom += c.W[k] * c.W[k] * invm[c.Ids[k]];
+      if (!(denom > 0))
+        continue;
+      worst = std::max(worst, -g);
+      const double next = std::max(0.0, lambda[i] - g / denom);
+      const double d = next - lambda[i];
+      lambda[i] = next;
+      for (int k = 0; k < 4; ++k)
+        if (c.Ids[k] >= 0)
+        {
+          const dvec3 dx = (invm[c.Ids[k]] * c.W[k] * d) * c.Direction;
+          X[c.Ids[k]] += dx;
+          moved[c.Ids[k]] += dx;
+        }
+    }
+    if (worst <= this->Tolerance)
+      break;
+  }
+  this->Stats.ContactIterations = it;
+  for (size_t i = 0; i < X.size(); ++i)
+    V[i] += moved[i] / dt;
+}
+
+bool Simulation::Step(double dt)
+{
+  if (!this->Initialized || !(dt > 0) || !std::isfinite(dt))
+  {
+    this->Error = !this->Initialized ? "Step() before Initialize()" : "dt must be finite and > 0";
+    return false;
+  }
+  const auto t0 = Clock::now();
+  this->Time += dt;
+  this->ToolPrev = this->ToolPos;
+  this->ToolPrevWorld = this->ToolWorld;
+  if (this->S.ScriptedTool)
+    this->ToolPos = this->ToolStart +
+      this->ToolDir * std::min(this->S.ToolSpeed * this->Time, this->S.ToolTravel);
+  else
+    this->ToolPos = this->ToolTarget;
+  for (size_t i = 0; i < this->ToolWorld.size(); ++i)
+    this->ToolWorld[i] = this->ToolLocal[i] + this->ToolPos;
+
+  this->Preprocess();
+  const auto t1 = Clock::now();
+  const bool springs = this->S.Deformation == DeformationResponse::Spring ||
+    this->S.Feedback == FeedbackResponse::Spring;
+  if (springs)
+    this->UpdateSprings();
+  else
+    this->Springs.clear();
+  // Deformation response as anchors of the model (penalty, spring) or a solve (contact).
+  std::vector<hss::deform::Anchor> anchors;
+  if (this->S.Deformation == DeformationResponse::Penalty)
+  {
+    for (const ContactPoint& c : this->Contacts)
+    {
+      hss::deform::Anchor a;
+      std::copy(c.Ids, c.Ids + 4, a.Vertex);
+      std::copy(c.W, c.W + 4, a.Weight);
+      a.Type = hss::deform::Anchor::Normal;
+      a.Direction = c.Direction;
+      a.Target = c.Reference;
+      a.Stiffness = this->S.PenaltyStiffness;
+      a.Damping = this->S.PenaltyDamping;
+      anchors.push_back(a);
+    }
+  }
+  else if (this->S.Deformation == DeformationResponse::Spring)
+  {
+    for (const auto& kv : this->Springs)
+    {
+      hss::deform::Anchor a;
+      std::copy(kv.second.Ids, kv.second.Ids + 4, a.Vertex);
+      std::copy(kv.second.W, kv.second.W + 4, a.Weight);
+      a.Type = hss::deform::Anchor::ZeroLength;
+      a.Target = this->SpringToolEnd(kv.second);
+      a.Stiffness = this->S.SpringStiffness;
+      anchors.push_back(a);
+    }
+  }
+  this->Model.SetAnchors(anchors);
+  // Work done on the organs by the tool (for the energy bound): anchors'
+  // force times the motion of their material points, and the energy the
+  // contact projection adds.
+  std::vector<dvec3> before(anchors.size(), dvec3(0.0));
+  for (size_t i = 0; i < anchors.size(); ++i)
+    for (int k = 0; k < 4; ++k)
+      if (anchors[i].Vertex[k] >= 0)
+        before[i] += anchors[i].Weight[k] * this->Model.Positions()[anchors[i].Vertex[k]];
+  std::vector<dvec3> fBefore(anchors.size());
+  for (size_t i = 0; i < anchors.size(); ++i)
+    fBefore[i] = this->Model.AnchorForce(anchors[i]);
+  this->Model.Step(dt);
+  for (size_t i = 0; i < anchors.size(); ++i)
+  {
+    dvec3 p(0.0);
+    for (int k = 0; k < 4; ++k)
+      if (anchors[i].Vertex[k] >= 0)
+        p += anchors[i].Weight[k] * this->Model.Positions()[anchors[i].Vertex[k]];
+    const dvec3 fa = this->Model.AnchorForce(anchors[i]);
+    this->Work += std::max(
+      std::fabs(glm::dot(fa, p - before[i])), std::fabs(glm::dot(fBefore[i], p - before[i])));
+  }
+  if (this->S.Deformation == DeformationResponse::Contact && !this->Contacts.empty())
+  {
+    const double e0 = this->GetEnergy();
+    this->SolveContacts(dt);
+    this->Work += std::max(0.0, this->GetEnergy() - e0);
+  }
+  else
+    this->Stats.ContactIterations = 0;
+  const auto t2 = Clock::now();
+  // Feedback force on the tool.
+  dvec3 f(0.0);
+  double stiffness = 0;
+  dvec3 normal(0.0);
+  switch (this->S.Feedback)
+  {
+    case FeedbackResponse::Penalty:
+      for (const ContactPoint& c : this->Contacts)
+      {
+        const double g = this->Violation(c);
+        const double depth = std::max(c.Depth, std::max(0.0, -g));
+        f -= this->S.PenaltyStiffness * depth * c.Direction;
+        stiffness += this->S.PenaltyStiffness;
+        normal -= c.Direction;
+      }
+      break;
+    case FeedbackResponse::Deformable:
+    {
+      this->Model.ComputeElasticForces(this->Elastic);
+      std::set<std::int64_t> area;
+      for (const ContactPoint& c : this->Contacts)
+      {
+        for (int k = 0; k < 4; ++k)
+          if (c.Ids[k] >= 0 && c.W[k] > 0)
+            area.insert(c.Ids[k]);
+        normal -= c.Direction;
+      }
+      for (std::int64_t v : area)
+        f += this->Elastic[v];
+      stiffness = this->Contacts.empty() ? 0 : this->S.PenaltyStiffness;
+      break;
+    }
+    case FeedbackResponse::Spring:
+      for (const auto& kv : this->Springs)
+      {
+        f += this->S.SpringStiffness *
+          (this->SpringOrganEnd(kv.second) - this->SpringToolEnd(kv.second));
+        stiffness += this->S.SpringStiffness;
+        normal -= kv.second.Direction;
+      }
+      break;
+  }
+  this->Stats.Springs = static_cast<int>(this->Springs.size());
+  double worst = 0;
+  for (const ContactPoint& c : this->Contacts)
+    worst = std::max(worst, -this->Violation(c));
+  this->Stats.PenetrationAfter = worst;
+  for (int i = 0; i < 3; ++i)
+    this->Feedback[i] = std::isfinite(f[i]) ? f[i] : 0.0;
+  if (!std::isfinite(f.x) || !std::isfinite(f.y) || !std::isfinite(f.z))
+    this->Error = "feedback force not finite: set to zero";
+  if (this->S.Device == "none")
+    this->Device[0] = this->Device[1] = this->Device[2] = 0;
+  else if (MapForce(this->S.ForceMap, this->Feedback, this->Device) != MapStatus::Ok)
+    this->Error = "force filter: bad settings or NaN";
+  const auto t3 = Clock::now();
+  this->Local.Time = this->Time;
+  for (int i = 0; i < 3; ++i)
+  {
+    this->Local.ToolPosition[i] = this->ToolPos[i];
+    this->Local.Force[i] = this->Feedback[i];
+  }
+  const double nl = glm::length(normal);
+  for (int i = 0; i < 3; ++i)
+    this->Local.Normal[i] = nl > 0 ? normal[i] / nl : 0.0;
+  this->Local.Stiffness = stiffness;
+  this->Local.Contacts = static_cast<int>(this->Contacts.size());
+  this->Stats.DeformMs = Ms(t1, t2);
+  this->Stats.FeedbackMs = Ms(t2, t3);
+  this->Stats.TotalMs = Ms(t0, t3);
+  return this->Model.IsFinite();
+}
+
+void Simulation::Reset()
+{
+  this->Model.ResetToRest();
+  this->Model.SetAnchors({});
+  this->Time = 0;
+  this->Work = 0;
+  this->Springs.clear();
+  this->Contacts.clear();
+  this->ToolPos = this->ToolPrev = this->ToolStart;
+  for (size_t i = 0; i < this->ToolWorld.size(); ++i)
+    this->ToolWorld[i] = this->ToolLocal[i] + this->ToolPos;
+  this->ToolPrevWorld = this->ToolFree = this->ToolWorld;
+  for (size_t i = 0; i < this->OrganFree.size(); ++i)
+    this->OrganFree[i] = this->Model.Positions()[i] - this->ToolPos;
+  this->Feedback[0] = this->Feedback[1] = this->Feedback[2] = 0;
+  this->Device[0] = this->Device[1] = this->Device[2] = 0;
+}
+
+int Simulation::GetNumberOfOrgans() const
+{
+  return static_cast<int>(this->Organs.size());
+}
+const std::string& Simulation::GetOrganName(int i) const
+{
+  return this->Organs[i].Name;
+}
+const double* Simulation::GetOrganPoints(int i) const
+{
+  return &this->Model.Positions()[this->Model.BodyOffset(this->Organs[i].Body)].x;
+}
+std::int64_t Simulation::GetOrganNumberOfPoints(int i) const
+{
+  return this->Model.BodyNumberOfPoints(this->Organs[i].Body);
+}
+const std::vector<std::int64_t>& Simulation::GetOrganTets(int i) const
+{
+  return this->Organs[i].Tets;
+}
+const std::vector<std::array<std::int64_t, 3>>& Simulation::GetOrganSurface(int i) const
+{
+  return this->Model.BodySurface(this->Organs[i].Body);
+}
+std::int64_t Simulation::GetOrganOffset(int i) const
+{
+  return this->Model.BodyOffset(this->Organs[i].Body);
+}
+void Simulation::GetToolPosition(double p[3]) const
+{
+  for (int i = 0; i < 3; ++i)
+    p[i] = this->ToolPos[i];
+}
+void Simulation::GetFeedbackForce(double f[3]) const
+{
+  std::copy(this->Feedback, this->Feedback + 3, f);
+}
+void Simulation::GetDeviceForce(double f[3]) const
+{
+  std::copy(this->Device, this->Device + 3, f);
+}
+double Simulation::GetEnergy() const
+{
+  return this->Model.PotentialEnergy() + this->Model.KineticEnergy();
+}
+double Simulation::GetMaxDisplacement() const
+{
+  return this->Model.MaxDisplacement();
+}
+bool Simulation::IsFinite() const
+{
+  if (!this->Model.IsFinite())
+    return false;
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(this->Feedback[i]) || !std::isfinite(this->Device[i]))
+      return false;
+  return std::isfinite(this->GetEnergy());
+}
+} // namespace hss::response

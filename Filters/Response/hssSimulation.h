@@ -1,0 +1,234 @@
+// The simulation the application, the CLI and the VTK filters share: a scene
+// of deformable organs (one hss::deform::TetModel: kidney, tumour attached to
+// it) and a rigid tool driven to a target position, the collision detector
+// (tool vs organs only), and the three response steps, each chosen by name:
+//   preprocessing  "backtracking" (Algorithm I, hssBacktrack.h) | "none"
+//   deformation    "penalty" | "contact" (LCP, projected Gauss-Seidel) | "spring"
+//   feedback       "penalty" | "deformable" | "spring"
+// then the force filter (hssForceMap.h). Options a scene does not use are
+// never built. Plain C++; meshes come from .vtu files of `hss data`
+// (LoadScene) or from arrays (AddOrgan / SetTool). Not thread-safe: drive it
+// from one thread (a Qt timer or the CLI loop); the haptic thread reads a
+// copy of GetLocalContactModel().
+#ifndef hssSimulation_h
+#define hssSimulation_h
+
+#include "hssFiltersResponseModule.h" // export macro
+
+#include "hssBacktrack.h"
+#include "hssForceMap.h"
+#include "hssTetModel.h"
+
+#include <glm/vec3.hpp>
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hss::collision
+{
+class Detector;
+}
+
+namespace hss::response
+{
+enum class DeformationResponse : int
+{
+  Penalty = 0,
+  Contact = 1,
+  Spring = 2
+};
+enum class FeedbackResponse : int
+{
+  Penalty = 0,
+  Deformable = 1,
+  Spring = 2
+};
+HSSFILTERSRESPONSE_EXPORT const char* DeformationName(DeformationResponse d);
+HSSFILTERSRESPONSE_EXPORT bool ParseDeformation(const std::string& s, DeformationResponse& d);
+HSSFILTERSRESPONSE_EXPORT const char* FeedbackName(FeedbackResponse f);
+HSSFILTERSRESPONSE_EXPORT bool ParseFeedback(const std::string& s, FeedbackResponse& f);
+
+/// Every setting; each has a key for Set() / the scene file (in brackets).
+struct SimulationSettings
+{
+  std::string DataDir;                                   ///< [data.dir]
+  std::vector<std::string> Organs{ "kidney", "tumour" }; ///< [meshes.organs] comma list
+  std::string Tool = "tool";                             ///< [meshes.tool]
+  std::string AttachTo = "kidney";    ///< [meshes.attach_to] organs after the first attach to it
+  std::string FixedArray = "Fixed";   ///< [meshes.fixed_array]
+  double Scale = 1.0;                 ///< [scene.scale] applied on load
+  hss::deform::Material Tissue;       ///< [tissue.*]
+  double TumourStiffnessFactor = 3.0; ///< [tumour.stiffness_factor]
+  double AttachStiffness = 0;         ///< [tumour.attach_stiffness] N/m; 0: from the tissue
+  hss::deform::IntegratorSettings Integrator; ///< [integrator], [integrator.*]
+  bool Preprocessing = true;                  ///< [response.preprocessing]
+  BacktrackSettings Backtrack;                ///< [response.step_amount], [response.epsilon]
+  DeformationResponse Deformation = DeformationResponse::Contact; ///< [response.deformation]
+  FeedbackResponse Feedback = FeedbackResponse::Spring;           ///< [response.feedback]
+  double PenaltyStiffness = 200;  ///< [response.penalty_stiffness] N/m per contact
+  double PenaltyDamping = 0.5;    ///< [response.penalty_damping] N s/m per contact
+  double SpringStiffness = 50;    ///< [response.spring_stiffness] N/m per spring
+  int ContactIterations = 100;    ///< [response.contact_iterations]
+  double ContactTolerance = 0;    ///< [response.contact_tolerance] m; 0: 1e-3 tool edge
+  ForceMapSettings ForceMap;      ///< [force.threshold], [force.common_force], [force.mapping]
+  bool ScriptedTool = true;       ///< [tool.scripted]
+  double ToolSpeed = 0.01;        ///< [tool.speed] m/s along the scripted path
+  double ToolTravel = 0.011;      ///< [tool.travel] m, then the tool holds
+  std::string Device = "virtual"; ///< [device] virtual | none
+  std::string CollisionMethod = "hierarchical"; ///< [collision.method]
+};
+
+/// One contact after preprocessing, as the responses use it.
+struct ContactPoint
+{
+  int Kind = 0;             ///< 0: organ vertex inside the tool; 1: tool vertex inside an organ
+  std::int64_t Vertex = -1; ///< organ vertex (model id) or tool vertex
+  std::int64_t Ids[4] = { -1, -1, -1, -1 }; ///< organ material point: model ids
+  double W[4] = { 0, 0, 0, 0 };
+  glm::dvec3 Reference{ 0.0 }; ///< tool-side point (world, at the start of the step)
+  glm::dvec3 Direction{ 0.0 }; ///< unit direction the organ point must move to separate
+  glm::dvec3 Normal{ 0.0 };    ///< outward normal of the crossed face
+  double Depth = 0;            ///< penetration along the motion (m)
+  double ErrorBound = 0;       ///< backtracking error bound (m)
+  bool Tunnelled = false;
+};
+
+/// What the haptic loop needs to render contact at 1 kHz around the tool's
+/// position of the last simulation step: F(x) = Force - Stiffness (x - ToolPosition),
+/// valid for small |x - ToolPosition|, mapped by the force filter afterwards.
+struct LocalContactModel
+{
+  double Time = 0; ///< simulation time of the step (s)
+  double ToolPosition[3] = { 0, 0, 0 };
+  double Force[3] = { 0, 0, 0 }; ///< raw feedback force on the tool (N)
+  double Stiffness = 0;          ///< N/m, sum of the active contact stiffnesses
+  int Contacts = 0;
+  double Normal[3] = { 0, 0, 0 }; ///< mean separating direction of the tool (unit, or 0)
+};
+
+struct StepStatistics
+{
+  double DetectMs = 0, PreprocessMs = 0, DeformMs = 0, FeedbackMs = 0, TotalMs = 0;
+  int Contacts = 0, Tunnelled = 0, Springs = 0, ContactIterations = 0;
+  double PenetrationBefore = 0; ///< largest depth found by preprocessing (m)
+  double PenetrationAfter = 0;  ///< largest violation of the contact set after the response (m)
+};
+
+class HSSFILTERSRESPONSE_EXPORT Simulation
+{
+public:
+  Simulation();
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  /// Scene file (JSON): every leaf is a Set() key ("response": {"deformation":
+  /// "contact"} is response.deformation). Relative data.dir is relative to the file.
+  bool LoadScene(const std::string& path, std::string* error);
+  /// One setting by key (see SimulationSettings); false with a message if
+  /// the key or value is unknown. Call before Initialize().
+  bool Set(const std::string& key, const std::string& value, std::string* error);
+  SimulationSettings& Settings() { return this->S; }
+  const SimulationSettings& Settings() const { return this->S; }
+
+  /// Meshes from arrays instead of files (tests, the app's own meshes).
+  void AddOrgan(const std::string& name, const std::vector<double>& points,
+    const std::vector<std::int64_t>& tets, const std::vector<std::uint8_t>& fixed = {});
+  void SetTool(const std::vector<double>& points, const std::vector<std::int64_t>& tets);
+  /// Loads missing meshes from DataDir/<name>.vtu, builds the model. Call once.
+  bool Initialize(std::string* error);
+
+  /// Tool target (world translation of the tool's mesh, m). Disables the script.
+  void SetToolTarget(const double position[3]);
+  /// Advances by dt (s): tool move, detection, preprocessing, deformation, feedback, force filter.
+  bool Step(double dt);
+  void Reset();
+
+  // ---- state ----
+  double GetTime() const { return this->Time; }
+  int GetNumberOfOrgans() const;
+  const std::string& GetOrganName(int i) const;
+  /// Current positions of organ i (3 doubles per point), its tets (local ids).
+  const double* GetOrganPoints(int i) const;
+  std::int64_t GetOrganNumberOfPoints(int i) const;
+  const std::vector<std::int64_t>& GetOrganTets(int i) const;
+  const std::vector<std::array<std::int64_t, 3>>& GetOrganSurface(int i) const; ///< model ids
+  std::int64_t GetOrganOffset(int i) const; ///< first model id of organ i
+  /// Current tool vertex positions (world), its tets, its translation.
+  const std::vector<glm::dvec3>& GetToolPoints() const { return this->ToolWorld; }
+  const std::vector<std::int64_t>& GetToolTets() const { return this->ToolTets; }
+  void GetToolPosition(double p[3]) const;
+  const std::vector<ContactPoint>& GetContacts() const { return this->Contacts; }
+  void GetFeedbackForce(double f[3]) const; ///< raw force on the tool (N)
+  void GetDeviceForce(double f[3]) const;   ///< after the force filter (N)
+  LocalContactModel GetLocalContactModel() const { return this->Local; }
+  const StepStatistics& GetStatistics() const { return this->Stats; }
+  double GetEnergy() const; ///< kinetic + elastic energy of the organs (J)
+  double GetInitialEnergy() const { return this->InitialEnergy; }
+  double GetWorkDone() const { return this->Work; } ///< |work| of the tool on the organs (J)
+  double GetMaxDisplacement() const;
+  bool IsFinite() const;
+  hss::deform::TetModel& GetModel() { return this->Model; }
+  const std::string& GetLastError() const { return this->Error; }
+
+private:
+  struct Organ
+  {
+    std::string Name;
+    std::vector<double> Points;
+    std::vector<std::int64_t> Tets;
+    std::vector<std::uint8_t> Fixed;
+    std::vector<std::int64_t> GlobalTets;
+    int Body = -1;
+    std::unique_ptr<SurfaceQuery> Query;
+  };
+  struct Spring
+  {
+    int Kind;
+    std::int64_t Ids[4];
+    double W[4];
+    glm::dvec3 ToolLocal;    ///< tool-side end in the tool's frame (kind 0)
+    std::int64_t ToolVertex; ///< tool-side end (kind 1)
+    glm::dvec3 Entry;        ///< world contact point at insertion
+    glm::dvec3 Direction;
+  };
+  bool LoadMesh(const std::string& name, std::vector<double>& pts, std::vector<std::int64_t>& tets,
+    std::vector<std::uint8_t>* fixed, std::string* error);
+  void Preprocess();
+  void UpdateSprings();
+  glm::dvec3 SpringToolEnd(const Spring& s) const;
+  glm::dvec3 SpringOrganEnd(const Spring& s) const;
+  void SolveContacts(double dt);
+  double Violation(const ContactPoint& c) const;
+
+  SimulationSettings S;
+  std::vector<Organ> Organs;
+  std::vector<double> ToolPointsIn;
+  std::vector<glm::dvec3> ToolLocal, ToolWorld, ToolPrevWorld;
+  std::vector<std::int64_t> ToolTets;
+  std::vector<std::array<std::int64_t, 3>> ToolSurface;
+  std::unique_ptr<SurfaceQuery> ToolQuery;
+  glm::dvec3 ToolPos{ 0.0 }, ToolPrev{ 0.0 }, ToolStart{ 0.0 }, ToolDir{ 0.0 }, ToolTarget{ 0.0 };
+  double ToolEdge = 0, OrganEdge = 0;
+  hss::deform::TetModel Model;
+  std::unique_ptr<hss::collision::Detector> Detector;
+  std::vector<glm::dvec3> OrganFree; ///< last collision-free position, tool frame
+  std::vector<glm::dvec3> ToolFree;  ///< last collision-free position, world
+  std::vector<ContactPoint> Contacts;
+  std::map<std::pair<int, std::int64_t>, Spring> Springs;
+  std::vector<glm::dvec3> Elastic;
+  double Feedback[3] = { 0, 0, 0 }, Device[3] = { 0, 0, 0 };
+  LocalContactModel Local;
+  StepStatistics Stats;
+  double Time = 0, InitialEnergy = 0, Work = 0, Tolerance = 0;
+  std::uint64_t Version = 1;
+  bool Initialized = false;
+  std::string Error;
+};
+} // namespace hss::response
+
+#endif
