@@ -1,0 +1,54 @@
+"""hss bench collision --quick: the JSON holds every scene and method, the
+exact methods show 0 missed and 0 extra against brute force, surface-only
+shows what it misses, and the tool-against-kidney step is measured. Speed
+targets are reported by the benchmark itself, not asserted here (the
+machine is shared)."""
+import argparse
+import json
+import subprocess
+import sys
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--hss", required=True)
+    ap.add_argument("--data", required=True)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    p = subprocess.run([a.hss, "bench", "collision", "--quick", "--data", a.data, "--json", a.out],
+                       capture_output=True, text=True)
+    print(p.stdout)
+    if p.returncode != 0:
+        print("FAILED:", p.stderr)
+        return 1
+    r = json.load(open(a.out))
+    failures = 0
+    scenes = {t["scene"] for t in r["table1"]}
+    if scenes != {"A", "B", "C", "D"}:
+        print("FAILED: scenes", scenes)
+        failures += 1
+    for run in r["runs"]:
+        exact = run["method"] in ("hierarchical", "uniform", "brute") and run["setting"] != "surface-only"
+        if exact and (run["missed"] or run["extra"]):
+            print("FAILED: exact method not exact:", run)
+            failures += 1
+        if run["median_ms"] <= 0:
+            print("FAILED: no time:", run)
+            failures += 1
+    methods = {(x["method"], x["threads"]) for x in r["runs"]}
+    for m in ("hierarchical", "uniform", "vtkStaticCellLocator"):
+        for t in ("1", "all"):
+            if (m, t) not in methods:
+                print("FAILED: missing", m, t)
+                failures += 1
+    if "tool_vs_kidney" not in r or r["tool_vs_kidney"]["median_us"] <= 0:
+        print("FAILED: no tool-vs-kidney figure")
+        failures += 1
+    elif r["tool_vs_kidney"]["kidney_rehashed_steps"] != 0:
+        print("FAILED: the unchanged kidney was re-hashed")
+        failures += 1
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
