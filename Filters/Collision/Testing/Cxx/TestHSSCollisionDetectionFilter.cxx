@@ -25,16 +25,6 @@
 
 namespace
 {
-int Failures = 0;
-#define CHECK(cond, what)                                                                          \
-  do                                                                                               \
-  {                                                                                                \
-    if (!(cond))                                                                                   \
-    {                                                                                              \
-      std::cerr << "FAILED: " << what << " (" #cond ") at line " << __LINE__ << "\n";              \
-      ++Failures;                                                                                  \
-    }                                                                                              \
-  } while (0)
 
 vtkSmartPointer<vtkUnstructuredGrid> ToGrid(const hss::test::Mesh& m)
 {
@@ -83,19 +73,20 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   f->Update();
   vtkPolyData* out = f->GetOutput();
   const vtkIdType n = out->GetNumberOfPoints();
-  CHECK(n > 0, "overlapping cubes collide");
-  CHECK(f->GetNumberOfContacts() == n, "NumberOfContacts");
-  CHECK(out->GetNumberOfVerts() == n, "one vertex cell per contact");
+  HSS_CHECK(n > 0, "overlapping cubes collide");
+  HSS_CHECK(f->GetNumberOfContacts() == n, "NumberOfContacts");
+  HSS_CHECK(out->GetNumberOfVerts() == n, "one vertex cell per contact");
   for (const char* name : { "VertexObject", "VertexId", "TetObject", "TetId", "Barycentric" })
   {
-    CHECK(out->GetPointData()->GetArray(name) != nullptr, "array " << name);
+    HSS_CHECK(out->GetPointData()->GetArray(name) != nullptr, "array " << name);
   }
-  CHECK(out->GetPointData()->GetArray("Barycentric")->GetNumberOfComponents() == 4, "4 weights");
+  HSS_CHECK(
+    out->GetPointData()->GetArray("Barycentric")->GetNumberOfComponents() == 4, "4 weights");
   for (const char* name : { "BuildMs", "QueryMs", "NarrowMs", "TotalMs", "Contacts", "Candidates" })
   {
-    CHECK(out->GetFieldData()->GetArray(name) != nullptr, "field " << name);
+    HSS_CHECK(out->GetFieldData()->GetArray(name) != nullptr, "field " << name);
   }
-  CHECK(out->GetFieldData()->GetArray("Contacts")->GetTuple1(0) == n, "Contacts field");
+  HSS_CHECK(out->GetFieldData()->GetArray("Contacts")->GetTuple1(0) == n, "Contacts field");
   // Contact points sit at the vertex positions and weights reproduce them.
   vtkDataArray* vo = out->GetPointData()->GetArray("VertexObject");
   vtkDataArray* vid = out->GetPointData()->GetArray("VertexId");
@@ -111,7 +102,7 @@ int TestHSSCollisionDetectionFilter(int, char*[])
       static_cast<vtkIdType>(vid->GetTuple1(i)), p);
     double q[3];
     out->GetPoint(i, q);
-    CHECK(p[0] == q[0] && p[1] == q[1] && p[2] == q[2], "contact point is the vertex");
+    HSS_CHECK(p[0] == q[0] && p[1] == q[1] && p[2] == q[2], "contact point is the vertex");
     vtkUnstructuredGrid* tg = grids[static_cast<int>(to->GetTuple1(i))];
     vtkIdType npts = 0;
     const vtkIdType* ids = nullptr;
@@ -129,21 +120,21 @@ int TestHSSCollisionDetectionFilter(int, char*[])
     worst =
       std::max({ worst, std::abs(r[0] - p[0]), std::abs(r[1] - p[1]), std::abs(r[2] - p[2]) });
   }
-  CHECK(worst < 1e-12, "barycentric weights reproduce the vertex (error " << worst << ")");
+  HSS_CHECK(worst < 1e-12, "barycentric weights reproduce the vertex (error " << worst << ")");
 
   vtkMultiBlockDataSet* objs = f->GetCollidingObjects();
-  CHECK(objs && objs->GetNumberOfBlocks() == 3, "three colliding-object blocks");
+  HSS_CHECK(objs && objs->GetNumberOfBlocks() == 3, "three colliding-object blocks");
   auto* b0 = vtkUnstructuredGrid::SafeDownCast(objs->GetBlock(0));
-  CHECK(
+  HSS_CHECK(
     b0 && b0->GetPointData()->GetArray("Colliding") && b0->GetCellData()->GetArray("CollidingTet"),
     "Colliding arrays on block 0");
 
   // Methods agree.
   const vtkIdType hier = RunCount(f);
   f->SetMethodToUniform();
-  CHECK(RunCount(f) == hier, "uniform = hierarchical");
+  HSS_CHECK(RunCount(f) == hier, "uniform = hierarchical");
   f->SetMethodToBruteForce();
-  CHECK(RunCount(f) == hier, "brute force = hierarchical");
+  HSS_CHECK(RunCount(f) == hier, "brute force = hierarchical");
   f->SetMethodToHierarchical();
 
   // Pair mask: only 0-1.
@@ -152,8 +143,8 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   f->EnableAllPairs();
   f->SetPairEnabled(0, 2, false);
   f->SetPairEnabled(1, 2, false);
-  CHECK(RunCount(f) == only01, "SetPairEnabled equals ObjectPairs 0-1");
-  CHECK(only01 < hier, "masking pairs removes contacts");
+  HSS_CHECK(RunCount(f) == only01, "SetPairEnabled equals ObjectPairs 0-1");
+  HSS_CHECK(only01 < hier, "masking pairs removes contacts");
   f->EnableAllPairs();
 
   // Pieces: the union over 3 pieces is the whole.
@@ -163,7 +154,7 @@ int TestHSSCollisionDetectionFilter(int, char*[])
     f->UpdatePiece(piece, 3, 0);
     sum += f->GetOutput()->GetNumberOfPoints();
   }
-  CHECK(sum == hier, "three pieces sum to the whole: " << sum << " vs " << hier);
+  HSS_CHECK(sum == hier, "three pieces sum to the whole: " << sum << " vs " << hier);
   f->UpdatePiece(0, 1, 0);
 
   // Bad input: a hexahedron among tets.
@@ -179,11 +170,11 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   g->AddInputData(mixed);
   g->AddInputData(gb);
   g->Update();
-  CHECK(obs->GetError(), "non-tetra input raises an error");
-  CHECK(obs->GetErrorMessage().find("vtkHexahedron") != std::string::npos &&
+  HSS_CHECK(obs->GetError(), "non-tetra input raises an error");
+  HSS_CHECK(obs->GetErrorMessage().find("vtkHexahedron") != std::string::npos &&
       obs->GetErrorMessage().find("1 of") != std::string::npos,
     "error names the cell type and count: " << obs->GetErrorMessage());
-  CHECK(g->GetOutput()->GetNumberOfPoints() == 0, "no partial output on bad input");
+  HSS_CHECK(g->GetOutput()->GetNumberOfPoints() == 0, "no partial output on bad input");
   obs->Clear();
   execObs->Clear();
 
@@ -194,7 +185,7 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   g->AddInputData(ga);
   g->AddInputData(nan);
   g->Update();
-  CHECK(obs->GetError() && obs->GetErrorMessage().find("NaN") != std::string::npos,
+  HSS_CHECK(obs->GetError() && obs->GetErrorMessage().find("NaN") != std::string::npos,
     "NaN point raises an error naming it");
   obs->Clear();
   execObs->Clear();
@@ -211,10 +202,11 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   g->AddInputData(ga);
   g->AddInputData(flat);
   g->Update();
-  CHECK(!obs->GetError(), "zero-volume tet is not an error");
-  CHECK(obs->GetWarning() && obs->GetWarningMessage().find("1 zero-volume") != std::string::npos,
+  HSS_CHECK(!obs->GetError(), "zero-volume tet is not an error");
+  HSS_CHECK(
+    obs->GetWarning() && obs->GetWarningMessage().find("1 zero-volume") != std::string::npos,
     "zero-volume tet warning: " << obs->GetWarningMessage());
-  CHECK(g->GetOutput()->GetNumberOfPoints() > 0, "the rest is still detected");
+  HSS_CHECK(g->GetOutput()->GetNumberOfPoints() > 0, "the rest is still detected");
   obs->Clear();
 
   // Empty inputs: empty outputs, no error.
@@ -222,11 +214,11 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   g->AddInputData(vtkSmartPointer<vtkUnstructuredGrid>::New());
   g->AddInputData(ga);
   g->Update();
-  CHECK(!obs->GetError() && g->GetOutput()->GetNumberOfPoints() == 0, "empty input");
+  HSS_CHECK(!obs->GetError() && g->GetOutput()->GetNumberOfPoints() == 0, "empty input");
 
-  if (Failures)
+  if (hss::test::Failures())
   {
-    std::cerr << Failures << " check(s) failed\n";
+    std::cerr << hss::test::Failures() << " check(s) failed\n";
     return EXIT_FAILURE;
   }
   return EXIT_SUCCESS;

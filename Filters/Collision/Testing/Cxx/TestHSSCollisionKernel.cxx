@@ -18,17 +18,6 @@ namespace
 using namespace hss::collision;
 using hss::test::Mesh;
 
-int Failures = 0;
-#define CHECK(cond, what)                                                                          \
-  do                                                                                               \
-  {                                                                                                \
-    if (!(cond))                                                                                   \
-    {                                                                                              \
-      std::cerr << "FAILED: " << what << " (" #cond ") at line " << __LINE__ << "\n";              \
-      ++Failures;                                                                                  \
-    }                                                                                              \
-  } while (0)
-
 using Key = std::tuple<int, std::int64_t, int, std::int64_t>;
 
 std::vector<Object> Views(const std::vector<Mesh>& meshes)
@@ -55,7 +44,7 @@ std::vector<Key> Run(const std::vector<Object>& objects, Settings s, Statistics*
   if (!st.Ok)
   {
     std::cerr << "FAILED: detection error: " << st.Message << "\n";
-    ++Failures;
+    ++hss::test::Failures();
   }
   if (stats)
   {
@@ -69,7 +58,7 @@ std::vector<Key> Run(const std::vector<Object>& objects, Settings s, Statistics*
     if (std::abs(sum - 1.0) > 1e-9 || *std::min_element(x.Barycentric, x.Barycentric + 4) < -1e-12)
     {
       std::cerr << "FAILED: barycentric weights off (sum " << sum << ")\n";
-      ++Failures;
+      ++hss::test::Failures();
     }
   }
   return keys;
@@ -80,15 +69,15 @@ void Compare(const std::vector<Key>& ref, const std::vector<Key>& got, const std
 {
   std::set<Key> r(ref.begin(), ref.end());
   std::set<Key> g(got.begin(), got.end());
-  CHECK(r.size() == ref.size(), what << ": brute force reported duplicates");
-  CHECK(g.size() == got.size(), what << ": " << got.size() - g.size() << " duplicate contacts");
+  HSS_CHECK(r.size() == ref.size(), what << ": brute force reported duplicates");
+  HSS_CHECK(g.size() == got.size(), what << ": " << got.size() - g.size() << " duplicate contacts");
   std::vector<Key> missed;
   std::vector<Key> extra;
   std::set_difference(r.begin(), r.end(), g.begin(), g.end(), std::back_inserter(missed));
   std::set_difference(g.begin(), g.end(), r.begin(), r.end(), std::back_inserter(extra));
-  CHECK(missed.empty(), what << ": missed " << missed.size() << " of " << ref.size());
-  CHECK(extra.empty(), what << ": " << extra.size() << " extra contacts");
-  CHECK(std::is_sorted(got.begin(), got.end()), what << ": contacts not sorted");
+  HSS_CHECK(missed.empty(), what << ": missed " << missed.size() << " of " << ref.size());
+  HSS_CHECK(extra.empty(), what << ": " << extra.size() << " extra contacts");
+  HSS_CHECK(std::is_sorted(got.begin(), got.end()), what << ": contacts not sorted");
 }
 
 void CheckAllMethods(
@@ -100,7 +89,7 @@ void CheckAllMethods(
   s.Algorithm = Method::BruteForce;
   s.Threaded = false;
   const auto ref = Run(objects, s);
-  CHECK(static_cast<std::int64_t>(ref.size()) >= minContacts,
+  HSS_CHECK(static_cast<std::int64_t>(ref.size()) >= minContacts,
     what << ": scene has only " << ref.size() << " contacts");
   for (bool threaded : { false, true })
   {
@@ -239,7 +228,7 @@ void FaceTies()
     {
       wrong += count[static_cast<size_t>(v)] != 1;
     }
-    CHECK(wrong == 0,
+    HSS_CHECK(wrong == 0,
       MethodName(m) << ": " << wrong << " of " << base
                     << " points on faces not in exactly one tet");
   }
@@ -248,7 +237,7 @@ void FaceTies()
   hss::test::Invert(inv);
   const std::vector<Mesh> invMeshes = { inv, probe };
   const auto keys = Run(Views(invMeshes), Settings());
-  CHECK(static_cast<std::int64_t>(keys.size()) >= base, "inverted mesh: points lost on faces");
+  HSS_CHECK(static_cast<std::int64_t>(keys.size()) >= base, "inverted mesh: points lost on faces");
 }
 
 void PairMaskAndRehash()
@@ -273,13 +262,13 @@ void PairMaskAndRehash()
   }
   Detector d;
   std::vector<Contact> all;
-  CHECK(d.Detect(objects, all).Ok, "detect");
-  CHECK(d.GetStatistics().RehashedObjects == 3, "first step hashes all objects");
+  HSS_CHECK(d.Detect(objects, all).Ok, "detect");
+  HSS_CHECK(d.GetStatistics().RehashedObjects == 3, "first step hashes all objects");
   d.SetPairEnabled(0, 1, false);
   d.SetPairEnabled(1, 2, false);
   std::vector<Contact> some;
-  CHECK(d.Detect(objects, some).Ok, "detect");
-  CHECK(d.GetStatistics().RehashedObjects == 0, "unchanged objects are not re-hashed");
+  HSS_CHECK(d.Detect(objects, some).Ok, "detect");
+  HSS_CHECK(d.GetStatistics().RehashedObjects == 0, "unchanged objects are not re-hashed");
   bool onlyPair02 = true;
   std::size_t expected = 0;
   for (const auto& c : all)
@@ -293,8 +282,8 @@ void PairMaskAndRehash()
     onlyPair02 &=
       std::min(c.VertexObject, c.TetObject) == 0 && std::max(c.VertexObject, c.TetObject) == 2;
   }
-  CHECK(onlyPair02, "pair mask leaves only pair 0-2");
-  CHECK(some.size() == expected && expected > 0,
+  HSS_CHECK(onlyPair02, "pair mask leaves only pair 0-2");
+  HSS_CHECK(some.size() == expected && expected > 0,
     "pair mask keeps all of pair 0-2's contacts: " << some.size() << " vs " << expected);
   // Move object 1: only it is re-hashed.
   for (auto& x : meshes[1].Points)
@@ -302,8 +291,8 @@ void PairMaskAndRehash()
     x += 0.01;
   }
   objects[1].Version = 999;
-  CHECK(d.Detect(objects, some).Ok, "detect");
-  CHECK(d.GetStatistics().RehashedObjects == 1, "only the moved object is re-hashed");
+  HSS_CHECK(d.Detect(objects, some).Ok, "detect");
+  HSS_CHECK(d.GetStatistics().RehashedObjects == 1, "only the moved object is re-hashed");
 }
 
 void SurfaceOnlyMisses()
@@ -326,10 +315,10 @@ void SurfaceOnlyMisses()
   {
     surface += m;
   }
-  CHECK(surface == 125 - 27, "surface vertices of a 5^3 cube: got " << surface);
+  HSS_CHECK(surface == 125 - 27, "surface vertices of a 5^3 cube: got " << surface);
   objects[1].QueryMask = mask.data();
   const auto partial = Run(objects, Settings());
-  CHECK(partial.size() < full.size(), "surface-only queries miss interior vertices");
+  HSS_CHECK(partial.size() < full.size(), "surface-only queries miss interior vertices");
   // Vertex range restriction (distributed runs): union of pieces = whole.
   objects[1].QueryMask = nullptr;
   std::vector<Key> joined;
@@ -356,12 +345,12 @@ void BadInput()
   Detector d;
   std::vector<Contact> c;
   Status st = d.Detect(Views({ m, nan }), c);
-  CHECK(
+  HSS_CHECK(
     !st.Ok && st.Message.find("NaN") != std::string::npos, "NaN point is an error: " << st.Message);
   Mesh bad = m;
   bad.Tets[7] = 1000;
   st = d.Detect(Views({ m, bad }), c);
-  CHECK(!st.Ok && st.Message.find("point") != std::string::npos, "bad tet index is an error");
+  HSS_CHECK(!st.Ok && st.Message.find("point") != std::string::npos, "bad tet index is an error");
   // Zero-volume tets are skipped and counted.
   Mesh flat = m;
   flat.Points.insert(
@@ -369,19 +358,19 @@ void BadInput()
   const std::int64_t b = flat.NumberOfPoints() - 4;
   flat.Tets.insert(flat.Tets.end(), { b, b + 1, b + 2, b + 3 });
   st = d.Detect(Views({ m, flat }), c);
-  CHECK(st.Ok && d.GetStatistics().DegenerateTets == 1, "one zero-volume tet skipped");
+  HSS_CHECK(st.Ok && d.GetStatistics().DegenerateTets == 1, "one zero-volume tet skipped");
   // Empty objects give no contacts and no error.
   st = d.Detect(Views({ Mesh(), m }), c);
-  CHECK(st.Ok && c.empty(), "empty object");
+  HSS_CHECK(st.Ok && c.empty(), "empty object");
   st = d.Detect({}, c);
-  CHECK(st.Ok && c.empty(), "no objects");
+  HSS_CHECK(st.Ok && c.empty(), "no objects");
   // A cell size far too small for the scene: a clear error, not wrong cells.
   Settings s;
   s.Algorithm = Method::Uniform;
   s.CellSize = 1e-9;
   d.SetSettings(s);
   st = d.Detect(Views({ m, m }), c);
-  CHECK(!st.Ok && st.Message.find("cell size") != std::string::npos,
+  HSS_CHECK(!st.Ok && st.Message.find("cell size") != std::string::npos,
     "uniform cell size too small is an error: " << st.Message);
   // Micrometre tets a thousand kilometres from the origin.
   std::mt19937_64 rng(5);
@@ -409,9 +398,9 @@ int TestHSSCollisionKernel(int, char*[])
   PairMaskAndRehash();
   SurfaceOnlyMisses();
   BadInput();
-  if (Failures)
+  if (hss::test::Failures())
   {
-    std::cerr << Failures << " check(s) failed\n";
+    std::cerr << hss::test::Failures() << " check(s) failed\n";
     return EXIT_FAILURE;
   }
   return EXIT_SUCCESS;
