@@ -132,10 +132,15 @@ struct Grid
   double Size = 1.0;
   double Inverse = 1.0;
   bool PowerOfTwo = true;
-  double Cell(double x) const
+  /// x in cell units. For powers of two, x * 2^-l is exact; otherwise
+  /// divide (correctly rounded, hence monotone).
+  double Scaled(double x) const { return this->PowerOfTwo ? x * this->Inverse : x / this->Size; }
+  /// floor(x / size) for |x / size| < 2^62 (checked when tets are hashed).
+  std::int64_t Cell(double x) const { return FloorToInt(this->Scaled(x)); }
+  static std::int64_t FloorToInt(double y)
   {
-    // For powers of two, x * 2^-l is exact; otherwise divide (monotone).
-    return std::floor(this->PowerOfTwo ? x * this->Inverse : x / this->Size);
+    const auto i = static_cast<std::int64_t>(y); // truncates towards zero
+    return static_cast<double>(i) > y ? i - 1 : i;
   }
 };
 
@@ -174,9 +179,18 @@ Grid LevelGrid(int level, double uniformSize)
 /// l = ceil(log2 s) for s > 0.
 int LevelOf(double s)
 {
-  int e = 0;
-  const double m = std::frexp(s, &e); // s = m * 2^e, m in [0.5, 1)
-  return m == 0.5 ? e - 1 : e;
+  std::uint64_t bits;
+  std::memcpy(&bits, &s, sizeof bits);
+  const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+  if (biased == 0 || biased == 0x7ff)
+  {
+    int e = 0;
+    const double m = std::frexp(s, &e); // subnormal: s = m * 2^e, m in [0.5, 1)
+    return m == 0.5 ? e - 1 : e;
+  }
+  // s = 1.f * 2^(biased - 1023): ceil(log2 s) is that exponent, plus one when f > 0.
+  const bool exactPower = (bits & ((std::uint64_t(1) << 52) - 1)) == 0;
+  return exactPower ? biased - 1023 : biased - 1022;
 }
 
 struct Box
@@ -299,7 +313,9 @@ struct ObjectTable
   std::uint32_t Stamp = 0;
   FastMod Mod;
   std::vector<LevelInfo> Levels;
-  Box Bounds;       // union of the valid tets' AABBs
+  Box Bounds; // union of the hashed tets' AABBs
+  bool RoiUsed = false;
+  Box Roi;          // the region the table was restricted to, when RoiUsed
   Box VertexBounds; // bounds of all points
   std::int64_t Degenerate = 0;
   double UniformSize = 0;
@@ -308,6 +324,12 @@ struct ObjectTable
 double Orient(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& p)
 {
   return glm::dot(glm::cross(b - a, c - a), p - a);
+}
+
+inline double Volume6(const double* a, const double* b, const double* c, const double* d)
+{
+  return Orient(glm::dvec3(a[0], a[1], a[2]), glm::dvec3(b[0], b[1], b[2]),
+    glm::dvec3(c[0], c[1], c[2]), glm::dvec3(d[0], d[1], d[2]));
 }
 
 inline glm::dvec3 Pt(const double* pts, std::int64_t id)
@@ -459,8 +481,7 @@ bool ParseMethod(const std::string& s, Method& m)
 
 double TetVolume6(const double* a, const double* b, const double* c, const double* d)
 {
-  return Orient(glm::dvec3(a[0], a[1], a[2]), glm::dvec3(b[0], b[1], b[2]),
-    glm::dvec3(c[0], c[1], c[2]), glm::dvec3(d[0], d[1], d[2]));
+  return Volume6(a, b, c, d);
 }
 
 namespace
@@ -554,7 +575,7 @@ public:
 
   static Status Validate(const Object& obj, size_t o);
   double AverageEdge(const std::vector<Object>& objects) const;
-  Status Build(const Object& obj, ObjectTable& table, double uniformSize);
+  Status Build(const Object& obj, ObjectTable& table, double uniformSize, const Box* roi);
   void Query(const std::vector<Object>& objects, std::vector<Candidate>& candidates);
   void QueryBrute(const std::vector<Object>& objects, std::vector<Candidate>& candidates);
 };
@@ -619,7 +640,7 @@ double DetectorImpl::AverageEdge(const std::vector<Object>& objects) const
   return n ? sum / static_cast<double>(n) : 0.0;
 }
 
-Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSize)
+Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSize, const Box* roi)
 {
   const std::int64_t nt = obj.NumberOfTets;
   const bool uniform = this->Config.Algorithm == Method::Uniform;
@@ -665,7 +686,9 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         tab.TetDegenerate[ts] = degenerate ? 1 : 0;
         tab.TetLevel[ts] = 0;
         std::uint32_t cells = 0;
-        if (!degenerate && !brute)
+        // Tets outside the region other objects' vertices can reach are not
+        // hashed (they cannot contain any queried vertex).
+        if (!degenerate && !brute && (!roi || Overlap(box, *roi)))
         {
           const int level = uniform ? UniformLevel : LevelOf(side);
           tab.TetLevel[ts] = static_cast<std::int16_t>(level);
@@ -673,16 +696,16 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
           cells = 1;
           for (int k = 0; k < 3; ++k)
           {
-            const double lo = g.Cell(box.Lo[k]);
-            const double hi = g.Cell(box.Hi[k]);
-            if (!(std::abs(lo) < MaxCellIndex && std::abs(hi) < MaxCellIndex))
+            const double slo = g.Scaled(box.Lo[k]);
+            const double shi = g.Scaled(box.Hi[k]);
+            if (!(std::abs(slo) < MaxCellIndex && std::abs(shi) < MaxCellIndex))
             {
               localError.Local() = "tet " + std::to_string(t) +
                 ": coordinates too large for its cell size (cell index beyond 4e18)";
               cells = 0;
               break;
             }
-            const auto span = static_cast<std::int64_t>(hi - lo) + 1;
+            const std::int64_t span = Grid::FloorToInt(shi) - Grid::FloorToInt(slo) + 1;
             if (span > MaxCellsPerAxis)
             {
               localError.Local() = "tet " + std::to_string(t) + " spans " + std::to_string(span) +
@@ -713,16 +736,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     }
   }
 
-  // Object bounds, levels and their bounds, degenerate count.
-  EmptyBox(tab.VertexBounds);
-  for (std::int64_t v = 0; v < obj.NumberOfPoints; ++v)
-  {
-    for (int k = 0; k < 3; ++k)
-    {
-      tab.VertexBounds.Lo[k] = std::min(tab.VertexBounds.Lo[k], obj.Points[3 * v + k]);
-      tab.VertexBounds.Hi[k] = std::max(tab.VertexBounds.Hi[k], obj.Points[3 * v + k]);
-    }
-  }
+  // Bounds of the hashed tets, levels and their bounds, degenerate count.
   EmptyBox(tab.Bounds);
   tab.Levels.clear();
   tab.Degenerate = 0;
@@ -741,11 +755,16 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
       ++tab.Degenerate;
       continue;
     }
-    Grow(tab.Bounds, tab.TetBoxes[ts]);
     if (brute)
     {
+      Grow(tab.Bounds, tab.TetBoxes[ts]);
       continue;
     }
+    if (tab.EntryStart[ts + 1] == tab.EntryStart[ts])
+    {
+      continue; // outside the region of interest
+    }
+    Grow(tab.Bounds, tab.TetBoxes[ts]);
     const int level = tab.TetLevel[ts];
     if (tab.Levels.empty() || tab.Levels.back().Level != level)
     {
@@ -807,8 +826,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         std::int64_t hi[3];
         for (int k = 0; k < 3; ++k)
         {
-          lo[k] = static_cast<std::int64_t>(g.Cell(box.Lo[k]));
-          hi[k] = static_cast<std::int64_t>(g.Cell(box.Hi[k]));
+          lo[k] = g.Cell(box.Lo[k]);
+          hi[k] = g.Cell(box.Hi[k]);
         }
         for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
         {
@@ -954,9 +973,9 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
               continue;
             }
             const Grid grid = LevelGrid(li.Level, tb.UniformSize);
-            const auto cx = static_cast<std::int64_t>(grid.Cell(p[0]));
-            const auto cy = static_cast<std::int64_t>(grid.Cell(p[1]));
-            const auto cz = static_cast<std::int64_t>(grid.Cell(p[2]));
+            const std::int64_t cx = grid.Cell(p[0]);
+            const std::int64_t cy = grid.Cell(p[1]);
+            const std::int64_t cz = grid.Cell(p[2]);
             const Bucket& bk = tb.Buckets[tb.Mod(CellHash(cx, cy, cz, li.Level))];
             if (bk.Stamp != tb.Stamp)
             {
@@ -1092,23 +1111,65 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     d.Stats.CellSize = uniformSize;
   }
 
-  for (size_t o = 0; o < objects.size(); ++o)
+  // Vertex bounds of every object (cached for unchanged ones), then the
+  // region of interest of each object: the union of the vertex bounds of
+  // the objects tested against its tets.
+  const size_t no = objects.size();
+  std::vector<char> unchanged(no, 0);
+  for (size_t o = 0; o < no; ++o)
   {
     const Object& obj = objects[o];
     ObjectTable& tab = d.Tables[o];
-    const bool same = tab.Valid && obj.Version != 0 && tab.Version == obj.Version &&
+    unchanged[o] = tab.Valid && obj.Version != 0 && tab.Version == obj.Version &&
       tab.Points == obj.Points && tab.Tets == obj.Tets &&
-      tab.NumberOfPoints == obj.NumberOfPoints && tab.NumberOfTets == obj.NumberOfTets &&
-      tab.BuiltMethod == static_cast<int>(cfg.Algorithm) && tab.BuiltCellSize == uniformSize &&
-      (cfg.TableSize == 0 || NextPrime(cfg.TableSize) == tab.BuiltTableSize);
-    if (!same)
+      tab.NumberOfPoints == obj.NumberOfPoints && tab.NumberOfTets == obj.NumberOfTets;
+    if (!unchanged[o])
     {
+      EmptyBox(tab.VertexBounds);
+      for (std::int64_t v = 0; v < obj.NumberOfPoints; ++v)
+      {
+        for (int k = 0; k < 3; ++k)
+        {
+          tab.VertexBounds.Lo[k] = std::min(tab.VertexBounds.Lo[k], obj.Points[3 * v + k]);
+          tab.VertexBounds.Hi[k] = std::max(tab.VertexBounds.Hi[k], obj.Points[3 * v + k]);
+        }
+      }
+    }
+  }
+  for (size_t o = 0; o < no; ++o)
+  {
+    const Object& obj = objects[o];
+    ObjectTable& tab = d.Tables[o];
+    Box roi;
+    EmptyBox(roi);
+    for (size_t a = 0; a < no; ++a)
+    {
+      if (d.PairOn(static_cast<int>(a), static_cast<int>(o)) && objects[a].NumberOfPoints > 0)
+      {
+        Grow(roi, d.Tables[a].VertexBounds);
+      }
+    }
+    const bool sameSettings = tab.BuiltMethod == static_cast<int>(cfg.Algorithm) &&
+      tab.BuiltCellSize == uniformSize &&
+      (cfg.TableSize == 0 || NextPrime(cfg.TableSize) == tab.BuiltTableSize);
+    const bool nothingToQuery = roi.Lo[0] > roi.Hi[0];
+    const bool roiCovered = !tab.RoiUsed || nothingToQuery ||
+      (tab.Roi.Lo[0] <= roi.Lo[0] && tab.Roi.Lo[1] <= roi.Lo[1] && tab.Roi.Lo[2] <= roi.Lo[2] &&
+        tab.Roi.Hi[0] >= roi.Hi[0] && tab.Roi.Hi[1] >= roi.Hi[1] && tab.Roi.Hi[2] >= roi.Hi[2]);
+    if (!(unchanged[o] && sameSettings && roiCovered))
+    {
+      // An object that changed is hashed only where it can be reached; one
+      // that did not change but whose old region no longer suffices is hashed
+      // in full, so that it can be kept while it stays still.
+      const bool useRoi = !unchanged[o] && cfg.Algorithm != Method::BruteForce;
       tab.Valid = false;
-      st = d.Build(obj, tab, uniformSize);
+      st = d.Build(obj, tab, uniformSize, useRoi ? &roi : nullptr);
       if (!st.Ok)
       {
         return { false, "object " + std::to_string(o) + ": " + st.Message };
       }
+      tab.RoiUsed = useRoi;
+      tab.Roi = roi;
       tab.Points = obj.Points;
       tab.Tets = obj.Tets;
       tab.NumberOfPoints = obj.NumberOfPoints;
