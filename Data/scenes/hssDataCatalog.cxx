@@ -1,6 +1,7 @@
 #include "hssDataCatalog.h"
 
 #include <cstdio>
+#include <utility>
 
 namespace hss::data
 {
@@ -14,6 +15,20 @@ Json::Value Triple(T x, T y, T z)
   v.append(y);
   v.append(z);
   return v;
+}
+
+MeshRecipe Recipe(const std::string& name, const char* kind, const Json::Value& settings,
+  std::vector<std::string> inputs, long long points, long long tets, double tolerance)
+{
+  MeshRecipe r;
+  r.Name = name;
+  r.Kind = kind;
+  r.Settings = settings;
+  r.Inputs = std::move(inputs);
+  r.TargetPoints = points;
+  r.TargetTets = tets;
+  r.Tolerance = tolerance;
+  return r;
 }
 
 // Adds `count` recipes NAME_000 ... for the blocks of one layout.
@@ -35,14 +50,10 @@ void AddLayout(Catalog& c, const std::string& scene, const std::string& prefix,
   {
     char name[64];
     std::snprintf(name, sizeof(name), "%s_%03d", prefix.c_str(), i);
-    MeshRecipe r;
-    r.Name = name;
-    r.Kind = kind::LayoutBlock;
-    r.Settings = s;
-    r.Settings["index"] = i;
-    r.TargetPoints = pointsPerBlock;
-    r.TargetTets = tetsPerBlock;
-    c.Meshes.push_back(r);
+    Json::Value settings = s;
+    settings["index"] = i;
+    c.Meshes.push_back(
+      Recipe(name, kind::LayoutBlock, settings, {}, pointsPerBlock, tetsPerBlock, 0.0));
     list.push_back(name);
   }
 }
@@ -67,6 +78,18 @@ Json::Value OrganSettings(int label, int surfacePoints, int shrinkXY, int smooth
   s["scale"] = 0.001; // image millimetres -> metres
   return s;
 }
+
+// TetGen on a triangulated ellipsoid with a radius-edge bound only.
+Json::Value EllipsoidSettings(double a, double b, double c, double radiusEdge)
+{
+  Json::Value s;
+  s["semi_axes_m"] = Triple(a, b, c);
+  s["radius_edge_ratio"] = radiusEdge;
+  s["max_volume_m3"] = 0.0;
+  s["preserve_surface"] = false;
+  return s;
+}
+
 }
 
 Catalog DefaultCatalog(bool clinical)
@@ -95,91 +118,52 @@ Catalog DefaultCatalog(bool clinical)
     return c;
   }
 
-  // The right kidney (label 127) at the paper's size, 1922 points / 6538 tets.
-  // Fixed: the surface points within fixed_radius_m of the renal hilum.
-  {
-    MeshRecipe r;
-    r.Name = "kidney";
-    r.Kind = kind::Organ;
-    r.Settings = OrganSettings(127, 1500, 1, 20, 20, 0.1);
-    r.Settings["fixed_radius_m"] = 0.008;
-    r.TargetPoints = 1922;
-    r.TargetTets = 6538;
-    r.Tolerance = 0.15;
-    c.Meshes.push_back(r);
-  }
+  // The right kidney (label 127) at the paper's size, 1922 points / 6538 tets
+  // (made: 1920 / 7062). Fixed: the surface points within fixed_radius_m of
+  // the renal hilum.
+  Json::Value kidney = OrganSettings(127, 1500, 1, 20, 20, 0.1);
+  kidney["fixed_radius_m"] = 0.008;
+  c.Meshes.push_back(Recipe("kidney", kind::Organ, kidney, {}, 1922, 6538, 0.15));
+
   // Scene A: the liver (label 255) and a finer mesh of the same kidney, about
-  // 7060 vertices / 24541 tets each (14120 / 49082 in total).
-  {
-    MeshRecipe r;
-    r.Name = "liver";
-    r.Kind = kind::Organ;
-    r.Settings = OrganSettings(255, 5400, 2, 30, 100, 0.2);
-    r.TargetPoints = 7060;
-    r.TargetTets = 24541;
-    r.Tolerance = 0.10;
-    c.Meshes.push_back(r);
-  }
-  {
-    MeshRecipe r;
-    r.Name = "kidney_fine";
-    r.Kind = kind::Organ;
-    r.Settings = OrganSettings(127, 5300, 1, 20, 60, 0.1);
-    r.Settings["fixed_radius_m"] = 0.008;
-    // Scene A needs contacts: when the kidney does not reach into the liver,
-    // it is moved toward the liver's centroid in steps until it does.
-    r.Settings["touch"]["mesh"] = "liver";
-    r.Settings["touch"]["min_points_inside"] = 20;
-    r.Settings["touch"]["step_m"] = 0.001;
-    r.Settings["touch"]["max_steps"] = 20;
-    r.Inputs = { "liver" };
-    r.TargetPoints = 7060;
-    r.TargetTets = 24541;
-    r.Tolerance = 0.10;
-    c.Meshes.push_back(r);
-  }
-  // The tumour: an ellipsoid on the kidney's lateral surface, partly embedded
-  // (its centre sits outside the surface by `embed` of its short semi-axis,
-  // with the short axis along the surface normal).
-  {
-    MeshRecipe r;
-    r.Name = "tumour";
-    r.Kind = kind::Ellipsoid;
-    r.Settings["semi_axes_m"] = Triple(0.011, 0.009, 0.007);
-    r.Settings["subdivisions"] = 2; // icosphere of 162 points
-    r.Settings["radius_edge_ratio"] = 1.3;
-    r.Settings["max_volume_m3"] = 0.0;
-    r.Settings["preserve_surface"] = false;
-    r.Settings["place"] = "on_surface";
-    r.Settings["surface_of"] = "kidney";
-    r.Settings["offset"] = 0.4;
-    r.Inputs = { "kidney" };
-    r.TargetPoints = 206;
-    r.TargetTets = 583;
-    r.Tolerance = 0.10;
-    c.Meshes.push_back(r);
-  }
-  // The sphere tool, radius 4 mm, above the tumour with a 5 mm gap.
-  {
-    MeshRecipe r;
-    r.Name = "tool";
-    r.Kind = kind::Ellipsoid;
-    r.Settings["semi_axes_m"] = Triple(0.004, 0.004, 0.004);
-    r.Settings["uv_resolution"].append(11); // theta x phi: 46 surface points
-    r.Settings["uv_resolution"].append(6);
-    r.Settings["radius_edge_ratio"] = 1.5;
-    r.Settings["max_volume_m3"] = 0.0;
-    r.Settings["preserve_surface"] = false;
-    r.Settings["place"] = "above";
-    r.Settings["above"] = "tumour";
-    r.Settings["surface_of"] = "kidney";
-    r.Settings["gap_m"] = 0.005;
-    r.Inputs = { "kidney", "tumour" };
-    r.TargetPoints = 54;
-    r.TargetTets = 164;
-    r.Tolerance = 0.10;
-    c.Meshes.push_back(r);
-  }
+  // 7060 vertices / 24541 tets each, 14120 / 49082 in total (made: liver
+  // 6793 / 23863, kidney_fine 7012 / 26071). The liver is surfaced from the
+  // image subsampled 2x in-plane (1.23 x 1.23 x 1.33 mm voxels), for speed.
+  c.Meshes.push_back(
+    Recipe("liver", kind::Organ, OrganSettings(255, 5400, 2, 30, 100, 0.2), {}, 7060, 24541, 0.10));
+  Json::Value fine = OrganSettings(127, 5300, 1, 20, 60, 0.1);
+  fine["fixed_radius_m"] = 0.008;
+  // Scene A needs contacts: when the kidney does not reach into the liver,
+  // it is moved toward the liver's centroid in steps until it does (in this
+  // patient they already overlap: no move).
+  fine["touch"]["mesh"] = "liver";
+  fine["touch"]["min_points_inside"] = 20;
+  fine["touch"]["step_m"] = 0.001;
+  fine["touch"]["max_steps"] = 20;
+  c.Meshes.push_back(Recipe("kidney_fine", kind::Organ, fine, { "liver" }, 7060, 24541, 0.10));
+
+  // The tumour: an ellipsoid (semi-axes 11 x 9 x 7 mm) on the kidney's lateral
+  // border, partly embedded: its centre sits outside the surface by `offset`
+  // times its short semi-axis, the short axis along the surface normal.
+  // 206 points / 583 tets in the paper (made: 192 / 587).
+  Json::Value tumour = EllipsoidSettings(0.011, 0.009, 0.007, 1.3);
+  tumour["subdivisions"] = 2; // icosphere of 162 points
+  tumour["place"] = "on_surface";
+  tumour["surface_of"] = "kidney";
+  tumour["offset"] = 0.4;
+  c.Meshes.push_back(Recipe("tumour", kind::Ellipsoid, tumour, { "kidney" }, 206, 583, 0.10));
+
+  // The sphere tool, radius 4 mm, over the tumour along the same normal with
+  // a 5 mm gap. 54 points / 164 tets in the paper (made: 58 / 162).
+  Json::Value tool = EllipsoidSettings(0.004, 0.004, 0.004, 1.5);
+  tool["uv_resolution"].append(11); // theta x phi: 46 surface points
+  tool["uv_resolution"].append(6);
+  tool["place"] = "above";
+  tool["above"] = "tumour";
+  tool["surface_of"] = "kidney";
+  tool["gap_m"] = 0.005;
+  c.Meshes.push_back(Recipe("tool", kind::Ellipsoid, tool, { "kidney", "tumour" }, 54, 164, 0.10));
+
   c.Scenes["A"] = { "liver", "kidney_fine" };
   c.Scenes["training"] = { "kidney", "tumour", "tool" };
   return c;

@@ -292,16 +292,17 @@ TEST(Generate, DeterministicFromScratch)
   o.OutDir = dir.string();
   auto r = hss::data::Generate(o);
   ASSERT_TRUE(r.Ok) << r.Error;
-  int compared = 0;
-  for (const auto& f : fs::directory_iterator(DataDir()))
+  std::vector<std::string> files = { "manifest.json" };
+  for (const auto& name : Manifest()["meshes"].getMemberNames())
   {
-    const std::string name = f.path().filename().string();
-    if (f.is_regular_file() && (f.path().extension() == ".vtu" || name == "manifest.json"))
-    {
-      ASSERT_TRUE(fs::exists(dir / name)) << name;
-      EXPECT_TRUE(Bytes(f.path()) == Bytes(dir / name)) << name << " differs";
-      ++compared;
-    }
+    files.push_back(Manifest()["meshes"][name]["file"].asString());
+  }
+  int compared = 0;
+  for (const auto& name : files)
+  {
+    ASSERT_TRUE(fs::exists(dir / name)) << name;
+    EXPECT_TRUE(Bytes(DataDir() / name) == Bytes(dir / name)) << name << " differs";
+    ++compared;
   }
   EXPECT_EQ(compared, static_cast<int>(Manifest()["meshes"].size()) + 1);
   fs::remove_all(dir);
