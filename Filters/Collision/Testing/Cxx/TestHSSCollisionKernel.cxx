@@ -295,6 +295,46 @@ void PairMaskAndRehash()
   HSS_CHECK(d.GetStatistics().RehashedObjects == 1, "only the moved object is re-hashed");
 }
 
+/// A static organ and a tool moving through it: the organ is hashed once
+/// (or once more in full when the tool leaves the first region), the tool
+/// every step, and every step equals brute force.
+void StaticOrganMovingTool()
+{
+  Mesh organ = hss::test::CubeMesh(8, 1.0);
+  Mesh tool0 = hss::test::CubeMesh(3, 0.2);
+  Detector d;
+  Settings bs;
+  bs.Algorithm = Method::BruteForce;
+  std::int64_t organHashes = 0;
+  for (int step = 0; step < 40; ++step)
+  {
+    Mesh tool = tool0;
+    const double t = -0.3 + 1.6 * step / 40.0;
+    for (size_t k = 0; k < tool.Points.size(); k += 3)
+    {
+      tool.Points[k] += t;
+      tool.Points[k + 1] += 0.4 + 0.1 * std::sin(step);
+      tool.Points[k + 2] += 0.45;
+    }
+    const std::vector<Mesh> meshes = { organ, tool };
+    auto objects = Views(meshes);
+    objects[0].Points = organ.Points.data(); // the same arrays every step
+    objects[0].Tets = organ.Tets.data();
+    objects[0].Version = 1;
+    objects[1].Version = 100 + static_cast<std::uint64_t>(step);
+    std::vector<Contact> c;
+    HSS_CHECK(d.Detect(objects, c).Ok, "detect");
+    organHashes += d.GetStatistics().RehashedObjects - 1;
+    std::vector<Key> got;
+    for (const auto& x : c)
+    {
+      got.emplace_back(x.VertexObject, x.VertexId, x.TetObject, x.TetId);
+    }
+    Compare(Run(objects, bs), got, "moving tool, step " + std::to_string(step));
+  }
+  HSS_CHECK(organHashes <= 2, "static organ re-hashed " << organHashes << " times");
+}
+
 void SurfaceOnlyMisses()
 {
   // A big cube fully inside a bigger one: interior vertices are missed when
@@ -396,6 +436,7 @@ int TestHSSCollisionKernel(int, char*[])
   ManySmallAgainstOneBig();
   FaceTies();
   PairMaskAndRehash();
+  StaticOrganMovingTool();
   SurfaceOnlyMisses();
   BadInput();
   if (hss::test::Failures())
