@@ -137,8 +137,10 @@ vtkSmartPointer<vtkPolyData> LargestComponent(vtkPolyData* in)
 }
 }
 
-vtkSmartPointer<vtkPolyData> vtkHSSLabelSurface::Finish(vtkPolyData* smoothed, double maxStep)
+vtkSmartPointer<vtkPolyData> vtkHSSLabelSurface::Finish(
+  vtkPolyData* smoothed, double maxStep, bool& stalled)
 {
+  stalled = false;
   vtkSmartPointer<vtkPolyData> pd = smoothed;
   // 4. Decimation to the target point count. Quadric decimation counts
   //    triangles; on a closed surface T = 2 (V - 2), so the reduction of
@@ -174,9 +176,7 @@ vtkSmartPointer<vtkPolyData> vtkHSSLabelSurface::Finish(vtkPolyData* smoothed, d
       }
       if (!next)
       {
-        vtkWarningMacro("decimation of label " << this->Label << " stopped at " << current
-                                               << " points (target " << this->TargetNumberOfPoints
-                                               << "): further steps break the surface");
+        stalled = true;
         break;
       }
       pd = next;
@@ -339,47 +339,61 @@ int vtkHSSLabelSurface::RequestData(
   this->UpdateProgress(0.5);
 
   // 4.-5. Decimation, orientation, scale; then the self-intersection check.
-  //    Decimation can fold the surface through itself; smaller decimation
-  //    steps usually avoid that, so a folded result is redone with them.
+  //    Decimation can fold the surface through itself or get stuck where
+  //    every further step would tear it; another sequence of steps usually
+  //    avoids both, so such a result is redone with other step sizes.
   vtkSmartPointer<vtkPolyData> result;
-  std::string intersections;
-  const double steps[] = { 0.5, 0.3, 0.2, 0.125 };
+  std::string problem;
+  const double steps[] = { 0.5, 0.4, 0.45, 0.35, 0.3, 0.25 };
   for (double maxStep : steps)
   {
-    result = this->Finish(pd, maxStep);
+    problem.clear();
+    bool stalled = false;
+    result = this->Finish(pd, maxStep, stalled);
     this->NumberOfIntersectingFaces = 0;
-    if (!this->CheckSelfIntersections || CountEdgeDefects(result).Ok() == false)
+    const EdgeDefects defects = CountEdgeDefects(result);
+    if (!defects.Ok())
     {
-      break; // the topology error below names the problem
+      problem = "is not a closed manifold: " + std::to_string(defects.Boundary) +
+        " boundary edges, " + std::to_string(defects.NonManifold) + " non-manifold edges";
     }
-    hss::meshing::detail::Surface s;
-    ToSurface(result, s);
-    hss::meshing::detail::TetGenRequest check;
-    check.Mesh = false;
-    std::string err;
-    const hss::meshing::detail::TetGenResult r =
-      hss::meshing::detail::RunTetGenInChild(s, check, 600.0, {}, err);
-    if (!err.empty())
+    else if (stalled)
     {
-      vtkErrorMacro("self-intersection check of label " << this->Label << " failed: " << err);
-      return 0;
+      problem = "could not be decimated below " + std::to_string(result->GetNumberOfPoints()) +
+        " points (target " + std::to_string(this->TargetNumberOfPoints) +
+        ") without tearing the surface";
     }
-    this->NumberOfIntersectingFaces = r.IntersectingFaces;
-    if (r.StatusCode == hss::meshing::detail::TetGenResult::Ok)
+    else if (this->CheckSelfIntersections)
     {
-      break;
+      hss::meshing::detail::Surface s;
+      ToSurface(result, s);
+      hss::meshing::detail::TetGenRequest check;
+      check.Mesh = false;
+      std::string err;
+      const hss::meshing::detail::TetGenResult r =
+        hss::meshing::detail::RunTetGenInChild(s, check, 600.0, {}, err);
+      if (!err.empty())
+      {
+        vtkErrorMacro("self-intersection check of label " << this->Label << " failed: " << err);
+        return 0;
+      }
+      this->NumberOfIntersectingFaces = r.IntersectingFaces;
+      if (r.StatusCode != hss::meshing::detail::TetGenResult::Ok)
+      {
+        problem = "is self-intersecting: " + std::to_string(r.IntersectingFaces) +
+          " intersecting faces after decimation to " + std::to_string(result->GetNumberOfPoints()) +
+          " points";
+      }
     }
-    if (this->TargetNumberOfPoints == 0)
+    if (problem.empty() || this->TargetNumberOfPoints == 0)
     {
-      break; // no decimation to redo
+      break; // done, or no decimation to redo
     }
   }
-  if (this->NumberOfIntersectingFaces > 0)
+  if (!problem.empty())
   {
-    vtkErrorMacro("self-intersecting surface for label "
-      << this->Label << ": " << this->NumberOfIntersectingFaces
-      << " intersecting faces after decimation to " << result->GetNumberOfPoints()
-      << " points (try another TargetNumberOfPoints or more smoothing)");
+    vtkErrorMacro("the surface of label "
+      << this->Label << " " << problem << " (try another TargetNumberOfPoints or more smoothing)");
     return 0;
   }
   this->UpdateProgress(0.9);
@@ -390,14 +404,6 @@ int vtkHSSLabelSurface::RequestData(
   const EdgeDefects defects = CountEdgeDefects(output);
   this->NumberOfBoundaryEdges = defects.Boundary;
   this->NumberOfNonManifoldEdges = defects.NonManifold;
-  if (!defects.Ok())
-  {
-    vtkErrorMacro("the surface of label "
-      << this->Label << " is not a closed manifold: " << defects.Boundary << " boundary edges, "
-      << defects.NonManifold << " non-manifold edges");
-    output->Initialize();
-    return 0;
-  }
   this->UpdateProgress(1.0);
   return 1;
 }

@@ -17,7 +17,7 @@
 // quadric decimation to the target point count (in steps that keep the
 // surface closed and manifold), largest connected component, clean, triangles only, consistent
 // outward normals, then a self-intersection check (decimation redone in
-// smaller steps if the surface folds through itself). Errors (label absent,
+// other steps if the surface folds through itself). Errors (label absent,
 // surface not closed or self-intersecting) are reported
 // with vtkErrorMacro and leave the output empty.
 #ifndef vtkHSSLabelSurface_h
@@ -62,7 +62,7 @@ public:
   vtkGetMacro(Scale, double);
 
   /// Check the result for self-intersections (TetGen "d", in a child
-  /// process) and redo the decimation in smaller steps when it folds through
+  /// process) and redo the decimation in other steps when it folds through
   /// itself. Default on.
   vtkSetMacro(CheckSelfIntersections, bool);
   vtkGetMacro(CheckSelfIntersections, bool);
@@ -83,8 +83,9 @@ protected:
   int FillInputPortInformation(int port, vtkInformation* info) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   /// Decimation (steps of at most maxStep), largest component, triangles,
-  /// outward normals and Scale, from the smoothed surface.
-  vtkSmartPointer<vtkPolyData> Finish(vtkPolyData* smoothed, double maxStep);
+  /// outward normals and Scale, from the smoothed surface. `stalled` is set
+  /// when the target could not be reached without tearing the surface.
+  vtkSmartPointer<vtkPolyData> Finish(vtkPolyData* smoothed, double maxStep, bool& stalled);
 
   double Label = 1.0;
   int SmoothingIterations = 20;
