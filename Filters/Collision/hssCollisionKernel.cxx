@@ -246,33 +246,35 @@ struct Entry
   std::int32_t Level;
 };
 
-/// The float next to f towards -inf (dir < 0) or +inf, for finite f.
-inline float NextFloat(float f, int dir)
-{
-  if (f == 0.0f)
-  {
-    return dir < 0 ? -std::numeric_limits<float>::denorm_min()
-                   : std::numeric_limits<float>::denorm_min();
-  }
-  std::uint32_t bits;
-  std::memcpy(&bits, &f, sizeof bits);
-  // Away from zero: magnitude up; towards zero: magnitude down.
-  const bool away = (f > 0) == (dir > 0);
-  bits = away ? bits + 1 : bits - 1;
-  std::memcpy(&f, &bits, sizeof f);
-  return f;
-}
-
+/// x rounded to a float no greater (Down) or no smaller (Up) than x. The
+/// float nearest x is within half an ulp; stepping one ulp (2^-23 relative,
+/// plus the smallest normal for values near zero) makes it conservative.
 inline float Down(double x)
 {
   const float f = static_cast<float>(x);
-  return (static_cast<double>(f) > x && std::isfinite(f)) ? NextFloat(f, -1) : f;
+  if (static_cast<double>(f) <= x)
+  {
+    return f;
+  }
+  if (f == std::numeric_limits<float>::infinity())
+  {
+    return std::numeric_limits<float>::max(); // x beyond float range
+  }
+  return f - (std::abs(f) * 1.2e-7f + std::numeric_limits<float>::min());
 }
 
 inline float Up(double x)
 {
   const float f = static_cast<float>(x);
-  return (static_cast<double>(f) < x && std::isfinite(f)) ? NextFloat(f, +1) : f;
+  if (static_cast<double>(f) >= x)
+  {
+    return f;
+  }
+  if (f == -std::numeric_limits<float>::infinity())
+  {
+    return -std::numeric_limits<float>::max(); // x beyond float range
+  }
+  return f + (std::abs(f) * 1.2e-7f + std::numeric_limits<float>::min());
 }
 
 inline bool InEntry(const Entry& e, const double* p)
@@ -679,10 +681,9 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         }
         const double side =
           std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
-        const bool degenerate =
-          Degenerate(TetVolume6(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
-                       obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]),
-            side);
+        const bool degenerate = Degenerate(Volume6(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
+                                             obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]),
+          side);
         tab.TetDegenerate[ts] = degenerate ? 1 : 0;
         tab.TetLevel[ts] = 0;
         std::uint32_t cells = 0;
