@@ -1,0 +1,133 @@
+#include "hssAppArgs.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace hss::app
+{
+const char* AppUsage()
+{
+  return "usage: hss-app [--scene S.json] [--data DIR] [--no-hardware] [--set KEY=VALUE]...\n"
+         "       hss-app --headless [--scene S.json] [--script TRAJ.csv] [--frames N]\n"
+         "               [--screenshot OUT.png] [--force-log OUT.csv] [--metrics OUT.csv]\n"
+         "               [--compare BASELINE.png [--threshold T]] [--size WxH]\n"
+         "--set keys: any key of the simulation's scene (e.g. response.deformation=penalty|"
+         "contact|spring,\n"
+         "  response.feedback=penalty|deformable|spring, force.threshold=N, "
+         "force.common_force=N),\n"
+         "  and metrics.healthy_force_limit=N (N on healthy tissue counted as an error)\n";
+}
+
+bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
+{
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string arg = argv[i];
+    auto value = [&](std::string& out)
+    {
+      if (i + 1 >= argc)
+      {
+        error = "missing value after " + arg;
+        return false;
+      }
+      out = argv[++i];
+      return true;
+    };
+    std::string v;
+    if (arg == "--headless")
+    {
+      a.Headless = true;
+    }
+    else if (arg == "--help" || arg == "-h")
+    {
+      a.Help = true;
+    }
+    else if (arg == "--no-hardware")
+    {
+      a.UseHardware = false;
+    }
+    else if (arg == "--scene" || arg == "--script" || arg == "--data" || arg == "--screenshot" ||
+      arg == "--force-log" || arg == "--metrics" || arg == "--compare")
+    {
+      if (!value(v))
+      {
+        return false;
+      }
+      std::string* dst = arg == "--scene" ? &a.Scene
+        : arg == "--script"               ? &a.Script
+        : arg == "--data"                 ? &a.DataDir
+        : arg == "--screenshot"           ? &a.Screenshot
+        : arg == "--force-log"            ? &a.ForceLog
+        : arg == "--metrics"              ? &a.MetricsOut
+                                          : &a.Compare;
+      *dst = v;
+    }
+    else if (arg == "--frames")
+    {
+      if (!value(v))
+      {
+        return false;
+      }
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (!end || *end || n < 1 || n > 1000000)
+      {
+        error = "--frames needs a whole number from 1 to 1000000, got '" + v + "'";
+        return false;
+      }
+      a.Frames = static_cast<int>(n);
+    }
+    else if (arg == "--threshold")
+    {
+      if (!value(v))
+      {
+        return false;
+      }
+      char* end = nullptr;
+      a.Threshold = std::strtod(v.c_str(), &end);
+      if (!end || *end || !(a.Threshold >= 0))
+      {
+        error = "--threshold needs a number >= 0, got '" + v + "'";
+        return false;
+      }
+    }
+    else if (arg == "--size")
+    {
+      if (!value(v))
+      {
+        return false;
+      }
+      int w = 0, h = 0;
+      char x = 0;
+      if (std::sscanf(v.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 16 || h < 16 ||
+        w > 8192 || h > 8192)
+      {
+        error = "--size needs WxH (16..8192), got '" + v + "'";
+        return false;
+      }
+      a.Width = w;
+      a.Height = h;
+    }
+    else if (arg == "--set")
+    {
+      if (!value(v))
+      {
+        return false;
+      }
+      if (v.find('=') == std::string::npos)
+      {
+        error = "--set needs KEY=VALUE, got '" + v + "'";
+        return false;
+      }
+      a.Sets.push_back(v);
+    }
+    else
+    {
+      error = "unknown argument '" + arg + "'";
+      return false;
+    }
+  }
+  return true;
+}
+} // namespace hss::app

@@ -1,0 +1,33 @@
+// Command line of hss-app.
+#ifndef hssAppArgs_h
+#define hssAppArgs_h
+
+#include <string>
+#include <vector>
+
+namespace hss::app
+{
+struct AppArgs
+{
+  bool Headless = false;
+  bool Help = false;
+  std::string Scene;             ///< --scene S.json
+  std::string Script;            ///< --script TRAJ.csv (t,x,y,z in the device frame)
+  std::string DataDir;           ///< --data DIR
+  int Frames = 75;               ///< --frames N (visual steps of 1/30 s)
+  std::string Screenshot;        ///< --screenshot OUT.png
+  std::string ForceLog;          ///< --force-log OUT.csv
+  std::string MetricsOut;        ///< --metrics OUT.csv
+  std::string Compare;           ///< --compare BASELINE.png
+  double Threshold = 0.05;       ///< --threshold T (vtkTesting image error)
+  bool UseHardware = true;       ///< --no-hardware: always the virtual device
+  int Width = 800, Height = 600; ///< --size WxH
+  std::vector<std::string> Sets; ///< --set KEY=VALUE
+};
+
+/// Parses argv; false with a message naming the bad argument.
+bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error);
+const char* AppUsage();
+} // namespace hss::app
+
+#endif

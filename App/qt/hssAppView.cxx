@@ -1,0 +1,113 @@
+#include "hssAppView.h"
+
+#include "hssSceneController.h"
+
+#include "vtkActor.h"
+#include "vtkCamera.h"
+#include "vtkDataSetSurfaceFilter.h"
+#include "vtkHSSContactHighlight.h"
+#include "vtkHSSForceGaugeRepresentation.h"
+#include "vtkMath.h"
+#include "vtkPolyDataMapper.h"
+#include "vtkProperty.h"
+#include "vtkRenderer.h"
+#include "vtkUnstructuredGrid.h"
+
+#include <cmath>
+
+namespace hss::app
+{
+AppView::AppView()
+{
+  this->Gauge = vtkSmartPointer<vtkHSSForceGaugeRepresentation>::New();
+}
+
+void AppView::Build(vtkRenderer* renderer, SceneController* scene, double forceLimit)
+{
+  this->Renderer = renderer;
+  this->Scene = scene;
+  renderer->SetBackground(0.1, 0.12, 0.16);
+  const double base[3][3] = { { 0.72, 0.36, 0.33 }, { 0.55, 0.45, 0.75 }, { 0.78, 0.78, 0.82 } };
+  for (int i = 0; i < 3; ++i)
+  {
+    this->Highlight[i] = vtkSmartPointer<vtkHSSContactHighlight>::New();
+    this->Highlight[i]->SetInputData(scene->GetObject(i));
+    this->Highlight[i]->SetBaseColor(base[i][0], base[i][1], base[i][2]);
+    this->Highlight[i]->SetContactColor(1.0, 0.85, 0.1);
+    auto surface = vtkSmartPointer<vtkDataSetSurfaceFilter>::New();
+    surface->SetInputConnection(this->Highlight[i]->GetOutputPort());
+    auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    mapper->SetInputConnection(surface->GetOutputPort());
+    vtkHSSContactHighlight::ConfigureMapper(mapper, vtkHSSContactHighlight::POINTS);
+    this->Actors[i] = vtkSmartPointer<vtkActor>::New();
+    this->Actors[i]->SetMapper(mapper);
+    this->Actors[i]->GetProperty()->SetSpecular(i == SceneController::Tool ? 0.5 : 0.15);
+    this->Actors[i]->GetProperty()->SetSpecularPower(20);
+    renderer->AddActor(this->Actors[i]);
+  }
+  this->Gauge->SetForceLimit(forceLimit);
+  this->Gauge->SetArrowScale(0.01); // 1 cm per newton
+  this->Gauge->SetPosition(0.03, 0.04);
+  this->Gauge->SetSize(0.4, 0.03);
+  renderer->AddViewProp(this->Gauge);
+
+  // Look at the spot the tool is pushed into, across the push direction,
+  // with the tool above (view up = against the push).
+  const double* push = scene->GetPushDirection();
+  const double* start = scene->GetToolStart();
+  double focal[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    focal[k] = start[k] + (scene->GetApproachDistance() + 0.5 * scene->GetToolRadius()) * push[k];
+  }
+  double side[3];
+  const double ref[3] = { std::fabs(push[0]) < 0.9 ? 1.0 : 0.0,
+    std::fabs(push[0]) < 0.9 ? 0.0 : 1.0, 0.0 };
+  vtkMath::Cross(push, ref, side);
+  vtkMath::Normalize(side);
+  const double distance = 0.085;
+  const double lift = std::tan(vtkMath::RadiansFromDegrees(25.0));
+  double eye[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    eye[k] = side[k] - lift * push[k];
+  }
+  vtkMath::Normalize(eye);
+  vtkCamera* cam = renderer->GetActiveCamera();
+  cam->SetFocalPoint(focal);
+  cam->SetPosition(
+    focal[0] + distance * eye[0], focal[1] + distance * eye[1], focal[2] + distance * eye[2]);
+  cam->SetViewUp(-push[0], -push[1], -push[2]);
+  cam->SetViewAngle(30);
+  renderer->ResetCameraClippingRange();
+  const double zero[3] = { 0, 0, 0 };
+  this->Update(zero);
+}
+
+void AppView::SetForceLimit(double limit)
+{
+  this->Gauge->SetForceLimit(limit);
+}
+
+void AppView::Update(const double deviceForce[3])
+{
+  for (int i = 0; i < 3; ++i)
+  {
+    this->Highlight[i]->SetInputData(this->Scene->GetObject(i));
+  }
+  this->Gauge->SetOrigin(this->Scene->GetToolCenter());
+  this->Gauge->SetForce(deviceForce);
+  if (this->Renderer)
+  {
+    this->Renderer->ResetCameraClippingRange();
+  }
+}
+} // namespace hss::app
+
+namespace hss::app
+{
+vtkHSSForceGaugeRepresentation* AppView::GetGauge()
+{
+  return this->Gauge;
+}
+} // namespace hss::app

@@ -1,0 +1,136 @@
+// The app's one integration point with the simulation: loads the training
+// scene (kidney, tumour, sphere tool), moves the tool to the device position,
+// steps the project's pipeline and hands the app what it shows and feels:
+// the current meshes with their collision flags, contacts, the feedback force
+// and the local contact model for the haptic loop.
+//
+// Everything physical is hss::response::Simulation (Filters/Response): the
+// tissue model, collision detection, backtracking, the deformation and
+// feedback responses. This class adapts it to the app: VTK grids for display
+// with `Colliding` flags on the points in contact, the tool's contact state
+// for the metrics, and the local contact model for the haptic loop.
+#ifndef hssSceneController_h
+#define hssSceneController_h
+
+#include "vtkSmartPointer.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+class vtkUnstructuredGrid;
+
+namespace hss::response
+{
+class Simulation;
+}
+
+namespace hss::app
+{
+struct ResponseOptions
+{
+  std::string Deformation = "contact"; ///< penalty | contact | spring
+  std::string Feedback = "spring";     ///< penalty | deformable | spring
+  double ForceThreshold = 2.0;         ///< N, force filter output range
+  double CommonForce = 5.0;            ///< N, force filter common force
+};
+
+/// One contact of the tool with tissue, as the haptic loop's local model.
+struct ToolContact
+{
+  double Point[3];
+  double Normal[3]; ///< out of the tissue
+  bool Tumour;      ///< against the tumour (else healthy kidney)
+};
+
+class SceneController
+{
+public:
+  enum ObjectIndex
+  {
+    Kidney = 0,
+    Tumour = 1,
+    Tool = 2
+  };
+
+  SceneController();
+  ~SceneController();
+
+  /// Loads the scene. `sceneFile` empty = the default training scene
+  /// (Data/scenes/training.json, the clinical preset); meshes come from
+  /// `dataDir` (see hssAppData.h). `sets` are KEY=VALUE settings of the
+  /// simulation applied after the scene file (hss::response::Simulation::Set).
+  bool Load(const std::string& sceneFile, const std::string& dataDir,
+    const std::vector<std::string>& sets, std::string& error);
+  /// The scene file used when none is given ("" if none is found).
+  static std::string DefaultSceneFile();
+
+  /// Response options; the simulation switches at the next Step().
+  bool SetOptions(const ResponseOptions& o, std::string& error);
+  const ResponseOptions& GetOptions() const { return this->Options; }
+
+  /// Where the device puts the tool's center (world, m).
+  void SetToolTarget(const double p[3]);
+  /// Advances the scene by dt seconds (the visual step).
+  void Step(double dt);
+
+  /// The objects as last computed; organs carry `Colliding` point flags.
+  vtkUnstructuredGrid* GetObject(int i) const;
+  const std::string& GetObjectName(int i) const { return this->Names[i]; }
+  int GetNumberOfContacts() const { return this->NumberOfContacts; }
+  bool GetToolInTumour() const { return this->ToolInTumour; }
+  bool GetToolTouchesKidney() const { return this->ToolTouchesKidney; }
+  /// Feedback force on the tool (N), before the force filter.
+  const double* GetFeedbackForce() const { return this->FeedbackForce; }
+  /// The part of it exerted by healthy tissue (N, magnitude).
+  double GetHealthyForce() const { return this->HealthyForce; }
+  const std::vector<ToolContact>& GetToolContacts() const { return this->Contacts; }
+  /// The local contact model as planes for the haptic loop (world frame);
+  /// stiffness in N/m.
+  double GetContactStiffness() const { return this->ContactStiffness; }
+  hss::response::Simulation& GetSimulation() { return *this->Sim; }
+
+  const double* GetToolStart() const { return this->ToolStart; }
+  const double* GetToolCenter() const { return this->ToolCenter; }
+  double GetToolRadius() const { return this->ToolRadius; }
+  /// Unit direction from the tool's start toward the tissue (the scripted push).
+  const double* GetPushDirection() const { return this->PushDirection; }
+  /// Distance along it from the tool's start to the nearest tissue vertex,
+  /// less the tool's radius (m).
+  double GetApproachDistance() const { return this->ApproachDistance; }
+
+  double GetTime() const { return this->Time; }
+  double GetLastStepMs() const { return this->LastStepMs; }
+  std::string BackendDescription() const;
+  /// Parts of the project the app would use but that are not built.
+  std::vector<std::string> MissingParts() const;
+  /// The simulation's last error ("" if none).
+  const std::string& GetLastError() const { return this->LastError; }
+
+private:
+  void UpdateGrids();
+
+  ResponseOptions Options;
+  std::string Names[3];
+  vtkSmartPointer<vtkUnstructuredGrid> Grids[3];
+  std::unique_ptr<hss::response::Simulation> Sim;
+  double ToolStart[3] = { 0, 0, 0 };
+  double ToolCenter[3] = { 0, 0, 0 };
+  double ToolTarget[3] = { 0, 0, 0 };
+  double ToolRadius = 0.004;
+  double PushDirection[3] = { 0, 0, -1 };
+  double ApproachDistance = 0;
+  double FeedbackForce[3] = { 0, 0, 0 };
+  double HealthyForce = 0;
+  double ContactStiffness = 300.0;
+  int NumberOfContacts = 0;
+  bool ToolInTumour = false;
+  bool ToolTouchesKidney = false;
+  std::vector<ToolContact> Contacts;
+  double Time = 0;
+  double LastStepMs = 0;
+  std::string LastError;
+};
+} // namespace hss::app
+
+#endif

@@ -1,0 +1,236 @@
+#include "qHSSMainWindow.h"
+
+#include "qHSSForcePlot.h"
+
+#include "QVTKOpenGLNativeWidget.h"
+#include "vtkCallbackCommand.h"
+#include "vtkCommand.h"
+#include "vtkGenericOpenGLRenderWindow.h"
+#include "vtkHSSToolRepresentation.h"
+#include "vtkHSSToolWidget.h"
+#include "vtkProperty.h"
+#include "vtkRenderWindowInteractor.h"
+#include "vtkRenderer.h"
+
+#include <QComboBox>
+#include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QLabel>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QStatusBar>
+#include <QTimer>
+#include <QVBoxLayout>
+
+#include <array>
+#include <cmath>
+
+namespace
+{
+void OnToolMoved(vtkObject*, unsigned long, void* clientData, void* callData)
+{
+  // The haptic loop reads the new pose at its next tick, not at the next frame.
+  static_cast<qHSSMainWindow*>(clientData)->toolMoved(static_cast<const double*>(callData));
+}
+} // namespace
+
+qHSSMainWindow::qHSSMainWindow(hss::app::TrainingSession* session, QWidget* parent)
+  : QMainWindow(parent)
+  , Session(session)
+{
+  this->setWindowTitle("HSS training: kidney, tumour and sphere tool");
+  this->resize(1200, 860);
+
+  this->VTKWidget = new QVTKOpenGLNativeWidget(this);
+  this->Window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
+  this->Window->SetMultiSamples(0);
+  this->VTKWidget->setRenderWindow(this->Window);
+  this->Renderer = vtkSmartPointer<vtkRenderer>::New();
+  this->Window->AddRenderer(this->Renderer);
+  this->View.Build(this->Renderer, &session->Scene(), session->Device().MaxForce());
+  this->setCentralWidget(this->VTKWidget);
+
+  // The virtual device's handle: drag it with the left button, wheel to push.
+  this->ToolRep = vtkSmartPointer<vtkHSSToolRepresentation>::New();
+  this->ToolRep->SetRadius(1.15 * session->Scene().GetToolRadius());
+  this->ToolRep->SetCenter(session->Scene().GetToolStart());
+  this->ToolRep->SetPushStep(0.0005);
+  this->ToolRep->GetProperty()->SetOpacity(0.3);
+  this->ToolRep->GetSelectedProperty()->SetOpacity(0.4);
+  const double* s = session->Scene().GetToolStart();
+  this->ToolRep->SetWorkspaceBounds(
+    s[0] - 0.1, s[0] + 0.1, s[1] - 0.1, s[1] + 0.1, s[2] - 0.1, s[2] + 0.1);
+  this->ToolWidget = vtkSmartPointer<vtkHSSToolWidget>::New();
+  this->ToolWidget->SetInteractor(this->Window->GetInteractor());
+  this->ToolWidget->SetRepresentation(this->ToolRep);
+  auto cb = vtkSmartPointer<vtkCallbackCommand>::New();
+  cb->SetClientData(this);
+  cb->SetCallback(OnToolMoved);
+  this->ToolWidget->AddObserver(vtkCommand::InteractionEvent, cb);
+  this->ToolWidget->SetEnabled(session->Device().IsVirtual() ? 1 : 0);
+
+  // Response options and the force filter.
+  auto* panel = new QWidget;
+  auto* form = new QFormLayout(panel);
+  const auto& o = session->Scene().GetOptions();
+  this->Deformation = new QComboBox;
+  this->Deformation->addItems({ "penalty", "contact", "spring" });
+  this->Deformation->setCurrentText(QString::fromStdString(o.Deformation));
+  this->Feedback = new QComboBox;
+  this->Feedback->addItems({ "penalty", "deformable", "spring" });
+  this->Feedback->setCurrentText(QString::fromStdString(o.Feedback));
+  this->Threshold = new QDoubleSpinBox;
+  this->Threshold->setRange(0.1, 20.0);
+  this->Threshold->setSingleStep(0.1);
+  this->Threshold->setSuffix(" N");
+  this->Threshold->setValue(o.ForceThreshold);
+  this->CommonForce = new QDoubleSpinBox;
+  this->CommonForce->setRange(0.1, 100.0);
+  this->CommonForce->setSingleStep(0.5);
+  this->CommonForce->setSuffix(" N");
+  this->CommonForce->setValue(o.CommonForce);
+  form->addRow("deformation", this->Deformation);
+  form->addRow("feedback", this->Feedback);
+  form->addRow("filter threshold", this->Threshold);
+  form->addRow("common force", this->CommonForce);
+  auto* finish = new QPushButton("Finish session...");
+  auto* reset = new QPushButton("Restart session");
+  form->addRow(finish);
+  form->addRow(reset);
+  this->MetricsLabel = new QLabel;
+  this->MetricsLabel->setWordWrap(true);
+  form->addRow(this->MetricsLabel);
+  auto* info = new QLabel(QString::fromStdString("device: " + session->DeviceDescription()));
+  info->setWordWrap(true);
+  form->addRow(info);
+  for (const std::string& m : session->Scene().MissingParts())
+  {
+    auto* l = new QLabel(QString::fromStdString("not built: " + m));
+    l->setWordWrap(true);
+    form->addRow(l);
+  }
+  auto* dock = new QDockWidget("Response and force filter", this);
+  dock->setWidget(panel);
+  this->addDockWidget(Qt::RightDockWidgetArea, dock);
+  connect(this->Deformation, &QComboBox::currentTextChanged, this, &qHSSMainWindow::applyOptions);
+  connect(this->Feedback, &QComboBox::currentTextChanged, this, &qHSSMainWindow::applyOptions);
+  connect(this->Threshold, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
+    &qHSSMainWindow::applyOptions);
+  connect(this->CommonForce, qOverload<double>(&QDoubleSpinBox::valueChanged), this,
+    &qHSSMainWindow::applyOptions);
+  connect(finish, &QPushButton::clicked, this, &qHSSMainWindow::finishSession);
+  connect(reset, &QPushButton::clicked, this, &qHSSMainWindow::resetSession);
+
+  this->Plot = new qHSSForcePlot;
+  this->Plot->setLimit(o.ForceThreshold);
+  auto* plotDock = new QDockWidget("Device force (N)", this);
+  plotDock->setWidget(this->Plot);
+  this->addDockWidget(Qt::BottomDockWidgetArea, plotDock);
+
+  this->Status = new QLabel;
+  this->statusBar()->addWidget(this->Status, 1);
+  this->Timer = new QTimer(this);
+  this->Timer->setTimerType(Qt::PreciseTimer);
+  connect(this->Timer, &QTimer::timeout, this, &qHSSMainWindow::step);
+}
+
+qHSSMainWindow::~qHSSMainWindow()
+{
+  this->Session->Device().Stop();
+}
+
+void qHSSMainWindow::start()
+{
+  this->Session->Device().SetVirtualPosition(std::array<double, 3>{ 0, 0, 0 }.data());
+  this->Session->Device().Start();
+  this->Clock.start();
+  this->Timer->start(33);
+}
+
+void qHSSMainWindow::toolMoved(const double center[3])
+{
+  double d[3];
+  this->Session->WorldToDevice(center, d);
+  this->Session->Device().SetVirtualPosition(d);
+}
+
+void qHSSMainWindow::step()
+{
+  // The virtual device follows the handle.
+  if (this->Session->Device().IsVirtual())
+  {
+    this->toolMoved(this->ToolRep->GetCenter());
+  }
+  const double t = 1e-3 * static_cast<double>(this->Clock.elapsed());
+  const double dt = std::max(1e-3, t - this->LastT);
+  this->Session->Frame(t, dt);
+  this->RateHz = this->RateHz > 0 ? 0.9 * this->RateHz + 0.1 / dt : 1.0 / dt;
+  this->LastT = t;
+
+  const hss::haptic::LoopState ls = this->Session->Device().Latest();
+  this->Plot->addSample(t, ls.ModelForce, ls.FilteredForce);
+  this->View.Update(ls.FilteredForce);
+  this->Window->Render();
+
+  const hss::haptic::LoopStatistics st = this->Session->Device().Statistics();
+  const auto& scene = this->Session->Scene();
+  this->Status->setText(QString::asprintf(
+    "simulation %.0f Hz (step %.1f ms) | haptic %.0f Hz, period p50 %.0f us, p99 %.0f us, "
+    "max %.0f us, %llu overruns | contacts %d%s",
+    this->RateHz, scene.GetLastStepMs(), st.RateHz, st.PeriodP50Us, st.PeriodP99Us, st.PeriodMaxUs,
+    static_cast<unsigned long long>(st.Overruns), scene.GetNumberOfContacts(),
+    scene.GetToolInTumour() ? " | TOOL IN TUMOUR" : ""));
+  const auto& m = this->Session->Metrics().Summary();
+  this->MetricsLabel->setText(
+    QString::asprintf("time %.1f s, path %.0f mm, errors %d (healthy-tissue force %d, tumour %d)",
+      m.Duration, 1000.0 * m.PathLength, m.Errors(), m.HealthyForceErrors, m.TumourEntries));
+}
+
+void qHSSMainWindow::applyOptions()
+{
+  hss::app::ResponseOptions o = this->Session->Scene().GetOptions();
+  o.Deformation = this->Deformation->currentText().toStdString();
+  o.Feedback = this->Feedback->currentText().toStdString();
+  o.ForceThreshold = this->Threshold->value();
+  o.CommonForce = this->CommonForce->value();
+  std::string error;
+  if (!this->Session->SetOptions(o, error))
+  {
+    this->statusBar()->showMessage(QString::fromStdString(error), 5000);
+    return;
+  }
+  this->View.SetForceLimit(o.ForceThreshold);
+  this->Plot->setLimit(o.ForceThreshold);
+}
+
+void qHSSMainWindow::finishSession()
+{
+  this->Timer->stop();
+  const std::string text = this->Session->Metrics().SummaryText();
+  QMessageBox box(this);
+  box.setWindowTitle("Training summary");
+  box.setText(QString::fromStdString(text));
+  QPushButton* save = box.addButton("Export CSV...", QMessageBox::ActionRole);
+  box.addButton(QMessageBox::Close);
+  box.exec();
+  if (box.clickedButton() == save)
+  {
+    const QString path = QFileDialog::getSaveFileName(
+      this, "Export training metrics", "training-metrics.csv", "CSV (*.csv)");
+    std::string error;
+    if (!path.isEmpty() && !this->Session->Metrics().Export(path.toStdString(), error))
+    {
+      QMessageBox::warning(this, "Export failed", QString::fromStdString(error));
+    }
+  }
+  this->Timer->start(33);
+}
+
+void qHSSMainWindow::resetSession()
+{
+  this->Session->Metrics().Reset();
+  this->ToolRep->SetCenter(this->Session->Scene().GetToolStart());
+  this->Plot->clear();
+}

@@ -1,0 +1,67 @@
+// The training window: the scene in a QVTKOpenGLNativeWidget, the response
+// options and force filter settings, the live force plot, the status line
+// (simulation rate, haptic rate and jitter, contacts), training metrics.
+#ifndef qHSSMainWindow_h
+#define qHSSMainWindow_h
+
+#include "hssAppView.h"
+#include "hssTrainingSession.h"
+
+#include "vtkSmartPointer.h"
+
+#include <QElapsedTimer>
+#include <QMainWindow>
+
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QTimer;
+class QVTKOpenGLNativeWidget;
+class qHSSForcePlot;
+class vtkGenericOpenGLRenderWindow;
+class vtkHSSToolRepresentation;
+class vtkHSSToolWidget;
+class vtkRenderer;
+
+class qHSSMainWindow : public QMainWindow
+{
+  Q_OBJECT
+public:
+  /// Takes a set-up session (scene loaded, device open).
+  explicit qHSSMainWindow(hss::app::TrainingSession* session, QWidget* parent = nullptr);
+  ~qHSSMainWindow() override;
+
+  /// Starts the haptic loop and the visual timer.
+  void start();
+
+public slots:
+  void step();
+  void applyOptions();
+  void finishSession();
+  void resetSession();
+
+  /// The virtual device's position follows the tool handle (world center).
+  void toolMoved(const double center[3]);
+
+private:
+  hss::app::TrainingSession* Session;
+  hss::app::AppView View;
+  QVTKOpenGLNativeWidget* VTKWidget = nullptr;
+  vtkSmartPointer<vtkGenericOpenGLRenderWindow> Window;
+  vtkSmartPointer<vtkRenderer> Renderer;
+  vtkSmartPointer<vtkHSSToolWidget> ToolWidget;
+  vtkSmartPointer<vtkHSSToolRepresentation> ToolRep;
+  qHSSForcePlot* Plot = nullptr;
+  QComboBox* Deformation = nullptr;
+  QComboBox* Feedback = nullptr;
+  QDoubleSpinBox* Threshold = nullptr;
+  QDoubleSpinBox* CommonForce = nullptr;
+  QLabel* Status = nullptr;
+  QLabel* MetricsLabel = nullptr;
+  QTimer* Timer = nullptr;
+  QElapsedTimer Clock;
+  double LastT = 0;
+  double RateHz = 0;
+};
+
+#endif
