@@ -93,9 +93,16 @@ bool Deserialize(const std::vector<char>& buf, TetGenResult& r)
   r.Points.resize(static_cast<size_t>(head[3]));
   r.Tets.resize(static_cast<size_t>(head[4]));
   const char* p = buf.data() + sizeof(head);
-  std::memcpy(r.Points.data(), p, r.Points.size() * sizeof(double));
-  std::memcpy(
-    r.Tets.data(), p + r.Points.size() * sizeof(double), r.Tets.size() * sizeof(std::int32_t));
+  // (An intersection check alone sends no points: no copies of nothing.)
+  if (!r.Points.empty())
+  {
+    std::memcpy(r.Points.data(), p, r.Points.size() * sizeof(double));
+  }
+  if (!r.Tets.empty())
+  {
+    std::memcpy(
+      r.Tets.data(), p + r.Points.size() * sizeof(double), r.Tets.size() * sizeof(std::int32_t));
+  }
   return true;
 }
 
