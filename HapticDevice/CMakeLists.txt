@@ -3,6 +3,7 @@
 set(hss_haptic_sources
   hssHapticDevice.cxx
   hssHapticLoop.cxx
+  hssHapticBench.cxx
   hssHidReports.cxx
   hssSessionRecorder.cxx)
 if(TARGET PkgConfig::HIDAPI)

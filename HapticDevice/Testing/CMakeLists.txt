@@ -31,6 +31,6 @@ if(TARGET PkgConfig::UMOCKDEV AND TARGET PkgConfig::HIDAPI AND TARGET GTest::gte
     get_filename_component(hss_asan_runtime "${hss_asan_runtime}" REALPATH)
     target_compile_definitions(hssHapticUmockdevTest PRIVATE HSS_ASAN_RUNTIME="${hss_asan_runtime}")
   endif()
-  add_test(NAME hssHapticUmockdevTest COMMAND hssHapticUmockdevTest)
+  add_test(NAME hssHapticUmockdevTest COMMAND hssHapticUmockdevTest --hss $<TARGET_FILE:hss>)
   set_tests_properties(hssHapticUmockdevTest PROPERTIES LABELS "haptic;umockdev" TIMEOUT 120)
 endif()

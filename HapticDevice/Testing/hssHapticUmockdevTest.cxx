@@ -10,6 +10,7 @@
 #include "hssHidDevice.h"
 #include "hssHidReports.h"
 
+#include <glib/gstdio.h>
 #include <gtest/gtest.h>
 #include <umockdev.h>
 
@@ -32,6 +33,8 @@ using namespace hss::haptic;
 namespace
 {
 std::string SelfPath;
+std::string CliPath; // the hss tool, for the command-line scenario
+std::string CliOutDir;
 
 // ---------------------------------------------------------------- client side
 #define CLIENT_CHECK(cond)                                                                         \
@@ -460,9 +463,23 @@ void RunScenario(Host& h, const std::string& description, const std::string& sce
       argv.push_back(a);
     }
   }
-  for (const char* a : { SelfPath.c_str(), "--client", scenario.c_str() })
+  std::string shell;
+  if (scenario == "cli")
   {
-    argv.push_back(a);
+    shell = CliPath + " devices --json > " + CliOutDir + "/devices.json && " + CliPath +
+      " device-monitor --path /dev/hidraw0 --seconds 0.1 --rate 50 --json > " + CliOutDir +
+      "/monitor.json";
+    for (const char* a : { "/bin/sh", "-c", shell.c_str() })
+    {
+      argv.push_back(a);
+    }
+  }
+  else
+  {
+    for (const char* a : { SelfPath.c_str(), "--client", scenario.c_str() })
+    {
+      argv.push_back(a);
+    }
   }
   argv.push_back(nullptr);
   if (gdb)
@@ -601,9 +618,52 @@ TEST(HidEmulated, UnplugMidRunKeepsTheLoopRunningWithZeroForce)
   EXPECT_EQ(h.Writes.front(), (std::vector<uint8_t>{ 3, 1, 50, 0 }));
 }
 
+TEST(HidEmulated, CommandLineListsAndMonitorsTheDevice)
+{
+  ASSERT_FALSE(CliPath.empty()) << "run with --hss PATH_OF_THE_HSS_TOOL";
+  gchar* dir = g_dir_make_tmp("hss-cli-XXXXXX", nullptr);
+  ASSERT_NE(dir, nullptr);
+  CliOutDir = dir;
+  Host h;
+  h.Descriptor = ProtocolDescriptor();
+  h.Stream = true;
+  RunScenario(h, HSS_UMOCKDEV_DIR "/hss-ff.umockdev", "cli");
+  ASSERT_FALSE(h.TimedOut);
+  EXPECT_TRUE(WIFEXITED(h.ExitStatus) && WEXITSTATUS(h.ExitStatus) == 0) << h.ExitStatus;
+  const std::string devices = ReadFile(CliOutDir + "/devices.json");
+  EXPECT_EQ(devices,
+    "{\"devices\": [{\"driver\": \"hss-ff\", \"vendor_id\": 4617, \"product_id\": 1, "
+    "\"path\": \"/dev/hidraw0\", \"name\": \"HSS Research haptic device\", "
+    "\"force_output\": true}]}\n");
+  const std::string monitor = ReadFile(CliOutDir + "/monitor.json");
+  EXPECT_NE(monitor.find("\"driver\": \"hss-ff\""), std::string::npos) << monitor;
+  EXPECT_NE(monitor.find("\"position\": [0.001, 0.002, -0.003]"), std::string::npos) << monitor;
+  EXPECT_NE(monitor.find("\"raw_axes\": [1000, 2000, -3000, 32767, 0, 0, 0]"), std::string::npos)
+    << monitor;
+  EXPECT_NE(monitor.find("\"buttons\": 5"), std::string::npos) << monitor;
+  size_t samples = 0;
+  for (size_t at = monitor.find("\"t\": "); at != std::string::npos;
+       at = monitor.find("\"t\": ", at + 1))
+  {
+    ++samples;
+  }
+  EXPECT_EQ(samples, 6u) << "0.1 s at 50 Hz, both ends included";
+  std::remove((CliOutDir + "/devices.json").c_str());
+  std::remove((CliOutDir + "/monitor.json").c_str());
+  g_rmdir(dir);
+  g_free(dir);
+}
+
 int main(int argc, char** argv)
 {
   SelfPath = argv[0];
+  for (int i = 1; i + 1 < argc; ++i)
+  {
+    if (std::string(argv[i]) == "--hss")
+    {
+      CliPath = argv[i + 1];
+    }
+  }
   if (argc >= 3 && std::string(argv[1]) == "--client")
   {
     return RunClient(argv[2]);

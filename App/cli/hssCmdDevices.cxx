@@ -1,0 +1,58 @@
+// hss devices [--json]: the supported HID devices on this system.
+#include "hssCliUtil.h"
+#include "hssCommands.h"
+
+#include "hssHapticJson.h"
+#ifdef HSS_HAVE_HIDAPI
+#include "hssHidDevice.h"
+#endif
+
+#include <cstdio>
+
+int hssCmdDevices(int argc, char** argv)
+{
+  namespace json = hss::haptic::json;
+  hss::cli::Args args(argc, argv);
+  const bool asJson = args.Flag("json");
+  if (!args.UnknownOption().empty() || !args.Rest().empty())
+  {
+    std::fprintf(stderr, "hss devices: %s\nusage: hss devices [--json]\n",
+      args.UnknownOption().empty() ? "unexpected argument" : args.UnknownOption().c_str());
+    return 2;
+  }
+  std::vector<hss::haptic::DeviceInfo> list;
+#ifdef HSS_HAVE_HIDAPI
+  std::string error;
+  list = hss::haptic::EnumerateHidDevices(&error);
+  if (!error.empty())
+  {
+    std::fprintf(stderr, "hss devices: %s\n", error.c_str());
+    return 1;
+  }
+#endif
+  if (asJson)
+  {
+    std::string out = "{\"devices\": [";
+    for (size_t i = 0; i < list.size(); ++i)
+    {
+      const auto& d = list[i];
+      out += (i ? ", " : "") +
+        json::Object({ { "driver", json::Str(d.Driver) }, { "vendor_id", json::Num(d.VendorId) },
+          { "product_id", json::Num(d.ProductId) }, { "path", json::Str(d.Path) },
+          { "name", json::Str(d.Name) }, { "force_output", json::Bool(d.ForceOutput) } });
+    }
+    out += "]}";
+    std::printf("%s\n", out.c_str());
+    return 0;
+  }
+  if (list.empty())
+  {
+    std::printf("no supported HID devices found\n");
+  }
+  for (const auto& d : list)
+  {
+    std::printf("%-10s %04x:%04x %-16s %s%s\n", d.Driver.c_str(), d.VendorId, d.ProductId,
+      d.Path.c_str(), d.Name.c_str(), d.ForceOutput ? " (force output)" : "");
+  }
+  return 0;
+}
