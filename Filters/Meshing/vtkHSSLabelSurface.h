@@ -13,6 +13,11 @@
 //   vtkNew<vtkHSSTetGenMesher> mesher;
 //   mesher->SetInputConnection(surface->GetOutputPort());
 //
+// Measured on libcgal-demo's liver.inr.gz (defaults otherwise, Scale 0.001,
+// then vtkHSSTetGenMesher with RadiusEdgeRatio 3, no volume bound):
+//   kidney (label 127), TargetNumberOfPoints 360:  1946 points,  6400 tets
+//   liver  (label 255), TargetNumberOfPoints 1300: 12614 points, 42455 tets
+//
 // Steps: discrete flying edges on the label, windowed sinc smoothing,
 // quadric decimation to the target point count (in steps that keep the
 // surface closed and manifold), largest connected component, clean, triangles only, consistent
