@@ -200,6 +200,10 @@ vtkImageData* Generator::LabelImage()
     }
     file = target.string();
   }
+  if (!fs::exists(file))
+  {
+    throw Failure("the label image " + file + " does not exist");
+  }
   vtkNew<vtkHSSINRReader> reader;
   reader->SetFileName(file.c_str());
   reader->Update();

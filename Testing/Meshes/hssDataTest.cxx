@@ -317,6 +317,11 @@ TEST(Generate, BadInputIsAnError)
   EXPECT_FALSE(r.Ok);
   EXPECT_NE(r.Error.find("libcgal-demo"), std::string::npos) << r.Error;
 
+  o.LabelImage = "/nonexistent/liver.inr.gz";
+  r = hss::data::Generate(o);
+  EXPECT_FALSE(r.Ok);
+  EXPECT_NE(r.Error.find("/nonexistent/liver.inr.gz does not exist"), std::string::npos) << r.Error;
+
   hss::data::Options none;
   EXPECT_FALSE(hss::data::Generate(none).Ok);
 }
