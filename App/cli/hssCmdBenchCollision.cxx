@@ -139,7 +139,9 @@ double MedianMs(F&& fn, int minRepeats, double budgetMs)
 }
 
 /// The VTK-native way: one vtkStaticCellLocator per object rebuilt each step,
-/// FindCell for every vertex of the other objects (one cell per vertex).
+/// FindCell for every vertex of the other objects that lies in the object's
+/// bounds (pairs whose bounds do not overlap are skipped). FindCell returns
+/// at most one cell per vertex.
 std::vector<Key> LocatorStep(const Scene& s, bool threaded)
 {
   const size_t n = s.Grids.size();
@@ -155,7 +157,12 @@ std::vector<Key> LocatorStep(const Scene& s, bool threaded)
   {
     for (size_t b = 0; b < n; ++b)
     {
-      if (a == b)
+      double ba[6];
+      double bb[6];
+      s.Grids[a]->GetBounds(ba);
+      s.Grids[b]->GetBounds(bb);
+      if (a == b || ba[0] > bb[1] || bb[0] > ba[1] || ba[2] > bb[3] || bb[2] > ba[3] ||
+        ba[4] > bb[5] || bb[4] > ba[5])
       {
         continue;
       }
@@ -173,6 +180,11 @@ std::vector<Key> LocatorStep(const Scene& s, bool threaded)
         {
           double x[3];
           ga->GetPoint(v, x);
+          if (x[0] < bb[0] || x[0] > bb[1] || x[1] < bb[2] || x[1] > bb[3] || x[2] < bb[4] ||
+            x[2] > bb[5])
+          {
+            continue;
+          }
           const vtkIdType c = locs[b]->FindCell(x, 0.0, gc, pc, w);
           if (c >= 0)
           {
