@@ -30,7 +30,10 @@ using hss::meshing::detail::TetGenRequest;
 using hss::meshing::detail::TetGenResult;
 
 vtkHSSTetGenMesher::vtkHSSTetGenMesher() = default;
-vtkHSSTetGenMesher::~vtkHSSTetGenMesher() = default;
+vtkHSSTetGenMesher::~vtkHSSTetGenMesher()
+{
+  this->SetExtraSwitches(nullptr);
+}
 
 int vtkHSSTetGenMesher::FillInputPortInformation(int, vtkInformation* info)
 {
@@ -71,6 +74,10 @@ std::string vtkHSSTetGenMesher::BuildSwitches() const
   if (this->PreserveSurface)
   {
     sw << "Y";
+  }
+  if (this->ExtraSwitches)
+  {
+    sw << this->ExtraSwitches;
   }
   sw << "Q";
   return sw.str();
@@ -364,6 +371,7 @@ void vtkHSSTetGenMesher::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "CheckSelfIntersections: " << this->CheckSelfIntersections << "\n";
   os << indent << "UseSubprocess: " << this->UseSubprocess << "\n";
   os << indent << "TimeLimit: " << this->TimeLimit << "\n";
+  os << indent << "ExtraSwitches: " << (this->ExtraSwitches ? this->ExtraSwitches : "") << "\n";
   os << indent << "Switches: " << this->Switches << "\n";
   os << indent << "ErrorMessage: " << this->ErrorMessage << "\n";
 }

@@ -61,6 +61,12 @@ public:
   vtkGetMacro(PreserveSurface, bool);
   vtkBooleanMacro(PreserveSurface, bool);
 
+  /// Further TetGen switches appended as given, e.g. "O7/7" (more mesh
+  /// optimisation) or "T1e-10" (tolerance). Default none. Must not contain
+  /// switches that change the output kind (r, o2, ...).
+  vtkSetStringMacro(ExtraSwitches);
+  vtkGetStringMacro(ExtraSwitches);
+
   /// Run TetGen's self-intersection check ("d") before meshing. Default on.
   vtkSetMacro(CheckSelfIntersections, bool);
   vtkGetMacro(CheckSelfIntersections, bool);
@@ -107,6 +113,7 @@ protected:
   bool CheckSelfIntersections = true;
   bool UseSubprocess = true;
   double TimeLimit = 600.0;
+  char* ExtraSwitches = nullptr;
 
   std::string BuildSwitches() const;
   int Fail(const std::string& message); ///< reports, keeps the message, returns 0

@@ -1,5 +1,5 @@
-# The real CT label image (libcgal-demo's data.tar.gz) is extracted at test
-# time into the build tree; the other tests write or build their inputs.
+#The real CT label image(libcgal - demo's data.tar.gz) is extracted at test
+#time into the build tree; the other tests write or build their inputs.
 set(hss_cgal_data "/usr/share/doc/libcgal-dev/data.tar.gz")
 set(hss_liver_dir "${CMAKE_CURRENT_BINARY_DIR}/cgal")
 set(TestHSSLiverMesh_ARGS --liver "${hss_liver_dir}/data/images/liver.inr.gz")

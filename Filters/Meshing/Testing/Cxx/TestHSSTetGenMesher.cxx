@@ -269,8 +269,10 @@ int TestHSSTetGenMesher(int, char*[])
   // 11. The first filter still works after all that.
   mesher->SetTargetEdgeLength(0.0);
   mesher->SetMaxTetVolume(0.05);
+  mesher->SetExtraSwitches("O7/7");
   mesher->Update();
   HSS_CHECK(!e.Any());
+  HSS_CHECK(std::string(mesher->GetSwitches()) == "pzq1.5a0.05O7/7Q");
   HSS_CHECK(mesher->GetOutput()->GetNumberOfCells() > 0);
   return EXIT_SUCCESS;
 }
