@@ -1,0 +1,58 @@
+# Tests of hss-app: its training metrics, and the app itself on the default
+# scene under a scripted push (screenshots against baselines, force log
+# inside the device limit). The rendering tests need X: run under xvfb-run.
+if(NOT TARGET hss-app)
+  return()
+endif()
+set(hss_app_baselines "${PROJECT_SOURCE_DIR}/Testing/Data/Baseline")
+set(hss_app_out "${CMAKE_CURRENT_BINARY_DIR}")
+
+if(GTest_FOUND)
+  add_executable(hssTrainingMetricsTest hssTrainingMetricsTest.cxx)
+  target_link_libraries(hssTrainingMetricsTest PRIVATE hssAppCore GTest::gtest_main)
+  add_test(NAME hss.app.metrics COMMAND hssTrainingMetricsTest)
+endif()
+
+# Bad input is refused with a message naming it (no X needed: it fails first).
+add_test(NAME hss.app.bad_option
+  COMMAND hss-app --headless --frames 1 --data "${HSS_TEST_DATA_DIR}"
+          --set response.deformation=bogus)
+set_tests_properties(hss.app.bad_option PROPERTIES
+  PASS_REGULAR_EXPRESSION "response.deformation" FIXTURES_REQUIRED HSSData)
+add_test(NAME hss.app.bad_argument COMMAND hss-app --headless --frames zero)
+set_tests_properties(hss.app.bad_argument PROPERTIES
+  PASS_REGULAR_EXPRESSION "--frames needs a whole number")
+
+if(NOT HSS_RENDERING_TESTS)
+  return()
+endif()
+
+# The default scene (the clinical preset), scripted session, screenshot and force log.
+add_test(NAME hss.app.training
+  COMMAND hss-app --headless --data "${HSS_TEST_DATA_DIR}"
+          --screenshot "${hss_app_out}/training.png" --force-log "${hss_app_out}/training-force.csv"
+          --metrics "${hss_app_out}/training-metrics.csv"
+          --compare "${hss_app_baselines}/hssAppTraining.png")
+set(hss_app_tests hss.app.training)
+
+# The paper's Figure 7 a-c: the same push with each deformation response.
+foreach(d penalty contact spring)
+  add_test(NAME hss.app.figure7.${d}
+    COMMAND hss-app --headless --data "${HSS_TEST_DATA_DIR}" --set response.deformation=${d}
+            --screenshot "${hss_app_out}/figure7-${d}.png"
+            --force-log "${hss_app_out}/figure7-${d}-force.csv"
+            --compare "${hss_app_baselines}/hssAppFigure7_${d}.png")
+  list(APPEND hss_app_tests hss.app.figure7.${d})
+endforeach()
+
+# Without DISPLAY the app runs itself again under xvfb-run.
+add_test(NAME hss.app.no_display
+  COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=HSS_APP_XVFB
+          $<TARGET_FILE:hss-app> --headless --frames 3 --data "${HSS_TEST_DATA_DIR}"
+          --screenshot "${hss_app_out}/no-display.png")
+set_tests_properties(hss.app.no_display PROPERTIES
+  PASS_REGULAR_EXPRESSION "screenshot .*no-display.png")
+list(APPEND hss_app_tests hss.app.no_display)
+
+set_tests_properties(${hss_app_tests} PROPERTIES
+  LABELS rendering FIXTURES_REQUIRED HSSData TIMEOUT 300)
