@@ -12,6 +12,9 @@ vtk_add_test_cxx(hssFiltersMeshingCxxTests tests
   TestHSSLabelSurface.cxx
   TestHSSLiverMesh.cxx)
 vtk_test_cxx_executable(hssFiltersMeshingCxxTests tests)
+# The reader test writes .inr.gz files with zlib itself.
+find_package(ZLIB REQUIRED)
+target_link_libraries(hssFiltersMeshingCxxTests PRIVATE ZLIB::ZLIB)
 
 file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/extract-liver.cmake"
 "file(MAKE_DIRECTORY \"${hss_liver_dir}\")
