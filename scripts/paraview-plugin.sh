@@ -5,6 +5,7 @@
 #   scripts/paraview-plugin.sh build DIR            build; last line = plugin file
 #   scripts/paraview-plugin.sh [--dir DIR] run -- COMMAND [ARGS...]
 #   HSS_PARAVIEW_DIR=DIR scripts/paraview-plugin.sh run -- COMMAND [ARGS...]
+#   (run without a DIR uses build/paraview, where the ctest entries build it)
 #
 # Debian's python3-paraview conflicts with python3-vtk9 (which libvtk9-dev
 # needs), yet ParaView's CMake package and pvbatch need its files. The system
@@ -19,7 +20,7 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 
 usage() {
-  sed -n '2,8s/^# \{0,1\}//p' "$0" >&2
+  sed -n '2,9s/^# \{0,1\}//p' "$0" >&2
   exit 2
 }
 
@@ -141,7 +142,7 @@ while (($#)); do
     run)
       shift
       [ "${1:-}" = "--" ] && shift
-      [ -n "$dir" ] || dir="$here/build-paraview"
+      [ -n "$dir" ] || dir="$here/build/paraview"
       [ -d "$dir" ] || { echo "paraview-plugin: $dir does not exist: build first" >&2; exit 1; }
       dir="$(cd "$dir" && pwd)"; root="$dir/root"
       cmd_run "$@"

@@ -39,6 +39,8 @@ def mpi_env():
     # transport; its warning would otherwise end up in the test output.
     env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
     env.setdefault("OMPI_MCA_rmaps_base_oversubscribe", "1")
+    # Waiting ranks yield the core instead of spinning (the machine is shared).
+    env.setdefault("OMPI_MCA_mpi_yield_when_idle", "1")
     return env
 
 
@@ -153,9 +155,12 @@ def cmd_bench(a):
             # rank 0's own detection time (hash build of every object + its share of queries)
             "rank0_detect_ms_1rank": statistics.median(runs[1]["rank0_detect_ms"]),
             "rank0_detect_ms_2ranks": statistics.median(runs[2]["rank0_detect_ms"]),
+            "rank0_phases_ms_1rank": runs[1]["rank0_phases_ms"],
+            "rank0_phases_ms_2ranks": runs[2]["rank0_phases_ms"],
             "runs": runs,
         })
     result = {"benchmark": "paraview_mpi_collision", "threads_per_rank": 1,
+              "load_average": os.getloadavg(),
               "repeat": a.repeat, "cores": os.cpu_count(), "cases": cases}
     with open(a.out, "w") as f:
         json.dump(result, f, indent=2)

@@ -3,8 +3,8 @@ meshes with HSS Collision Detection, colour the colliding tetrahedra and save
 a screenshot.
 
   build/bin/hss data --out DATA
-  scripts/paraview-plugin.sh build build-paraview
-  scripts/paraview-plugin.sh --dir build-paraview run -- \\
+  scripts/paraview-plugin.sh build build/paraview
+  scripts/paraview-plugin.sh --dir build/paraview run -- \\
       pvpython Filters/ParaView/Examples/hss_collide.py DATA/manifest.json --scene A --png shot.png
 
 (pvbatch and `mpirun -np N pvbatch` run it too; rendering needs an X display,
@@ -45,23 +45,30 @@ try:  # ParaView >= 5.10 uses a palette unless told otherwise
 except AttributeError:
     pass
 
-# Output 1: the meshes, each tetrahedron flagged by CollidingTet (0 or 1).
-objects = simple.Show(simple.OutputPort(detection, 1), view)
-objects.Representation = "Surface With Edges"
-objects.EdgeColor = [0.3, 0.3, 0.3]
-simple.ColorBy(objects, ("CELLS", "CollidingTet"))
-lut = simple.GetColorTransferFunction("CollidingTet")
-lut.ApplyPreset("Cool to Warm", True)
-lut.RescaleTransferFunction(0.0, 1.0)
-objects.SetScalarBarVisibility(view, False)
-objects.Opacity = 0.6
+# Output 1: the meshes, translucent, each tetrahedron flagged by CollidingTet.
+meshes_out = simple.OutputPort(detection, 1)
+objects = simple.Show(meshes_out, view)
+objects.ColorArrayName = ["POINTS", ""]
+objects.AmbientColor = objects.DiffuseColor = [0.55, 0.65, 0.85]
+objects.Opacity = 0.3
+
+# The colliding tetrahedra (CollidingTet = 1), opaque red.
+colliding = simple.Threshold(Input=meshes_out)
+colliding.Scalars = ["CELLS", "CollidingTet"]
+colliding.LowerThreshold = 0.5
+colliding.UpperThreshold = 1.5
+shown = simple.Show(colliding, view)
+shown.Representation = "Surface With Edges"
+shown.ColorArrayName = ["POINTS", ""]
+shown.AmbientColor = shown.DiffuseColor = [0.85, 0.1, 0.1]
+shown.EdgeColor = [0.4, 0.0, 0.0]
 
 # Output 0: the contact vertices, as black points.
 contacts = simple.Show(simple.OutputPort(detection, 0), view)
 contacts.SetRepresentationType("Points")
 contacts.ColorArrayName = ["POINTS", ""]
 contacts.AmbientColor = contacts.DiffuseColor = [0.0, 0.0, 0.0]
-contacts.PointSize = 6.0
+contacts.PointSize = 5.0
 
 view.ResetCamera()
 cam = view.GetActiveCamera()

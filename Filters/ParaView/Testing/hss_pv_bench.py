@@ -81,12 +81,16 @@ def detect():
     n = cd.GetDataInformation().GetNumberOfPoints()  # waits for every rank
     ms = 1000.0 * (time.perf_counter() - t0)
     fd = cd.GetClientSideObject().GetOutputDataObject(0).GetFieldData()
-    filter_ms.append(fd.GetArray("TotalMs").GetValue(0))  # rank 0's detection
+    # rank 0's own detection and its phases
+    filter_ms.append(fd.GetArray("TotalMs").GetValue(0))
+    for ph in phases:
+        phases[ph].append(fd.GetArray(ph).GetValue(0))
     simple.Delete(cd)
     return n, ms
 
 
 filter_ms = []
+phases = {"BuildMs": [], "QueryMs": [], "NarrowMs": []}
 
 contacts, first_ms = detect()  # also reads every input on every rank
 times = []
@@ -107,6 +111,7 @@ result = {
     "times_ms": times,
     "median_ms": statistics.median(times),
     "rank0_detect_ms": filter_ms[1:],
+    "rank0_phases_ms": {ph: statistics.median(v[1:]) for ph, v in phases.items()},
 }
 with open(a.json, "w") as f:
     json.dump(result, f, indent=2)
