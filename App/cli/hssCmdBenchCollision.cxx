@@ -462,7 +462,9 @@ int hssCmdBenchCollision(int argc, char** argv)
           d.Detect(objs, c);
           us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t1).count());
           maxContacts = std::max<std::int64_t>(maxContacts, static_cast<std::int64_t>(c.size()));
-          rehashKidney += (step > 0 && d.GetStatistics().RehashedObjects > 1) ? 1 : 0;
+          // The kidney is hashed at step 0 (only near the tool) and once in full at
+          // step 1 when the tool has left that region; never again after that.
+          rehashKidney += (step > 1 && d.GetStatistics().RehashedObjects > 1) ? 1 : 0;
         }
         Json::Value h;
         h["steps"] = steps;
