@@ -462,15 +462,16 @@ int hssCmdBenchCollision(int argc, char** argv)
           d.Detect(objs, c);
           us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t1).count());
           maxContacts = std::max<std::int64_t>(maxContacts, static_cast<std::int64_t>(c.size()));
-          // The kidney is hashed at step 0 (only near the tool) and once in full at
-          // step 1 when the tool has left that region; never again after that.
-          rehashKidney += (step > 1 && d.GetStatistics().RehashedObjects > 1) ? 1 : 0;
+          // The kidney is hashed at step 0 (only where the tool's vertices are, maybe
+          // nowhere) and once in full when the tool first reaches beyond that;
+          // never again while it does not change.
+          rehashKidney += d.GetStatistics().RehashedObjects > 1 ? 1 : 0;
         }
         Json::Value h;
         h["steps"] = steps;
         h["median_us"] = hss::cli::Median(us);
         h["max_contacts"] = static_cast<Json::Int64>(maxContacts);
-        h["kidney_rehashed_steps"] = static_cast<Json::Int64>(rehashKidney);
+        h["kidney_hash_builds"] = static_cast<Json::Int64>(rehashKidney);
         h["threads"] = "1";
         result["tool_vs_kidney"] = h;
       }

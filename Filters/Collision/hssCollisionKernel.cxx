@@ -292,6 +292,15 @@ struct LevelInfo
 /// Everything kept per object between steps.
 struct ObjectTable
 {
+  // The queried vertices sorted by x, kept while the object is unchanged, so
+  // that the vertices inside another object's bounds are found quickly.
+  std::vector<double> SortedX;
+  std::vector<std::uint32_t> SortedIds;
+  bool SortedValid = false;
+  std::int64_t SortedBegin = 0;
+  std::int64_t SortedEnd = 0;
+  const std::uint8_t* SortedMask = nullptr;
+
   // Identity of what was hashed, to skip unchanged objects.
   const double* Points = nullptr;
   const std::int64_t* Tets = nullptr;
@@ -555,6 +564,7 @@ public:
   Statistics Stats;
   double FrozenUniformSize = 0;
   std::vector<Candidate> CandidateBuffer;
+  std::vector<std::vector<std::uint32_t>> VertexLists;
   std::vector<Contact> ContactBuffer;
   std::vector<std::uint8_t> HitBuffer;
   std::vector<std::int64_t> FrozenSizes;
@@ -576,11 +586,85 @@ public:
   }
 
   static Status Validate(const Object& obj, size_t o);
+  static void GrowByVerticesIn(
+    const Object& a, ObjectTable& ta, bool indexIt, const Box& region, Box& out);
   double AverageEdge(const std::vector<Object>& objects) const;
   Status Build(const Object& obj, ObjectTable& table, double uniformSize, const Box* roi);
   void Query(const std::vector<Object>& objects, std::vector<Candidate>& candidates);
   void QueryBrute(const std::vector<Object>& objects, std::vector<Candidate>& candidates);
 };
+
+/// Grows `out` by the queried vertices of object `a` that lie in `region`.
+/// With `indexIt` (the object did not change), a sorted-by-x index is built
+/// once and then searched instead of scanning every vertex.
+void DetectorImpl::GrowByVerticesIn(
+  const Object& a, ObjectTable& ta, bool indexIt, const Box& region, Box& out)
+{
+  const std::int64_t end =
+    a.QueryEnd < 0 ? a.NumberOfPoints : std::min(a.QueryEnd, a.NumberOfPoints);
+  const std::int64_t begin = std::clamp<std::int64_t>(a.QueryBegin, 0, end);
+  if (region.Lo[0] > region.Hi[0] || end <= begin)
+  {
+    return;
+  }
+  const auto add = [&](std::int64_t v)
+  {
+    const double* p = a.Points + 3 * v;
+    if (Contains(region, p))
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        out.Lo[k] = std::min(out.Lo[k], p[k]);
+        out.Hi[k] = std::max(out.Hi[k], p[k]);
+      }
+    }
+  };
+  if (indexIt &&
+    (!ta.SortedValid || ta.SortedBegin != begin || ta.SortedEnd != end ||
+      ta.SortedMask != a.QueryMask))
+  {
+    ta.SortedIds.clear();
+    for (std::int64_t v = begin; v < end; ++v)
+    {
+      if (!a.QueryMask || a.QueryMask[v])
+      {
+        ta.SortedIds.push_back(static_cast<std::uint32_t>(v));
+      }
+    }
+    std::sort(ta.SortedIds.begin(), ta.SortedIds.end(),
+      [&a](std::uint32_t x, std::uint32_t y)
+      {
+        return a.Points[3 * static_cast<std::int64_t>(x)] <
+          a.Points[3 * static_cast<std::int64_t>(y)];
+      });
+    ta.SortedX.resize(ta.SortedIds.size());
+    for (size_t i = 0; i < ta.SortedIds.size(); ++i)
+    {
+      ta.SortedX[i] = a.Points[3 * static_cast<std::int64_t>(ta.SortedIds[i])];
+    }
+    ta.SortedValid = true;
+    ta.SortedBegin = begin;
+    ta.SortedEnd = end;
+    ta.SortedMask = a.QueryMask;
+  }
+  if (indexIt && ta.SortedValid)
+  {
+    auto it = std::lower_bound(ta.SortedX.begin(), ta.SortedX.end(), region.Lo[0]);
+    for (size_t i = static_cast<size_t>(it - ta.SortedX.begin());
+         i < ta.SortedX.size() && ta.SortedX[i] <= region.Hi[0]; ++i)
+    {
+      add(ta.SortedIds[i]);
+    }
+    return;
+  }
+  for (std::int64_t v = begin; v < end; ++v)
+  {
+    if (!a.QueryMask || a.QueryMask[v])
+    {
+      add(v);
+    }
+  }
+}
 
 Status DetectorImpl::Validate(const Object& obj, size_t o)
 {
@@ -654,6 +738,16 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   tab.EntryStart.resize(nts + 1);
   tab.TetEntry.resize(brute ? 0 : nts);
   tab.UniformSize = uniformSize;
+  if (roi && roi->Lo[0] > roi->Hi[0])
+  {
+    // No vertex can reach this object: nothing to hash.
+    std::fill(tab.EntryStart.begin(), tab.EntryStart.end(), 0);
+    tab.Entries.clear();
+    tab.Levels.clear();
+    EmptyBox(tab.Bounds);
+    tab.Degenerate = 0;
+    return {};
+  }
   const Grid ugrid = LevelGrid(UniformLevel, uniform ? uniformSize : 1.0);
 
   // Pass 1 (parallel): AABB, degeneracy, level and number of cells of every tet.
@@ -895,10 +989,14 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
       }
     }
   }
-  // One global index over the queried vertices of objects that have partners.
+  // One global index over the queried vertices of objects that have
+  // partners: a range of ids, or, for an object with a sorted-by-x index (it
+  // did not change), the ids in the x-range of its partners' bounds.
   std::vector<std::int64_t> start(1, 0);
   std::vector<int> owner;
   std::vector<std::int64_t> first;
+  std::vector<const std::uint32_t*> list;
+  this->VertexLists.resize(static_cast<size_t>(n));
   for (int a = 0; a < n; ++a)
   {
     const Object& oa = objects[static_cast<size_t>(a)];
@@ -909,8 +1007,41 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
     {
       continue;
     }
+    ObjectTable& ta = this->Tables[static_cast<size_t>(a)];
+    if (ta.SortedValid && ta.SortedBegin == begin && ta.SortedEnd == end &&
+      ta.SortedMask == oa.QueryMask)
+    {
+      Box u;
+      EmptyBox(u);
+      for (int b : partners[static_cast<size_t>(a)])
+      {
+        Grow(u, this->Tables[static_cast<size_t>(b)].Bounds);
+      }
+      auto& ids = this->VertexLists[static_cast<size_t>(a)];
+      ids.clear();
+      auto it = std::lower_bound(ta.SortedX.begin(), ta.SortedX.end(), u.Lo[0]);
+      for (size_t i = static_cast<size_t>(it - ta.SortedX.begin());
+           i < ta.SortedX.size() && ta.SortedX[i] <= u.Hi[0]; ++i)
+      {
+        if (Contains(u, oa.Points + 3 * static_cast<std::int64_t>(ta.SortedIds[i])))
+        {
+          ids.push_back(ta.SortedIds[i]);
+        }
+      }
+      std::sort(ids.begin(), ids.end());
+      if (ids.empty())
+      {
+        continue;
+      }
+      owner.push_back(a);
+      first.push_back(0);
+      list.push_back(ids.data());
+      start.push_back(start.back() + static_cast<std::int64_t>(ids.size()));
+      continue;
+    }
     owner.push_back(a);
     first.push_back(begin);
+    list.push_back(nullptr);
     start.push_back(start.back() + (end - begin));
   }
   const bool brute = this->Config.Algorithm == Method::BruteForce;
@@ -929,7 +1060,8 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
         }
         const int a = owner[k];
         const Object& oa = objects[static_cast<size_t>(a)];
-        const std::int64_t v = first[k] + (g - start[k]);
+        const std::int64_t v =
+          list[k] ? static_cast<std::int64_t>(list[k][g - start[k]]) : first[k] + (g - start[k]);
         if (oa.QueryMask && !oa.QueryMask[v])
         {
           continue;
@@ -1126,6 +1258,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
       tab.NumberOfPoints == obj.NumberOfPoints && tab.NumberOfTets == obj.NumberOfTets;
     if (!unchanged[o])
     {
+      tab.SortedValid = false;
       EmptyBox(tab.VertexBounds);
       for (std::int64_t v = 0; v < obj.NumberOfPoints; ++v)
       {
@@ -1141,13 +1274,16 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
   {
     const Object& obj = objects[o];
     ObjectTable& tab = d.Tables[o];
+    // The region of interest: the queried vertices of the partner objects
+    // that lie inside this object's bounds.
     Box roi;
     EmptyBox(roi);
     for (size_t a = 0; a < no; ++a)
     {
       if (d.PairOn(static_cast<int>(a), static_cast<int>(o)) && objects[a].NumberOfPoints > 0)
       {
-        Grow(roi, d.Tables[a].VertexBounds);
+        DetectorImpl::GrowByVerticesIn(
+          objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds, roi);
       }
     }
     const bool sameSettings = tab.BuiltMethod == static_cast<int>(cfg.Algorithm) &&

@@ -44,8 +44,8 @@ def main():
     if "tool_vs_kidney" not in r or r["tool_vs_kidney"]["median_us"] <= 0:
         print("FAILED: no tool-vs-kidney figure")
         failures += 1
-    elif r["tool_vs_kidney"]["kidney_rehashed_steps"] != 0:
-        print("FAILED: the unchanged kidney was re-hashed")
+    elif r["tool_vs_kidney"]["kidney_hash_builds"] > 2:
+        print("FAILED: the unchanged kidney was re-hashed", r["tool_vs_kidney"]["kidney_hash_builds"], "times")
         failures += 1
     return 1 if failures else 0
 
