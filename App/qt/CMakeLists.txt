@@ -45,6 +45,7 @@ add_executable(hss-app
 target_link_libraries(hss-app PRIVATE
   hssAppCore
   Qt5::Widgets
+  VTK::IOImage
   VTK::GUISupportQt
   VTK::InteractionStyle
   VTK::RenderingFreeType

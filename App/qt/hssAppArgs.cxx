@@ -9,6 +9,7 @@ namespace hss::app
 const char* AppUsage()
 {
   return "usage: hss-app [--scene S.json] [--data DIR] [--no-hardware] [--set KEY=VALUE]...\n"
+         "               [--quit-after N [--screenshot OUT.png]]\n"
          "       hss-app --headless [--scene S.json] [--script TRAJ.csv] [--frames N]\n"
          "               [--screenshot OUT.png] [--force-log OUT.csv] [--metrics OUT.csv]\n"
          "               [--compare BASELINE.png [--threshold T]] [--size WxH]\n"
@@ -77,6 +78,21 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
         return false;
       }
       a.Frames = static_cast<int>(n);
+    }
+    else if (arg == "--quit-after")
+    {
+      if (!value(v))
+      {
+        return false;
+      }
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (!end || *end || n < 1 || n > 100000000)
+      {
+        error = "--quit-after needs a whole number of frames >= 1, got '" + v + "'";
+        return false;
+      }
+      a.QuitAfter = static_cast<int>(n);
     }
     else if (arg == "--threshold")
     {

@@ -22,6 +22,7 @@ struct AppArgs
   double Threshold = 0.05;       ///< --threshold T (vtkTesting image error)
   bool UseHardware = true;       ///< --no-hardware: always the virtual device
   int Width = 800, Height = 600; ///< --size WxH
+  int QuitAfter = 0;             ///< --quit-after N: window mode closes after N frames (0: never)
   std::vector<std::string> Sets; ///< --set KEY=VALUE
 };
 

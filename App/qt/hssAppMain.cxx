@@ -88,6 +88,10 @@ int main(int argc, char** argv)
   }
   qHSSMainWindow window(&session);
   window.show();
+  if (args.QuitAfter > 0)
+  {
+    window.quitAfter(args.QuitAfter, args.Screenshot);
+  }
   window.start();
   return app.exec();
 }

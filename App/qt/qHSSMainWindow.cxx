@@ -8,10 +8,14 @@
 #include "vtkGenericOpenGLRenderWindow.h"
 #include "vtkHSSToolRepresentation.h"
 #include "vtkHSSToolWidget.h"
+#include "vtkNew.h"
+#include "vtkPNGWriter.h"
 #include "vtkProperty.h"
 #include "vtkRenderWindowInteractor.h"
 #include "vtkRenderer.h"
+#include "vtkWindowToImageFilter.h"
 
+#include <QApplication>
 #include <QComboBox>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
@@ -26,6 +30,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 
 namespace
 {
@@ -57,8 +62,9 @@ qHSSMainWindow::qHSSMainWindow(hss::app::TrainingSession* session, QWidget* pare
   this->ToolRep->SetRadius(1.15 * session->Scene().GetToolRadius());
   this->ToolRep->SetCenter(session->Scene().GetToolStart());
   this->ToolRep->SetPushStep(0.0005);
-  this->ToolRep->GetProperty()->SetOpacity(0.3);
-  this->ToolRep->GetSelectedProperty()->SetOpacity(0.4);
+  // A wireframe handle around the simulated tool (which contact may hold back).
+  this->ToolRep->GetProperty()->SetRepresentationToWireframe();
+  this->ToolRep->GetSelectedProperty()->SetRepresentationToWireframe();
   const double* s = session->Scene().GetToolStart();
   this->ToolRep->SetWorkspaceBounds(
     s[0] - 0.1, s[0] + 0.1, s[1] - 0.1, s[1] + 0.1, s[2] - 0.1, s[2] + 0.1);
@@ -149,6 +155,12 @@ void qHSSMainWindow::start()
   this->Timer->start(33);
 }
 
+void qHSSMainWindow::quitAfter(int frames, const std::string& screenshot)
+{
+  this->QuitAfterFrames = frames;
+  this->QuitScreenshot = screenshot;
+}
+
 void qHSSMainWindow::toolMoved(const double center[3])
 {
   double d[3];
@@ -186,6 +198,28 @@ void qHSSMainWindow::step()
   this->MetricsLabel->setText(
     QString::asprintf("time %.1f s, path %.0f mm, errors %d (healthy-tissue force %d, tumour %d)",
       m.Duration, 1000.0 * m.PathLength, m.Errors(), m.HealthyForceErrors, m.TumourEntries));
+
+  if (this->QuitAfterFrames > 0 && ++this->Frames >= this->QuitAfterFrames)
+  {
+    this->Timer->stop();
+    if (!this->QuitScreenshot.empty())
+    {
+      vtkNew<vtkWindowToImageFilter> grab;
+      grab->SetInput(this->Window);
+      grab->ReadFrontBufferOff();
+      vtkNew<vtkPNGWriter> png;
+      png->SetFileName(this->QuitScreenshot.c_str());
+      png->SetInputConnection(grab->GetOutputPort());
+      png->Write();
+      std::printf("hss-app: screenshot %s\n", this->QuitScreenshot.c_str());
+    }
+    const hss::haptic::LoopStatistics ls = this->Session->Device().Statistics();
+    std::printf("hss-app: window ran %d frames, haptic loop %llu ticks, contacts %d, %s\n",
+      this->Frames, static_cast<unsigned long long>(ls.Ticks), scene.GetNumberOfContacts(),
+      scene.BackendDescription().c_str());
+    std::fflush(stdout);
+    QApplication::quit();
+  }
 }
 
 void qHSSMainWindow::applyOptions()

@@ -12,6 +12,8 @@
 #include <QElapsedTimer>
 #include <QMainWindow>
 
+#include <string>
+
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
@@ -33,6 +35,8 @@ public:
 
   /// Starts the haptic loop and the visual timer.
   void start();
+  /// Closes the window after `frames` frames, saving the 3D view to `screenshot` if given.
+  void quitAfter(int frames, const std::string& screenshot);
 
 public slots:
   void step();
@@ -62,6 +66,9 @@ private:
   QElapsedTimer Clock;
   double LastT = 0;
   double RateHz = 0;
+  int Frames = 0;
+  int QuitAfterFrames = 0;
+  std::string QuitScreenshot;
 };
 
 #endif

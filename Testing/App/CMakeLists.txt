@@ -54,5 +54,14 @@ set_tests_properties(hss.app.no_display PROPERTIES
   PASS_REGULAR_EXPRESSION "screenshot .*no-display.png")
 list(APPEND hss_app_tests hss.app.no_display)
 
+# The window itself: starts, loads the default scene, runs its timer with the
+# haptic loop on its thread, saves the 3D view and quits.
+add_test(NAME hss.app.window
+  COMMAND hss-app --no-hardware --data "${HSS_TEST_DATA_DIR}" --quit-after 20
+          --screenshot "${hss_app_out}/window.png")
+set_tests_properties(hss.app.window PROPERTIES
+  PASS_REGULAR_EXPRESSION "window ran 20 frames")
+list(APPEND hss_app_tests hss.app.window)
+
 set_tests_properties(${hss_app_tests} PROPERTIES
   LABELS rendering FIXTURES_REQUIRED HSSData TIMEOUT 300)
