@@ -775,15 +775,18 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         }
         const double side =
           std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
-        const bool degenerate = Degenerate(Volume6(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
-                                             obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]),
-          side);
-        tab.TetDegenerate[ts] = degenerate ? 1 : 0;
         tab.TetLevel[ts] = 0;
-        std::uint32_t cells = 0;
+        tab.EntryStart[ts + 1] = 0;
         // Tets outside the region other objects' vertices can reach are not
-        // hashed (they cannot contain any queried vertex).
-        if (!degenerate && !brute && (!roi || Overlap(box, *roi)))
+        // hashed, nor checked: they cannot contain any queried vertex.
+        const bool reachable = !roi || Overlap(box, *roi);
+        const bool degenerate = reachable &&
+          Degenerate(Volume6(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
+                       obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]),
+            side);
+        tab.TetDegenerate[ts] = degenerate ? 1 : 0;
+        std::uint32_t cells = 0;
+        if (reachable && !degenerate && !brute)
         {
           const int level = uniform ? UniformLevel : LevelOf(side);
           tab.TetLevel[ts] = static_cast<std::int16_t>(level);

@@ -77,7 +77,7 @@ struct Statistics
   double TotalMs = 0;
   std::int64_t Candidates = 0; ///< (vertex, tet) pairs reaching the narrow phase
   std::int64_t Contacts = 0;
-  std::int64_t DegenerateTets = 0; ///< zero-volume tets skipped
+  std::int64_t DegenerateTets = 0; ///< zero-volume tets skipped (of those other objects can reach)
   std::int64_t RehashedObjects = 0;
   int Levels = 0;               ///< distinct hierarchy levels in use
   double CellSize = 0;          ///< uniform cell size used (0 for the others)

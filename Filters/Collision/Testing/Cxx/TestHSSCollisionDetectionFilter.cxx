@@ -191,7 +191,7 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   execObs->Clear();
 
   // Zero-volume tet: a warning, the rest still detected.
-  auto flat = ToGrid(b);
+  auto flat = ToGrid(a); // the degenerate tet lies where ga's vertices can reach it
   vtkIdType p0 = flat->GetPoints()->InsertNextPoint(0.5, 0.5, 0.5);
   vtkIdType p1 = flat->GetPoints()->InsertNextPoint(0.6, 0.5, 0.5);
   vtkIdType p2 = flat->GetPoints()->InsertNextPoint(0.7, 0.5, 0.5);
