@@ -299,7 +299,6 @@ struct ObjectTable
   bool SortedValid = false;
   std::int64_t SortedBegin = 0;
   std::int64_t SortedEnd = 0;
-  const std::uint8_t* SortedMask = nullptr;
 
   // Identity of what was hashed, to skip unchanged objects.
   const double* Points = nullptr;
@@ -619,17 +618,14 @@ void DetectorImpl::GrowByVerticesIn(
       }
     }
   };
-  if (indexIt &&
-    (!ta.SortedValid || ta.SortedBegin != begin || ta.SortedEnd != end ||
-      ta.SortedMask != a.QueryMask))
+  if (indexIt && (!ta.SortedValid || ta.SortedBegin != begin || ta.SortedEnd != end))
   {
+    // All vertices of the range; the query mask is applied when it is used
+    // (its contents may change while the object does not).
     ta.SortedIds.clear();
     for (std::int64_t v = begin; v < end; ++v)
     {
-      if (!a.QueryMask || a.QueryMask[v])
-      {
-        ta.SortedIds.push_back(static_cast<std::uint32_t>(v));
-      }
+      ta.SortedIds.push_back(static_cast<std::uint32_t>(v));
     }
     std::sort(ta.SortedIds.begin(), ta.SortedIds.end(),
       [&a](std::uint32_t x, std::uint32_t y)
@@ -645,7 +641,6 @@ void DetectorImpl::GrowByVerticesIn(
     ta.SortedValid = true;
     ta.SortedBegin = begin;
     ta.SortedEnd = end;
-    ta.SortedMask = a.QueryMask;
   }
   if (indexIt && ta.SortedValid)
   {
@@ -653,7 +648,11 @@ void DetectorImpl::GrowByVerticesIn(
     for (size_t i = static_cast<size_t>(it - ta.SortedX.begin());
          i < ta.SortedX.size() && ta.SortedX[i] <= region.Hi[0]; ++i)
     {
-      add(ta.SortedIds[i]);
+      const std::uint32_t v = ta.SortedIds[i];
+      if (!a.QueryMask || a.QueryMask[v])
+      {
+        add(v);
+      }
     }
     return;
   }
@@ -1011,8 +1010,7 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
       continue;
     }
     ObjectTable& ta = this->Tables[static_cast<size_t>(a)];
-    if (ta.SortedValid && ta.SortedBegin == begin && ta.SortedEnd == end &&
-      ta.SortedMask == oa.QueryMask)
+    if (ta.SortedValid && ta.SortedBegin == begin && ta.SortedEnd == end)
     {
       Box u;
       EmptyBox(u);
@@ -1026,9 +1024,11 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
       for (size_t i = static_cast<size_t>(it - ta.SortedX.begin());
            i < ta.SortedX.size() && ta.SortedX[i] <= u.Hi[0]; ++i)
       {
-        if (Contains(u, oa.Points + 3 * static_cast<std::int64_t>(ta.SortedIds[i])))
+        const std::uint32_t v = ta.SortedIds[i];
+        if ((!oa.QueryMask || oa.QueryMask[v]) &&
+          Contains(u, oa.Points + 3 * static_cast<std::int64_t>(v)))
         {
-          ids.push_back(ta.SortedIds[i]);
+          ids.push_back(v);
         }
       }
       std::sort(ids.begin(), ids.end());

@@ -20,6 +20,7 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkUnstructuredGrid.h>
 
+#include <algorithm>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -239,10 +240,49 @@ int vtkHSSCollisionDetection::RequestData(
       vtkErrorMacro("Input " << i << ": " << error << ". No contacts computed.");
       return 0;
     }
-    auto& view = grids[i].View;
-    const vtkIdType np = view.NumberOfPoints;
-    view.QueryBegin = np * piece / pieces;
-    view.QueryEnd = np * (piece + 1) / pieces;
+  }
+  // A distributed run splits the vertices of all objects spatially: ordered
+  // by (x, object, id), piece p queries positions [N p / P, N (p + 1) / P).
+  // Every vertex belongs to exactly one piece, and a piece's vertices fill
+  // one slab, so each rank hashes only the tets its slab can reach.
+  std::vector<std::vector<std::uint8_t>> pieceMasks(static_cast<size_t>(n));
+  if (pieces > 1)
+  {
+    struct Vertex
+    {
+      double X;
+      int Object;
+      vtkIdType Id;
+    };
+    std::vector<Vertex> all;
+    for (int i = 0; i < n; ++i)
+    {
+      const auto& view = grids[i].View;
+      for (vtkIdType v = 0; v < view.NumberOfPoints; ++v)
+      {
+        if (!view.QueryMask || view.QueryMask[v])
+        {
+          all.push_back(Vertex{ view.Points[3 * v], i, v });
+        }
+      }
+    }
+    std::sort(all.begin(), all.end(),
+      [](const Vertex& a, const Vertex& b) {
+        return a.X != b.X ? a.X < b.X : (a.Object != b.Object ? a.Object < b.Object : a.Id < b.Id);
+      });
+    for (int i = 0; i < n; ++i)
+    {
+      pieceMasks[i].assign(static_cast<size_t>(grids[i].View.NumberOfPoints), 0);
+    }
+    const auto total = static_cast<vtkIdType>(all.size());
+    for (vtkIdType k = total * piece / pieces; k < total * (piece + 1) / pieces; ++k)
+    {
+      pieceMasks[all[k].Object][all[k].Id] = 1;
+    }
+    for (int i = 0; i < n; ++i)
+    {
+      grids[i].View.QueryMask = pieceMasks[i].data();
+    }
   }
   this->UpdateProgress(0.1);
 

@@ -24,8 +24,10 @@
  * empty outputs; zero-volume tets are skipped with a warning.
  *
  * In a distributed run every rank requests the whole of each input and
- * queries only its share of each object's vertices, so the union of all
- * ranks' contacts is exactly the single-process result.
+ * queries only its share of the vertices (a slab along x of all objects'
+ * vertices, each vertex in exactly one piece), so the union of all ranks'
+ * contacts is exactly the single-process result, and each rank hashes only
+ * the tets its slab can reach.
  *
  * @code
  * auto cd = vtkSmartPointer<vtkHSSCollisionDetection>::New();
