@@ -130,12 +130,12 @@ int hssCmdSimulate(int argc, char** argv)
     }
     csv
       << "time_s,tool_x,tool_y,tool_z,feedback_x,feedback_y,feedback_z,device_x,device_y,device_z,"
-         "contacts,penetration_m\n";
+         "contacts,penetration_m,energy_J,work_J\n";
     pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
   }
   const int frames = 20; // frames written to the .pvd
   const long every = std::max(1L, steps / frames);
-  std::vector<double> ms;
+  std::vector<double> ms, cpu, detect, preprocess, deform, feedback;
   bool finite = sim.IsFinite();
   double maxPen = 0, emax = sim.GetEnergy(), fmax = 0, dmax = 0, maxDisp = 0;
   const double e0 = sim.GetEnergy();
@@ -146,6 +146,12 @@ int hssCmdSimulate(int argc, char** argv)
     ms.push_back(
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     finite = finite && sim.IsFinite();
+    const auto& stats = sim.GetStatistics();
+    cpu.push_back(stats.CpuMs);
+    detect.push_back(stats.DetectMs);
+    preprocess.push_back(stats.PreprocessMs);
+    deform.push_back(stats.DeformMs);
+    feedback.push_back(stats.FeedbackMs);
     double f[3], d[3], p[3];
     sim.GetFeedbackForce(f);
     sim.GetDeviceForce(d);
@@ -159,7 +165,8 @@ int hssCmdSimulate(int argc, char** argv)
     {
       csv << sim.GetTime() << ',' << p[0] << ',' << p[1] << ',' << p[2] << ',' << f[0] << ','
           << f[1] << ',' << f[2] << ',' << d[0] << ',' << d[1] << ',' << d[2] << ','
-          << sim.GetStatistics().Contacts << ',' << sim.GetStatistics().PenetrationAfter << '\n';
+          << sim.GetStatistics().Contacts << ',' << sim.GetStatistics().PenetrationAfter << ','
+          << sim.GetEnergy() << ',' << sim.GetWorkDone() << '\n';
       if (s % every == 0 || s + 1 == steps)
       {
         for (int o = 0; o <= sim.GetNumberOfOrgans(); ++o)
@@ -199,6 +206,17 @@ int hssCmdSimulate(int argc, char** argv)
   r["feedback_force_max_N"] = fmax;
   r["device_force_max_N"] = dmax;
   r["step_ms_median"] = hss::cli::Median(ms);
+  r["step_cpu_ms_median"] = hss::cli::Median(cpu);
+  {
+    std::vector<double> sorted = cpu;
+    std::sort(sorted.begin(), sorted.end());
+    r["step_cpu_ms_p99"] = sorted.empty() ? 0.0 : sorted[(sorted.size() - 1) * 99 / 100];
+  }
+  Json::Value& phases = r["phase_ms_median"];
+  phases["detect"] = hss::cli::Median(detect);
+  phases["preprocess"] = hss::cli::Median(preprocess);
+  phases["deform"] = hss::cli::Median(deform);
+  phases["feedback"] = hss::cli::Median(feedback);
   r["deformation"] = hss::response::DeformationName(st.Deformation);
   r["feedback"] = hss::response::FeedbackName(st.Feedback);
   r["integrator"] = hss::deform::IntegratorName(st.Integrator.Method);

@@ -145,6 +145,10 @@ bool TetModel::Finalize(std::string* error)
     return false;
   };
   const std::int64_t n = this->GetNumberOfPoints();
+  if (n > 2147483647)
+  {
+    return fail("tet model: more than 2^31 - 1 points");
+  }
   for (const dvec3& x : this->X)
   {
     if (!Finite(x))
@@ -308,8 +312,173 @@ bool TetModel::Finalize(std::string* error)
     this->InvMass[i] = this->Fixed[i] ? 0.0 : 1.0 / this->Mass[i];
   }
   this->UpdateStiffness();
+  this->BuildIncidence();
   this->Finalized = true;
   return true;
+}
+
+void TetModel::BuildIncidence()
+{
+  const std::int64_t n = this->GetNumberOfPoints();
+  const std::int64_t ne = static_cast<std::int64_t>(this->Edges.size());
+  const std::int64_t nt = static_cast<std::int64_t>(this->Tets.size());
+  const std::int64_t nf = static_cast<std::int64_t>(this->Tris.size());
+  this->IncidenceStart.assign(n + 1, 0);
+  auto each = [&](auto&& f)
+  {
+    for (std::int64_t e = 0; e < ne; ++e)
+    {
+      f(this->Edges[e].I, e);
+      f(this->Edges[e].J, e);
+    }
+    for (std::int64_t t = 0; t < nt; ++t)
+      for (int k = 0; k < 4; ++k)
+        f(this->Tets[t].V[k], ne + t);
+    for (std::int64_t t = 0; t < nf; ++t)
+      for (int k = 0; k < 3; ++k)
+        f(this->Tris[t].V[k], ne + nt + t);
+  };
+  each([&](std::int64_t v, std::int64_t) { ++this->IncidenceStart[v + 1]; });
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    this->IncidenceStart[i + 1] += this->IncidenceStart[i];
+  }
+  this->Incidence.assign(this->IncidenceStart[n], 0);
+  std::vector<std::int64_t> fill(this->IncidenceStart.begin(), this->IncidenceStart.end() - 1);
+  each([&](std::int64_t v, std::int64_t e) { this->Incidence[fill[v]++] = e; });
+  this->ElementStamp.assign(ne + nt + nf, 0);
+  this->VertexStamp.assign(n, 0);
+  this->Stamp = 0;
+}
+
+double TetModel::ElementEnergy(std::int64_t e) const
+{
+  const std::int64_t ne = static_cast<std::int64_t>(this->Edges.size());
+  const std::int64_t nt = static_cast<std::int64_t>(this->Tets.size());
+  if (e < ne)
+  {
+    const Edge& ed = this->Edges[e];
+    const double L = glm::length(this->X[ed.J] - this->X[ed.I]);
+    return 0.5 * ed.Spring * (L - ed.Rest) * (L - ed.Rest);
+  }
+  if (e < ne + nt)
+  {
+    const Tet& t = this->Tets[e - ne];
+    const auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
+    const double C = (vg.Volume - t.Rest) / t.Rest;
+    return 0.5 * t.Kappa * C * C;
+  }
+  const Tri& t = this->Tris[e - ne - nt];
+  const auto ag = TriArea(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]]);
+  const double C = (ag.Area - t.Rest) / t.Rest;
+  return 0.5 * t.Kappa * C * C;
+}
+
+double TetModel::LocalEnergy(const std::int64_t* ids, size_t count) const
+{
+  if (!this->Finalized)
+  {
+    return 0.0;
+  }
+  if (++this->Stamp == 0)
+  {
+    std::fill(this->ElementStamp.begin(), this->ElementStamp.end(), 0);
+    std::fill(this->VertexStamp.begin(), this->VertexStamp.end(), 0);
+    this->Stamp = 1;
+  }
+  double e = 0;
+  const std::int64_t n = this->GetNumberOfPoints();
+  for (size_t i = 0; i < count; ++i)
+  {
+    const std::int64_t v = ids[i];
+    if (v < 0 || v >= n)
+    {
+      continue;
+    }
+    for (std::int64_t k = this->IncidenceStart[v]; k < this->IncidenceStart[v + 1]; ++k)
+    {
+      const std::int64_t el = this->Incidence[k];
+      if (this->ElementStamp[el] != this->Stamp)
+      {
+        this->ElementStamp[el] = this->Stamp;
+        e += this->ElementEnergy(el);
+      }
+    }
+    if (this->VertexStamp[v] != this->Stamp) // kinetic energy once per vertex
+    {
+      this->VertexStamp[v] = this->Stamp;
+      if (!this->Fixed[v])
+      {
+        e += 0.5 * this->Mass[v] * glm::dot(this->V[v], this->V[v]);
+      }
+    }
+  }
+  return e;
+}
+
+void TetModel::ComputeElasticForcesAt(
+  const std::int64_t* ids, size_t count, std::vector<glm::dvec3>& out) const
+{
+  out.assign(count, dvec3(0.0));
+  if (!this->Finalized)
+  {
+    return;
+  }
+  const std::int64_t n = this->GetNumberOfPoints();
+  const std::int64_t ne = static_cast<std::int64_t>(this->Edges.size());
+  const std::int64_t nt = static_cast<std::int64_t>(this->Tets.size());
+  for (size_t i = 0; i < count; ++i)
+  {
+    const std::int64_t v = ids[i];
+    if (v < 0 || v >= n)
+    {
+      continue;
+    }
+    dvec3 f(0.0);
+    for (std::int64_t k = this->IncidenceStart[v]; k < this->IncidenceStart[v + 1]; ++k)
+    {
+      const std::int64_t el = this->Incidence[k];
+      if (el < ne)
+      {
+        const Edge& e = this->Edges[el];
+        const dvec3 d = this->X[e.J] - this->X[e.I];
+        const double L = glm::length(d);
+        if (L > 0)
+        {
+          const dvec3 fi = (e.Spring * (L - e.Rest) / L) * d;
+          f += e.I == v ? fi : -fi;
+        }
+      }
+      else if (el < ne + nt)
+      {
+        const Tet& t = this->Tets[el - ne];
+        const auto vg =
+          TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
+        const double C = (vg.Volume - t.Rest) / t.Rest;
+        for (int k = 0; k < 4; ++k)
+        {
+          if (t.V[k] == v)
+          {
+            f -= (t.Kappa * C / t.Rest) * vg.G[k];
+          }
+        }
+      }
+      else
+      {
+        const Tri& t = this->Tris[el - ne - nt];
+        const auto ag = TriArea(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]]);
+        const double C = (ag.Area - t.Rest) / t.Rest;
+        for (int k = 0; k < 3; ++k)
+        {
+          if (t.V[k] == v)
+          {
+            f -= (t.Kappa * C / t.Rest) * ag.G[k];
+          }
+        }
+      }
+    }
+    out[i] = f;
+  }
 }
 
 void TetModel::SetBodyMaterial(int body, const Material& m)
@@ -330,20 +499,71 @@ void TetModel::SetBodyMaterial(int body, const Material& m)
 
 void TetModel::UpdateStiffness()
 {
+  // Compliance 1 / kappa (0 stiffness: the constraint is off, WSum / Movable 0).
+  const auto compliance = [](double kappa) { return kappa > 0 ? 1.0 / kappa : 0.0; };
+  const auto& w = this->InvMass;
   for (Edge& e : this->Edges)
   {
     if (e.Body >= 0)
     {
       e.Spring = this->Bodies[e.Body].Mat.DistanceStiffness * e.Rest;
     }
+    e.Compliance = compliance(e.Spring);
+    e.WSum = e.Spring > 0 && w.size() == this->X.size() ? w[e.I] + w[e.J] : 0.0;
   }
   for (Tet& t : this->Tets)
   {
     t.Kappa = this->Bodies[t.Body].Mat.VolumeStiffness * std::fabs(t.Rest);
+    t.Compliance = compliance(t.Kappa);
+    t.InvRest6 = 1.0 / (6.0 * t.Rest);
+    t.Movable = t.Kappa > 0 && w.size() == this->X.size() &&
+      (w[t.V[0]] > 0 || w[t.V[1]] > 0 || w[t.V[2]] > 0 || w[t.V[3]] > 0);
   }
   for (Tri& t : this->Tris)
   {
     t.Kappa = this->Bodies[t.Body].Mat.AreaStiffness * std::pow(t.Rest, 1.5);
+    t.Compliance = compliance(t.Kappa);
+    t.InvRest = 1.0 / t.Rest;
+    t.Movable = t.Kappa > 0 && w.size() == this->X.size() &&
+      (w[t.V[0]] > 0 || w[t.V[1]] > 0 || w[t.V[2]] > 0);
+  }
+  // Packed copies for the XPBD loop: 32-bit ids, only what it reads, only
+  // constraints that can move something.
+  this->EdgeStepH = 0;
+  this->HotEdges.clear();
+  this->HotTets.clear();
+  this->HotTris.clear();
+  if (w.size() != this->X.size())
+  {
+    return;
+  }
+  for (const Edge& e : this->Edges)
+  {
+    if (e.WSum > 0)
+    {
+      this->HotEdges.push_back({ static_cast<std::int32_t>(e.I), static_cast<std::int32_t>(e.J),
+        e.Rest, e.Compliance, e.WSum });
+    }
+  }
+  for (const Tet& t : this->Tets)
+  {
+    if (t.Movable)
+    {
+      this->HotTets.push_back(
+        { { static_cast<std::int32_t>(t.V[0]), static_cast<std::int32_t>(t.V[1]),
+            static_cast<std::int32_t>(t.V[2]), static_cast<std::int32_t>(t.V[3]) },
+          t.InvRest6, t.Compliance });
+    }
+  }
+  for (const Tri& t : this->Tris)
+  {
+    if (t.Movable)
+    {
+      this->HotTris.push_back(
+        { { static_cast<std::int32_t>(t.V[0]), static_cast<std::int32_t>(t.V[1]),
+            static_cast<std::int32_t>(t.V[2]) },
+          t.InvRest, t.Compliance });
+    }
   }
 }
 
@@ -413,22 +633,11 @@ void TetModel::ComputeElasticForces(std::vector<glm::dvec3>& f) const
 double TetModel::PotentialEnergy() const
 {
   double e = 0;
-  for (const Edge& ed : this->Edges)
+  const std::int64_t count =
+    static_cast<std::int64_t>(this->Edges.size() + this->Tets.size() + this->Tris.size());
+  for (std::int64_t el = 0; el < count; ++el)
   {
-    const double L = glm::length(this->X[ed.J] - this->X[ed.I]);
-    e += 0.5 * ed.Spring * (L - ed.Rest) * (L - ed.Rest);
-  }
-  for (const Tet& t : this->Tets)
-  {
-    const auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
-    const double C = (vg.Volume - t.Rest) / t.Rest;
-    e += 0.5 * t.Kappa * C * C;
-  }
-  for (const Tri& t : this->Tris)
-  {
-    const auto ag = TriArea(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]]);
-    const double C = (ag.Area - t.Rest) / t.Rest;
-    e += 0.5 * t.Kappa * C * C;
+    e += this->ElementEnergy(el);
   }
   return e;
 }
@@ -482,6 +691,7 @@ void TetModel::Step(double dt, const glm::dvec3* external)
   }
   const int sub = std::max(1, this->Settings.Substeps);
   const double h = dt / sub;
+  this->AnchorImpulse.assign(this->Anchors.size(), dvec3(0.0));
   for (int s = 0; s < sub; ++s)
   {
     switch (this->Settings.Method)
@@ -491,8 +701,17 @@ void TetModel::Step(double dt, const glm::dvec3* external)
         break;
       case Integrator::ImplicitEuler:
         this->StepImplicit(h, external);
+        // backward Euler: the force at the end of the step
+        for (size_t a = 0; a < this->Anchors.size(); ++a)
+        {
+          this->AnchorImpulse[a] += h * this->AnchorForce(this->Anchors[a]);
+        }
         break;
       case Integrator::Verlet:
+        for (size_t a = 0; a < this->Anchors.size(); ++a)
+        {
+          this->AnchorImpulse[a] += h * this->AnchorForce(this->Anchors[a]);
+        }
         this->StepVerlet(h, external);
         break;
     }
@@ -543,11 +762,15 @@ void TetModel::StepVerlet(double h, const glm::dvec3* external)
 
 void TetModel::StepXPBD(double h, const glm::dvec3* external)
 {
+  // Gauss-Seidel over the constraints, each written out with its constant
+  // parts (inverse masses, compliance) precomputed by UpdateStiffness().
   const size_t n = this->X.size();
+  dvec3* const x = this->X.data();
+  const double* const w = this->InvMass.data();
   this->Xp = this->X;
   for (size_t i = 0; i < n; ++i)
   {
-    if (this->InvMass[i] == 0)
+    if (w[i] == 0)
     {
       this->V[i] = dvec3(0.0);
       continue;
@@ -555,95 +778,54 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
     this->V[i] /= (1.0 + h * this->VertexDamping(i));
     if (external)
     {
-      this->V[i] += h * this->InvMass[i] * external[i];
+      this->V[i] += h * w[i] * external[i];
     }
-    this->X[i] += h * this->V[i];
+    x[i] += h * this->V[i];
   }
-  const size_t nc =
-    this->Edges.size() + this->Tets.size() + this->Tris.size() + this->Anchors.size();
-  this->Lambda.assign(nc, 0.0);
-  const double h2 = h * h;
-  // One constraint: vertices ids[k], gradients g[k], value C, stiffness kappa.
-  auto project = [&](size_t c, const std::int64_t* ids, const dvec3* g, const double* w, int m,
-                   double C, double kappa)
+  // The packed, movable-only constraint arrays (see UpdateStiffness).
+  const size_t ne = this->HotEdges.size(), nt = this->HotTets.size(), nf = this->HotTris.size();
+  this->Lambda.assign(ne + nt + nf + this->Anchors.size(), 0.0);
+  double* const lambdaE = this->Lambda.data();
+  double* const lambdaT = lambdaE + ne;
+  double* const lambdaF = lambdaT + nt;
+  double* const lambdaA = lambdaF + nf;
+  const double invH2 = 1.0 / (h * h);
+  const HotEdge* const edges = this->HotEdges.data();
+  const HotTet* const tets = this->HotTets.data();
+  const HotTri* const tris = this->HotTris.data();
+  // Per-edge alpha and 1 / (w_i + w_j + alpha): constant while h is.
+  if (this->EdgeStepH != h || this->EdgeFactors.size() != 2 * ne)
   {
-    if (!(kappa > 0))
+    this->EdgeFactors.resize(2 * ne);
+    for (size_t c = 0; c < ne; ++c)
     {
-      return;
+      const double alpha = edges[c].Compliance * invH2;
+      this->EdgeFactors[2 * c] = alpha;
+      this->EdgeFactors[2 * c + 1] = 1.0 / (edges[c].WSum + alpha);
     }
-    double denom = 0;
-    for (int k = 0; k < m; ++k)
-    {
-      denom += this->InvMass[ids[k]] * w[k] * w[k] * glm::dot(g[k], g[k]);
-    }
-    const double alpha = 1.0 / (kappa * h2);
-    if (!(denom + alpha > 0) || !std::isfinite(denom))
-    {
-      return;
-    }
-    const double dl = (-C - alpha * this->Lambda[c]) / (denom + alpha);
-    if (!std::isfinite(dl))
-    {
-      return;
-    }
-    this->Lambda[c] += dl;
-    for (int k = 0; k < m; ++k)
-    {
-      this->X[ids[k]] += (this->InvMass[ids[k]] * w[k] * dl) * g[k];
-    }
-  };
-  const double ones[4] = { 1, 1, 1, 1 };
-  for (int it = 0; it < std::max(1, this->Settings.Iterations); ++it)
+    this->EdgeStepH = h;
+  }
+  const double* const ef = this->EdgeFactors.data();
+  auto projectAnchors = [&]()
   {
-    size_t c = 0;
-    for (const Edge& e : this->Edges)
+    for (size_t c = 0; c < this->Anchors.size(); ++c)
     {
-      const dvec3 d = this->X[e.J] - this->X[e.I];
-      const double L = glm::length(d);
-      if (L > 0)
+      const Anchor& a = this->Anchors[c];
+      if (!(a.Stiffness > 0))
       {
-        const dvec3 u = d / L;
-        const std::int64_t ids[2] = { e.I, e.J };
-        const dvec3 g[2] = { -u, u };
-        project(c, ids, g, ones, 2, L - e.Rest, e.Spring);
+        continue;
       }
-      ++c;
-    }
-    for (const Tet& t : this->Tets)
-    {
-      auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
-      for (dvec3& g : vg.G)
-      {
-        g /= t.Rest;
-      }
-      project(c++, t.V, vg.G, ones, 4, (vg.Volume - t.Rest) / t.Rest, t.Kappa);
-    }
-    for (const Tri& t : this->Tris)
-    {
-      auto ag = TriArea(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]]);
-      for (dvec3& g : ag.G)
-      {
-        g /= t.Rest;
-      }
-      project(c++, t.V, ag.G, ones, 3, (ag.Area - t.Rest) / t.Rest, t.Kappa);
-    }
-    for (const Anchor& a : this->Anchors)
-    {
-      std::int64_t ids[4];
-      double w[4];
-      int m = 0;
       dvec3 p(0.0);
+      double ws = 0;
       for (int k = 0; k < 4; ++k)
       {
         if (a.Vertex[k] >= 0)
         {
-          ids[m] = a.Vertex[k];
-          w[m] = a.Weight[k];
-          p += a.Weight[k] * this->X[a.Vertex[k]];
-          ++m;
+          p += a.Weight[k] * x[a.Vertex[k]];
+          ws += w[a.Vertex[k]] * a.Weight[k] * a.Weight[k];
         }
       }
-      dvec3 g[4];
+      dvec3 g;
       double C = 0;
       if (a.Type == Anchor::ZeroLength)
       {
@@ -651,33 +833,118 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
         C = glm::length(d);
         if (!(C > 0))
         {
-          ++c;
           continue;
         }
-        for (int k = 0; k < m; ++k)
-        {
-          g[k] = d / C;
-        }
+        g = d / C;
       }
       else
       {
         C = glm::dot(a.Direction, p - a.Target);
         if (C >= 0)
         {
-          ++c;
           continue;
         }
-        for (int k = 0; k < m; ++k)
+        g = a.Direction;
+      }
+      const double alpha = invH2 / a.Stiffness;
+      const double dl = (-C - alpha * lambdaA[c]) / (ws + alpha);
+      if (!std::isfinite(dl))
+      {
+        continue;
+      }
+      lambdaA[c] += dl;
+      this->AnchorImpulse[c] += (dl / h) * g; // force dl g / h^2 over h
+      for (int k = 0; k < 4; ++k)
+      {
+        if (a.Vertex[k] >= 0)
         {
-          g[k] = a.Direction;
+          x[a.Vertex[k]] += (w[a.Vertex[k]] * a.Weight[k] * dl) * g;
         }
       }
-      project(c++, ids, g, w, m, C, a.Stiffness);
+    }
+  };
+  for (int it = 0; it < std::max(1, this->Settings.Iterations); ++it)
+  {
+    projectAnchors();
+    for (size_t c = 0; c < ne; ++c)
+    {
+      const HotEdge& e = edges[c];
+      const dvec3 d = x[e.J] - x[e.I];
+      const double L2 = glm::dot(d, d);
+      if (!(L2 > 0))
+      {
+        continue;
+      }
+      const double invL = 1.0 / std::sqrt(L2);
+      const double dl = (e.Rest - L2 * invL - ef[2 * c] * lambdaE[c]) * ef[2 * c + 1];
+      lambdaE[c] += dl;
+      const dvec3 corr = (dl * invL) * d;
+      x[e.I] -= w[e.I] * corr;
+      x[e.J] += w[e.J] * corr;
+    }
+    for (size_t c = 0; c < nt; ++c)
+    {
+      const HotTet& t = tets[c];
+      const dvec3 x0 = x[t.V[0]];
+      const dvec3 a = x[t.V[1]] - x0, b = x[t.V[2]] - x0, cc = x[t.V[3]] - x0;
+      const dvec3 g1 = glm::cross(b, cc), g2 = glm::cross(cc, a), g3 = glm::cross(a, b);
+      const dvec3 g0 = -(g1 + g2 + g3);
+      // C = (V - V0) / V0 with V = a.(b x c) / 6; gradient g_k / (6 V0).
+      const double C = glm::dot(a, g1) * t.InvRest6 - 1.0;
+      const double w0 = w[t.V[0]], w1 = w[t.V[1]], w2 = w[t.V[2]], w3 = w[t.V[3]];
+      const double denom = t.InvRest6 * t.InvRest6 *
+        (w0 * glm::dot(g0, g0) + w1 * glm::dot(g1, g1) + w2 * glm::dot(g2, g2) +
+          w3 * glm::dot(g3, g3));
+      const double alpha = t.Compliance * invH2;
+      const double dl = (-C - alpha * lambdaT[c]) / (denom + alpha);
+      if (!std::isfinite(dl))
+      {
+        continue;
+      }
+      lambdaT[c] += dl;
+      const double f = dl * t.InvRest6;
+      x[t.V[0]] += (w0 * f) * g0;
+      x[t.V[1]] += (w1 * f) * g1;
+      x[t.V[2]] += (w2 * f) * g2;
+      x[t.V[3]] += (w3 * f) * g3;
+    }
+    for (size_t c = 0; c < nf; ++c)
+    {
+      const HotTri& t = tris[c];
+      const dvec3 p0 = x[t.V[0]], p1 = x[t.V[1]], p2 = x[t.V[2]];
+      const dvec3 nrm = glm::cross(p1 - p0, p2 - p0);
+      const double len2 = glm::dot(nrm, nrm);
+      if (!(len2 > 0))
+      {
+        continue;
+      }
+      // C = (A - A0) / A0, A = |n| / 2; gradient (u x edge) / (2 A0).
+      const double len = std::sqrt(len2);
+      const dvec3 u = nrm * (1.0 / len);
+      const dvec3 g0 = glm::cross(u, p2 - p1), g1 = glm::cross(u, p0 - p2),
+                  g2 = glm::cross(u, p1 - p0);
+      const double s = 0.5 * t.InvRest;
+      const double C = len * s - 1.0;
+      const double w0 = w[t.V[0]], w1 = w[t.V[1]], w2 = w[t.V[2]];
+      const double denom =
+        s * s * (w0 * glm::dot(g0, g0) + w1 * glm::dot(g1, g1) + w2 * glm::dot(g2, g2));
+      const double alpha = t.Compliance * invH2;
+      const double dl = (-C - alpha * lambdaF[c]) / (denom + alpha);
+      if (!std::isfinite(dl))
+      {
+        continue;
+      }
+      lambdaF[c] += dl;
+      const double f = dl * s;
+      x[t.V[0]] += (w0 * f) * g0;
+      x[t.V[1]] += (w1 * f) * g1;
+      x[t.V[2]] += (w2 * f) * g2;
     }
   }
+  const double invH = 1.0 / h;
   for (size_t i = 0; i < n; ++i)
   {
-    this->V[i] = (this->X[i] - this->Xp[i]) / h;
+    this->V[i] = (x[i] - this->Xp[i]) * invH;
   }
   // Penalty damping along the contact normal (implicit, unconditionally stable).
   for (const Anchor& a : this->Anchors)
@@ -689,10 +956,10 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
     for (int k = 0; k < 4; ++k)
     {
       const std::int64_t i = a.Vertex[k];
-      if (i >= 0 && this->InvMass[i] > 0)
+      if (i >= 0 && w[i] > 0)
       {
         const double vn = glm::dot(this->V[i], a.Direction);
-        const double keep = 1.0 / (1.0 + h * a.Damping * a.Weight[k] * this->InvMass[i]);
+        const double keep = 1.0 / (1.0 + h * a.Damping * a.Weight[k] * w[i]);
         this->V[i] -= (1.0 - keep) * vn * a.Direction;
       }
     }
@@ -798,7 +1065,8 @@ void TetModel::StepImplicit(double h, const glm::dvec3* external)
     b[i] = this->InvMass[i] > 0 ? h * (this->F[i] - h * kv[i]) : dvec3(0.0);
   }
   // Diagonal (Jacobi) preconditioner: mass plus a scalar estimate of K's diagonal.
-  std::vector<double> diag(n, 0.0);
+  std::vector<double>& diag = this->Diag;
+  diag.assign(n, 0.0);
   for (const Edge& e : this->Edges)
   {
     diag[e.I] += e.Spring;
@@ -852,11 +1120,13 @@ void TetModel::StepImplicit(double h, const glm::dvec3* external)
       }
     }
   };
-  std::vector<glm::dvec3> dv(n, dvec3(0.0));
+  std::vector<glm::dvec3>& dv = this->Dv;
+  dv.assign(n, dvec3(0.0));
   std::vector<glm::dvec3>& r = b; // residual (x0 = 0)
   std::vector<glm::dvec3>& z = this->Z;
   std::vector<glm::dvec3>& p = this->P;
-  std::vector<glm::dvec3> q(n);
+  std::vector<glm::dvec3>& q = this->Q;
+  q.resize(n);
   z.resize(n);
   for (size_t i = 0; i < n; ++i)
   {

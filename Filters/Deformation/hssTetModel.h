@@ -100,9 +100,24 @@ public:
   const std::vector<Anchor>& GetAnchors() const { return this->Anchors; }
   /// Force (on the material point) of anchor i at the current state.
   glm::dvec3 AnchorForce(const Anchor& a) const;
+  /// Mean force each anchor applied to its material point during the last
+  /// Step(), as the integrator applied it (XPBD: the constraint impulse; the
+  /// others: the force they evaluated). Work on the model = force . motion.
+  glm::dvec3 AnchorAppliedForce(size_t i, double dt) const
+  {
+    return i < this->AnchorImpulse.size() && dt > 0 ? this->AnchorImpulse[i] / dt : glm::dvec3(0.0);
+  }
 
   /// Internal elastic forces f = -dE/dx (anchors excluded), NumberOfPoints entries.
   void ComputeElasticForces(std::vector<glm::dvec3>& f) const;
+  /// Elastic forces on the listed vertices only (out[i] for ids[i]), from the
+  /// elements incident to them: the same values ComputeElasticForces gives.
+  void ComputeElasticForcesAt(
+    const std::int64_t* ids, size_t count, std::vector<glm::dvec3>& out) const;
+  /// Kinetic energy of the listed vertices plus the elastic energy of every
+  /// element incident to them (each element once): how a change confined to
+  /// these vertices changes the total energy, at the cost of their neighbourhood.
+  double LocalEnergy(const std::int64_t* ids, size_t count) const;
   double PotentialEnergy() const; ///< elastic energy (J), anchors excluded
   double KineticEnergy() const;   ///< J
   /// Largest |x - rest| (m).
@@ -144,9 +159,11 @@ private:
   struct Edge
   {
     std::int64_t I, J;
-    double Rest;   ///< m
-    double Spring; ///< N/m (k D0 for material edges)
-    int Body;      ///< -1 for attachments
+    double Rest;           ///< m
+    double Spring;         ///< N/m (k D0 for material edges)
+    int Body;              ///< -1 for attachments
+    double Compliance = 0; ///< 1 / Spring
+    double WSum = 0;       ///< sum of the inverse masses (0: nothing to move)
   };
   struct Tet
   {
@@ -154,6 +171,8 @@ private:
     double Rest; ///< V0
     double Kappa;
     int Body;
+    double Compliance = 0, InvRest6 = 0; ///< 1 / Kappa, 1 / (6 V0)
+    bool Movable = false;                ///< any vertex free and Kappa > 0
   };
   struct Tri
   {
@@ -161,8 +180,31 @@ private:
     double Rest; ///< A0
     double Kappa;
     int Body;
+    double Compliance = 0, InvRest = 0; ///< 1 / Kappa, 1 / A0
+    bool Movable = false;
   };
 
+  struct HotEdge
+  {
+    std::int32_t I, J;
+    double Rest, Compliance, WSum;
+  };
+  struct HotTet
+  {
+    std::int32_t V[4];
+    double InvRest6, Compliance;
+  };
+  struct HotTri
+  {
+    std::int32_t V[3];
+    double InvRest, Compliance;
+  };
+  std::vector<HotEdge> HotEdges;
+  std::vector<HotTet> HotTets;
+  std::vector<HotTri> HotTris;
+  std::vector<glm::dvec3> AnchorImpulse; ///< per anchor, over the last Step()
+  std::vector<double> EdgeFactors;       ///< alpha, 1 / (WSum + alpha) per hot edge at EdgeStepH
+  double EdgeStepH = 0;
   void UpdateStiffness();
   void StepXPBD(double dt, const glm::dvec3* external);
   void StepImplicit(double dt, const glm::dvec3* external);
@@ -185,8 +227,16 @@ private:
   std::vector<double> PendingAttachK;
   std::int64_t Degenerate = 0;
   bool Finalized = false;
+  // Vertex -> incident elements (CSR): element e < |Edges| is an edge, then
+  // tets, then triangles. Built by Finalize().
+  std::vector<std::int64_t> IncidenceStart, Incidence;
+  double ElementEnergy(std::int64_t e) const;
+  void BuildIncidence();
   // scratch
-  std::vector<glm::dvec3> F, R, P, Ap, Z, Xp;
+  mutable std::vector<std::uint32_t> ElementStamp, VertexStamp;
+  mutable std::uint32_t Stamp = 0;
+  std::vector<glm::dvec3> F, R, P, Ap, Z, Xp, Q, Dv;
+  std::vector<double> Diag;
   std::vector<double> Lambda;
 };
 } // namespace hss::deform

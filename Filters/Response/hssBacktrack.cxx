@@ -94,10 +94,58 @@ void SurfaceQuery::CellRange(const dvec3& lo, const dvec3& hi, long r[6]) const
   }
 }
 
-template<typename F>
-void SurfaceQuery::ForCells(
-  const std::vector<std::pair<std::uint64_t, std::int64_t>>& list, const long r[6], F&& f) const
+namespace
 {
+std::uint64_t Mix(std::uint64_t k)
+{
+  k ^= k >> 33;
+  k *= 0xff51afd7ed558ccdULL;
+  k ^= k >> 33;
+  return k;
+}
+} // namespace
+
+void SurfaceQuery::CellHash::Link()
+{
+  const size_t n = this->Keys.size();
+  size_t size = 16;
+  while (size < 2 * n)
+  {
+    size *= 2;
+  }
+  if (this->Head.size() < size)
+  {
+    this->Head.assign(size, -1);
+    this->HeadStamp.assign(size, 0);
+    this->Stamp = 0;
+  }
+  this->Mask = size - 1;
+  if (++this->Stamp == 0)
+  {
+    std::fill(this->HeadStamp.begin(), this->HeadStamp.end(), 0);
+    this->Stamp = 1;
+  }
+  this->Next.resize(n);
+  for (size_t e = 0; e < n; ++e)
+  {
+    const std::uint64_t b = Mix(this->Keys[e]) & this->Mask;
+    this->Next[e] = this->HeadStamp[b] == this->Stamp ? this->Head[b] : -1;
+    this->Head[b] = static_cast<std::int64_t>(e);
+    this->HeadStamp[b] = this->Stamp;
+  }
+}
+
+template<typename F>
+void SurfaceQuery::ForCells(const CellHash& hash, const long r[6], F&& f) const
+{
+  for (std::int64_t id : hash.Big)
+  {
+    f(id);
+  }
+  if (hash.Keys.empty())
+  {
+    return;
+  }
   for (long k = r[2]; k <= r[5]; ++k)
   {
     for (long j = r[1]; j <= r[4]; ++j)
@@ -105,11 +153,17 @@ void SurfaceQuery::ForCells(
       for (long i = r[0]; i <= r[3]; ++i)
       {
         const std::uint64_t key = this->Key(i, j, k);
-        auto it = std::lower_bound(list.begin(), list.end(),
-          std::pair<std::uint64_t, std::int64_t>(key, std::numeric_limits<std::int64_t>::min()));
-        for (; it != list.end() && it->first == key; ++it)
+        const std::uint64_t b = Mix(key) & hash.Mask;
+        if (hash.HeadStamp[b] != hash.Stamp)
         {
-          f(it->second);
+          continue;
+        }
+        for (std::int64_t e = hash.Head[b]; e >= 0; e = hash.Next[e])
+        {
+          if (hash.Keys[e] == key)
+          {
+            f(hash.Ids[e]);
+          }
         }
       }
     }
@@ -124,8 +178,8 @@ void SurfaceQuery::Build(const glm::dvec3* points, const std::int64_t* tets,
   this->Tets = tets;
   this->Surface = &surface;
   this->Cell = cellSize > 0 && std::isfinite(cellSize) ? cellSize : 1.0;
-  this->TetCells.clear();
-  this->TriCells.clear();
+  this->TetCells.Clear();
+  this->TriCells.Clear();
   this->KeptTris.clear();
   this->Origin = lo ? *lo : dvec3(0.0);
   auto overlaps = [&](const dvec3& a, const dvec3& b)
@@ -134,20 +188,26 @@ void SurfaceQuery::Build(const glm::dvec3* points, const std::int64_t* tets,
       (a.x <= hi->x && b.x >= lo->x && a.y <= hi->y && b.y >= lo->y && a.z <= hi->z &&
         b.z >= lo->z);
   };
-  auto insert = [&](std::vector<std::pair<std::uint64_t, std::int64_t>>& list, const dvec3& a,
-                  const dvec3& b, std::int64_t id)
+  auto insert = [&](CellHash& list, const dvec3& a, const dvec3& b, std::int64_t id)
   {
     long r[6];
     this->CellRange(a, b, r);
-    // Elements larger than 64 cells per axis (degenerate input) are clamped.
-    for (int c = 0; c < 3; ++c)
+    // Elements over more than 64 cells (huge or degenerate input) go to a
+    // list every query visits: bounded cost, still exact.
+    const double cells =
+      double(r[3] - r[0] + 1) * double(r[4] - r[1] + 1) * double(r[5] - r[2] + 1);
+    if (!(cells <= 64))
     {
-      r[c + 3] = std::min(r[c + 3], r[c] + 64);
+      list.Big.push_back(id);
+      return;
     }
     for (long k = r[2]; k <= r[5]; ++k)
       for (long j = r[1]; j <= r[4]; ++j)
         for (long i = r[0]; i <= r[3]; ++i)
-          list.emplace_back(this->Key(i, j, k), id);
+        {
+          list.Keys.push_back(this->Key(i, j, k));
+          list.Ids.push_back(id);
+        }
   };
   for (std::int64_t t = 0; t < numberOfTets; ++t)
   {
@@ -176,8 +236,8 @@ void SurfaceQuery::Build(const glm::dvec3* points, const std::int64_t* tets,
       this->KeptTris.push_back(s);
     }
   }
-  std::sort(this->TetCells.begin(), this->TetCells.end());
-  std::sort(this->TriCells.begin(), this->TriCells.end());
+  this->TetCells.Link();
+  this->TriCells.Link();
   this->Seen.assign(surface.size(), -1);
 }
 

@@ -15,8 +15,9 @@
 
 namespace hss::response
 {
-/// Uniform grid over an object's tets and surface triangles (sorted cell
-/// lists: no allocation once the vectors have grown).
+/// Uniform grid over an object's tets and surface triangles, hashed into
+/// chained buckets with time stamps (built in linear time, never cleared, no
+/// allocation once the vectors have grown).
 class SurfaceQuery
 {
 public:
@@ -44,16 +45,32 @@ public:
 private:
   std::uint64_t Key(long i, long j, long k) const;
   void CellRange(const glm::dvec3& lo, const glm::dvec3& hi, long r[6]) const;
+  /// (cell key, element) entries chained per bucket of a power-of-two table.
+  struct CellHash
+  {
+    std::vector<std::uint64_t> Keys;
+    std::vector<std::int64_t> Ids, Next, Head;
+    std::vector<std::int64_t> Big; ///< elements over too many cells: always visited
+    std::vector<std::uint32_t> HeadStamp;
+    std::uint32_t Stamp = 0;
+    std::uint64_t Mask = 0;
+    void Clear()
+    {
+      this->Keys.clear();
+      this->Ids.clear();
+      this->Big.clear();
+    }
+    void Link();
+  };
   template<typename F>
-  void ForCells(
-    const std::vector<std::pair<std::uint64_t, std::int64_t>>& list, const long r[6], F&& f) const;
+  void ForCells(const CellHash& hash, const long r[6], F&& f) const;
 
   const glm::dvec3* Points = nullptr;
   const std::int64_t* Tets = nullptr;
   const std::vector<std::array<std::int64_t, 3>>* Surface = nullptr;
   double Cell = 1;
   glm::dvec3 Origin{ 0.0 };
-  std::vector<std::pair<std::uint64_t, std::int64_t>> TetCells, TriCells;
+  CellHash TetCells, TriCells;
   std::vector<std::int64_t> KeptTris;
   mutable std::vector<std::int64_t> Seen;
   mutable std::int64_t Stamp = 0;

@@ -20,6 +20,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <time.h>
 
 namespace hss::response
 {
@@ -31,6 +32,15 @@ using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point a, Clock::time_point b)
 {
   return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+/// CPU time of the calling thread (ms): what a step costs on one core,
+/// whatever else the machine runs.
+double ThreadCpuMs()
+{
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
 std::string Lower(std::string s)
@@ -519,6 +529,15 @@ bool Simulation::Initialize(std::string* error)
       static_cast<std::int64_t>(o.Tets.size() / 4), m, o.Fixed.empty() ? nullptr : o.Fixed.data());
   }
   this->OrganEdge = AverageEdge(this->Organs[0].Points, this->Organs[0].Tets);
+  {
+    dvec3 lo(1e300), hi(-1e300);
+    for (const dvec3& x : this->Model.Positions())
+    {
+      lo = glm::min(lo, x);
+      hi = glm::max(hi, x);
+    }
+    this->SceneSize = this->Model.GetNumberOfPoints() ? glm::length(hi - lo) : 0.0;
+  }
   int attachBody = -1;
   for (const Organ& o : this->Organs)
     if (o.Name == this->S.AttachTo)
@@ -589,6 +608,11 @@ bool Simulation::Initialize(std::string* error)
     this->ToolSurface = toolModel.BodySurface(0);
   }
   this->ToolEdge = AverageEdge(this->ToolPointsIn, this->ToolTets);
+  double toolRadius = 0;
+  for (const dvec3& p : this->ToolLocal)
+    toolRadius = std::max(toolRadius, glm::length(p));
+  this->NearMargin = std::max(4 * this->OrganEdge, toolRadius);
+  this->NearValid = false;
   this->ToolQuery.reset(new SurfaceQuery);
   this->ToolQuery->Build(this->ToolLocal.data(), this->ToolTets.data(),
     static_cast<std::int64_t>(this->ToolTets.size() / 4), this->ToolSurface, this->ToolEdge);
@@ -609,6 +633,13 @@ bool Simulation::Initialize(std::string* error)
     this->ToolWorld[i] = this->ToolLocal[i] + this->ToolPos;
   this->ToolPrevWorld = this->ToolWorld;
   this->ToolFree = this->ToolWorld;
+  this->OrganHit.assign(this->Model.GetNumberOfPoints(), 0);
+  this->ToolHit.assign(nt, 0);
+  this->ToolSurfaceMask = hss::collision::SurfaceVertexMask(
+    this->ToolTets.data(), static_cast<std::int64_t>(this->ToolTets.size() / 4), nt);
+  for (Organ& o : this->Organs)
+    o.SurfaceMask = hss::collision::SurfaceVertexMask(o.Tets.data(),
+      static_cast<std::int64_t>(o.Tets.size() / 4), static_cast<std::int64_t>(o.Points.size() / 3));
   this->OrganFree.resize(this->Model.GetNumberOfPoints());
   for (size_t i = 0; i < this->OrganFree.size(); ++i)
     this->OrganFree[i] = this->Model.Positions()[i] - this->ToolPos;
@@ -640,57 +671,77 @@ void Simulation::Preprocess()
   this->Contacts.clear();
   const int no = static_cast<int>(this->Organs.size());
   const auto& X = this->Model.Positions();
-  // Region of interest: the tool's swept box, grown by two organ cells.
+  const auto& invm = this->Model.InverseMasses();
+  const std::int64_t nv = this->Model.GetNumberOfPoints();
+  const std::int64_t nu = static_cast<std::int64_t>(this->ToolWorld.size());
+  // Region of interest: the tool's swept box and the last collision-free
+  // positions of its vertices (where their backtracking starts), grown by
+  // two organ cells.
   dvec3 lo(1e300), hi(-1e300);
-  for (size_t i = 0; i < this->ToolWorld.size(); ++i)
+  for (std::int64_t i = 0; i < nu; ++i)
   {
     lo = glm::min(lo, glm::min(this->ToolWorld[i], this->ToolPrevWorld[i]));
     hi = glm::max(hi, glm::max(this->ToolWorld[i], this->ToolPrevWorld[i]));
+    lo = glm::min(lo, this->ToolFree[i]);
+    hi = glm::max(hi, this->ToolFree[i]);
   }
   const dvec3 grow(2 * this->OrganEdge);
   lo -= grow;
   hi += grow;
-  for (Organ& o : this->Organs)
-    o.Query->Build(X.data(), o.GlobalTets.data(),
-      static_cast<std::int64_t>(o.GlobalTets.size() / 4), this->Model.BodySurface(o.Body),
-      this->OrganEdge, &lo, &hi);
+  this->UpdateNearRegion(lo, hi);
 
-  std::vector<hss::collision::Object> objects(no + 1);
+  // Detection: tool vs organs. Every object moved (the organs deform, the
+  // tool is driven), so each gets this step's version; the detector then
+  // hashes only the tets the other objects can reach.
+  ++this->Version;
+  this->Objects.resize(no + 1);
   for (int i = 0; i < no; ++i)
   {
     const Organ& o = this->Organs[i];
-    objects[i].Points = &X[this->Model.BodyOffset(o.Body)].x;
-    objects[i].NumberOfPoints = this->Model.BodyNumberOfPoints(o.Body);
-    objects[i].Tets = o.Tets.data();
-    objects[i].NumberOfTets = static_cast<std::int64_t>(o.Tets.size() / 4);
-    objects[i].Version = 0;
+    hss::collision::Object& ob = this->Objects[i];
+    ob.Points = &X[this->Model.BodyOffset(o.Body)].x;
+    ob.NumberOfPoints = this->Model.BodyNumberOfPoints(o.Body);
+    ob.Tets = o.NearTets.data();
+    ob.NumberOfTets = static_cast<std::int64_t>(o.NearTets.size() / 4);
+    ob.Version = this->Version;
+    ob.QueryMask = o.NearMask.data();
   }
-  objects[no].Points = &this->ToolWorld[0].x;
-  objects[no].NumberOfPoints = static_cast<std::int64_t>(this->ToolWorld.size());
-  objects[no].Tets = this->ToolTets.data();
-  objects[no].NumberOfTets = static_cast<std::int64_t>(this->ToolTets.size() / 4);
-  objects[no].Version = 0;
-  std::vector<hss::collision::Contact> found;
+  hss::collision::Object& tool = this->Objects[no];
+  tool.Points = &this->ToolWorld[0].x;
+  tool.NumberOfPoints = nu;
+  tool.Tets = this->ToolTets.data();
+  tool.NumberOfTets = static_cast<std::int64_t>(this->ToolTets.size() / 4);
+  tool.Version = this->ToolPos == this->ToolPrev ? this->ToolVersion : ++this->ToolVersion;
+  tool.QueryMask = this->ToolSurfaceMask.data();
   auto t0 = Clock::now();
-  const auto status = this->Detector->Detect(objects, found);
+  const auto status = this->Detector->Detect(this->Objects, this->Found);
   auto t1 = Clock::now();
   this->Stats.DetectMs = Ms(t0, t1);
   if (!status.Ok)
   {
     this->Error = "collision detection: " + status.Message;
-    found.clear();
+    this->Found.clear();
   }
-  std::set<std::int64_t> organHit, toolHit;
-  for (const auto& c : found)
+  // Hit flags (reset below through the lists): contacts come sorted by
+  // object and vertex, so the lists are sorted and unique.
+  this->OrganHitList.clear();
+  this->ToolHitList.clear();
+  for (const auto& c : this->Found)
   {
     if (c.VertexObject < no && c.TetObject == no)
     {
       const std::int64_t v = this->Model.BodyOffset(this->Organs[c.VertexObject].Body) + c.VertexId;
-      if (this->Model.InverseMasses()[v] > 0)
-        organHit.insert(v);
+      if (invm[v] > 0 && !this->OrganHit[v])
+      {
+        this->OrganHit[v] = 1;
+        this->OrganHitList.push_back(v);
+      }
     }
-    else if (c.VertexObject == no && c.TetObject < no)
-      toolHit.insert(c.VertexId);
+    else if (c.VertexObject == no && c.TetObject < no && !this->ToolHit[c.VertexId])
+    {
+      this->ToolHit[c.VertexId] = 1;
+      this->ToolHitList.push_back(c.VertexId);
+    }
   }
   auto organContact = [&](std::int64_t v, bool requireHit)
   {
@@ -723,36 +774,42 @@ void Simulation::Preprocess()
     this->Contacts.push_back(c);
     return true;
   };
-  for (std::int64_t v : organHit)
+  for (std::int64_t v : this->OrganHitList)
     organContact(v, false);
-  // Tunnelling of organ vertices through the tool (relative motion, tool frame).
+  // Tunnelling of organ vertices through the tool (relative motion, tool
+  // frame): only a vertex that moved by more than half a tool edge relative
+  // to the tool, along a segment that meets the tool's swept box.
   if (this->S.Preprocessing)
   {
-    for (std::int64_t v = 0; v < this->Model.GetNumberOfPoints(); ++v)
+    const double reach2 = 0.25 * this->ToolEdge * this->ToolEdge;
+    for (std::int64_t v = 0; v < nv; ++v)
     {
-      if (organHit.count(v) || this->Model.InverseMasses()[v] == 0)
+      if (this->OrganHit[v] || invm[v] == 0)
+        continue;
+      const dvec3 rel = X[v] - this->ToolPos;
+      const dvec3 m = this->OrganFree[v] - rel;
+      if (glm::dot(m, m) <= reach2)
         continue;
       const dvec3 a = this->OrganFree[v] + this->ToolPos, b = X[v];
       const dvec3 sl = glm::min(a, b), sh = glm::max(a, b);
       if (sl.x > hi.x || sh.x < lo.x || sl.y > hi.y || sh.y < lo.y || sl.z > hi.z || sh.z < lo.z)
         continue;
-      if (glm::length(this->OrganFree[v] - (X[v] - this->ToolPos)) > 0.5 * this->ToolEdge)
-        organContact(v, true);
+      organContact(v, true);
     }
   }
   auto toolContact = [&](std::int64_t u, bool tunnelOnly)
   {
-    for (const Organ& o : this->Organs)
+    for (int i = 0; i < no; ++i)
     {
+      const SurfaceQuery& q = *this->Organs[i].Query;
       BacktrackResult r;
       if (this->S.Preprocessing)
-        r = Backtrack(*o.Query, this->ToolFree[u], this->ToolWorld[u], this->S.Backtrack);
-      else if (o.Query->Inside(this->ToolWorld[u]) &&
-        o.Query->Nearest(this->ToolWorld[u], r.Face, r.Bary))
+        r = Backtrack(q, this->ToolFree[u], this->ToolWorld[u], this->S.Backtrack);
+      else if (q.Inside(this->ToolWorld[u]) && q.Nearest(this->ToolWorld[u], r.Face, r.Bary))
       {
         r.Hit = true;
-        r.Normal = o.Query->Normal(r.Face);
-        r.Point = o.Query->SurfacePoint(r.Face, r.Bary);
+        r.Normal = q.Normal(r.Face);
+        r.Point = q.SurfacePoint(r.Face, r.Bary);
         r.Depth = glm::length(this->ToolWorld[u] - r.Point);
       }
       if (!r.Hit || r.Face < 0 || (tunnelOnly && !r.Tunnelled))
@@ -760,13 +817,13 @@ void Simulation::Preprocess()
       ContactPoint c;
       c.Kind = 1;
       c.Vertex = u;
-      const auto& tri = o.Query->Triangle(r.Face);
+      const auto& tri = q.Triangle(r.Face);
       bool movable = false;
       for (int k = 0; k < 3; ++k)
       {
         c.Ids[k] = tri[k];
         c.W[k] = r.Bary[k];
-        movable = movable || this->Model.InverseMasses()[tri[k]] > 0;
+        movable = movable || invm[tri[k]] > 0;
       }
       if (!movable)
         continue;
@@ -781,28 +838,52 @@ void Simulation::Preprocess()
     }
     return false;
   };
-  for (std::int64_t u : toolHit)
-    toolContact(u, false);
+  // Tool vertices inside an organ, then those that moved by more than half
+  // an organ edge (they may have tunnelled through a thin part).
+  this->ToolCandidates.clear();
+  for (std::int64_t u : this->ToolHitList)
+    this->ToolCandidates.emplace_back(u, false);
   if (this->S.Preprocessing)
-    for (std::int64_t u = 0; u < static_cast<std::int64_t>(this->ToolWorld.size()); ++u)
-      if (!toolHit.count(u) &&
-        glm::length(this->ToolWorld[u] - this->ToolFree[u]) > 0.5 * this->OrganEdge)
-        toolContact(u, true);
-  // Last collision-free positions.
-  for (std::int64_t v = 0; v < this->Model.GetNumberOfPoints(); ++v)
-    if (!organHit.count(v))
+  {
+    const double reach2 = 0.25 * this->OrganEdge * this->OrganEdge;
+    for (std::int64_t u = 0; u < nu; ++u)
+    {
+      const dvec3 m = this->ToolWorld[u] - this->ToolFree[u];
+      if (!this->ToolHit[u] && glm::dot(m, m) > reach2)
+        this->ToolCandidates.emplace_back(u, true);
+    }
+  }
+  if (!this->ToolCandidates.empty())
+  {
+    // The organs' surface queries, only in a step that needs them, over the
+    // near-tool elements that meet the candidates' motion segments.
+    dvec3 qlo(1e300), qhi(-1e300);
+    for (const auto& cu : this->ToolCandidates)
+    {
+      qlo = glm::min(qlo, glm::min(this->ToolWorld[cu.first], this->ToolFree[cu.first]));
+      qhi = glm::max(qhi, glm::max(this->ToolWorld[cu.first], this->ToolFree[cu.first]));
+    }
+    qlo -= dvec3(this->OrganEdge);
+    qhi += dvec3(this->OrganEdge);
+    for (Organ& o : this->Organs)
+      o.Query->Build(X.data(), o.NearGlobalTets.data(),
+        static_cast<std::int64_t>(o.NearGlobalTets.size() / 4), o.NearSurface, this->OrganEdge,
+        &qlo, &qhi);
+    for (const auto& cu : this->ToolCandidates)
+      toolContact(cu.first, cu.second);
+  }
+  // Last collision-free positions: every vertex the detector did not find
+  // inside (a tunnelled vertex is outside again: its contact lasts one step).
+  for (std::int64_t v = 0; v < nv; ++v)
+    if (!this->OrganHit[v])
       this->OrganFree[v] = X[v] - this->ToolPos;
-  for (const ContactPoint& c : this->Contacts)
-    if (c.Kind == 0)
-      organHit.insert(c.Vertex);
-    else
-      toolHit.insert(c.Vertex);
-  for (std::int64_t v = 0; v < this->Model.GetNumberOfPoints(); ++v)
-    if (!organHit.count(v))
-      this->OrganFree[v] = X[v] - this->ToolPos;
-  for (std::int64_t u = 0; u < static_cast<std::int64_t>(this->ToolWorld.size()); ++u)
-    if (!toolHit.count(u))
+  for (std::int64_t u = 0; u < nu; ++u)
+    if (!this->ToolHit[u])
       this->ToolFree[u] = this->ToolWorld[u];
+  for (std::int64_t v : this->OrganHitList)
+    this->OrganHit[v] = 0;
+  for (std::int64_t u : this->ToolHitList)
+    this->ToolHit[u] = 0;
   double depth = 0;
   int tunnelled = 0;
   for (const ContactPoint& c : this->Contacts)
@@ -814,6 +895,73 @@ void Simulation::Preprocess()
   this->Stats.Tunnelled = tunnelled;
   this->Stats.Contacts = static_cast<int>(this->Contacts.size());
   this->Stats.PreprocessMs = Ms(t1, Clock::now());
+}
+
+void Simulation::UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi)
+{
+  const auto& X = this->Model.Positions();
+  const std::int64_t nv = this->Model.GetNumberOfPoints();
+  this->Stats.NearRegionRebuilt = false;
+  if (this->NearValid)
+  {
+    double moved2 = 0;
+    for (std::int64_t v = 0; v < nv; ++v)
+    {
+      const dvec3 d = X[v] - this->NearX[v];
+      moved2 = std::max(moved2, glm::dot(d, d));
+    }
+    // An element outside the region at the last rebuild has moved by at
+    // most `moved`: it cannot reach [lo, hi] while this holds.
+    const dvec3 m(std::sqrt(moved2));
+    const dvec3 a = lo - m, b = hi + m;
+    if (a.x >= this->NearLo.x && a.y >= this->NearLo.y && a.z >= this->NearLo.z &&
+      b.x <= this->NearHi.x && b.y <= this->NearHi.y && b.z <= this->NearHi.z)
+      return;
+  }
+  this->Stats.NearRegionRebuilt = true;
+  const dvec3 margin(this->NearMargin);
+  this->NearLo = lo - margin;
+  this->NearHi = hi + margin;
+  this->NearX = X;
+  this->NearValid = true;
+  const dvec3 L = this->NearLo, H = this->NearHi;
+  auto inside = [&](const dvec3& p)
+  { return p.x >= L.x && p.x <= H.x && p.y >= L.y && p.y <= H.y && p.z >= L.z && p.z <= H.z; };
+  auto meets = [&](const dvec3& a, const dvec3& b)
+  { return a.x <= H.x && b.x >= L.x && a.y <= H.y && b.y >= L.y && a.z <= H.z && b.z >= L.z; };
+  for (Organ& o : this->Organs)
+  {
+    const std::int64_t off = this->Model.BodyOffset(o.Body);
+    const std::int64_t n = this->Model.BodyNumberOfPoints(o.Body);
+    o.NearTets.clear();
+    o.NearGlobalTets.clear();
+    for (size_t t = 0; t + 3 < o.Tets.size(); t += 4)
+    {
+      dvec3 a = X[off + o.Tets[t]], b = a;
+      for (int k = 1; k < 4; ++k)
+      {
+        a = glm::min(a, X[off + o.Tets[t + k]]);
+        b = glm::max(b, X[off + o.Tets[t + k]]);
+      }
+      if (meets(a, b))
+        for (int k = 0; k < 4; ++k)
+        {
+          o.NearTets.push_back(o.Tets[t + k]);
+          o.NearGlobalTets.push_back(off + o.Tets[t + k]);
+        }
+    }
+    o.NearSurface.clear();
+    for (const auto& tri : this->Model.BodySurface(o.Body))
+    {
+      const dvec3 a = glm::min(X[tri[0]], glm::min(X[tri[1]], X[tri[2]]));
+      const dvec3 b = glm::max(X[tri[0]], glm::max(X[tri[1]], X[tri[2]]));
+      if (meets(a, b))
+        o.NearSurface.push_back(tri);
+    }
+    o.NearMask.assign(n, 0);
+    for (std::int64_t v = 0; v < n; ++v)
+      o.NearMask[v] = o.SurfaceMask[v] && inside(X[off + v]);
+  }
 }
 
 glm::dvec3 Simulation::SpringToolEnd(const Spring& s) const
@@ -889,8 +1037,10 @@ void Simulation::SolveContacts(double dt)
   auto& X = this->Model.Positions();
   auto& V = this->Model.Velocities();
   const auto& invm = this->Model.InverseMasses();
-  std::vector<double> lambda(this->Contacts.size(), 0.0);
-  std::vector<dvec3> moved(X.size(), dvec3(0.0));
+  std::vector<double>& lambda = this->Lambda;
+  lambda.assign(this->Contacts.size(), 0.0);
+  std::vector<dvec3>& moved = this->Moved; // zero outside the contact vertices
+  moved.resize(X.size(), dvec3(0.0));
   int it = 0;
   for (; it < this->S.ContactIterations; ++it)
   {
@@ -921,8 +1071,11 @@ void Simulation::SolveContacts(double dt)
       break;
   }
   this->Stats.ContactIterations = it;
-  for (size_t i = 0; i < X.size(); ++i)
+  for (std::int64_t i : this->ContactIds)
+  {
     V[i] += moved[i] / dt;
+    moved[i] = dvec3(0.0);
+  }
 }
 
 bool Simulation::Step(double dt)
@@ -932,7 +1085,16 @@ bool Simulation::Step(double dt)
     this->Error = !this->Initialized ? "Step() before Initialize()" : "dt must be finite and > 0";
     return false;
   }
+  if (!this->StateFinite)
+  {
+    // A model that blew up (the explicit integrator beyond its limit) is not
+    // advanced further: every query on non-finite points would be wasted.
+    this->Error = "the model diverged earlier (not advanced further): Reset() it";
+    this->Stats = StepStatistics();
+    return false;
+  }
   const auto t0 = Clock::now();
+  const double cpu0 = ThreadCpuMs();
   this->Time += dt;
   this->ToolPrev = this->ToolPos;
   this->ToolPrevWorld = this->ToolWorld;
@@ -952,8 +1114,18 @@ bool Simulation::Step(double dt)
     this->UpdateSprings();
   else
     this->Springs.clear();
+  // The model vertices the contacts act on (sorted, unique).
+  this->ContactIds.clear();
+  for (const ContactPoint& c : this->Contacts)
+    for (int k = 0; k < 4; ++k)
+      if (c.Ids[k] >= 0 && c.W[k] != 0)
+        this->ContactIds.push_back(c.Ids[k]);
+  std::sort(this->ContactIds.begin(), this->ContactIds.end());
+  this->ContactIds.erase(
+    std::unique(this->ContactIds.begin(), this->ContactIds.end()), this->ContactIds.end());
   // Deformation response as anchors of the model (penalty, spring) or a solve (contact).
-  std::vector<hss::deform::Anchor> anchors;
+  std::vector<hss::deform::Anchor>& anchors = this->StepAnchors;
+  anchors.clear();
   if (this->S.Deformation == DeformationResponse::Penalty)
   {
     for (const ContactPoint& c : this->Contacts)
@@ -986,30 +1158,39 @@ bool Simulation::Step(double dt)
   // Work done on the organs by the tool (for the energy bound): anchors'
   // force times the motion of their material points, and the energy the
   // contact projection adds.
-  std::vector<dvec3> before(anchors.size(), dvec3(0.0));
-  for (size_t i = 0; i < anchors.size(); ++i)
-    for (int k = 0; k < 4; ++k)
-      if (anchors[i].Vertex[k] >= 0)
-        before[i] += anchors[i].Weight[k] * this->Model.Positions()[anchors[i].Vertex[k]];
-  std::vector<dvec3> fBefore(anchors.size());
-  for (size_t i = 0; i < anchors.size(); ++i)
-    fBefore[i] = this->Model.AnchorForce(anchors[i]);
-  this->Model.Step(dt);
-  for (size_t i = 0; i < anchors.size(); ++i)
+  auto anchorPoint = [&](const hss::deform::Anchor& a)
   {
     dvec3 p(0.0);
     for (int k = 0; k < 4; ++k)
-      if (anchors[i].Vertex[k] >= 0)
-        p += anchors[i].Weight[k] * this->Model.Positions()[anchors[i].Vertex[k]];
+      if (a.Vertex[k] >= 0)
+        p += a.Weight[k] * this->Model.Positions()[a.Vertex[k]];
+    return p;
+  };
+  this->AnchorBefore.resize(anchors.size());
+  this->AnchorForceBefore.resize(anchors.size());
+  for (size_t i = 0; i < anchors.size(); ++i)
+  {
+    this->AnchorBefore[i] = anchorPoint(anchors[i]);
+    this->AnchorForceBefore[i] = this->Model.AnchorForce(anchors[i]);
+  }
+  this->Model.Step(dt);
+  for (size_t i = 0; i < anchors.size(); ++i)
+  {
+    const dvec3 motion = anchorPoint(anchors[i]) - this->AnchorBefore[i];
     const dvec3 fa = this->Model.AnchorForce(anchors[i]);
+    const dvec3 applied = this->Model.AnchorAppliedForce(i, dt);
     this->Work += std::max(
-      std::fabs(glm::dot(fa, p - before[i])), std::fabs(glm::dot(fBefore[i], p - before[i])));
+      { std::fabs(glm::dot(fa, motion)), std::fabs(glm::dot(this->AnchorForceBefore[i], motion)),
+        std::fabs(glm::dot(applied, motion)) });
   }
   if (this->S.Deformation == DeformationResponse::Contact && !this->Contacts.empty())
   {
-    const double e0 = this->GetEnergy();
+    // Only the contact vertices move: the energy change is that of their
+    // neighbourhood.
+    const double e0 = this->Model.LocalEnergy(this->ContactIds.data(), this->ContactIds.size());
     this->SolveContacts(dt);
-    this->Work += std::max(0.0, this->GetEnergy() - e0);
+    this->Work +=
+      std::max(0.0, this->Model.LocalEnergy(this->ContactIds.data(), this->ContactIds.size()) - e0);
   }
   else
     this->Stats.ContactIterations = 0;
@@ -1032,17 +1213,13 @@ bool Simulation::Step(double dt)
       break;
     case FeedbackResponse::Deformable:
     {
-      this->Model.ComputeElasticForces(this->Elastic);
-      std::set<std::int64_t> area;
+      // The internal elastic forces of the mass points in the contact area.
+      this->Model.ComputeElasticForcesAt(
+        this->ContactIds.data(), this->ContactIds.size(), this->Elastic);
+      for (const dvec3& e : this->Elastic)
+        f += e;
       for (const ContactPoint& c : this->Contacts)
-      {
-        for (int k = 0; k < 4; ++k)
-          if (c.Ids[k] >= 0 && c.W[k] > 0)
-            area.insert(c.Ids[k]);
         normal -= c.Direction;
-      }
-      for (std::int64_t v : area)
-        f += this->Elastic[v];
       stiffness = this->Contacts.empty() ? 0 : this->S.PenaltyStiffness;
       break;
     }
@@ -1084,11 +1261,32 @@ bool Simulation::Step(double dt)
   this->Stats.DeformMs = Ms(t1, t2);
   this->Stats.FeedbackMs = Ms(t2, t3);
   this->Stats.TotalMs = Ms(t0, t3);
-  return this->Model.IsFinite();
+  // Finite, and no vertex beyond 100 scene sizes from its rest position
+  // (only the explicit integrator gets there: it diverged).
+  {
+    const auto& X = this->Model.Positions();
+    const auto& X0 = this->Model.RestPositions();
+    const auto& V = this->Model.Velocities();
+    const double limit2 = 1e4 * this->SceneSize * this->SceneSize;
+    bool ok = true;
+    for (size_t i = 0; i < X.size() && ok; ++i)
+    {
+      const dvec3 d = X[i] - X0[i];
+      const double d2 = glm::dot(d, d);
+      ok = d2 <= limit2 && std::isfinite(V[i].x + V[i].y + V[i].z);
+    }
+    if (!ok)
+      this->Error = "the model diverged (a vertex is not finite or beyond 100 scene sizes)";
+    this->StateFinite = ok;
+  }
+  this->Stats.CpuMs = ThreadCpuMs() - cpu0;
+  return this->StateFinite;
 }
 
 void Simulation::Reset()
 {
+  this->StateFinite = true;
+  this->NearValid = false;
   this->Model.ResetToRest();
   this->Model.SetAnchors({});
   this->Time = 0;

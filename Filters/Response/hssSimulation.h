@@ -16,6 +16,7 @@
 #include "hssFiltersResponseModule.h" // export macro
 
 #include "hssBacktrack.h"
+#include "hssCollisionKernel.h"
 #include "hssForceMap.h"
 #include "hssTetModel.h"
 
@@ -27,11 +28,6 @@
 #include <memory>
 #include <string>
 #include <vector>
-
-namespace hss::collision
-{
-class Detector;
-}
 
 namespace hss::response
 {
@@ -113,9 +109,11 @@ struct LocalContactModel
 struct StepStatistics
 {
   double DetectMs = 0, PreprocessMs = 0, DeformMs = 0, FeedbackMs = 0, TotalMs = 0;
+  double CpuMs = 0; ///< CPU time of the calling thread in the whole step (one core)
   int Contacts = 0, Tunnelled = 0, Springs = 0, ContactIterations = 0;
-  double PenetrationBefore = 0; ///< largest depth found by preprocessing (m)
-  double PenetrationAfter = 0;  ///< largest violation of the contact set after the response (m)
+  bool NearRegionRebuilt = false; ///< the near-tool element lists were rebuilt this step
+  double PenetrationBefore = 0;   ///< largest depth found by preprocessing (m)
+  double PenetrationAfter = 0;    ///< largest violation of the contact set after the response (m)
 };
 
 class HSSFILTERSRESPONSE_EXPORT Simulation
@@ -185,6 +183,12 @@ private:
     std::vector<std::int64_t> GlobalTets;
     int Body = -1;
     std::unique_ptr<SurfaceQuery> Query;
+    std::vector<std::uint8_t> SurfaceMask; ///< surface vertices (local ids)
+    // The part near the tool (see Simulation::UpdateNearRegion): tets (local
+    // and model ids), surface triangles, and the surface vertices to query.
+    std::vector<std::int64_t> NearTets, NearGlobalTets;
+    std::vector<std::array<std::int64_t, 3>> NearSurface;
+    std::vector<std::uint8_t> NearMask;
   };
   struct Spring
   {
@@ -199,6 +203,7 @@ private:
   bool LoadMesh(const std::string& name, std::vector<double>& pts, std::vector<std::int64_t>& tets,
     std::vector<std::uint8_t>* fixed, std::string* error);
   void Preprocess();
+  void UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi);
   void UpdateSprings();
   glm::dvec3 SpringToolEnd(const Spring& s) const;
   glm::dvec3 SpringOrganEnd(const Spring& s) const;
@@ -225,7 +230,25 @@ private:
   LocalContactModel Local;
   StepStatistics Stats;
   double Time = 0, InitialEnergy = 0, Work = 0, Tolerance = 0;
-  std::uint64_t Version = 1;
+  std::uint64_t Version = 1, ToolVersion = 1;
+  // per-step scratch, kept to avoid allocations
+  std::vector<hss::collision::Object> Objects;
+  std::vector<hss::collision::Contact> Found;
+  std::vector<std::uint8_t> OrganHit, ToolHit, ToolSurfaceMask;
+  std::vector<std::int64_t> OrganHitList, ToolHitList, ContactIds;
+  std::vector<hss::deform::Anchor> StepAnchors;
+  std::vector<glm::dvec3> AnchorBefore, AnchorForceBefore, Moved;
+  std::vector<double> Lambda;
+  // Near region: elements whose box met [NearLo, NearHi] when the organs had
+  // the positions NearX; valid while the region of interest, grown by how far
+  // any vertex moved since, stays inside it.
+  glm::dvec3 NearLo{ 0.0 }, NearHi{ -1.0 };
+  std::vector<glm::dvec3> NearX;
+  bool NearValid = false;
+  bool StateFinite = true;
+  double NearMargin = 0;
+  double SceneSize = 0; ///< diagonal of the organs' rest bounding box (m)
+  std::vector<std::pair<std::int64_t, bool>> ToolCandidates; ///< vertex, tunnelling only
   bool Initialized = false;
   std::string Error;
 };
