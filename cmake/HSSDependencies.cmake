@@ -19,18 +19,7 @@ if(HSS_BUILD_APP)
 endif()
 find_package(VTK 9.1 REQUIRED COMPONENTS ${hss_vtk_components})
 
-find_package(glm REQUIRED)
-find_package(Threads REQUIRED)
-
-find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
-find_library(TETGEN_LIBRARY tet REQUIRED)
-if(NOT TARGET HSS::tetgen)
-  add_library(HSS::tetgen INTERFACE IMPORTED)
-  set_target_properties(HSS::tetgen PROPERTIES
-    INTERFACE_INCLUDE_DIRECTORIES "${TETGEN_INCLUDE_DIR}"
-    INTERFACE_LINK_LIBRARIES "${TETGEN_LIBRARY}"
-    INTERFACE_COMPILE_DEFINITIONS "TETLIBRARY")
-endif()
+include(HSSThirdParty)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HIDAPI IMPORTED_TARGET hidapi-hidraw)

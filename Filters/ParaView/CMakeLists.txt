@@ -28,17 +28,7 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}"
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 
 # Third-party libraries of the HSS modules, as the main build names them.
-find_package(glm REQUIRED)
-find_package(Threads REQUIRED)
-find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
-find_library(TETGEN_LIBRARY tet REQUIRED)
-if(NOT TARGET HSS::tetgen)
-  add_library(HSS::tetgen INTERFACE IMPORTED)
-  set_target_properties(HSS::tetgen PROPERTIES
-    INTERFACE_INCLUDE_DIRECTORIES "${TETGEN_INCLUDE_DIR}"
-    INTERFACE_LINK_LIBRARIES "${TETGEN_LIBRARY}"
-    INTERFACE_COMPILE_DEFINITIONS "TETLIBRARY")
-endif()
+include("${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/HSSThirdParty.cmake")
 
 # The HSS modules that have landed (a vtk.module, a CMakeLists.txt and the
 # source of their main class) and the server-manager XML of each:
