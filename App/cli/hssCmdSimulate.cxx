@@ -137,6 +137,7 @@ int hssCmdSimulate(int argc, char** argv)
   const long every = std::max(1L, steps / frames);
   std::vector<double> ms, cpu, detect, preprocess, deform, feedback;
   bool finite = sim.IsFinite();
+  int iterMax = 0, contactsMax = 0;
   double maxPen = 0, emax = sim.GetEnergy(), fmax = 0, dmax = 0, maxDisp = 0;
   const double e0 = sim.GetEnergy();
   for (long s = 0; s < steps; ++s)
@@ -157,6 +158,8 @@ int hssCmdSimulate(int argc, char** argv)
     sim.GetDeviceForce(d);
     sim.GetToolPosition(p);
     maxPen = std::max(maxPen, sim.GetStatistics().PenetrationAfter);
+    iterMax = std::max(iterMax, stats.ContactIterations);
+    contactsMax = std::max(contactsMax, stats.Contacts);
     emax = std::max(emax, sim.GetEnergy());
     fmax = std::max(fmax, std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
     dmax = std::max(dmax, std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
@@ -223,6 +226,11 @@ int hssCmdSimulate(int argc, char** argv)
   r["force_mapping"] = hss::response::ForceMappingName(st.ForceMap.Mapping);
   r["force_threshold_N"] = st.ForceMap.ForceThreshold;
   r["small_signal_gain"] = hss::response::SmallSignalGain(st.ForceMap);
+  r["scene_size_m"] = sim.GetSceneSize();
+  r["contact_tolerance_m"] = sim.GetContactTolerance();
+  r["contact_iterations_max"] = iterMax;
+  r["contact_iterations_limit"] = st.ContactIterations;
+  r["contacts_max"] = contactsMax;
   r["contacts_final"] = sim.GetStatistics().Contacts;
   r["springs_final"] = sim.GetStatistics().Springs;
   if (!sim.GetLastError().empty())

@@ -1041,21 +1041,22 @@ void Simulation::SolveContacts(double dt)
   lambda.assign(this->Contacts.size(), 0.0);
   std::vector<dvec3>& moved = this->Moved; // zero outside the contact vertices
   moved.resize(X.size(), dvec3(0.0));
+  // Projected Gauss-Seidel on the contacts' normal impulses (lambda >= 0),
+  // until no contact is violated by more than the tolerance after a sweep.
   int it = 0;
-  for (; it < this->S.ContactIterations; ++it)
+  while (it < this->S.ContactIterations)
   {
-    double worst = 0;
+    ++it;
     for (size_t i = 0; i < this->Contacts.size(); ++i)
     {
       const ContactPoint& c = this->Contacts[i];
-      const double g = this->Violation(c);
       double denom = 0;
       for (int k = 0; k < 4; ++k)
         if (c.Ids[k] >= 0)
           denom += c.W[k] * c.W[k] * invm[c.Ids[k]];
       if (!(denom > 0))
         continue;
-      worst = std::max(worst, -g);
+      const double g = this->Violation(c);
       const double next = std::max(0.0, lambda[i] - g / denom);
       const double d = next - lambda[i];
       lambda[i] = next;
@@ -1067,6 +1068,9 @@ void Simulation::SolveContacts(double dt)
           moved[c.Ids[k]] += dx;
         }
     }
+    double worst = 0;
+    for (const ContactPoint& c : this->Contacts)
+      worst = std::max(worst, -this->Violation(c));
     if (worst <= this->Tolerance)
       break;
   }

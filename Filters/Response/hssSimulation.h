@@ -169,6 +169,11 @@ public:
   double GetInitialEnergy() const { return this->InitialEnergy; }
   double GetWorkDone() const { return this->Work; } ///< |work| of the tool on the organs (J)
   double GetMaxDisplacement() const;
+  /// Diagonal of the organs' rest bounding box (m).
+  double GetSceneSize() const { return this->SceneSize; }
+  /// Largest violation the contact solve leaves (m): response.contact_tolerance
+  /// or 1e-3 of the tool's mean edge.
+  double GetContactTolerance() const { return this->Tolerance; }
   bool IsFinite() const;
   hss::deform::TetModel& GetModel() { return this->Model; }
   const std::string& GetLastError() const { return this->Error; }

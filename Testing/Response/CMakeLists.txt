@@ -1,0 +1,11 @@
+# hss simulate (and hss bench response) on the generated training scene.
+if(NOT TARGET hss OR NOT TARGET HSS::FiltersResponse)
+  return()
+endif()
+foreach(mode options sweep out preset)
+  add_test(NAME hss.simulate.${mode}
+    COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_simulate.py" ${mode}
+            --hss "$<TARGET_FILE:hss>" --data "${HSS_TEST_DATA_DIR}"
+            --work "${CMAKE_CURRENT_BINARY_DIR}/simulate-${mode}")
+  set_tests_properties(hss.simulate.${mode} PROPERTIES FIXTURES_REQUIRED HSSData TIMEOUT 600)
+endforeach()

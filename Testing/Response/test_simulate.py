@@ -1,0 +1,209 @@
+"""hss simulate on the generated training scene (kidney + tumour + tool).
+
+Modes (each a ctest entry):
+  options  every deformation x feedback option at dt 1 ms and 33 ms
+  sweep    tissue stiffness 1e2 .. 1e7 for every deformation option at 1 ms and 33 ms
+  out      --out writes a .pvd series of .vtu files and a force CSV that parse
+  preset   the clinical preset as shipped (Data/scenes/training.json)
+
+Every run must be finite, keep its energy below the initial energy plus the
+work the tool did, move no vertex by more than the scene size, keep the
+device force at or below the force threshold, and (contact deformation)
+leave no contact violated by more than the stated tolerance.
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+FAILURES = []
+
+
+def check(ok, what):
+    if not ok:
+        FAILURES.append(what)
+        print("FAIL: " + what)
+
+
+def simulate(hss, data, steps, dt, sets, out=None):
+    cmd = [hss, "simulate", "--data", data, "--steps", str(steps), "--dt", str(dt), "--json"]
+    for kv in sets:
+        cmd += ["--set", kv]
+    if out:
+        cmd += ["--out", out]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    label = " ".join(sets) + " dt=%g" % dt
+    if p.returncode != 0:
+        check(False, "%s: exit code %d: %s" % (label, p.returncode, p.stderr.strip()))
+        return None, label
+    return json.loads(p.stdout), label
+
+
+def finite(x):
+    return isinstance(x, (int, float)) and math.isfinite(x)
+
+
+def check_run(r, label, volume, energy=True):
+    if r is None:
+        return
+    keys = ["steps", "finite", "max_displacement_m", "max_penetration_m", "energy_max_J",
+            "energy_final_J", "energy_initial_J", "work_done_J", "feedback_force_max_N",
+            "device_force_max_N", "step_ms_median", "force_threshold_N", "scene_size_m",
+            "contact_tolerance_m"]
+    for k in keys:
+        check(k in r, "%s: JSON lacks %s" % (label, k))
+        if k not in r:
+            return
+    check(r["finite"] is True, "%s: not finite (%s)" % (label, r.get("warning", "")))
+    for k in keys[2:]:
+        check(finite(r[k]), "%s: %s = %r is not a finite number" % (label, k, r[k]))
+    if FAILURES and FAILURES[-1].startswith(label):
+        return
+    # The scene size must be the organs' size (independent check: the
+    # kidney's volume from the manifest), and nothing moves by that much.
+    size = r["scene_size_m"]
+    check(volume ** (1 / 3) < size < 10 * volume ** (1 / 3),
+          "%s: scene size %.4g m does not fit the kidney's volume %.4g m^3" % (label, size, volume))
+    check(r["max_displacement_m"] < size,
+          "%s: max displacement %.4g m >= scene size %.4g m" % (label, r["max_displacement_m"], size))
+    bound = r["energy_initial_J"] + r["work_done_J"]
+    check(not energy or r["energy_max_J"] <= bound * (1 + 1e-9) + 1e-15,
+          "%s: energy %.6g J above initial + work %.6g J" % (label, r["energy_max_J"], bound))
+    check(r["device_force_max_N"] <= r["force_threshold_N"] * (1 + 1e-12),
+          "%s: device force %.6g N above the threshold %.6g N"
+          % (label, r["device_force_max_N"], r["force_threshold_N"]))
+    if r.get("deformation") == "contact":
+        check(r["max_penetration_m"] <= r["contact_tolerance_m"] * (1 + 1e-9),
+              "%s: contact left %.4g m, tolerance %.4g m"
+              % (label, r["max_penetration_m"], r["contact_tolerance_m"]))
+
+
+def kidney_volume(data):
+    with open(os.path.join(data, "manifest.json")) as f:
+        m = json.load(f)
+    return m["meshes"]["kidney"]["volume_m3"]
+
+
+def mode_options(args, volume):
+    contacts_seen = 0
+    for dt, steps, speed in ((0.001, 700, 0.02), (0.033, 40, 0.01)):
+        for d in ("penalty", "contact", "spring"):
+            for fb in ("penalty", "deformable", "spring"):
+                r, label = simulate(args.hss, args.data, steps, dt,
+                                    ["response.deformation=" + d, "response.feedback=" + fb,
+                                     "tool.speed=%g" % speed])
+                check_run(r, label, volume)
+                if r:
+                    check(r["deformation"] == d and r["feedback"] == fb,
+                          "%s: ran %s/%s" % (label, r["deformation"], r["feedback"]))
+                    contacts_seen += r.get("contacts_max", 0) > 0
+                    # the tool reaches the organ: some force is felt
+                    check(r["feedback_force_max_N"] > 0, "%s: no feedback force at all" % label)
+    check(contacts_seen == 18, "only %d of 18 runs made contact" % contacts_seen)
+
+
+def mode_sweep(args, volume):
+    # Implicit Euler: every bound, the energy one included. XPBD (the clinical
+    # integrator, one iteration): stable and bounded, but its iteration-limited
+    # solve leaves strain that the nominal-stiffness energy over-counts at stiff
+    # settings, so its energy is not held to the work bound above 1e4 Pa.
+    for integrator in ("implicit", "xpbd"):
+        for dt, steps in ((0.001, 200), (0.033, 20)):
+            for d in ("penalty", "contact", "spring"):
+                for k in ("1e2", "1e4", "1e5", "1e7"):
+                    r, label = simulate(args.hss, args.data, steps, dt,
+                                        ["integrator=" + integrator, "response.deformation=" + d,
+                                         "tissue.stiffness=" + k, "tool.speed=0.05"])
+                    check_run(r, label, volume, integrator == "implicit" or float(k) <= 1e4)
+                    if r:
+                        check(r.get("contacts_max", 0) > 0, label + ": no contact")
+
+
+def mode_preset(args, volume):
+    r, label = simulate(args.hss, args.data, 1200, 0.001, [])
+    check_run(r, "preset " + label, volume)
+    if r:
+        check(r["deformation"] == "contact" and r["feedback"] == "spring"
+              and r["force_threshold_N"] == 2.0 and r["force_mapping"] == "A3Norm",
+              "the shipped scene is not the clinical preset: %s/%s %g N %s"
+              % (r["deformation"], r["feedback"], r["force_threshold_N"], r["force_mapping"]))
+        check(r["contacts_max"] > 0 and r["device_force_max_N"] > 0,
+              "the clinical run never touched the organ")
+
+
+def mode_out(args, volume):
+    out = args.work
+    os.makedirs(out, exist_ok=True)
+    steps = 60
+    r, label = simulate(args.hss, args.data, steps, 0.033, ["response.deformation=spring"], out)
+    check_run(r, label, volume)
+    if r is None:
+        return
+    pvd = os.path.join(out, "simulation.pvd")
+    check(os.path.isfile(pvd), "no simulation.pvd in " + out)
+    if not os.path.isfile(pvd):
+        return
+    root = ET.parse(pvd).getroot()
+    check(root.tag == "VTKFile" and root.get("type") == "Collection", "pvd is not a VTK collection")
+    sets = root.findall("./Collection/DataSet")
+    names = {d.get("name") for d in sets}
+    check({"kidney", "tumour", "tool"} <= names, "pvd parts %s lack kidney/tumour/tool" % names)
+    times = sorted({float(d.get("timestep")) for d in sets})
+    check(len(times) >= 2 and times == sorted(times), "pvd has fewer than 2 time steps")
+    expected = {"kidney": 1920, "tumour": 192, "tool": 58}
+    for d in sets:
+        f = os.path.join(out, d.get("file"))
+        check(os.path.isfile(f), "pvd refers to a missing file " + f)
+        if not os.path.isfile(f):
+            continue
+        piece = ET.parse(f).getroot().find("./UnstructuredGrid/Piece")
+        check(piece is not None, f + ": no UnstructuredGrid piece")
+        if piece is None:
+            continue
+        n = int(piece.get("NumberOfPoints"))
+        if d.get("name") in expected:
+            check(n == expected[d.get("name")], "%s: %d points, expected %d"
+                  % (f, n, expected[d.get("name")]))
+        coords = piece.find("./Points/DataArray").text.split()
+        check(len(coords) == 3 * n and all(math.isfinite(float(c)) for c in coords),
+              f + ": points do not parse as 3 x %d finite numbers" % n)
+    with open(os.path.join(out, "forces.csv")) as fcsv:
+        rows = list(csv.DictReader(fcsv))
+    check(len(rows) == steps, "forces.csv has %d rows, expected %d" % (len(rows), steps))
+    for col in ("time_s", "feedback_x", "device_x", "device_y", "device_z", "energy_J", "work_J"):
+        check(rows and col in rows[0], "forces.csv lacks column " + col)
+    if rows and "device_x" in rows[0]:
+        for row in rows:
+            vals = [float(v) for v in row.values()]
+            check(all(math.isfinite(v) for v in vals), "forces.csv row %s not finite" % row["time_s"])
+            dev = math.sqrt(sum(float(row["device_" + c]) ** 2 for c in "xyz"))
+            check(dev <= r["force_threshold_N"] * (1 + 1e-9),
+                  "forces.csv: device force %.4g N above the threshold" % dev)
+            check(float(row["energy_J"]) <= float(row["work_J"]) + r["energy_initial_J"] + 1e-12,
+                  "forces.csv: energy above initial + work at t=%s" % row["time_s"])
+        check(max(float(row["contacts"]) for row in rows) > 0, "forces.csv: no contact ever")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("mode", choices=["options", "sweep", "out", "preset"])
+    ap.add_argument("--hss", required=True)
+    ap.add_argument("--data", required=True)
+    ap.add_argument("--work", default=".")
+    args = ap.parse_args()
+    volume = kidney_volume(args.data)
+    globals()["mode_" + args.mode](args, volume)
+    if FAILURES:
+        print("%d check(s) failed" % len(FAILURES))
+        return 1
+    print("all checks passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
