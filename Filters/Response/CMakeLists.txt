@@ -9,6 +9,7 @@ install(TARGETS hssForceMap EXPORT HSS ARCHIVE DESTINATION lib)
 
 vtk_module_add_module(HSS::FiltersResponse
   CLASSES
+    vtkHSSCollisionResponse
     vtkHSSForceFilter
   SOURCES
     hssBacktrack.cxx

@@ -634,6 +634,8 @@ bool Simulation::Initialize(std::string* error)
   this->ToolPrevWorld = this->ToolWorld;
   this->ToolFree = this->ToolWorld;
   this->OrganHit.assign(this->Model.GetNumberOfPoints(), 0);
+  this->ContactForce.assign(this->Model.GetNumberOfPoints(), dvec3(0.0));
+  this->ForceTouched.clear();
   this->ToolHit.assign(nt, 0);
   this->ToolSurfaceMask = hss::collision::SurfaceVertexMask(
     this->ToolTets.data(), static_cast<std::int64_t>(this->ToolTets.size() / 4), nt);
@@ -1057,7 +1059,11 @@ void Simulation::SolveContacts(double dt)
       if (!(denom > 0))
         continue;
       const double g = this->Violation(c);
-      const double next = std::max(0.0, lambda[i] - g / denom);
+      // A tunnelled contact (the tool passed through in one step) pushes its
+      // material point by at most one organ edge per step instead of after
+      // the tool: its violation is then reported, not hidden.
+      const double cap = c.Tunnelled ? this->OrganEdge / denom : 1e300;
+      const double next = std::min(cap, std::max(0.0, lambda[i] - g / denom));
       const double d = next - lambda[i];
       lambda[i] = next;
       for (int k = 0; k < 4; ++k)
@@ -1187,12 +1193,37 @@ bool Simulation::Step(double dt)
       { std::fabs(glm::dot(fa, motion)), std::fabs(glm::dot(this->AnchorForceBefore[i], motion)),
         std::fabs(glm::dot(applied, motion)) });
   }
+  // Contact forces on the organ vertices: the anchors' applied forces, or the
+  // contact solve's impulses (below), spread by the material-point weights.
+  for (std::int64_t v : this->ForceTouched)
+    this->ContactForce[v] = dvec3(0.0);
+  this->ForceTouched.clear();
+  auto addForce = [&](std::int64_t v, const dvec3& f)
+  {
+    if (this->ContactForce[v] == dvec3(0.0))
+      this->ForceTouched.push_back(v);
+    this->ContactForce[v] += f;
+  };
+  for (size_t i = 0; i < anchors.size(); ++i)
+  {
+    const dvec3 fa = this->Model.AnchorAppliedForce(i, dt);
+    for (int k = 0; k < 4; ++k)
+      if (anchors[i].Vertex[k] >= 0 && anchors[i].Weight[k] != 0)
+        addForce(anchors[i].Vertex[k], anchors[i].Weight[k] * fa);
+  }
   if (this->S.Deformation == DeformationResponse::Contact && !this->Contacts.empty())
   {
     // Only the contact vertices move: the energy change is that of their
     // neighbourhood.
     const double e0 = this->Model.LocalEnergy(this->ContactIds.data(), this->ContactIds.size());
     this->SolveContacts(dt);
+    for (size_t i = 0; i < this->Contacts.size(); ++i)
+    {
+      const ContactPoint& c = this->Contacts[i];
+      for (int k = 0; k < 4; ++k)
+        if (c.Ids[k] >= 0 && c.W[k] != 0)
+          addForce(c.Ids[k], (c.W[k] * this->Lambda[i] / (dt * dt)) * c.Direction);
+    }
     this->Work +=
       std::max(0.0, this->Model.LocalEnergy(this->ContactIds.data(), this->ContactIds.size()) - e0);
   }
@@ -1289,6 +1320,9 @@ bool Simulation::Step(double dt)
 
 void Simulation::Reset()
 {
+  for (std::int64_t v : this->ForceTouched)
+    this->ContactForce[v] = dvec3(0.0);
+  this->ForceTouched.clear();
   this->StateFinite = true;
   this->NearValid = false;
   this->Model.ResetToRest();

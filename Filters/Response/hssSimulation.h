@@ -162,7 +162,10 @@ public:
   void GetToolPosition(double p[3]) const;
   const std::vector<ContactPoint>& GetContacts() const { return this->Contacts; }
   void GetFeedbackForce(double f[3]) const; ///< raw force on the tool (N)
-  void GetDeviceForce(double f[3]) const;   ///< after the force filter (N)
+  /// Force (N) the last step's deformation response applied to each model
+  /// vertex (organ i's vertices start at GetOrganOffset(i)); zero elsewhere.
+  const std::vector<glm::dvec3>& GetContactForces() const { return this->ContactForce; }
+  void GetDeviceForce(double f[3]) const; ///< after the force filter (N)
   LocalContactModel GetLocalContactModel() const { return this->Local; }
   const StepStatistics& GetStatistics() const { return this->Stats; }
   double GetEnergy() const; ///< kinetic + elastic energy of the organs (J)
@@ -244,6 +247,8 @@ private:
   std::vector<hss::deform::Anchor> StepAnchors;
   std::vector<glm::dvec3> AnchorBefore, AnchorForceBefore, Moved;
   std::vector<double> Lambda;
+  std::vector<glm::dvec3> ContactForce;
+  std::vector<std::int64_t> ForceTouched;
   // Near region: elements whose box met [NearLo, NearHi] when the organs had
   // the positions NearX; valid while the region of interest, grown by how far
   // any vertex moved since, stays inside it.

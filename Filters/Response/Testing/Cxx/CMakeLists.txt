@@ -13,3 +13,10 @@ target_include_directories(hssResponseTest PRIVATE
 target_link_libraries(hssResponseTest PRIVATE HSS::FiltersResponse HSS::FiltersDeformation
   HSS::FiltersCollision VTK::CommonCore GTest::gtest_main)
 add_test(NAME hss.response.Response COMMAND hssResponseTest)
+
+add_executable(hssCollisionResponseTest TestCollisionResponse.cxx)
+target_include_directories(hssCollisionResponseTest PRIVATE
+  "${CMAKE_CURRENT_SOURCE_DIR}/../../../Deformation/Testing/Cxx")
+target_link_libraries(hssCollisionResponseTest PRIVATE HSS::FiltersResponse VTK::CommonCore
+  VTK::CommonDataModel VTK::CommonExecutionModel VTK::TestingCore GTest::gtest_main)
+add_test(NAME hss.response.CollisionResponse COMMAND hssCollisionResponseTest)

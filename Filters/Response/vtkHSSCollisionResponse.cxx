@@ -1,0 +1,350 @@
+#include "vtkHSSCollisionResponse.h"
+
+#include "hssSimulation.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellType.h"
+#include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkIdList.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkIntArray.h"
+#include "vtkMultiBlockDataSet.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkUnstructuredGrid.h"
+
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+vtkStandardNewMacro(vtkHSSCollisionResponse);
+
+namespace
+{
+/// Points and tets of a grid; false with a message when it has no tetrahedra.
+bool ReadTets(vtkUnstructuredGrid* g, std::vector<double>& pts, std::vector<std::int64_t>& tets,
+  std::string& why)
+{
+  if (!g || !g->GetPoints() || g->GetNumberOfPoints() == 0)
+  {
+    why = "has no points";
+    return false;
+  }
+  pts.resize(3 * g->GetNumberOfPoints());
+  for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i)
+  {
+    g->GetPoint(i, &pts[3 * i]);
+  }
+  tets.clear();
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c)
+  {
+    if (g->GetCellType(c) == VTK_TETRA)
+    {
+      g->GetCellPoints(c, ids);
+      for (int k = 0; k < 4; ++k)
+      {
+        tets.push_back(ids->GetId(k));
+      }
+    }
+  }
+  if (tets.empty())
+  {
+    why = "has no tetrahedra";
+    return false;
+  }
+  return true;
+}
+
+vtkSmartPointer<vtkDoubleArray> Vector(const char* name, const double v[3])
+{
+  auto a = vtkSmartPointer<vtkDoubleArray>::New();
+  a->SetName(name);
+  a->SetNumberOfComponents(3);
+  a->InsertNextTuple(v);
+  return a;
+}
+
+vtkSmartPointer<vtkDoubleArray> Scalar(const char* name, double v)
+{
+  auto a = vtkSmartPointer<vtkDoubleArray>::New();
+  a->SetName(name);
+  a->InsertNextValue(v);
+  return a;
+}
+} // namespace
+
+vtkHSSCollisionResponse::vtkHSSCollisionResponse()
+{
+  this->SetNumberOfInputPorts(2);
+  this->SetNumberOfOutputPorts(1);
+}
+
+vtkHSSCollisionResponse::~vtkHSSCollisionResponse() = default;
+
+int vtkHSSCollisionResponse::FillInputPortInformation(int port, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkUnstructuredGrid");
+  if (port == 0)
+  {
+    info->Set(vtkAlgorithm::INPUT_IS_REPEATABLE(), 1);
+  }
+  return 1;
+}
+
+void vtkHSSCollisionResponse::SetParameter(const char* key, const char* value)
+{
+  if (!key || !value)
+  {
+    vtkErrorMacro("SetParameter needs a key and a value");
+    return;
+  }
+  this->Parameters[key] = value;
+  this->Modified();
+}
+
+void vtkHSSCollisionResponse::ClearParameters()
+{
+  this->Parameters.clear();
+  this->Modified();
+}
+
+void vtkHSSCollisionResponse::Reset()
+{
+  this->Sim.reset();
+  this->BuiltKey.clear();
+  this->Modified();
+}
+
+int vtkHSSCollisionResponse::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkMultiBlockDataSet* output = vtkMultiBlockDataSet::GetData(outputVector);
+  const int organs = inputVector[0]->GetNumberOfInformationObjects();
+  vtkUnstructuredGrid* tool = vtkUnstructuredGrid::GetData(inputVector[1]);
+  if (organs < 1)
+  {
+    vtkErrorMacro("no organ on input port 0");
+    return 0;
+  }
+  if (!tool)
+  {
+    vtkErrorMacro("no tool grid on input port 1");
+    return 0;
+  }
+  if (!(this->TimeStep > 0) || !std::isfinite(this->TimeStep))
+  {
+    vtkErrorMacro("TimeStep must be finite and > 0, got " << this->TimeStep);
+    return 0;
+  }
+  std::vector<vtkUnstructuredGrid*> grids(organs);
+  for (int i = 0; i < organs; ++i)
+  {
+    grids[i] = vtkUnstructuredGrid::GetData(inputVector[0], i);
+  }
+  // The key of what the simulation was built for: settings and topology.
+  std::ostringstream key;
+  key.precision(17);
+  key << this->Deformation << '|' << this->Feedback << '|' << this->Integrator << '|'
+      << this->SceneFile << '|' << this->TissueStiffness << '|' << this->ForceThreshold << '|'
+      << tool->GetNumberOfPoints() << '/' << tool->GetNumberOfCells();
+  for (const auto& kv : this->Parameters)
+  {
+    key << '|' << kv.first << '=' << kv.second;
+  }
+  for (vtkUnstructuredGrid* g : grids)
+  {
+    key << '|' << (g ? g->GetNumberOfPoints() : -1) << '/' << (g ? g->GetNumberOfCells() : -1);
+  }
+  if (!this->Sim || key.str() != this->BuiltKey)
+  {
+    auto sim = std::make_unique<hss::response::Simulation>();
+    std::string error;
+    if (!this->SceneFile.empty() && !sim->LoadScene(this->SceneFile, &error))
+    {
+      vtkErrorMacro(<< error);
+      return 0;
+    }
+    const std::pair<const char*, std::string> named[] = { { "response.deformation",
+                                                            this->Deformation },
+      { "response.feedback", this->Feedback }, { "integrator", this->Integrator } };
+    for (const auto& kv : named)
+    {
+      if (!sim->Set(kv.first, kv.second, &error))
+      {
+        vtkErrorMacro(<< error);
+        return 0;
+      }
+    }
+    std::vector<std::pair<std::string, std::string>> values(
+      this->Parameters.begin(), this->Parameters.end());
+    if (this->TissueStiffness > 0)
+    {
+      std::ostringstream v;
+      v.precision(17);
+      v << this->TissueStiffness;
+      values.emplace_back("tissue.stiffness", v.str());
+    }
+    if (this->ForceThreshold > 0)
+    {
+      std::ostringstream v;
+      v.precision(17);
+      v << this->ForceThreshold;
+      values.emplace_back("force.threshold", v.str());
+    }
+    for (const auto& kv : values)
+    {
+      if (!sim->Set(kv.first, kv.second, &error))
+      {
+        vtkErrorMacro(<< error);
+        return 0;
+      }
+    }
+    std::vector<double> pts;
+    std::vector<std::int64_t> tets;
+    std::string why;
+    for (int i = 0; i < organs; ++i)
+    {
+      if (!ReadTets(grids[i], pts, tets, why))
+      {
+        vtkErrorMacro("organ " << i << " " << why);
+        return 0;
+      }
+      std::vector<std::uint8_t> fixed;
+      if (vtkDataArray* a = grids[i]->GetPointData()->GetArray("Fixed"))
+      {
+        fixed.resize(grids[i]->GetNumberOfPoints());
+        for (vtkIdType p = 0; p < grids[i]->GetNumberOfPoints(); ++p)
+        {
+          fixed[p] = a->GetComponent(p, 0) != 0;
+        }
+      }
+      sim->AddOrgan("organ" + std::to_string(i), pts, tets, fixed);
+    }
+    if (!ReadTets(tool, pts, tets, why))
+    {
+      vtkErrorMacro("the tool " << why);
+      return 0;
+    }
+    sim->SetTool(pts, tets);
+    sim->Settings().AttachTo = "organ0";
+    if (!sim->Initialize(&error))
+    {
+      vtkErrorMacro(<< error);
+      return 0;
+    }
+    this->Sim = std::move(sim);
+    this->BuiltKey = key.str();
+  }
+  hss::response::Simulation& sim = *this->Sim;
+  // The tool follows its input grid's centroid.
+  double c[3] = { 0, 0, 0 };
+  for (vtkIdType i = 0; i < tool->GetNumberOfPoints(); ++i)
+  {
+    double p[3];
+    tool->GetPoint(i, p);
+    for (int k = 0; k < 3; ++k)
+    {
+      c[k] += p[k] / static_cast<double>(tool->GetNumberOfPoints());
+    }
+  }
+  sim.SetToolTarget(c);
+  bool ok = true;
+  for (int s = 0; s < this->NumberOfSteps && ok; ++s)
+  {
+    ok = sim.Step(this->TimeStep);
+    this->UpdateProgress(static_cast<double>(s + 1) / this->NumberOfSteps);
+  }
+  if (!ok)
+  {
+    vtkErrorMacro("simulation step failed: " << sim.GetLastError());
+    return 0;
+  }
+
+  // Output: deformed organs with displacement and contact force, the tool.
+  output->SetNumberOfBlocks(organs + 1);
+  const auto& forces = sim.GetContactForces();
+  for (int i = 0; i < organs; ++i)
+  {
+    vtkNew<vtkUnstructuredGrid> g;
+    g->ShallowCopy(grids[i]);
+    const vtkIdType n = sim.GetOrganNumberOfPoints(i);
+    const double* x = sim.GetOrganPoints(i);
+    const std::int64_t off = sim.GetOrganOffset(i);
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    points->SetNumberOfPoints(n);
+    vtkNew<vtkDoubleArray> disp, force;
+    disp->SetName("Displacement");
+    disp->SetNumberOfComponents(3);
+    disp->SetNumberOfTuples(n);
+    force->SetName("ContactForce");
+    force->SetNumberOfComponents(3);
+    force->SetNumberOfTuples(n);
+    for (vtkIdType p = 0; p < n; ++p)
+    {
+      double rest[3];
+      grids[i]->GetPoint(p, rest);
+      points->SetPoint(p, x + 3 * p);
+      disp->SetTuple3(p, x[3 * p] - rest[0], x[3 * p + 1] - rest[1], x[3 * p + 2] - rest[2]);
+      const auto& f = forces[off + p];
+      force->SetTuple3(p, f.x, f.y, f.z);
+    }
+    g->SetPoints(points);
+    g->GetPointData()->AddArray(disp);
+    g->GetPointData()->AddArray(force);
+    output->SetBlock(i, g);
+    output->GetMetaData(static_cast<unsigned int>(i))
+      ->Set(vtkCompositeDataSet::NAME(), ("organ" + std::to_string(i)).c_str());
+  }
+  {
+    vtkNew<vtkUnstructuredGrid> g;
+    g->ShallowCopy(tool);
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    const auto& tp = sim.GetToolPoints();
+    points->SetNumberOfPoints(static_cast<vtkIdType>(tp.size()));
+    for (size_t p = 0; p < tp.size(); ++p)
+    {
+      points->SetPoint(static_cast<vtkIdType>(p), tp[p].x, tp[p].y, tp[p].z);
+    }
+    g->SetPoints(points);
+    output->SetBlock(organs, g);
+    output->GetMetaData(static_cast<unsigned int>(organs))
+      ->Set(vtkCompositeDataSet::NAME(), "tool");
+  }
+  sim.GetFeedbackForce(this->FeedbackForce);
+  sim.GetDeviceForce(this->DeviceForce);
+  this->NumberOfContacts = sim.GetStatistics().Contacts;
+  this->SimulationTime = sim.GetTime();
+  vtkFieldData* fd = output->GetFieldData();
+  fd->AddArray(Vector("FeedbackForce", this->FeedbackForce));
+  fd->AddArray(Vector("DeviceForce", this->DeviceForce));
+  vtkNew<vtkIntArray> contacts;
+  contacts->SetName("Contacts");
+  contacts->InsertNextValue(this->NumberOfContacts);
+  fd->AddArray(contacts);
+  fd->AddArray(Scalar("PenetrationAfter", sim.GetStatistics().PenetrationAfter));
+  fd->AddArray(Scalar("Energy", sim.GetEnergy()));
+  fd->AddArray(Scalar("Time", this->SimulationTime));
+  return 1;
+}
+
+void vtkHSSCollisionResponse::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Deformation: " << this->Deformation << "\n";
+  os << indent << "Feedback: " << this->Feedback << "\n";
+  os << indent << "Integrator: " << this->Integrator << "\n";
+  os << indent << "SceneFile: " << this->SceneFile << "\n";
+  os << indent << "TissueStiffness: " << this->TissueStiffness << "\n";
+  os << indent << "ForceThreshold: " << this->ForceThreshold << "\n";
+  os << indent << "TimeStep: " << this->TimeStep << "\n";
+  os << indent << "NumberOfSteps: " << this->NumberOfSteps << "\n";
+  os << indent << "NumberOfContacts: " << this->NumberOfContacts << "\n";
+}

@@ -1,0 +1,133 @@
+/**
+ * @class   vtkHSSCollisionResponse
+ * @brief   Soft-tissue collision response on tetrahedral grids: detection,
+ *          backtracking, the deformation response and the feedback force.
+ *
+ * Input port 0 (repeatable): the organs, vtkUnstructuredGrid of tetrahedra
+ * in their rest shape (SI units), each optionally with a point array "Fixed"
+ * (non-zero: the vertex never moves). Organs after the first are attached to
+ * the first (a tumour on a kidney). Input port 1: the tool, a tetrahedral
+ * grid moved rigidly: each update moves the simulated tool to the current
+ * translation of this grid (its centroid), and advances NumberOfSteps steps
+ * of TimeStep seconds (hss::response::Simulation, the same object the CLI
+ * and the application use). The state is kept between updates; it is rebuilt
+ * when an organ's topology or the settings change, or on Reset().
+ *
+ * Output: a vtkMultiBlockDataSet with one block per organ (the deformed
+ * grid, named after the input's index: "organ0", ...) and a last block
+ * "tool" (the tool where the simulation has it). Organ blocks carry point
+ * arrays "Displacement" (m) and "ContactForce" (N, what the deformation
+ * response applied in the last step). The output's field data carries
+ * "FeedbackForce" (N, the raw force on the tool), "DeviceForce" (N, after the
+ * force filter), "Contacts", "PenetrationAfter" (m), "Energy" (J) and "Time" (s).
+ *
+ * The steps are chosen by name: Deformation "penalty" | "contact" | "spring",
+ * Feedback "penalty" | "deformable" | "spring", Integrator "xpbd" | "implicit"
+ * | "verlet"; any other scene key (see hssSimulation.h) with SetParameter().
+ * A scene file (JSON) can give the defaults (SceneFile; its meshes are not
+ * loaded: the inputs are the meshes). Options a scene does not use are never built.
+ */
+#ifndef vtkHSSCollisionResponse_h
+#define vtkHSSCollisionResponse_h
+
+#include "hssFiltersResponseModule.h" // export macro
+#include "vtkMultiBlockDataSetAlgorithm.h"
+
+#include <map>    // for std::map
+#include <memory> // for std::unique_ptr
+#include <string> // for std::string
+
+namespace hss
+{
+namespace response // (the VTK 9.1 wrapper parser reads no nested namespace names)
+{
+class Simulation;
+}
+}
+
+class HSSFILTERSRESPONSE_EXPORT vtkHSSCollisionResponse : public vtkMultiBlockDataSetAlgorithm
+{
+public:
+  static vtkHSSCollisionResponse* New();
+  vtkTypeMacro(vtkHSSCollisionResponse, vtkMultiBlockDataSetAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  /// The tool grid (input port 1).
+  void SetToolConnection(vtkAlgorithmOutput* output) { this->SetInputConnection(1, output); }
+  void SetToolData(vtkDataObject* tool) { this->SetInputData(1, tool); }
+
+  ///@{
+  /// Step choices by name (see the class description).
+  vtkSetStdStringFromCharMacro(Deformation);
+  vtkGetCharFromStdStringMacro(Deformation);
+  vtkSetStdStringFromCharMacro(Feedback);
+  vtkGetCharFromStdStringMacro(Feedback);
+  vtkSetStdStringFromCharMacro(Integrator);
+  vtkGetCharFromStdStringMacro(Integrator);
+  ///@}
+
+  ///@{
+  /// Tissue stiffness (Pa: distance; volume 10x, area 1/3 of it), force
+  /// threshold of the device (N). Values <= 0 keep the scene's.
+  vtkSetMacro(TissueStiffness, double);
+  vtkGetMacro(TissueStiffness, double);
+  vtkSetMacro(ForceThreshold, double);
+  vtkGetMacro(ForceThreshold, double);
+  ///@}
+
+  ///@{
+  /// Time step (s) and steps per update.
+  vtkSetMacro(TimeStep, double);
+  vtkGetMacro(TimeStep, double);
+  vtkSetClampMacro(NumberOfSteps, int, 0, 1000000);
+  vtkGetMacro(NumberOfSteps, int);
+  ///@}
+
+  /// Optional JSON scene whose settings are the defaults.
+  vtkSetStdStringFromCharMacro(SceneFile);
+  vtkGetCharFromStdStringMacro(SceneFile);
+
+  /// Any simulation key (e.g. "response.contact_iterations", "10").
+  void SetParameter(const char* key, const char* value);
+  void ClearParameters();
+
+  /// Starts again from the rest shapes at the next update.
+  void Reset();
+
+  ///@{
+  /// Results of the last update.
+  vtkGetVector3Macro(FeedbackForce, double);
+  vtkGetVector3Macro(DeviceForce, double);
+  vtkGetMacro(NumberOfContacts, int);
+  vtkGetMacro(SimulationTime, double);
+  ///@}
+
+protected:
+  vtkHSSCollisionResponse();
+  ~vtkHSSCollisionResponse() override;
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  std::string Deformation = "contact";
+  std::string Feedback = "spring";
+  std::string Integrator = "xpbd";
+  std::string SceneFile;
+  double TissueStiffness = 0;
+  double ForceThreshold = 0;
+  double TimeStep = 0.001;
+  int NumberOfSteps = 1;
+  std::map<std::string, std::string> Parameters;
+  double FeedbackForce[3] = { 0, 0, 0 };
+  double DeviceForce[3] = { 0, 0, 0 };
+  int NumberOfContacts = 0;
+  double SimulationTime = 0;
+
+private:
+  vtkHSSCollisionResponse(const vtkHSSCollisionResponse&) = delete;
+  void operator=(const vtkHSSCollisionResponse&) = delete;
+  std::unique_ptr<hss::response::Simulation> Sim;
+  std::string BuiltKey; ///< settings and topology the simulation was built for
+  double ToolStart[3] = { 0, 0, 0 };
+};
+
+#endif
