@@ -4,6 +4,7 @@ set(hss_haptic_sources
   hssHapticDevice.cxx
   hssHapticLoop.cxx
   hssHapticBench.cxx
+  hssHapticShm.cxx
   hssHidReports.cxx
   hssSessionRecorder.cxx)
 if(TARGET PkgConfig::HIDAPI)

@@ -133,6 +133,14 @@ HapticLoop::~HapticLoop()
   this->Stop();
 }
 
+void HapticLoop::SetExchange(SeqLock<SimulationState>* in, SeqLock<LoopState>* out)
+{
+  this->SimInPtr = in ? in : &this->SimIn;
+  this->OutPtr = out ? out : &this->Out;
+  // A state read through the old exchange has another version numbering.
+  this->SimVersion = this->SimInPtr->Version();
+}
+
 void HapticLoop::SetFilter(std::unique_ptr<ForceOutputFilter> filter)
 {
   this->Filter = filter ? std::move(filter) : MakeDefaultFilter(this->MaxF, this->Cfg.CommonForce);
@@ -201,9 +209,16 @@ void HapticLoop::Tick(double t)
   this->LastT = t;
   ++this->TickCount;
 
-  // Newest simulation state.
-  uint64_t version = 0;
-  const SimulationState s = this->SimIn.Read(&version);
+  // Newest simulation state. A write that stays in flight (its writer was
+  // preempted, or died in shared memory) never blocks the tick: the loop keeps
+  // the state it has, and the watchdog takes over if that goes on.
+  uint64_t version = this->SimVersion;
+  SimulationState s;
+  if (!this->SimInPtr->TryReadFor(s, &version, 256))
+  {
+    this->StatStalledReads.fetch_add(1, std::memory_order_relaxed);
+    version = this->SimVersion;
+  }
   if (version != this->SimVersion)
   {
     this->SimVersion = version;
@@ -253,7 +268,7 @@ void HapticLoop::Tick(double t)
       this->Device_->WriteForce(zero);
     }
     out.Pose = this->Pose;
-    this->Out.Write(out);
+    this->OutPtr->Write(out);
     return;
   }
   this->WasDisconnected = false;
@@ -340,7 +355,7 @@ void HapticLoop::Tick(double t)
   {
     this->Device_->WriteForce(f);
   }
-  this->Out.Write(out);
+  this->OutPtr->Write(out);
 }
 
 void HapticLoop::RecordPeriod(double seconds)
@@ -384,6 +399,7 @@ LoopStatistics HapticLoop::Statistics() const
   st.DeviceErrors = this->StatDeviceErrors.load();
   st.ReconnectAttempts = this->StatReconnects.load();
   st.WatchdogTrips = this->StatWatchdogTrips.load();
+  st.StalledSimulationReads = this->StatStalledReads.load();
   uint64_t total = 0;
   for (int i = 0; i < HistogramBins; ++i)
   {

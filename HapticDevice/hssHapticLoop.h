@@ -132,25 +132,53 @@ struct LoopStatistics
   uint64_t DeviceErrors = 0;    ///< ticks with a disconnected/faulty device
   uint64_t ReconnectAttempts = 0;
   uint64_t WatchdogTrips = 0;
+  /// Ticks whose simulation read found a write in flight all along.
+  uint64_t StalledSimulationReads = 0;
 };
 
-class HapticLoop
+/// The simulation's view of a haptic loop, wherever it runs: the in-process
+/// HapticLoop, or a HapticClient talking to `hss haptic-server` through
+/// shared memory (hssHapticShm.h). The simulation needs nothing else.
+class HapticLink
+{
+public:
+  virtual ~HapticLink() = default;
+  /// Publish the simulation's latest local model / force. Wait free; one
+  /// publishing thread at a time.
+  virtual void PublishSimulation(const SimulationState& s) = 0;
+  /// The loop's latest state (pose, forces, status).
+  virtual LoopState Latest() const = 0;
+  virtual LoopStatistics Statistics() const = 0;
+  /// Why the loop has no device or no force (empty when all is well).
+  virtual std::string LastError() const = 0;
+  /// The force limit the loop enforces, N.
+  virtual double MaxForce() const = 0;
+  /// True while the loop runs (thread started; server alive and serving).
+  virtual bool Running() const = 0;
+};
+
+class HapticLoop : public HapticLink
 {
 public:
   /// The loop does not own the device; it must outlive the loop.
   explicit HapticLoop(Device* device, const LoopConfig& config = LoopConfig{});
-  ~HapticLoop();
+  ~HapticLoop() override;
   HapticLoop(const HapticLoop&) = delete;
   HapticLoop& operator=(const HapticLoop&) = delete;
 
   /// Replace the output filter (before Start). nullptr restores the default.
   void SetFilter(std::unique_ptr<ForceOutputFilter> filter);
 
+  /// Exchange through these SeqLocks instead of the loop's own (e.g. ones in
+  /// a shared memory segment). Call while the loop is not running; they must
+  /// outlive the loop's use of them. nullptr restores the loop's own.
+  void SetExchange(SeqLock<SimulationState>* in, SeqLock<LoopState>* out);
+
   // ---- simulation side (any one thread) ----
   /// Publish the simulation's latest local model / force. Wait free.
-  void PublishSimulation(const SimulationState& s) { this->SimIn.Write(s); }
+  void PublishSimulation(const SimulationState& s) override { this->SimInPtr->Write(s); }
   /// The loop's latest state (pose, forces, status). Wait free.
-  LoopState Latest() const { return this->Out.Read(); }
+  LoopState Latest() const override { return this->OutPtr->Read(); }
 
   // ---- the loop ----
   /// One tick at logical time t (s, increasing). The thread calls it; tests
@@ -160,13 +188,17 @@ public:
   /// Run Tick on a dedicated thread at RateHz. False if already running.
   bool Start();
   void Stop();
-  bool Running() const { return this->Thread.joinable(); }
+  bool Running() const override { return this->Thread.joinable(); }
 
-  LoopStatistics Statistics() const;
+  LoopStatistics Statistics() const override;
   void ResetStatistics();
   const LoopConfig& Config() const { return this->Cfg; }
-  double MaxForce() const { return this->MaxF; }
-  std::string LastError() const { return this->Device_ ? this->Device_->LastError() : "no device"; }
+  double MaxForce() const override { return this->MaxF; }
+  std::string LastError() const override
+  {
+    return this->Device_ ? this->Device_->LastError() : "no device";
+  }
+  Device* GetDevice() const { return this->Device_; }
 
 private:
   void Run();
@@ -179,6 +211,8 @@ private:
   std::unique_ptr<ForceOutputFilter> Filter;
   SeqLock<SimulationState> SimIn;
   SeqLock<LoopState> Out;
+  SeqLock<SimulationState>* SimInPtr = &SimIn;
+  SeqLock<LoopState>* OutPtr = &Out;
 
   // Tick state (loop thread only).
   bool Started = false;
@@ -206,7 +240,7 @@ private:
   std::unique_ptr<std::atomic<uint32_t>[]> Histogram;
   std::atomic<uint64_t> StatTicks{ 0 }, StatOverruns{ 0 }, StatMaxNs{ 0 };
   std::atomic<uint64_t> StatNonFinite{ 0 }, StatDeviceErrors{ 0 }, StatReconnects{ 0 },
-    StatWatchdogTrips{ 0 };
+    StatWatchdogTrips{ 0 }, StatStalledReads{ 0 };
   std::atomic<double> StatSeconds{ 0 };
   std::atomic<bool> StatRealTime{ false };
 

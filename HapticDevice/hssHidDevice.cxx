@@ -724,4 +724,18 @@ std::unique_ptr<HidDevice> OpenHidDevice(const std::string& path, std::string& e
   }
   return nullptr;
 }
+std::unique_ptr<HidDevice> OpenHidDeviceOrFirst(const std::string& path, std::string& error)
+{
+  if (!path.empty())
+  {
+    return OpenHidDevice(path, error);
+  }
+  const auto list = EnumerateHidDevices(&error);
+  if (list.empty())
+  {
+    error = "no supported HID device found (use --virtual TRAJ.csv for a scripted one)";
+    return nullptr;
+  }
+  return OpenHidDevice(list.front().Path, error);
+}
 } // namespace hss::haptic

@@ -182,6 +182,9 @@ private:
 
 /// Opens `path` with the driver its vendor/product ids call for.
 std::unique_ptr<HidDevice> OpenHidDevice(const std::string& path, std::string& error);
+/// OpenHidDevice(path), or the first supported device found when `path` is
+/// empty ("no supported HID device found ..." when there is none).
+std::unique_ptr<HidDevice> OpenHidDeviceOrFirst(const std::string& path, std::string& error);
 } // namespace hss::haptic
 
 #endif

@@ -3,7 +3,7 @@
 // reader racing with the writer is well defined; a reader retries until it
 // sees the same even sequence number before and after its copy, so it never
 // returns a torn value. The object is standard layout and address free, so it
-// can live in POSIX shared memory (see hssHapticSharedMemory.h).
+// can live in POSIX shared memory (see hssHapticShm.h).
 #ifndef hssSeqLock_h
 #define hssSeqLock_h
 
@@ -18,6 +18,8 @@ template<typename T>
 class SeqLock
 {
   static_assert(std::is_trivially_copyable<T>::value, "SeqLock needs a trivially copyable type");
+  static_assert(
+    std::atomic<uint64_t>::is_always_lock_free, "SeqLock needs lock-free 64-bit atomics");
 
 public:
   static constexpr size_t Words = (sizeof(T) + sizeof(uint64_t) - 1) / sizeof(uint64_t);
@@ -79,6 +81,36 @@ public:
     {
     }
     return out;
+  }
+
+  /// Read with at most `attempts` tries; false (out untouched) when a write
+  /// stayed in flight all along, e.g. because the writer was preempted or, in
+  /// shared memory, died in the middle of a write.
+  bool TryReadFor(T& out, uint64_t* version, int attempts) const
+  {
+    for (int i = 0; i < attempts; ++i)
+    {
+      if (this->TryRead(out, version))
+      {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  /// True while a write is in flight (or its writer died during one).
+  bool WriteInFlight() const { return this->Sequence.load(std::memory_order_acquire) & 1u; }
+
+  /// For a new writer taking over from one known to be dead: completes a
+  /// write the old writer left half done, so that readers and the new writer
+  /// work again. Never call it while the old writer may still be running.
+  void RecoverFromDeadWriter()
+  {
+    const uint64_t s = this->Sequence.load(std::memory_order_relaxed);
+    if (s & 1u)
+    {
+      this->Sequence.store(s + 1, std::memory_order_release);
+    }
   }
 
   /// Number of completed writes.

@@ -100,17 +100,7 @@ int hssCmdDeviceMonitor(int argc, char** argv)
   {
 #ifdef HSS_HAVE_HIDAPI
     std::string error;
-    std::string p = path;
-    if (p.empty())
-    {
-      const auto list = EnumerateHidDevices(&error);
-      if (list.empty())
-      {
-        return Fail("no supported HID device found (use --virtual TRAJ.csv for a scripted one)");
-      }
-      p = list.front().Path;
-    }
-    auto dev = OpenHidDevice(p, error);
+    auto dev = OpenHidDeviceOrFirst(path, error);
     if (!dev)
     {
       return Fail(error);

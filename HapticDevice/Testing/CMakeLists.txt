@@ -16,6 +16,13 @@ foreach(t IN LISTS hss_haptic_unit_tests)
   set_tests_properties(${t} PROPERTIES LABELS "haptic" TIMEOUT 120)
 endforeach()
 
+# The haptic server: shared memory exchange in one process and with the real
+# `hss haptic-server` process.
+add_executable(hssHapticShmTest hssHapticShmTest.cxx)
+target_link_libraries(hssHapticShmTest PRIVATE hssHaptic GTest::gtest)
+add_test(NAME hssHapticShmTest COMMAND hssHapticShmTest --hss $<TARGET_FILE:hss>)
+set_tests_properties(hssHapticShmTest PROPERTIES LABELS "haptic" TIMEOUT 300)
+
 # End-to-end driver tests against umockdev-emulated hidraw devices.
 pkg_check_modules(UMOCKDEV IMPORTED_TARGET umockdev-1.0)
 if(TARGET PkgConfig::UMOCKDEV AND TARGET PkgConfig::HIDAPI AND TARGET GTest::gtest)

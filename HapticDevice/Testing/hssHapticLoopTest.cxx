@@ -1,6 +1,7 @@
 // The haptic loop on a logical clock: ramp-in, watchdog, clamping, the
 // output filter's place, interpolation mode, NaN handling, unplug/reconnect.
 #include "hssHapticLoop.h"
+#include "hssHapticTestUtil.h"
 
 #include <gtest/gtest.h>
 
@@ -30,15 +31,7 @@ LoopConfig Config()
 /// A plane at z = 0 with the normal +z, the device 1 cm below: force k*0.01.
 SimulationState Wall(double k)
 {
-  SimulationState s;
-  s.NumContacts = 1;
-  ContactPlane& c = s.Contacts[0];
-  c.Point[0] = c.Point[1] = c.Point[2] = 0;
-  c.Normal[0] = c.Normal[1] = 0;
-  c.Normal[2] = 1;
-  c.Stiffness = k;
-  c.Damping = 0;
-  return s;
+  return hss::haptic::test::FloorContact(k, 0);
 }
 
 DevicePose At(double x, double y, double z)

@@ -7,6 +7,7 @@
 // (hidapi-hidraw, unmodified): enumerate, open, read reports, run the haptic
 // loop and write force reports; the host checks the bytes it receives.
 #include "hssHapticLoop.h"
+#include "hssHapticTestUtil.h"
 #include "hssHidDevice.h"
 #include "hssHidReports.h"
 
@@ -47,20 +48,7 @@ std::string CliOutDir;
     }                                                                                              \
   } while (0)
 
-template<typename F>
-bool WaitFor(F f, double seconds)
-{
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (!f())
-  {
-    if (std::chrono::steady_clock::now() > end)
-    {
-      return false;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  return true;
-}
+using hss::haptic::test::WaitFor;
 
 int ClientSpaceMouse()
 {

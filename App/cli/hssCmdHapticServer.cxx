@@ -1,0 +1,200 @@
+// hss haptic-server [--name SHM] [--virtual TRAJ.csv | --path HIDPATH]
+//   [--rate HZ] [--seconds S] [--mode local|interpolate] [--max-force N]
+//   [--no-realtime] [--json]
+// Runs a device and the haptic loop in this process and serves them to a
+// simulation through the shared memory segment SHM (hssHapticShm.h), until
+// SIGINT/SIGTERM or S seconds. The segment is removed on the way out.
+#include "hssCliUtil.h"
+#include "hssCommands.h"
+
+#include "hssHapticDevice.h"
+#include "hssHapticJson.h"
+#include "hssHapticLoop.h"
+#include "hssHapticShm.h"
+#ifdef HSS_HAVE_HIDAPI
+#include "hssHidDevice.h"
+#endif
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <thread>
+
+namespace
+{
+namespace json = hss::haptic::json;
+using namespace hss::haptic;
+
+volatile std::sig_atomic_t StopRequested = 0;
+
+extern "C" void OnStopSignal(int)
+{
+  StopRequested = 1;
+}
+
+int Fail(const std::string& msg)
+{
+  std::fprintf(stderr, "hss haptic-server: %s\n", msg.c_str());
+  return 1;
+}
+
+bool ParseNumber(const std::string& text, double lo, double hi, double& v)
+{
+  char* end = nullptr;
+  v = std::strtod(text.c_str(), &end);
+  return end && end != text.c_str() && !*end && v >= lo && v <= hi;
+}
+} // namespace
+
+int hssCmdHapticServer(int argc, char** argv)
+{
+  hss::cli::Args args(argc, argv);
+  const bool asJson = args.Flag("json");
+  const bool noRealTime = args.Flag("no-realtime");
+  const std::string name = args.Value("name", DefaultShmName);
+  const std::string path = args.Value("path");
+  const std::string virt = args.Value("virtual");
+  const std::string rateText = args.Value("rate", "1000");
+  const std::string secondsText = args.Value("seconds", "0");
+  const std::string modeText = args.Value("mode", "local");
+  const std::string maxForceText = args.Value("max-force", "-1");
+  if (!args.UnknownOption().empty() || !args.Rest().empty())
+  {
+    std::fprintf(stderr,
+      "hss haptic-server: %s\nusage: hss haptic-server [--name SHM] [--virtual TRAJ.csv | --path "
+      "HIDPATH] [--rate HZ] [--seconds S] [--mode local|interpolate] [--max-force N] "
+      "[--no-realtime] [--json]\n",
+      args.UnknownOption().empty() ? "unexpected argument" : args.UnknownOption().c_str());
+    return 2;
+  }
+  LoopConfig cfg;
+  double seconds = 0;
+  if (!ParseNumber(rateText, 1, 10000, cfg.RateHz))
+  {
+    return Fail("--rate must be a number in [1, 10000] Hz, got '" + rateText + "'");
+  }
+  if (!ParseNumber(secondsText, 0, 1e7, seconds))
+  {
+    return Fail(
+      "--seconds must be a number >= 0 (0: until SIGINT/SIGTERM), got '" + secondsText + "'");
+  }
+  if (!ParseForceMode(modeText, cfg.Mode))
+  {
+    return Fail("--mode must be 'local' or 'interpolate', got '" + modeText + "'");
+  }
+  if (!ParseNumber(maxForceText, -1, 1e6, cfg.MaxForce))
+  {
+    return Fail("--max-force must be a number of newtons (< 0: the device's limit), got '" +
+      maxForceText + "'");
+  }
+  cfg.RealTimePriority = !noRealTime;
+  if (!path.empty() && !virt.empty())
+  {
+    return Fail("give either --path or --virtual, not both");
+  }
+  std::string shmName, error;
+  if (!NormalizeShmName(name, shmName, error))
+  {
+    return Fail(error);
+  }
+
+  // The device.
+  std::unique_ptr<Device> device;
+  if (!virt.empty())
+  {
+    Trajectory tr;
+    if (!tr.Load(virt, error))
+    {
+      return Fail(error);
+    }
+    auto v = std::make_unique<VirtualDevice>();
+    v->SetTrajectory(tr);
+    device = std::move(v);
+  }
+  else
+  {
+#ifdef HSS_HAVE_HIDAPI
+    auto hid = OpenHidDeviceOrFirst(path, error);
+    if (!hid)
+    {
+      return Fail(error);
+    }
+    device = std::move(hid);
+#else
+    return Fail("built without hidapi: only --virtual is available");
+#endif
+  }
+
+  HapticLoop loop(device.get(), cfg);
+  HapticServer server;
+  std::string note;
+  if (!server.Open(shmName, loop, error, &note))
+  {
+    return Fail(error);
+  }
+  if (!note.empty())
+  {
+    std::fprintf(stderr, "hss haptic-server: %s\n", note.c_str());
+  }
+  struct sigaction sa = {};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  loop.Start();
+  server.SetRunning();
+  const DeviceInfo info = device->Info();
+  std::fprintf(stderr,
+    "hss haptic-server: serving '%s' (pid %d, device %s '%s', %g Hz, max force %g N)\n",
+    shmName.c_str(), int(getpid()), info.Driver.c_str(), info.Name.c_str(), cfg.RateHz,
+    loop.MaxForce());
+  std::fflush(stderr);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const char* why = "time";
+  for (;;)
+  {
+    if (StopRequested)
+    {
+      why = "signal";
+      break;
+    }
+    if (seconds > 0 &&
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= seconds)
+    {
+      break;
+    }
+    server.Update();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const double ran = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  server.Close(); // stops the loop (zero force last), removes the segment
+  const LoopStatistics st = loop.Statistics();
+  const std::string lastError = loop.LastError();
+  if (asJson)
+  {
+    const std::string out =
+      json::Object({ { "name", json::Str(shmName) }, { "driver", json::Str(info.Driver) },
+        { "stopped_by", json::Str(why) }, { "seconds", json::Num(ran) },
+        { "rate_hz", json::Num(cfg.RateHz) }, { "achieved_rate_hz", json::Num(st.RateHz) },
+        { "ticks", json::Num(double(st.Ticks)) }, { "period_p50_us", json::Num(st.PeriodP50Us) },
+        { "period_p99_us", json::Num(st.PeriodP99Us) },
+        { "period_p999_us", json::Num(st.PeriodP999Us) },
+        { "period_max_us", json::Num(st.PeriodMaxUs) },
+        { "overruns", json::Num(double(st.Overruns)) }, { "realtime", json::Bool(st.RealTime) },
+        { "watchdog_trips", json::Num(double(st.WatchdogTrips)) },
+        { "device_errors", json::Num(double(st.DeviceErrors)) },
+        { "non_finite_forces", json::Num(double(st.NonFiniteForces)) },
+        { "stalled_simulation_reads", json::Num(double(st.StalledSimulationReads)) },
+        { "last_error", json::Str(lastError) } });
+    std::printf("%s\n", out.c_str());
+  }
+  std::fprintf(stderr, "hss haptic-server: stopped by %s after %.3f s, %llu ticks (%.1f Hz)\n", why,
+    ran, (unsigned long long)st.Ticks, st.RateHz);
+  return 0;
+}
