@@ -13,9 +13,11 @@ vtk_module_add_module(HSS::FiltersResponse
     vtkHSSForceFilter
   SOURCES
     hssBacktrack.cxx
+    hssLinePlot.cxx
     hssSimulation.cxx
   NOWRAP_HEADERS
     hssForceMap.h
     hssBacktrack.h
+    hssLinePlot.h
     hssSimulation.h)
 vtk_module_link(HSS::FiltersResponse PUBLIC hssForceMap)

@@ -9,3 +9,9 @@ foreach(mode options sweep out preset)
             --work "${CMAKE_CURRENT_BINARY_DIR}/simulate-${mode}")
   set_tests_properties(hss.simulate.${mode} PROPERTIES FIXTURES_REQUIRED HSSData TIMEOUT 600)
 endforeach()
+
+add_test(NAME hss.bench.response.quick
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_bench_response.py"
+          --hss "$<TARGET_FILE:hss>" --data "${HSS_TEST_DATA_DIR}" --out "${CMAKE_CURRENT_BINARY_DIR}/bench")
+set_tests_properties(hss.bench.response.quick PROPERTIES FIXTURES_REQUIRED HSSData TIMEOUT 900
+  LABELS "benchmark")

@@ -1,0 +1,694 @@
+// hss bench response [--data DIR] [--json OUT] [--png DIR] [--quick]
+// Error against run time of the collision response on the training scene:
+// backtracking steps, integrators, deformation and feedback options, the
+// force map and smoothing (the paper's Figures 8 and 9), the clinical step.
+#include "hssCliUtil.h"
+#include "hssCommands.h"
+
+#include "hssBacktrack.h"
+#include "hssForceMap.h"
+#include "hssLinePlot.h"
+#include "hssSimulation.h"
+#include "hssTetModel.h"
+
+#include "vtkIdList.h"
+#include "vtkNew.h"
+#include "vtkUnstructuredGrid.h"
+#include "vtkXMLUnstructuredGridReader.h"
+#include <vtk_jsoncpp.h>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sys/stat.h>
+
+namespace
+{
+using glm::dvec3;
+using hss::response::Simulation;
+using Sets = std::vector<std::pair<std::string, std::string>>;
+
+struct Options
+{
+  std::string Data, Scene, Png;
+  bool Quick = false;
+};
+
+std::string Fmt(double v)
+{
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
+
+double Median(std::vector<double> v)
+{
+  return hss::cli::Median(std::move(v));
+}
+
+/// JSON number, or null when not finite (JSON has no inf/NaN).
+Json::Value Num(double v)
+{
+  return std::isfinite(v) ? Json::Value(v) : Json::Value();
+}
+
+bool MakeSim(Simulation& sim, const Options& o, const Sets& sets, std::string& error)
+{
+  if (!sim.LoadScene(o.Scene, &error))
+    return false;
+  sim.Settings().DataDir = o.Data;
+  for (const auto& kv : sets)
+    if (!sim.Set(kv.first, kv.second, &error))
+      return false;
+  return sim.Initialize(&error);
+}
+
+struct Run
+{
+  std::vector<double> Time, Cpu, Deform, Feedback, PenAfter, PenBefore, Contacts;
+  std::vector<dvec3> Raw, Device;
+  bool Finite = true;
+};
+
+Run Simulate(Simulation& sim, int steps, double dt)
+{
+  Run r;
+  for (int s = 0; s < steps; ++s)
+  {
+    r.Finite = sim.Step(dt) && r.Finite;
+    const auto& st = sim.GetStatistics();
+    double f[3], d[3];
+    sim.GetFeedbackForce(f);
+    sim.GetDeviceForce(d);
+    r.Time.push_back(sim.GetTime());
+    r.Cpu.push_back(st.CpuMs);
+    r.Deform.push_back(st.DeformMs);
+    r.Feedback.push_back(st.FeedbackMs);
+    r.PenAfter.push_back(st.PenetrationAfter);
+    r.PenBefore.push_back(st.PenetrationBefore);
+    r.Contacts.push_back(st.Contacts);
+    r.Raw.emplace_back(f[0], f[1], f[2]);
+    r.Device.emplace_back(d[0], d[1], d[2]);
+  }
+  return r;
+}
+
+/// Largest change of a force signal per ms, and its energy above fc (N^2 s)
+/// with the fraction of its (mean-removed) energy there (plain DFT).
+void Continuity(const std::vector<dvec3>& f, double dt, double fc, double& maxRate,
+  double& energyAbove, double& fraction)
+{
+  maxRate = 0;
+  for (size_t i = 1; i < f.size(); ++i)
+    maxRate = std::max(maxRate, glm::length(f[i] - f[i - 1]) / (dt * 1e3));
+  const size_t n = f.size();
+  energyAbove = fraction = 0;
+  if (n < 4)
+    return;
+  dvec3 mean(0.0);
+  for (const dvec3& v : f)
+    mean += v / static_cast<double>(n);
+  double total = 0, above = 0;
+  for (size_t k = 1; k <= n / 2; ++k)
+  {
+    const double freq = static_cast<double>(k) / (n * dt);
+    double power = 0;
+    for (int c = 0; c < 3; ++c)
+    {
+      double re = 0, im = 0;
+      for (size_t i = 0; i < n; ++i)
+      {
+        const double a = -2 * M_PI * static_cast<double>(k * i % n) / n;
+        re += (f[i][c] - mean[c]) * std::cos(a);
+        im += (f[i][c] - mean[c]) * std::sin(a);
+      }
+      power += re * re + im * im;
+    }
+    // one-sided spectrum: the energy of both the k and n - k bins
+    const double e = (k == n - k ? 1.0 : 2.0) * power * dt / n;
+    total += e;
+    if (freq > fc)
+      above += e;
+  }
+  energyAbove = above;
+  fraction = total > 0 ? above / total : 0.0;
+}
+
+bool LoadTool(const std::string& file, std::vector<dvec3>& pts, std::vector<std::int64_t>& tets)
+{
+  std::ifstream probe(file);
+  if (!probe)
+    return false;
+  vtkNew<vtkXMLUnstructuredGridReader> reader;
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  vtkUnstructuredGrid* g = reader->GetOutput();
+  pts.clear();
+  tets.clear();
+  for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i)
+  {
+    double p[3];
+    g->GetPoint(i, p);
+    pts.emplace_back(p[0], p[1], p[2]);
+  }
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c)
+  {
+    g->GetCellPoints(c, ids);
+    if (ids->GetNumberOfIds() == 4)
+      for (int k = 0; k < 4; ++k)
+        tets.push_back(ids->GetId(k));
+  }
+  return !tets.empty();
+}
+
+void Png(const Options& o, const hss::response::Plot& p, const std::string& name, Json::Value& out)
+{
+  if (o.Png.empty())
+    return;
+  std::string error;
+  const std::string file = o.Png + "/" + name + ".png";
+  if (hss::response::WritePlotPNG(p, file, &error))
+    out.append(file);
+  else
+    std::fprintf(stderr, "hss bench response: %s\n", error.c_str());
+}
+
+// ---- 1. backtracking ------------------------------------------------------
+Json::Value BenchBacktracking(const Options& o, Json::Value& pngs)
+{
+  Json::Value rows(Json::arrayValue);
+  std::vector<dvec3> pts;
+  std::vector<std::int64_t> tets;
+  if (!LoadTool(o.Data + "/tool.vtu", pts, tets))
+  {
+    std::fprintf(stderr, "hss bench response: no tool mesh in %s\n", o.Data.c_str());
+    return rows;
+  }
+  hss::deform::TetModel m;
+  std::vector<double> flat;
+  for (const dvec3& p : pts)
+    flat.insert(flat.end(), { p.x, p.y, p.z });
+  m.AddBody(flat.data(), static_cast<std::int64_t>(pts.size()), tets.data(),
+    static_cast<std::int64_t>(tets.size() / 4), hss::deform::Material());
+  m.Finalize();
+  dvec3 c(0.0);
+  for (const dvec3& p : pts)
+    c += p / static_cast<double>(pts.size());
+  double radius = 0, edge = 0;
+  for (const dvec3& p : pts)
+    radius = std::max(radius, glm::length(p - c));
+  for (size_t t = 0; t < tets.size(); t += 4)
+    edge += glm::length(pts[tets[t]] - pts[tets[t + 1]]) / (tets.size() / 4.0);
+  hss::response::SurfaceQuery q;
+  q.Build(
+    pts.data(), tets.data(), static_cast<std::int64_t>(tets.size() / 4), m.BodySurface(0), edge);
+  // Segments from outside to inside, their exact surface crossings.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 0.8);
+  std::vector<std::pair<dvec3, dvec3>> segs;
+  std::vector<dvec3> exact;
+  const int want = o.Quick ? 200 : 1000;
+  while (static_cast<int>(segs.size()) < want)
+  {
+    dvec3 d(g(rng), g(rng), g(rng));
+    d /= glm::length(d);
+    const dvec3 a = c + 1.5 * radius * d,
+                b = c + u(rng) * radius * dvec3(g(rng), g(rng), g(rng)) / 2.0;
+    double t;
+    std::int64_t tri;
+    double bary[3];
+    if (!q.Inside(b) || q.Inside(a) || !q.FirstCrossing(a, b, t, tri, bary))
+      continue;
+    segs.emplace_back(a, b);
+    exact.push_back(a + t * (b - a));
+  }
+  hss::response::Plot p;
+  p.Title = "BACKTRACKING: CONTACT-POINT ERROR AGAINST TIME";
+  p.XLabel = "TIME PER VERTEX (US)";
+  p.YLabel = "ERROR (M)";
+  p.LogY = true;
+  auto& err = p.Add("MEAN ERROR", true, true);
+  auto& bnd = p.Add("MEAN BOUND |MOTION| 2^-STEPS", true, true);
+  std::printf("\nBacktracking (%d segments on the tool)\n%6s %12s %12s %12s %10s\n", want, "steps",
+    "mean err m", "max err m", "mean bound", "us/vertex");
+  for (int steps = 1; steps <= 20; ++steps)
+  {
+    hss::response::BacktrackSettings bs;
+    bs.StepAmount = steps;
+    double sumE = 0, maxE = 0, sumB = 0;
+    bool within = true;
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<hss::response::BacktrackResult> res(segs.size());
+    for (size_t i = 0; i < segs.size(); ++i)
+      res[i] = hss::response::Backtrack(q, segs[i].first, segs[i].second, bs);
+    const double us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() /
+      segs.size();
+    for (size_t i = 0; i < segs.size(); ++i)
+    {
+      const double e = glm::length(res[i].Point - exact[i]);
+      sumE += e;
+      maxE = std::max(maxE, e);
+      sumB += res[i].ErrorBound;
+      within = within && e <= res[i].ErrorBound * (1 + 1e-9) + 1e-15;
+    }
+    Json::Value r;
+    r["steps"] = steps;
+    r["error_mean_m"] = sumE / segs.size();
+    r["error_max_m"] = maxE;
+    r["bound_mean_m"] = sumB / segs.size();
+    r["within_bound"] = within;
+    r["us_per_vertex"] = us;
+    rows.append(r);
+    err.X.push_back(us), err.Y.push_back(sumE / segs.size());
+    bnd.X.push_back(us), bnd.Y.push_back(sumB / segs.size());
+    std::printf(
+      "%6d %12.3e %12.3e %12.3e %10.3f\n", steps, sumE / segs.size(), maxE, sumB / segs.size(), us);
+  }
+  Png(o, p, "backtracking", pngs);
+  return rows;
+}
+
+// ---- 2. integrators ---------------------------------------------------------
+Json::Value BenchIntegrators(const Options& o, Json::Value& pngs)
+{
+  Json::Value out;
+  const double end = o.Quick ? 0.198 : 0.264; // multiples of 33 ms; contact from ~0.1 s
+  const double dtRef = o.Quick ? 0.00025 : 0.0001;
+  const Sets base = { { "tool.speed", "0.05" } };
+  std::string error;
+  auto positions = [](Simulation& s)
+  {
+    std::vector<dvec3> x;
+    for (int i = 0; i < s.GetNumberOfOrgans(); ++i)
+      for (std::int64_t p = 0; p < s.GetOrganNumberOfPoints(i); ++p)
+        x.emplace_back(s.GetOrganPoints(i)[3 * p], s.GetOrganPoints(i)[3 * p + 1],
+          s.GetOrganPoints(i)[3 * p + 2]);
+    return x;
+  };
+  Simulation ref;
+  Sets refSets = base;
+  // Reference: backward Euler with a converged CG solve (relative residual
+  // 1e-6, at most 100 iterations) at a much smaller step.
+  refSets.insert(
+    refSets.end(), { { "integrator", "implicit" }, { "integrator.iterations", "20" } });
+  if (!MakeSim(ref, o, refSets, error))
+  {
+    std::fprintf(stderr, "hss bench response: %s\n", error.c_str());
+    return out;
+  }
+  Simulate(ref, static_cast<int>(std::lround(end / dtRef)), dtRef);
+  const std::vector<dvec3> xr = positions(ref);
+  out["reference"]["integrator"] = "implicit";
+  out["reference"]["iterations"] = 20;
+  out["reference"]["dt_s"] = dtRef;
+  out["end_time_s"] = end;
+  Json::Value rows(Json::arrayValue);
+  hss::response::Plot p;
+  p.Title = "INTEGRATORS: DEVIATION FROM THE REFERENCE AGAINST COST";
+  p.XLabel = "CPU MS PER STEP";
+  p.YLabel = "RMS DEVIATION (M)";
+  p.LogX = p.LogY = true;
+  std::printf("\nIntegrators (deviation at t = %.3f s from converged implicit Euler at dt %.2g "
+              "s)\n%9s %7s %5s "
+              "%12s %12s %10s\n",
+    end, dtRef, "method", "dt s", "iter", "rms dev m", "max dev m", "cpu ms");
+  const std::vector<double> dts =
+    o.Quick ? std::vector<double>{ 0.001, 0.033 } : std::vector<double>{ 0.001, 0.0033, 0.033 };
+  const std::vector<int> iters =
+    o.Quick ? std::vector<int>{ 1, 10 } : std::vector<int>{ 1, 2, 5, 10 };
+  for (const char* method : { "xpbd", "implicit", "verlet" })
+  {
+    for (double dt : dts)
+    {
+      auto& series = p.Add(std::string(method) + " DT " + Fmt(dt * 1e3) + " MS", true, true);
+      for (int it : iters)
+      {
+        if (std::string(method) == "verlet" && it != iters.front())
+          continue;
+        Simulation sim;
+        Sets sets = base;
+        sets.insert(sets.end(),
+          { { "integrator", method }, { "integrator.iterations", std::to_string(it) } });
+        if (!MakeSim(sim, o, sets, error))
+          continue;
+        const Run r = Simulate(sim, static_cast<int>(std::lround(end / dt)), dt);
+        double rms = 0, mx = 0;
+        const std::vector<dvec3> x = positions(sim);
+        for (size_t i = 0; i < x.size(); ++i)
+        {
+          const double d = glm::length(x[i] - xr[i]);
+          rms += d * d / x.size();
+          mx = std::max(mx, d);
+        }
+        rms = r.Finite ? std::sqrt(rms) : INFINITY;
+        Json::Value row;
+        row["integrator"] = method;
+        row["dt_s"] = dt;
+        row["iterations"] = it;
+        row["finite"] = r.Finite;
+        row["deviation_rms_m"] = Num(rms);
+        row["deviation_max_m"] = Num(r.Finite ? mx : INFINITY);
+        row["cpu_ms_per_step"] = Median(r.Cpu);
+        rows.append(row);
+        if (r.Finite)
+          series.X.push_back(Median(r.Cpu)), series.Y.push_back(std::max(rms, 1e-12));
+        std::printf("%9s %7.4f %5d %12.3e %12.3e %10.3f%s\n", method, dt, it, rms, mx,
+          Median(r.Cpu), r.Finite ? "" : "  diverged");
+      }
+    }
+  }
+  out["runs"] = rows;
+  Png(o, p, "integrators", pngs);
+  return out;
+}
+
+// ---- 3./4. deformation and feedback options --------------------------------
+Json::Value BenchOptions(const Options& o, Json::Value& pngs, Json::Value& feedbackOut)
+{
+  Json::Value rows(Json::arrayValue);
+  const int steps = o.Quick ? 450 : 800;
+  const double dt = 0.001;
+  std::string error;
+  hss::response::Plot pd;
+  pd.Title = "DEFORMATION OPTIONS: PENETRATION LEFT AGAINST COST";
+  pd.XLabel = "DEFORMATION MS PER STEP (MEDIAN)";
+  pd.YLabel = "MAX PENETRATION LEFT (M)";
+  pd.LogY = true;
+  std::printf("\nDeformation options (%d steps of 1 ms)\n%9s %14s %14s %14s %10s %10s\n", steps,
+    "option", "pen. before m", "pen. after max", "pen. after mean", "deform ms", "step ms");
+  for (const char* d : { "penalty", "contact", "spring" })
+  {
+    Simulation sim;
+    if (!MakeSim(sim, o, { { "tool.speed", "0.02" }, { "response.deformation", d } }, error))
+      continue;
+    const Run r = Simulate(sim, steps, dt);
+    double before = 0, after = 0, mean = 0;
+    int n = 0;
+    for (size_t i = 0; i < r.Time.size(); ++i)
+      if (r.Contacts[i] > 0)
+      {
+        before = std::max(before, r.PenBefore[i]);
+        after = std::max(after, r.PenAfter[i]);
+        mean += r.PenAfter[i];
+        ++n;
+      }
+    mean = n ? mean / n : 0.0;
+    Json::Value row;
+    row["deformation"] = d;
+    row["finite"] = r.Finite;
+    row["contact_steps"] = n;
+    row["penetration_before_max_m"] = before;
+    row["penetration_after_max_m"] = after;
+    row["penetration_after_mean_m"] = mean;
+    row["deform_ms_median"] = Median(r.Deform);
+    row["step_cpu_ms_median"] = Median(r.Cpu);
+    rows.append(row);
+    auto& s = pd.Add(d, false, true);
+    s.X.push_back(Median(r.Deform));
+    s.Y.push_back(std::max(after, 1e-12));
+    std::printf("%9s %14.3e %14.3e %14.3e %10.3f %10.3f\n", d, before, after, mean,
+      Median(r.Deform), Median(r.Cpu));
+  }
+  Png(o, pd, "deformation", pngs);
+
+  Json::Value frows(Json::arrayValue);
+  hss::response::Plot pf, pc;
+  pf.Title = "FEEDBACK OPTIONS: FORCE ON THE TOOL (CONTACT DEFORMATION, 1 MS)";
+  pf.XLabel = "TIME (S)";
+  pf.YLabel = "|F| RAW (N)";
+  pf.LegendLeft = true;
+  pc.Title = "FEEDBACK OPTIONS: CONTINUITY AGAINST COST";
+  pc.XLabel = "FEEDBACK MS PER STEP (MEDIAN)";
+  pc.YLabel = "LARGEST CHANGE (N PER MS)";
+  pc.LogY = true;
+  std::printf("\nFeedback options (raw force, %d steps of 1 ms)\n%11s %10s %14s %14s %9s %11s\n",
+    steps, "option", "max |F| N", "max dF N/ms", "E>30Hz N^2 s", "fraction", "feedback ms");
+  for (const char* f : { "penalty", "deformable", "spring" })
+  {
+    Simulation sim;
+    if (!MakeSim(sim, o, { { "tool.speed", "0.02" }, { "response.feedback", f } }, error))
+      continue;
+    const Run r = Simulate(sim, steps, dt);
+    double rate, above, frac, fmax = 0, rateDev, aboveDev, fracDev;
+    Continuity(r.Raw, dt, 30.0, rate, above, frac);
+    Continuity(r.Device, dt, 30.0, rateDev, aboveDev, fracDev);
+    auto& s = pf.Add(f);
+    for (size_t i = 0; i < r.Time.size(); ++i)
+    {
+      fmax = std::max(fmax, glm::length(r.Raw[i]));
+      s.X.push_back(r.Time[i]);
+      s.Y.push_back(glm::length(r.Raw[i]));
+    }
+    Json::Value row;
+    row["feedback"] = f;
+    row["finite"] = r.Finite;
+    row["force_max_N"] = fmax;
+    row["max_change_N_per_ms"] = rate;
+    row["energy_above_30Hz_N2s"] = above;
+    row["energy_above_30Hz_fraction"] = frac;
+    row["device_max_change_N_per_ms"] = rateDev;
+    row["device_energy_above_30Hz_fraction"] = fracDev;
+    row["feedback_ms_median"] = Median(r.Feedback);
+    frows.append(row);
+    auto& sc = pc.Add(f, false, true);
+    sc.X.push_back(Median(r.Feedback));
+    sc.Y.push_back(std::max(rate, 1e-12));
+    std::printf(
+      "%11s %10.3f %14.4f %14.3e %9.4f %11.4f\n", f, fmax, rate, above, frac, Median(r.Feedback));
+  }
+  Png(o, pf, "feedback_forces", pngs);
+  Png(o, pc, "feedback_continuity", pngs);
+  feedbackOut = frows;
+  return rows;
+}
+
+// ---- 5. Figures 8 and 9 -----------------------------------------------------
+Json::Value BenchFigures(const Options& o, Json::Value& pngs)
+{
+  Json::Value out;
+  std::string error;
+  // Figure 8: the raw force of the clinical run and the force after the map.
+  Simulation sim;
+  const int steps = o.Quick ? 450 : 800;
+  if (!MakeSim(sim, o, { { "tool.speed", "0.02" } }, error))
+    return out;
+  const Run r = Simulate(sim, steps, 0.001);
+  const hss::response::ForceMapSettings base = sim.Settings().ForceMap;
+  hss::response::Plot p8;
+  p8.Title = "FIG. 8: FORCE BEFORE AND AFTER THE ARCTAN MAP";
+  p8.XLabel = "TIME (S)";
+  p8.YLabel = "|F| (N)";
+  p8.LegendLeft = true;
+  auto& raw = p8.Add("RAW");
+  Json::Value fig8;
+  for (auto mapping : { hss::response::ForceMapping::A3, hss::response::ForceMapping::A3Norm })
+  {
+    hss::response::ForceMapSettings s = base;
+    s.Mapping = mapping;
+    auto& series = p8.Add(std::string("MAPPED ") + hss::response::ForceMappingName(mapping));
+    double mx = 0;
+    for (size_t i = 0; i < r.Raw.size(); ++i)
+    {
+      double m[3];
+      hss::response::MapForce(s, &r.Raw[i].x, m);
+      series.X.push_back(r.Time[i]);
+      series.Y.push_back(std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]));
+      mx = std::max(mx, series.Y.back());
+    }
+    fig8[hss::response::ForceMappingName(mapping)]["mapped_max_N"] = mx;
+  }
+  double rawMax = 0;
+  for (size_t i = 0; i < r.Raw.size(); ++i)
+  {
+    raw.X.push_back(r.Time[i]);
+    raw.Y.push_back(glm::length(r.Raw[i]));
+    rawMax = std::max(rawMax, raw.Y.back());
+  }
+  fig8["raw_max_N"] = rawMax;
+  fig8["threshold_N"] = base.ForceThreshold;
+  out["figure8"] = fig8;
+  Png(o, p8, "figure8_force_map", pngs);
+
+  // Figure 9: the simulation at 30 Hz, the device at 1 kHz: held outputs
+  // against outputs linearly interpolated by the force smoother.
+  Simulation vis;
+  if (!MakeSim(vis, o, { { "tool.speed", "0.02" } }, error))
+    return out;
+  const double dtSim = 0.033;
+  const Run rv = Simulate(vis, o.Quick ? 20 : 30, dtSim);
+  hss::response::Plot p9;
+  p9.Title = "FIG. 9: DEVICE FORCE BEFORE AND AFTER SMOOTHING (30 HZ TO 1 KHZ)";
+  p9.XLabel = "TIME (S)";
+  p9.YLabel = "|F DEVICE| (N)";
+  p9.LegendLeft = true;
+  Json::Value fig9;
+  for (auto mapping : { hss::response::ForceMapping::A3, hss::response::ForceMapping::A3Norm })
+  {
+    hss::response::ForceMapSettings s = base;
+    s.Mapping = mapping;
+    const std::string name = hss::response::ForceMappingName(mapping);
+    auto& held = p9.Add("HELD " + name);
+    auto& smooth = p9.Add("SMOOTHED " + name);
+    hss::response::ForceSmoother sm;
+    std::vector<dvec3> h, sv;
+    size_t k = 0;
+    dvec3 last(0.0);
+    const double tEnd = rv.Time.empty() ? 0.0 : rv.Time.back();
+    for (int ms = 0; ms <= static_cast<int>(tEnd * 1000); ++ms)
+    {
+      const double t = ms * 1e-3;
+      while (k < rv.Time.size() && rv.Time[k] <= t + 1e-12)
+      {
+        double m[3];
+        hss::response::MapForce(s, &rv.Raw[k].x, m);
+        last = dvec3(m[0], m[1], m[2]);
+        sm.Push(rv.Time[k], m);
+        ++k;
+      }
+      double o3[3];
+      sm.Sample(t, o3);
+      h.push_back(last);
+      sv.emplace_back(o3[0], o3[1], o3[2]);
+      held.X.push_back(t), held.Y.push_back(glm::length(last));
+      smooth.X.push_back(t), smooth.Y.push_back(glm::length(sv.back()));
+    }
+    double rh, ah, fh, rs, as, fs;
+    Continuity(h, 0.001, 30.0, rh, ah, fh);
+    Continuity(sv, 0.001, 30.0, rs, as, fs);
+    fig9[name]["held_max_change_N_per_ms"] = rh;
+    fig9[name]["smoothed_max_change_N_per_ms"] = rs;
+    fig9[name]["held_energy_above_30Hz_fraction"] = fh;
+    fig9[name]["smoothed_energy_above_30Hz_fraction"] = fs;
+  }
+  out["figure9"] = fig9;
+  Png(o, p9, "figure9_smoothing", pngs);
+  std::printf("\nFigure 8: raw max %.3f N -> A3 %.3f N, A3Norm %.3f N (threshold %.1f N)\n", rawMax,
+    fig8["A3"]["mapped_max_N"].asDouble(), fig8["A3Norm"]["mapped_max_N"].asDouble(),
+    base.ForceThreshold);
+  std::printf("Figure 9: largest change per ms held %.4f N, smoothed %.4f N (A3Norm)\n",
+    fig9["A3Norm"]["held_max_change_N_per_ms"].asDouble(),
+    fig9["A3Norm"]["smoothed_max_change_N_per_ms"].asDouble());
+  return out;
+}
+
+// ---- 6. the clinical step ---------------------------------------------------
+Json::Value BenchClinical(const Options& o)
+{
+  Json::Value out;
+  Simulation sim;
+  std::string error;
+  if (!MakeSim(sim, o, {}, error))
+  {
+    std::fprintf(stderr, "hss bench response: %s\n", error.c_str());
+    return out;
+  }
+  const int steps = o.Quick ? 800 : 1500;
+  std::vector<double> wall, cpu, det, pre, def, fb;
+  std::vector<double> contactCpu;
+  for (int s = 0; s < steps; ++s)
+  {
+    sim.Step(0.001);
+    const auto& st = sim.GetStatistics();
+    wall.push_back(st.TotalMs);
+    cpu.push_back(st.CpuMs);
+    det.push_back(st.DetectMs);
+    pre.push_back(st.PreprocessMs);
+    def.push_back(st.DeformMs);
+    fb.push_back(st.FeedbackMs);
+    if (st.Contacts > 0)
+      contactCpu.push_back(st.CpuMs);
+  }
+  std::vector<double> sorted = cpu;
+  std::sort(sorted.begin(), sorted.end());
+  out["steps"] = steps;
+  out["dt_s"] = 0.001;
+  out["step_cpu_ms_median"] = Median(cpu);
+  out["step_cpu_ms_p99"] = sorted[(sorted.size() - 1) * 99 / 100];
+  out["step_wall_ms_median"] = Median(wall);
+  out["step_cpu_ms_median_in_contact"] = Median(contactCpu);
+  out["contact_steps"] = static_cast<int>(contactCpu.size());
+  out["phase_ms_median"]["detect"] = Median(det);
+  out["phase_ms_median"]["preprocess"] = Median(pre);
+  out["phase_ms_median"]["deform"] = Median(def);
+  out["phase_ms_median"]["feedback"] = Median(fb);
+  out["target_ms"] = 1.0;
+  std::printf("\nClinical preset, full step on one core (%d steps of 1 ms, %d in contact):\n"
+              "  CPU median %.3f ms (in contact %.3f ms), p99 %.3f ms, wall median %.3f ms\n"
+              "  phases: detect %.3f, preprocess %.3f, deform %.3f, feedback %.4f ms\n",
+    steps, static_cast<int>(contactCpu.size()), Median(cpu), Median(contactCpu),
+    sorted[(sorted.size() - 1) * 99 / 100], Median(wall), Median(det), Median(pre), Median(def),
+    Median(fb));
+  return out;
+}
+} // namespace
+
+int hssCmdBenchResponse(int argc, char** argv)
+{
+  hss::cli::Args args(argc, argv);
+  Options o;
+  o.Quick = args.Flag("quick");
+  const std::string jsonOut = args.Value("json");
+  o.Png = args.Value("png");
+  o.Data = args.Value("data");
+  const std::string unknown = args.UnknownOption();
+  if (!unknown.empty())
+  {
+    std::fprintf(stderr, "hss bench response: %s\n", unknown.c_str());
+    return 2;
+  }
+  if (o.Data.empty())
+  {
+    const char* env = std::getenv("HSS_DATA_DIR");
+    o.Data = env ? env : "data";
+  }
+  const char* scene = std::getenv("HSS_SCENE");
+  o.Scene = scene ? scene
+                  : std::string(__FILE__).substr(0, std::string(__FILE__).rfind("App/cli/")) +
+      "Data/scenes/training.json";
+  if (!o.Png.empty())
+    ::mkdir(o.Png.c_str(), 0755);
+  {
+    Simulation probe;
+    std::string error;
+    if (!MakeSim(probe, o, {}, error))
+    {
+      std::fprintf(stderr, "hss bench response: %s\n", error.c_str());
+      return 1;
+    }
+  }
+  Json::Value r;
+  Json::Value pngs(Json::arrayValue);
+  r["quick"] = o.Quick;
+  r["scene"] = o.Scene;
+  r["clinical"] = BenchClinical(o);
+  r["backtracking"] = BenchBacktracking(o, pngs);
+  r["integrators"] = BenchIntegrators(o, pngs);
+  Json::Value feedback;
+  r["deformation"] = BenchOptions(o, pngs, feedback);
+  r["feedback"] = feedback;
+  r["figures"] = BenchFigures(o, pngs);
+  r["png"] = pngs;
+  Json::StreamWriterBuilder w;
+  w["indentation"] = "  ";
+  const std::string text = Json::writeString(w, r);
+  if (!jsonOut.empty())
+  {
+    std::ofstream f(jsonOut);
+    if (!f)
+    {
+      std::fprintf(stderr, "hss bench response: cannot write %s\n", jsonOut.c_str());
+      return 1;
+    }
+    f << text << '\n';
+  }
+  return 0;
+}
