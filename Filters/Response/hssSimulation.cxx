@@ -1229,6 +1229,25 @@ bool Simulation::Step(double dt)
   }
   else
     this->Stats.ContactIterations = 0;
+  // A vertex the response moved out (an organ vertex out of the tool, an
+  // organ surface past a tool vertex) is collision-free again: its next
+  // backtracking starts here, not at its old entry.
+  if (this->S.Preprocessing)
+    for (const ContactPoint& c : this->Contacts)
+      if (c.Kind == 0)
+      {
+        const dvec3 rel = this->Model.Positions()[c.Vertex] - this->ToolPos;
+        if (!this->ToolQuery->Inside(rel))
+          this->OrganFree[c.Vertex] = rel;
+      }
+      else
+      {
+        bool inside = false;
+        for (const Organ& o : this->Organs)
+          inside = inside || o.Query->Inside(this->ToolWorld[c.Vertex]);
+        if (!inside)
+          this->ToolFree[c.Vertex] = this->ToolWorld[c.Vertex];
+      }
   const auto t2 = Clock::now();
   // Feedback force on the tool.
   dvec3 f(0.0);
