@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <climits>
+#include <cstddef>
 #include <cstring>
 #include <new>
 #include <thread>
@@ -20,6 +21,13 @@ static_assert(std::is_standard_layout<ShmSegment>::value, "the segment must be s
 static_assert(offsetof(ShmHeader, Magic) == 0 && offsetof(ShmHeader, Version) == 8 &&
     offsetof(ShmHeader, ServerPid) == 12 && offsetof(ShmHeader, SegmentSize) == 16,
   "the header prefix keeps its place in every version");
+#if defined(__x86_64__)
+// The offsets PROTOCOL.md documents.
+static_assert(offsetof(ShmHeader, State) == 236 && offsetof(ShmHeader, Heartbeat) == 248 &&
+    offsetof(ShmSegment, Simulation) == 704 && offsetof(ShmSegment, Loop) == 1344 &&
+    sizeof(ShmSegment) == 1600,
+  "update the segment layout in PROTOCOL.md (and ShmVersion)");
+#endif
 
 namespace
 {
@@ -595,8 +603,9 @@ LoopState HapticClient::Latest() const
   {
     return LoopState{};
   }
+  std::lock_guard<std::mutex> lock(this->M);
   LoopState s;
-  if (this->Seg->Loop.TryReadFor(s, nullptr, 100000))
+  if (this->Gone.empty() && this->Seg->Loop.TryReadFor(s, nullptr, 100000))
   {
     this->Last = s;
   }
@@ -625,6 +634,7 @@ std::string HapticClient::LastError() const
   {
     return "not connected to a haptic server";
   }
+  std::lock_guard<std::mutex> lock(this->M);
   if (!this->Check())
   {
     return this->Gone.empty() ? "haptic server on " + Quote(this->ShmName) + " is not serving"
@@ -652,6 +662,7 @@ double HapticClient::MaxForce() const
 
 bool HapticClient::Running() const
 {
+  std::lock_guard<std::mutex> lock(this->M);
   return this->Check() &&
     this->Seg->Header.State.load(std::memory_order_acquire) == uint32_t(ServerState::Running);
 }

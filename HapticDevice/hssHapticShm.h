@@ -17,6 +17,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <mutex>
 #include <string>
 
 namespace hss::haptic
@@ -126,6 +127,8 @@ private:
 };
 
 /// The simulation's side of the server: the HapticLink API over the segment.
+/// Connect/Disconnect from one thread; the HapticLink calls from any thread
+/// (PublishSimulation from one at a time).
 class HapticClient : public HapticLink
 {
 public:
@@ -160,11 +163,13 @@ public:
   const std::string& Name() const { return this->ShmName; }
 
 private:
+  /// Whether the server still serves; updates Gone. Call with M held.
   bool Check() const;
 
   std::string ShmName;
   ShmSegment* Seg = nullptr;
   size_t MapSize = 0;
+  mutable std::mutex M; ///< guards the mutable members below
   mutable LoopState Last;
   mutable std::string Gone; ///< why the server is gone, empty while it serves
   mutable uint64_t LastBeat = 0;

@@ -129,6 +129,13 @@ int hssCmdHapticServer(int argc, char** argv)
 #endif
   }
 
+  // From here on a signal ends the server cleanly, never half way.
+  struct sigaction sa = {};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
   HapticLoop loop(device.get(), cfg);
   HapticServer server;
   std::string note;
@@ -140,11 +147,6 @@ int hssCmdHapticServer(int argc, char** argv)
   {
     std::fprintf(stderr, "hss haptic-server: %s\n", note.c_str());
   }
-  struct sigaction sa = {};
-  sa.sa_handler = OnStopSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
 
   loop.Start();
   server.SetRunning();
