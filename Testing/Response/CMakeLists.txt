@@ -2,11 +2,16 @@
 if(NOT TARGET hss OR NOT TARGET HSS::FiltersResponse)
   return()
 endif()
+# Sanitizer builds run 5-10x slower: fewer stiffness values there.
+set(hss_simulate_light)
+if(HSS_SANITIZE)
+  set(hss_simulate_light --light)
+endif()
 foreach(mode options sweep out preset)
   add_test(NAME hss.simulate.${mode}
     COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_simulate.py" ${mode}
             --hss "$<TARGET_FILE:hss>" --data "${HSS_TEST_DATA_DIR}"
-            --work "${CMAKE_CURRENT_BINARY_DIR}/simulate-${mode}")
+            --work "${CMAKE_CURRENT_BINARY_DIR}/simulate-${mode}" ${hss_simulate_light})
   set_tests_properties(hss.simulate.${mode} PROPERTIES FIXTURES_REQUIRED HSSData TIMEOUT 600)
 endforeach()
 

@@ -91,7 +91,7 @@ def kidney_volume(data):
 
 def mode_options(args, volume):
     contacts_seen = 0
-    for dt, steps, speed in ((0.001, 700, 0.02), (0.033, 40, 0.01)):
+    for dt, steps, speed in ((0.001, 400, 0.035), (0.033, 40, 0.01)):
         for d in ("penalty", "contact", "spring"):
             for fb in ("penalty", "deformable", "spring"):
                 r, label = simulate(args.hss, args.data, steps, dt,
@@ -115,7 +115,7 @@ def mode_sweep(args, volume):
     for integrator in ("implicit", "xpbd"):
         for dt, steps in ((0.001, 200), (0.033, 20)):
             for d in ("penalty", "contact", "spring"):
-                for k in ("1e2", "1e4", "1e5", "1e7"):
+                for k in ("1e2", "1e7") if args.light else ("1e2", "1e4", "1e5", "1e7"):
                     r, label = simulate(args.hss, args.data, steps, dt,
                                         ["integrator=" + integrator, "response.deformation=" + d,
                                          "tissue.stiffness=" + k, "tool.speed=0.05"])
@@ -195,6 +195,8 @@ def main():
     ap.add_argument("--hss", required=True)
     ap.add_argument("--data", required=True)
     ap.add_argument("--work", default=".")
+    ap.add_argument("--light", action="store_true",
+                    help="fewer stiffness values (sanitizer builds, which run 5-10x slower)")
     args = ap.parse_args()
     volume = kidney_volume(args.data)
     globals()["mode_" + args.mode](args, volume)
