@@ -19,6 +19,11 @@ add_test(NAME hss.paraview.plugin.build
 set_tests_properties(hss.paraview.plugin.build PROPERTIES
   FIXTURES_SETUP HSSParaView LABELS "paraview;python" TIMEOUT 900)
 
+# Every proxy of the plugin is there, with its properties.
+add_test(NAME hss.paraview.proxies COMMAND ${hss_pv_driver} proxies ${hss_pv_common})
+set_tests_properties(hss.paraview.proxies PROPERTIES
+  FIXTURES_REQUIRED HSSParaView LABELS "paraview;python" TIMEOUT 120)
+
 # Scene B: 100 blocks; scene A: liver and kidney (clinical).
 foreach(scene B A)
   foreach(ranks 1 2)
@@ -34,7 +39,9 @@ endforeach()
 
 if(HSS_RENDERING_TESTS)
   # The example script's screenshot (scene D) against a baseline image.
-  add_test(NAME hss.paraview.example.screenshot COMMAND ${hss_pv_driver} screenshot ${hss_pv_common}
+  # On an X server of its own: pvbatch aborts when the shared one refuses it.
+  add_test(NAME hss.paraview.example.screenshot
+    COMMAND xvfb-run -a -s "-screen 0 1280x1024x24" ${hss_pv_driver} screenshot ${hss_pv_common}
     --scene D --baseline "${CMAKE_CURRENT_SOURCE_DIR}/Baseline/hss_collide_D.png")
   set_tests_properties(hss.paraview.example.screenshot PROPERTIES
     FIXTURES_REQUIRED "HSSData;HSSParaView" RESOURCE_LOCK hss_mpi

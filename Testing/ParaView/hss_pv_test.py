@@ -5,6 +5,7 @@ so VTK 9.1 and ParaView's VTK never meet in one process).
   hss_pv_test.py collide    --ranks N --scene S ...  pvbatch's contacts == hss collide's
   hss_pv_test.py screenshot --baseline PNG ...       example script's image == baseline
   hss_pv_test.py bench      --out JSON ...           1 vs 2 ranks, speed-up
+  hss_pv_test.py proxies    ...                       the plugin's proxies and their properties
 """
 import argparse
 import csv
@@ -85,7 +86,10 @@ def cmd_collide(a):
         fail("contacts counted twice or lost between ranks: %s" % got)
     if read_tuples(pv_csv) != read_tuples(ref_csv):
         fail("the (vertex, tet) pairs differ from hss collide's")
-    if a.ranks > 1 and not 0 < got["rank0_contacts"] < got["contacts"]:
+    # The filter splits the vertices into x slabs, one per rank: on scene B
+    # (a 10 x 10 layout) every rank finds contacts; on scene A the contacts
+    # may all lie in one slab, so only B checks that the work was shared.
+    if a.ranks > 1 and a.scene == "B" and not 0 < got["rank0_contacts"] < got["contacts"]:
         fail("rank 0 found %d of %d contacts: the vertices were not split between ranks"
              % (got["rank0_contacts"], got["contacts"]))
     print("scene %s, %d ranks: %d contacts, the same pairs as hss collide (rank 0: %d)"
@@ -168,9 +172,58 @@ def cmd_bench(a):
                                                     "speedup_2ranks")} for c in cases}, indent=2))
 
 
+# Proxies of the loaded plugin and properties each must have.
+PROXIES = {
+    "HSSINRReader": ["FileName"],
+    "HSSLabelSurface": ["Input", "Label"],
+    "HSSTetGenMesher": ["Input", "RadiusEdgeRatio"],
+    "HSSCollisionDetection": ["Input", "Method", "NumberOfContacts"],
+    "HSSTissueModel": ["Input", "Density", "DistanceStiffness", "VolumeStiffness",
+                       "AreaStiffness", "Damping", "Integrator", "Iterations", "TimeStep",
+                       "NumberOfSteps"],
+    "HSSCollisionResponse": ["Input", "Tool", "Deformation", "Feedback", "Integrator",
+                             "TissueStiffness", "ForceThreshold", "TimeStep", "NumberOfSteps",
+                             "Reset", "SceneFile", "Parameters", "FeedbackForce", "DeviceForce",
+                             "NumberOfContacts", "SimulationTime"],
+}
+
+PROXIES_SCRIPT = """import json, sys
+sys.path.insert(0, %r)
+import hss_paraview
+from paraview import servermanager as sm
+hss_paraview.load_plugin()
+found = {}
+for group in ("sources", "filters"):
+    for name in %r:
+        proto = sm.ProxyManager().SMProxyManager.GetPrototypeProxy(group, name)
+        if proto is not None:
+            found[name] = sorted(sm._getPyProxy(proto).ListProperties())
+print("HSS_PROXIES " + json.dumps(found))
+"""
+
+
+def cmd_proxies(a):
+    os.makedirs(a.work, exist_ok=True)
+    script = os.path.join(a.work, "hss_pv_proxies.py")
+    with open(script, "w") as f:
+        f.write(PROXIES_SCRIPT % (os.path.join(PV_DIR, "Python"), sorted(PROXIES)))
+    out = run([PLUGIN_SH, "--dir", a.plugin_dir, "run", "--", "pvbatch", script])
+    lines = [l for l in out.splitlines() if l.startswith("HSS_PROXIES ")]
+    if not lines:
+        fail("pvbatch printed no proxy list")
+    found = json.loads(lines[-1][len("HSS_PROXIES "):])
+    for name, props in sorted(PROXIES.items()):
+        if name not in found:
+            fail("the plugin has no proxy %s" % name)
+        missing = sorted(set(props) - set(found[name]))
+        if missing:
+            fail("%s lacks the properties %s" % (name, ", ".join(missing)))
+        print("%s: %d properties" % (name, len(found[name])))
+
+
 def main():
     p = argparse.ArgumentParser()
-    p.add_argument("command", choices=["collide", "screenshot", "bench"])
+    p.add_argument("command", choices=["collide", "screenshot", "bench", "proxies"])
     p.add_argument("--plugin-dir", required=True, help="DIR of scripts/paraview-plugin.sh build DIR")
     p.add_argument("--manifest", required=True)
     p.add_argument("--work", required=True, help="folder for outputs")
@@ -189,6 +242,8 @@ def main():
         cmd_collide(a)
     elif a.command == "screenshot":
         cmd_screenshot(a)
+    elif a.command == "proxies":
+        cmd_proxies(a)
     else:
         cmd_bench(a)
 
