@@ -41,7 +41,7 @@ const Command Commands[] = {
 
 const Command Benches[] = {
   { "collision", "bench collision [--data DIR] [--json OUT]", hssCmdBenchCollision },
-  { "response", "bench response [--data DIR] [--json OUT]", hssCmdBenchResponse },
+  { "response", "bench response [--data DIR] [--json OUT] [--png DIR] [--quick]", hssCmdBenchResponse },
   { "haptic", "bench haptic --json", hssCmdBenchHaptic },
 };
 
