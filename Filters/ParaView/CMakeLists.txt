@@ -36,7 +36,9 @@ include("${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/HSSThirdParty.cmake")
 get_filename_component(hss_filters_dir "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
 set(hss_plugin_table
   "Meshing|HSS::FiltersMeshing|hssMeshing.xml|vtkHSSTetGenMesher"
-  "Collision|HSS::FiltersCollision|hssCollision.xml|vtkHSSCollisionDetection")
+  "Collision|HSS::FiltersCollision|hssCollision.xml|vtkHSSCollisionDetection"
+  "Deformation|HSS::FiltersDeformation|hssDeformation.xml|vtkHSSTissueModel"
+  "Response|HSS::FiltersResponse|hssResponse.xml|vtkHSSCollisionResponse")
 set(HSS_PLUGIN_MODULES "")
 set(HSS_PLUGIN_MODULE_FILES "")
 set(HSS_PLUGIN_XML "")
