@@ -19,9 +19,15 @@ DeviceSession::~DeviceSession()
   this->Stop();
 }
 
-void DeviceSession::Open(
-  bool useHardware, const hss::response::ForceMapSettings& filter, std::string& description)
+void DeviceSession::Open(bool useHardware, const hss::response::ForceMapSettings& filter,
+  std::string& description, bool haptics)
 {
+  this->Haptics = haptics;
+  this->PoseTime = 0;
+  if (!haptics)
+  {
+    useHardware = false;
+  }
   this->Stop();
   this->Loop.reset();
   this->Owned.reset();
@@ -52,7 +58,9 @@ void DeviceSession::Open(
     auto v = std::make_unique<hss::haptic::VirtualDevice>(limits, true);
     this->Virtual = v.get();
     this->Owned = std::move(v);
-    description = "virtual device (mouse / script)";
+    description = haptics ? "virtual device (mouse / script)"
+                          : "no haptic device (scene device: none): the tool follows the mouse / "
+                            "script, no haptic thread";
   }
   hss::haptic::LoopConfig cfg;
   cfg.MaxForce = filter.ForceThreshold;
@@ -101,7 +109,23 @@ hss::response::ForceMapSettings DeviceSession::GetFilter() const
 
 bool DeviceSession::Start()
 {
-  return this->Loop && this->Loop->Start();
+  return this->Haptics && this->Loop && this->Loop->Start();
+}
+
+hss::haptic::LoopState DeviceSession::Latest() const
+{
+  if (this->Haptics)
+  {
+    return this->Loop->Latest();
+  }
+  // No loop: the virtual device's pose, and no force.
+  hss::haptic::LoopState s{};
+  hss::haptic::DevicePose pose;
+  if (this->Virtual && this->Virtual->Read(this->PoseTime, pose) == hss::haptic::DeviceStatus::Ok)
+  {
+    s.Pose = pose;
+  }
+  return s;
 }
 
 void DeviceSession::Stop()

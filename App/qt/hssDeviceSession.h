@@ -37,8 +37,12 @@ public:
 
   /// Opens the first supported connected device when `useHardware`, else (or
   /// when there is none) the virtual device. `description` says which.
-  void Open(
-    bool useHardware, const hss::response::ForceMapSettings& filter, std::string& description);
+  /// With `haptics` false (a scene whose device is "none") there is no
+  /// haptic loop thread and no force: the virtual device only carries the
+  /// tool's pose (mouse or script).
+  void Open(bool useHardware, const hss::response::ForceMapSettings& filter,
+    std::string& description, bool haptics = true);
+  bool HasHaptics() const { return this->Haptics; }
   bool IsVirtual() const { return this->Virtual != nullptr; }
 
   /// Virtual device only: the pose it reports (device frame, m).
@@ -60,16 +64,26 @@ public:
     const double period = 1.0 / this->Loop->Config().RateHz;
     while (this->NextTick <= t + 1e-12)
     {
-      this->Loop->Tick(this->NextTick);
-      perTick(this->Loop->Latest());
+      if (this->Haptics)
+      {
+        this->Loop->Tick(this->NextTick);
+      }
+      else
+      {
+        this->PoseTime = this->NextTick;
+      }
+      perTick(this->Latest());
       ++this->Ticks;
       this->NextTick = static_cast<double>(this->Ticks) * period;
     }
   }
 
   void Publish(const hss::haptic::SimulationState& s) { this->Loop->PublishSimulation(s); }
-  hss::haptic::LoopState Latest() const { return this->Loop->Latest(); }
-  hss::haptic::LoopStatistics Statistics() const { return this->Loop->Statistics(); }
+  hss::haptic::LoopState Latest() const;
+  hss::haptic::LoopStatistics Statistics() const
+  {
+    return this->Haptics ? this->Loop->Statistics() : hss::haptic::LoopStatistics{};
+  }
   double MaxForce() const { return this->Loop->MaxForce(); }
   double RateHz() const { return this->Loop->Config().RateHz; }
 
@@ -78,6 +92,8 @@ private:
   hss::haptic::VirtualDevice* Virtual = nullptr;
   std::unique_ptr<hss::haptic::HapticLoop> Loop;
   LiveForceMap* Filter = nullptr; ///< owned by the loop
+  bool Haptics = true;
+  double PoseTime = 0; ///< without haptics: the time the pose is read at
   double NextTick = 0;
   long long Ticks = 0;
 };

@@ -1,5 +1,7 @@
 #include "hssTrainingSession.h"
 
+#include "hssSimulation.h"
+
 #include "hssAppData.h"
 
 #include <cmath>
@@ -26,7 +28,9 @@ bool TrainingSession::Setup(const SessionOptions& o, std::string& error)
   {
     return false;
   }
-  this->Dev.Open(o.UseHardware, FilterOf(this->SceneCtl.GetOptions()), this->DeviceText);
+  // A scene without a device gets no haptic thread.
+  const bool haptics = this->SceneCtl.GetSimulation().Settings().Device != "none";
+  this->Dev.Open(o.UseHardware, FilterOf(this->SceneCtl.GetOptions()), this->DeviceText, haptics);
   this->Metric.Reset();
   this->Metric.SetHealthyForceLimit(o.HealthyForceLimit);
   return true;

@@ -45,6 +45,12 @@ foreach(d penalty contact spring)
   list(APPEND hss_app_tests hss.app.figure7.${d})
 endforeach()
 
+# A scene without a device: no haptic thread, no force.
+add_test(NAME hss.app.no_device
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/check_no_device.py"
+          "$<TARGET_FILE:hss-app>" "${HSS_TEST_DATA_DIR}" "${hss_app_out}/no-device-force.csv")
+list(APPEND hss_app_tests hss.app.no_device)
+
 # Without DISPLAY the app runs itself again under xvfb-run.
 add_test(NAME hss.app.no_display
   COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=HSS_APP_XVFB
