@@ -335,6 +335,50 @@ void StaticOrganMovingTool()
   HSS_CHECK(organHashes <= 2, "static organ re-hashed " << organHashes << " times");
 }
 
+/// Unchanged objects, a query mask whose contents change between steps (as
+/// distributed pieces do): every step equals brute force with the same mask.
+void ChangingMaskOnUnchangedObjects()
+{
+  std::mt19937_64 rng(21);
+  std::vector<Mesh> meshes;
+  for (int o = 0; o < 3; ++o)
+  {
+    Mesh m = hss::test::CubeMesh(5, 1.0);
+    hss::test::RandomRigid(m, rng, 1.0, 0.2);
+    meshes.push_back(std::move(m));
+  }
+  auto objects = Views(meshes);
+  std::vector<std::vector<std::uint8_t>> masks(objects.size());
+  for (size_t i = 0; i < objects.size(); ++i)
+  {
+    objects[i].Version = 7 + i;
+    masks[i].assign(static_cast<size_t>(objects[i].NumberOfPoints), 0);
+    objects[i].QueryMask = masks[i].data(); // the same address every step
+  }
+  Detector d;
+  Settings bs;
+  bs.Algorithm = Method::BruteForce;
+  std::uniform_int_distribution<int> bit(0, 1);
+  for (int step = 0; step < 12; ++step)
+  {
+    for (auto& m : masks)
+    {
+      for (auto& x : m)
+      {
+        x = static_cast<std::uint8_t>(bit(rng));
+      }
+    }
+    std::vector<Contact> c;
+    HSS_CHECK(d.Detect(objects, c).Ok, "detect");
+    std::vector<Key> got;
+    for (const auto& x : c)
+    {
+      got.emplace_back(x.VertexObject, x.VertexId, x.TetObject, x.TetId);
+    }
+    Compare(Run(objects, bs), got, "changing mask, step " + std::to_string(step));
+  }
+}
+
 void SurfaceOnlyMisses()
 {
   // A big cube fully inside a bigger one: interior vertices are missed when
@@ -437,6 +481,7 @@ int TestHSSCollisionKernel(int, char*[])
   FaceTies();
   PairMaskAndRehash();
   StaticOrganMovingTool();
+  ChangingMaskOnUnchangedObjects();
   SurfaceOnlyMisses();
   BadInput();
   if (hss::test::Failures())
