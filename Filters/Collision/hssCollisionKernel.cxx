@@ -584,7 +584,8 @@ public:
     return a != b || this->Config.SelfCollision;
   }
 
-  static Status Validate(const Object& obj, size_t o);
+  /// Checks an object and computes the bounds of its points in the same pass.
+  static Status Validate(const Object& obj, size_t o, Box& bounds);
   static void GrowByVerticesIn(
     const Object& a, ObjectTable& ta, bool indexIt, const Box& region, Box& out);
   double AverageEdge(const std::vector<Object>& objects) const;
@@ -665,7 +666,7 @@ void DetectorImpl::GrowByVerticesIn(
   }
 }
 
-Status DetectorImpl::Validate(const Object& obj, size_t o)
+Status DetectorImpl::Validate(const Object& obj, size_t o, Box& bounds)
 {
   {
     const std::string name = "object " + std::to_string(o);
@@ -681,12 +682,19 @@ Status DetectorImpl::Validate(const Object& obj, size_t o)
     {
       return { false, name + ": more than 2^31 tets" };
     }
-    for (std::int64_t i = 0; i < 3 * obj.NumberOfPoints; ++i)
+    EmptyBox(bounds);
+    for (std::int64_t v = 0; v < obj.NumberOfPoints; ++v)
     {
-      if (!std::isfinite(obj.Points[i]))
+      for (int k = 0; k < 3; ++k)
       {
-        return { false,
-          name + ": point " + std::to_string(i / 3) + " has a NaN or infinite coordinate" };
+        const double x = obj.Points[3 * v + k];
+        if (!std::isfinite(x))
+        {
+          return { false,
+            name + ": point " + std::to_string(v) + " has a NaN or infinite coordinate" };
+        }
+        bounds.Lo[k] = std::min(bounds.Lo[k], x);
+        bounds.Hi[k] = std::max(bounds.Hi[k], x);
       }
     }
     for (std::int64_t i = 0; i < 4 * obj.NumberOfTets; ++i)
@@ -1197,18 +1205,23 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
   }
 
   // Validate every object that changed since it was last hashed (an
-  // unchanged object was validated then).
-  d.Tables.resize(objects.size());
-  for (size_t o = 0; o < objects.size(); ++o)
+  // unchanged object was validated then), computing its vertex bounds in
+  // the same pass; unchanged objects keep theirs.
+  const size_t no = objects.size();
+  d.Tables.resize(no);
+  std::vector<char> unchanged(no, 0);
+  for (size_t o = 0; o < no; ++o)
   {
     const Object& obj = objects[o];
-    const ObjectTable& tab = d.Tables[o];
-    const bool unchanged = tab.Valid && obj.Version != 0 && tab.Version == obj.Version &&
+    ObjectTable& tab = d.Tables[o];
+    unchanged[o] = tab.Valid && obj.Version != 0 && tab.Version == obj.Version &&
       tab.Points == obj.Points && tab.Tets == obj.Tets &&
       tab.NumberOfPoints == obj.NumberOfPoints && tab.NumberOfTets == obj.NumberOfTets;
-    if (!unchanged)
+    if (!unchanged[o])
     {
-      st = DetectorImpl::Validate(obj, o);
+      tab.Valid = false;
+      tab.SortedValid = false;
+      st = DetectorImpl::Validate(obj, o, tab.VertexBounds);
       if (!st.Ok)
       {
         return st;
@@ -1247,32 +1260,6 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     d.Stats.CellSize = uniformSize;
   }
 
-  // Vertex bounds of every object (cached for unchanged ones), then the
-  // region of interest of each object: the union of the vertex bounds of
-  // the objects tested against its tets.
-  const size_t no = objects.size();
-  std::vector<char> unchanged(no, 0);
-  for (size_t o = 0; o < no; ++o)
-  {
-    const Object& obj = objects[o];
-    ObjectTable& tab = d.Tables[o];
-    unchanged[o] = tab.Valid && obj.Version != 0 && tab.Version == obj.Version &&
-      tab.Points == obj.Points && tab.Tets == obj.Tets &&
-      tab.NumberOfPoints == obj.NumberOfPoints && tab.NumberOfTets == obj.NumberOfTets;
-    if (!unchanged[o])
-    {
-      tab.SortedValid = false;
-      EmptyBox(tab.VertexBounds);
-      for (std::int64_t v = 0; v < obj.NumberOfPoints; ++v)
-      {
-        for (int k = 0; k < 3; ++k)
-        {
-          tab.VertexBounds.Lo[k] = std::min(tab.VertexBounds.Lo[k], obj.Points[3 * v + k]);
-          tab.VertexBounds.Hi[k] = std::max(tab.VertexBounds.Hi[k], obj.Points[3 * v + k]);
-        }
-      }
-    }
-  }
   for (size_t o = 0; o < no; ++o)
   {
     const Object& obj = objects[o];

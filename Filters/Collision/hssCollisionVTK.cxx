@@ -149,4 +149,27 @@ bool ExtractGridObject(
   }
   return true;
 }
+
+bool CopyGridTets(vtkUnstructuredGrid* grid, std::vector<double>& points,
+  std::vector<std::int64_t>& tets, std::string& error)
+{
+  if (!grid || !grid->GetPoints() || grid->GetNumberOfPoints() == 0)
+  {
+    error = "has no points";
+    return false;
+  }
+  GridObject g;
+  if (!ExtractGridObject(grid, false, g, error))
+  {
+    return false;
+  }
+  if (g.View.NumberOfTets == 0)
+  {
+    error = "has no tetrahedra";
+    return false;
+  }
+  points.assign(g.View.Points, g.View.Points + 3 * g.View.NumberOfPoints);
+  tets.assign(g.View.Tets, g.View.Tets + 4 * g.View.NumberOfTets);
+  return true;
+}
 } // namespace hss::collision

@@ -34,6 +34,12 @@ struct GridObject
 /// points into `grid` when it can: keep the grid alive and unchanged.
 HSSFILTERSCOLLISION_EXPORT bool ExtractGridObject(
   vtkUnstructuredGrid* grid, bool surfaceOnly, GridObject& out, std::string& error);
+
+/// Copies a grid's points (3 doubles each) and tets (4 ids each) after the
+/// checks of ExtractGridObject. False with "has no points", "has no
+/// tetrahedra" or the check's message (non-tetra cell types and counts, NaN).
+HSSFILTERSCOLLISION_EXPORT bool CopyGridTets(vtkUnstructuredGrid* grid, std::vector<double>& points,
+  std::vector<std::int64_t>& tets, std::string& error);
 } // namespace hss::collision
 
 #endif

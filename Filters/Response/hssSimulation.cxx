@@ -1,11 +1,11 @@
 #include "hssSimulation.h"
 
 #include "hssCollisionKernel.h"
+#include "hssCollisionVTK.h"
 
 #include "vtkCellArray.h"
 #include "vtkCellType.h"
 #include "vtkDataArray.h"
-#include "vtkIdList.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkUnstructuredGrid.h"
@@ -415,33 +415,12 @@ bool Simulation::LoadMesh(const std::string& name, std::vector<double>& pts,
   vtkNew<vtkXMLUnstructuredGridReader> reader;
   reader->SetFileName(file.c_str());
   reader->Update();
-  vtkUnstructuredGrid* g = reader->GetOutput();
-  if (!g || g->GetNumberOfPoints() == 0)
+    vtkUnstructuredGrid* g = reader->GetOutput();
+  std::string why;
+  if (!hss::collision::CopyGridTets(g, pts, tets, why))
   {
     if (error)
-      *error = "mesh file " + file + " has no points";
-    return false;
-  }
-  pts.resize(3 * g->GetNumberOfPoints());
-  for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i)
-  {
-    g->GetPoint(i, &pts[3 * i]);
-  }
-  tets.clear();
-  vtkNew<vtkIdList> ids;
-  for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c)
-  {
-    if (g->GetCellType(c) == VTK_TETRA)
-    {
-      g->GetCellPoints(c, ids);
-      for (int k = 0; k < 4; ++k)
-        tets.push_back(ids->GetId(k));
-    }
-  }
-  if (tets.empty())
-  {
-    if (error)
-      *error = "mesh file " + file + " has no tetrahedra";
+      *error = "mesh file " + file + ": " + why;
     return false;
   }
   if (fixed)

@@ -1,5 +1,7 @@
 #include "vtkHSSCollisionResponse.h"
 
+#include "hssCollisionVTK.h"
+
 #include "hssSimulation.h"
 
 #include "vtkCellArray.h"
@@ -7,7 +9,6 @@
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
-#include "vtkIdList.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
@@ -26,41 +27,6 @@ vtkStandardNewMacro(vtkHSSCollisionResponse);
 
 namespace
 {
-/// Points and tets of a grid; false with a message when it has no tetrahedra.
-bool ReadTets(vtkUnstructuredGrid* g, std::vector<double>& pts, std::vector<std::int64_t>& tets,
-  std::string& why)
-{
-  if (!g || !g->GetPoints() || g->GetNumberOfPoints() == 0)
-  {
-    why = "has no points";
-    return false;
-  }
-  pts.resize(3 * g->GetNumberOfPoints());
-  for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i)
-  {
-    g->GetPoint(i, &pts[3 * i]);
-  }
-  tets.clear();
-  vtkNew<vtkIdList> ids;
-  for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c)
-  {
-    if (g->GetCellType(c) == VTK_TETRA)
-    {
-      g->GetCellPoints(c, ids);
-      for (int k = 0; k < 4; ++k)
-      {
-        tets.push_back(ids->GetId(k));
-      }
-    }
-  }
-  if (tets.empty())
-  {
-    why = "has no tetrahedra";
-    return false;
-  }
-  return true;
-}
-
 vtkSmartPointer<vtkDoubleArray> Vector(const char* name, const double v[3])
 {
   auto a = vtkSmartPointer<vtkDoubleArray>::New();
@@ -210,7 +176,7 @@ int vtkHSSCollisionResponse::RequestData(
     std::string why;
     for (int i = 0; i < organs; ++i)
     {
-      if (!ReadTets(grids[i], pts, tets, why))
+      if (!hss::collision::CopyGridTets(grids[i], pts, tets, why))
       {
         vtkErrorMacro("organ " << i << " " << why);
         return 0;
@@ -226,7 +192,7 @@ int vtkHSSCollisionResponse::RequestData(
       }
       sim->AddOrgan("organ" + std::to_string(i), pts, tets, fixed);
     }
-    if (!ReadTets(tool, pts, tets, why))
+    if (!hss::collision::CopyGridTets(tool, pts, tets, why))
     {
       vtkErrorMacro("the tool " << why);
       return 0;

@@ -167,4 +167,15 @@ TEST(CollisionResponse, BadInputNamesTheProblem)
   ASSERT_TRUE(errors->GetError());
   EXPECT_NE(errors->GetErrorMessage().find("use penalty, contact or spring"), std::string::npos)
     << errors->GetErrorMessage();
+  errors->Clear();
+  // A cell that is not a tetrahedron is named, not silently dropped.
+  f->SetDeformation("contact");
+  auto mixed = Grid(organMesh, true);
+  vtkIdType quad[4] = { 0, 1, 2, 3 };
+  mixed->InsertNextCell(VTK_QUAD, 4, quad);
+  f->SetInputData(0, mixed);
+  f->Update();
+  ASSERT_TRUE(errors->GetError());
+  EXPECT_NE(errors->GetErrorMessage().find("not tetrahedra (1 vtkQuad"), std::string::npos)
+    << errors->GetErrorMessage();
 }
