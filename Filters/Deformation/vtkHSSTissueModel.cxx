@@ -1,12 +1,12 @@
 #include "vtkHSSTissueModel.h"
 
+#include "hssCollisionVTK.h"
+
 #include "hssTetModel.h"
 
 #include "vtkCellArray.h"
-#include "vtkCellType.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
-#include "vtkIdList.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkObjectFactory.h"
@@ -40,31 +40,16 @@ int vtkHSSTissueModel::RequestData(
     vtkErrorMacro("TimeStep must be finite and > 0, got " << this->TimeStep);
     return 0;
   }
-  const vtkIdType np = input->GetNumberOfPoints();
-  std::vector<double> pts(3 * np);
-  for (vtkIdType i = 0; i < np; ++i)
-  {
-    input->GetPoint(i, &pts[3 * i]);
-  }
+  // The same checks as every HSS filter: only tetrahedra, finite points.
+  std::vector<double> pts;
   std::vector<std::int64_t> tets;
-  vtkNew<vtkIdList> ids;
-  for (vtkIdType c = 0; c < input->GetNumberOfCells(); ++c)
+  std::string why;
+  if (!hss::collision::CopyGridTets(input, pts, tets, why))
   {
-    if (input->GetCellType(c) != VTK_TETRA)
-    {
-      continue;
-    }
-    input->GetCellPoints(c, ids);
-    for (int k = 0; k < 4; ++k)
-    {
-      tets.push_back(ids->GetId(k));
-    }
-  }
-  if (tets.empty())
-  {
-    vtkErrorMacro("input has no tetrahedra");
+    vtkErrorMacro("input " << why);
     return 0;
   }
+  const vtkIdType np = input->GetNumberOfPoints();
   std::vector<std::uint8_t> fixed(np, 0);
   if (vtkDataArray* fa = input->GetPointData()->GetArray("Fixed"))
   {
