@@ -21,6 +21,7 @@
 #include <set>
 #include <sstream>
 #include <time.h>
+#include <tuple>
 
 namespace hss::response
 {
@@ -415,7 +416,7 @@ bool Simulation::LoadMesh(const std::string& name, std::vector<double>& pts,
   vtkNew<vtkXMLUnstructuredGridReader> reader;
   reader->SetFileName(file.c_str());
   reader->Update();
-    vtkUnstructuredGrid* g = reader->GetOutput();
+  vtkUnstructuredGrid* g = reader->GetOutput();
   std::string why;
   if (!hss::collision::CopyGridTets(g, pts, tets, why))
   {
@@ -641,6 +642,113 @@ bool Simulation::Initialize(std::string* error)
   return true;
 }
 
+void Simulation::SetExternalContacts(
+  const std::vector<hss::collision::Contact>& contacts, const std::vector<double>& positions)
+{
+  this->External = contacts;
+  this->ExternalPositions = positions;
+  this->HasExternal = true;
+}
+
+bool Simulation::CheckExternalContacts(const glm::dvec3& toolPos, std::string& error) const
+{
+  const int no = static_cast<int>(this->Organs.size());
+  const std::int64_t nu = static_cast<std::int64_t>(this->ToolLocal.size());
+  const auto& X = this->Model.Positions();
+  const size_t n = this->External.size();
+  if (!this->ExternalPositions.empty() && this->ExternalPositions.size() != 3 * n)
+  {
+    error = "external contacts: " + std::to_string(this->ExternalPositions.size() / 3) +
+      " positions for " + std::to_string(n) + " contacts";
+    return false;
+  }
+  // Where object `o`'s vertex `v` is in the state the next step detects on.
+  auto point = [&](int o, std::int64_t v)
+  {
+    return o < no ? X[this->Model.BodyOffset(this->Organs[o].Body) + v]
+                  : this->ToolLocal[v] + toolPos;
+  };
+  auto points = [&](int o)
+  { return o < no ? this->Model.BodyNumberOfPoints(this->Organs[o].Body) : nu; };
+  auto tets = [&](int o)
+  {
+    return static_cast<std::int64_t>(
+      (o < no ? this->Organs[o].Tets.size() : this->ToolTets.size()) / 4);
+  };
+  auto tet = [&](int o, std::int64_t t)
+  { return o < no ? &this->Organs[o].Tets[4 * t] : &this->ToolTets[4 * t]; };
+  const double tol = 1e-6 * std::max(this->SceneSize, 1e-300);
+  auto str = [](const dvec3& p)
+  {
+    std::ostringstream os;
+    os.precision(9);
+    os << '(' << p.x << ", " << p.y << ", " << p.z << ')';
+    return os.str();
+  };
+  for (size_t i = 0; i < n; ++i)
+  {
+    const auto& c = this->External[i];
+    const std::string at = "external contact " + std::to_string(i) + ": ";
+    for (const auto& [o, name] : { std::pair<int, const char*>{ c.VertexObject, "vertex object" },
+           std::pair<int, const char*>{ c.TetObject, "tet object" } })
+      if (o < 0 || o > no)
+      {
+        error = at + name + " " + std::to_string(o) + " out of range 0.." + std::to_string(no) +
+          " (objects: the organs in order, then the tool)";
+        return false;
+      }
+    if (c.VertexId < 0 || c.VertexId >= points(c.VertexObject))
+    {
+      error = at + "vertex id " + std::to_string(c.VertexId) + " out of range 0.." +
+        std::to_string(points(c.VertexObject) - 1) + " of object " + std::to_string(c.VertexObject);
+      return false;
+    }
+    if (c.TetId < 0 || c.TetId >= tets(c.TetObject))
+    {
+      error = at + "tet id " + std::to_string(c.TetId) + " out of range 0.." +
+        std::to_string(tets(c.TetObject) - 1) + " of object " + std::to_string(c.TetObject);
+      return false;
+    }
+    const dvec3 x = point(c.VertexObject, c.VertexId);
+    if (!this->ExternalPositions.empty())
+    {
+      const dvec3 p(this->ExternalPositions[3 * i], this->ExternalPositions[3 * i + 1],
+        this->ExternalPositions[3 * i + 2]);
+      if (!(glm::length(p - x) <= tol))
+      {
+        error = at + "vertex " + std::to_string(c.VertexId) + " of object " +
+          std::to_string(c.VertexObject) + " is at " + str(p) + " in the contacts but at " +
+          str(x) + " in the simulation (contacts of another state or object order?)";
+        return false;
+      }
+    }
+    double sum = 0;
+    bool ok = true;
+    dvec3 q(0.0);
+    const std::int64_t* t = tet(c.TetObject, c.TetId);
+    for (int k = 0; k < 4; ++k)
+    {
+      ok = ok && std::isfinite(c.Barycentric[k]) && c.Barycentric[k] >= -1e-6;
+      sum += c.Barycentric[k];
+      q += c.Barycentric[k] * point(c.TetObject, t[k]);
+    }
+    if (!ok || !(std::fabs(sum - 1) <= 1e-6))
+    {
+      error = at + "barycentric coordinates are not finite, non-negative and summing to 1";
+      return false;
+    }
+    if (!(glm::length(q - x) <= tol))
+    {
+      error = at + "vertex " + std::to_string(c.VertexId) + " of object " +
+        std::to_string(c.VertexObject) + " at " + str(x) + " is not at its barycentric point " +
+        str(q) + " of tet " + std::to_string(c.TetId) + " of object " +
+        std::to_string(c.TetObject) + " (contacts of another state?)";
+      return false;
+    }
+  }
+  return true;
+}
+
 void Simulation::SetToolTarget(const double p[3])
 {
   this->S.ScriptedTool = false;
@@ -695,14 +803,40 @@ void Simulation::Preprocess()
   tool.Version = this->ToolPos == this->ToolPrev ? this->ToolVersion : ++this->ToolVersion;
   tool.QueryMask = this->ToolSurfaceMask.data();
   auto t0 = Clock::now();
-  const auto status = this->Detector->Detect(this->Objects, this->Found);
+  this->Stats.ExternalContacts = this->HasExternal;
+  if (this->HasExternal)
+  {
+    // Contacts from elsewhere (checked by Step): only tool-organ pairs and
+    // surface vertices, as the own detection queries them, in its order.
+    this->Found.clear();
+    for (const auto& c : this->External)
+    {
+      const bool organVertex = c.VertexObject < no && c.TetObject == no &&
+        this->Organs[c.VertexObject].SurfaceMask[c.VertexId];
+      const bool toolVertex =
+        c.VertexObject == no && c.TetObject < no && this->ToolSurfaceMask[c.VertexId];
+      if (organVertex || toolVertex)
+        this->Found.push_back(c);
+    }
+    std::sort(this->Found.begin(), this->Found.end(),
+      [](const hss::collision::Contact& a, const hss::collision::Contact& b)
+      {
+        return std::tie(a.VertexObject, a.VertexId, a.TetObject, a.TetId) <
+          std::tie(b.VertexObject, b.VertexId, b.TetObject, b.TetId);
+      });
+    this->ClearExternalContacts();
+  }
+  else
+  {
+    const auto status = this->Detector->Detect(this->Objects, this->Found);
+    if (!status.Ok)
+    {
+      this->Error = "collision detection: " + status.Message;
+      this->Found.clear();
+    }
+  }
   auto t1 = Clock::now();
   this->Stats.DetectMs = Ms(t0, t1);
-  if (!status.Ok)
-  {
-    this->Error = "collision detection: " + status.Message;
-    this->Found.clear();
-  }
   // Hit flags (reset below through the lists): contacts come sorted by
   // object and vertex, so the lists are sorted and unique.
   this->OrganHitList.clear();
@@ -1084,14 +1218,24 @@ bool Simulation::Step(double dt)
   }
   const auto t0 = Clock::now();
   const double cpu0 = ThreadCpuMs();
+  const dvec3 next = this->S.ScriptedTool ? this->ToolStart +
+      this->ToolDir * std::min(this->S.ToolSpeed * (this->Time + dt), this->S.ToolTravel)
+                                          : this->ToolTarget;
+  if (this->HasExternal)
+  {
+    std::string why;
+    if (!this->CheckExternalContacts(next, why))
+    {
+      // Refused before anything changed: the step did not happen.
+      this->ClearExternalContacts();
+      this->Error = why;
+      return false;
+    }
+  }
   this->Time += dt;
   this->ToolPrev = this->ToolPos;
   this->ToolPrevWorld = this->ToolWorld;
-  if (this->S.ScriptedTool)
-    this->ToolPos = this->ToolStart +
-      this->ToolDir * std::min(this->S.ToolSpeed * this->Time, this->S.ToolTravel);
-  else
-    this->ToolPos = this->ToolTarget;
+  this->ToolPos = next;
   for (size_t i = 0; i < this->ToolWorld.size(); ++i)
     this->ToolWorld[i] = this->ToolLocal[i] + this->ToolPos;
 
@@ -1323,6 +1467,7 @@ void Simulation::Reset()
   this->ForceTouched.clear();
   this->StateFinite = true;
   this->NearValid = false;
+  this->ClearExternalContacts();
   this->Model.ResetToRest();
   this->Model.SetAnchors({});
   this->Time = 0;

@@ -112,6 +112,7 @@ struct StepStatistics
   double CpuMs = 0; ///< CPU time of the calling thread in the whole step (one core)
   int Contacts = 0, Tunnelled = 0, Springs = 0, ContactIterations = 0;
   bool NearRegionRebuilt = false; ///< the near-tool element lists were rebuilt this step
+  bool ExternalContacts = false;  ///< the step used contacts given by SetExternalContacts
   double PenetrationBefore = 0;   ///< largest depth found by preprocessing (m)
   double PenetrationAfter = 0;    ///< largest violation of the contact set after the response (m)
 };
@@ -143,7 +144,31 @@ public:
   /// Tool target (world translation of the tool's mesh, m). Disables the script.
   void SetToolTarget(const double position[3]);
   /// Advances by dt (s): tool move, detection, preprocessing, deformation, feedback, force filter.
+  /// False with GetLastError() when the model diverged or pending external
+  /// contacts are invalid (then nothing changed: no time passed, nothing moved).
   bool Step(double dt);
+
+  /// Contacts for the next Step() only, instead of its own detection (a
+  /// detection run elsewhere, e.g. vtkHSSCollisionDetection). Objects are
+  /// numbered organs first (in AddOrgan / meshes.organs order), then the tool
+  /// (GetNumberOfOrgans()); ids are each object's own point and tet ids. They
+  /// must describe the state the next step detects on: the organs as they are
+  /// now, the tool at the next step's position. `positions` (optional, 3 per
+  /// contact) are the contact vertices' coordinates as the detection saw them.
+  /// Step() checks every contact before it changes anything: object, vertex
+  /// and tet ids in range, positions and barycentric coordinates that
+  /// reproduce the vertex in that tet within 1e-6 of the scene size. Contacts
+  /// between two organs or within one object are ignored (the response
+  /// handles tool-organ contact), as are vertices off their object's surface
+  /// (the own detection queries surface vertices only).
+  void SetExternalContacts(
+    const std::vector<hss::collision::Contact>& contacts, const std::vector<double>& positions);
+  void ClearExternalContacts()
+  {
+    this->External.clear();
+    this->ExternalPositions.clear();
+    this->HasExternal = false;
+  }
   void Reset();
 
   // ---- state ----
@@ -211,6 +236,7 @@ private:
   bool LoadMesh(const std::string& name, std::vector<double>& pts, std::vector<std::int64_t>& tets,
     std::vector<std::uint8_t>* fixed, std::string* error);
   void Preprocess();
+  bool CheckExternalContacts(const glm::dvec3& toolPos, std::string& error) const;
   void UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi);
   void UpdateSprings();
   glm::dvec3 SpringToolEnd(const Spring& s) const;
@@ -242,6 +268,9 @@ private:
   // per-step scratch, kept to avoid allocations
   std::vector<hss::collision::Object> Objects;
   std::vector<hss::collision::Contact> Found;
+  std::vector<hss::collision::Contact> External; ///< for the next step (SetExternalContacts)
+  std::vector<double> ExternalPositions;
+  bool HasExternal = false;
   std::vector<std::uint8_t> OrganHit, ToolHit, ToolSurfaceMask;
   std::vector<std::int64_t> OrganHitList, ToolHitList, ContactIds;
   std::vector<hss::deform::Anchor> StepAnchors;

@@ -17,6 +17,7 @@
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
+#include "vtkPolyData.h"
 #include "vtkUnstructuredGrid.h"
 
 #include <cmath>
@@ -45,9 +46,74 @@ vtkSmartPointer<vtkDoubleArray> Scalar(const char* name, double v)
 }
 } // namespace
 
+namespace
+{
+/// The contacts of vtkHSSCollisionDetection's output 0, or false with the problem named.
+bool ReadContacts(vtkPolyData* pd, std::vector<hss::collision::Contact>& contacts,
+  std::vector<double>& positions, std::string& error)
+{
+  const vtkIdType n = pd->GetNumberOfPoints();
+  const std::pair<const char*, int> want[] = { { "VertexObject", 1 }, { "VertexId", 1 },
+    { "TetObject", 1 }, { "TetId", 1 }, { "Barycentric", 4 } };
+  vtkDataArray* a[5];
+  for (int i = 0; i < 5; ++i)
+  {
+    a[i] = pd->GetPointData()->GetArray(want[i].first);
+    if (!a[i])
+    {
+      error = std::string("the contacts lack the point array ") + want[i].first +
+        " (expected the output 0 of vtkHSSCollisionDetection)";
+      return false;
+    }
+    if (a[i]->GetNumberOfComponents() != want[i].second)
+    {
+      error = std::string("the contacts' array ") + want[i].first + " has " +
+        std::to_string(a[i]->GetNumberOfComponents()) + " components, expected " +
+        std::to_string(want[i].second);
+      return false;
+    }
+    if (a[i]->GetNumberOfTuples() != n)
+    {
+      error = std::string("the contacts' array ") + want[i].first + " has " +
+        std::to_string(a[i]->GetNumberOfTuples()) + " values for " + std::to_string(n) +
+        " contact points";
+      return false;
+    }
+  }
+  contacts.resize(static_cast<size_t>(n));
+  positions.resize(3 * static_cast<size_t>(n));
+  auto id = [](double v, std::int64_t& out)
+  {
+    if (!std::isfinite(v) || v != std::floor(v) || std::fabs(v) > 9e15)
+      return false;
+    out = static_cast<std::int64_t>(v);
+    return true;
+  };
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    auto& c = contacts[static_cast<size_t>(i)];
+    std::int64_t ids[4];
+    for (int k = 0; k < 4; ++k)
+      if (!id(a[k]->GetComponent(i, 0), ids[k]) || (k % 2 == 0 && std::llabs(ids[k]) > 1 << 30))
+      {
+        error = "contact " + std::to_string(i) + ": " + want[k].first + " is not an index";
+        return false;
+      }
+    c.VertexObject = static_cast<std::int32_t>(ids[0]);
+    c.VertexId = ids[1];
+    c.TetObject = static_cast<std::int32_t>(ids[2]);
+    c.TetId = ids[3];
+    for (int k = 0; k < 4; ++k)
+      c.Barycentric[k] = a[4]->GetComponent(i, k);
+    pd->GetPoint(i, &positions[3 * static_cast<size_t>(i)]);
+  }
+  return true;
+}
+} // namespace
+
 vtkHSSCollisionResponse::vtkHSSCollisionResponse()
 {
-  this->SetNumberOfInputPorts(2);
+  this->SetNumberOfInputPorts(3);
   this->SetNumberOfOutputPorts(1);
 }
 
@@ -55,6 +121,12 @@ vtkHSSCollisionResponse::~vtkHSSCollisionResponse() = default;
 
 int vtkHSSCollisionResponse::FillInputPortInformation(int port, vtkInformation* info)
 {
+  if (port == 2)
+  {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+    info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+    return 1;
+  }
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkUnstructuredGrid");
   if (port == 0)
   {
@@ -107,6 +179,25 @@ int vtkHSSCollisionResponse::RequestData(
   {
     vtkErrorMacro("TimeStep must be finite and > 0, got " << this->TimeStep);
     return 0;
+  }
+  // External contacts: read (and their structure checked) before anything is built.
+  vtkPolyData* contactsIn = vtkPolyData::GetData(inputVector[2]);
+  std::vector<hss::collision::Contact> external;
+  std::vector<double> externalPositions;
+  if (contactsIn)
+  {
+    if (this->NumberOfSteps != 1)
+    {
+      vtkErrorMacro("contacts on input port 2 describe one state: NumberOfSteps must be 1, got "
+        << this->NumberOfSteps);
+      return 0;
+    }
+    std::string why;
+    if (!ReadContacts(contactsIn, external, externalPositions, why))
+    {
+      vtkErrorMacro(<< why);
+      return 0;
+    }
   }
   std::vector<vtkUnstructuredGrid*> grids(organs);
   for (int i = 0; i < organs; ++i)
@@ -220,6 +311,10 @@ int vtkHSSCollisionResponse::RequestData(
     }
   }
   sim.SetToolTarget(c);
+  if (contactsIn)
+  {
+    sim.SetExternalContacts(external, externalPositions);
+  }
   bool ok = true;
   for (int s = 0; s < this->NumberOfSteps && ok; ++s)
   {
@@ -287,6 +382,7 @@ int vtkHSSCollisionResponse::RequestData(
   sim.GetFeedbackForce(this->FeedbackForce);
   sim.GetDeviceForce(this->DeviceForce);
   this->NumberOfContacts = sim.GetStatistics().Contacts;
+  this->UsedExternalContacts = sim.GetStatistics().ExternalContacts;
   this->SimulationTime = sim.GetTime();
   vtkFieldData* fd = output->GetFieldData();
   fd->AddArray(Vector("FeedbackForce", this->FeedbackForce));
@@ -313,4 +409,5 @@ void vtkHSSCollisionResponse::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "TimeStep: " << this->TimeStep << "\n";
   os << indent << "NumberOfSteps: " << this->NumberOfSteps << "\n";
   os << indent << "NumberOfContacts: " << this->NumberOfContacts << "\n";
+  os << indent << "UsedExternalContacts: " << this->UsedExternalContacts << "\n";
 }

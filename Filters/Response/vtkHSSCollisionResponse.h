@@ -1,7 +1,8 @@
 /**
  * @class   vtkHSSCollisionResponse
  * @brief   Soft-tissue collision response on tetrahedral grids: detection,
- *          backtracking, the deformation response and the feedback force.
+ *          backtracking, the deformation response and the feedback force,
+ *          with its own detection or the contacts of vtkHSSCollisionDetection.
  *
  * Input port 0 (repeatable): the organs, vtkUnstructuredGrid of tetrahedra
  * in their rest shape (SI units), each optionally with a point array "Fixed"
@@ -20,6 +21,34 @@
  * response applied in the last step). The output's field data carries
  * "FeedbackForce" (N, the raw force on the tool), "DeviceForce" (N, after the
  * force filter), "Contacts", "PenetrationAfter" (m), "Energy" (J) and "Time" (s).
+ *
+ * Input port 2 (optional): contacts from a detection run elsewhere, the
+ * vtkPolyData output 0 of vtkHSSCollisionDetection (one point per
+ * (vertex, tet) contact at the vertex position, point arrays VertexObject,
+ * VertexId, TetObject, TetId and Barycentric with 4 components). When it is
+ * connected, the step uses these contacts instead of its own detection. The
+ * detection's objects (its input connections) must be, in this order, the
+ * organs as they are now (this filter's previous output blocks 0..n-1, or
+ * the inputs before the first update), then the tool where this update puts
+ * it (the tool input): block order of this filter's output. The contacts
+ * describe one state, so NumberOfSteps must be 1. Everything is checked
+ * before the step: missing arrays, wrong component counts, arrays whose
+ * length differs from the number of points, object, vertex or tet ids out
+ * of range, and contacts whose position or barycentric point is not where
+ * the simulation has that vertex (contacts of another state or object
+ * order) are errors naming the problem, and the step does not happen (no
+ * time passes, nothing moves). Contacts between two organs or within one
+ * object are ignored, as are vertices off the surface (the own detection
+ * queries tool-organ pairs and surface vertices only), so a step with the
+ * detection filter's contacts gives the same result as one with the own
+ * detection.
+ *
+ * @code
+ * detect->AddInputData(organ0_now); detect->AddInputData(tool_next);  // organs, then the tool
+ * response->SetInputData(0, kidney); response->SetToolData(tool_next);
+ * response->SetContactsConnection(detect->GetOutputPort(0));
+ * response->Update();
+ * @endcode
  *
  * The steps are chosen by name: Deformation "penalty" | "contact" | "spring",
  * Feedback "penalty" | "deformable" | "spring", Integrator "xpbd" | "implicit"
@@ -55,6 +84,13 @@ public:
   /// The tool grid (input port 1).
   void SetToolConnection(vtkAlgorithmOutput* output) { this->SetInputConnection(1, output); }
   void SetToolData(vtkDataObject* tool) { this->SetInputData(1, tool); }
+
+  ///@{
+  /// Optional contacts (input port 2, see the class description); without
+  /// them the filter detects contacts itself.
+  void SetContactsConnection(vtkAlgorithmOutput* output) { this->SetInputConnection(2, output); }
+  void SetContactsData(vtkDataObject* contacts) { this->SetInputData(2, contacts); }
+  ///@}
 
   ///@{
   /// Step choices by name (see the class description).
@@ -100,6 +136,8 @@ public:
   vtkGetVector3Macro(DeviceForce, double);
   vtkGetMacro(NumberOfContacts, int);
   vtkGetMacro(SimulationTime, double);
+  /// True when the last update used the contacts of input port 2.
+  vtkGetMacro(UsedExternalContacts, bool);
   ///@}
 
 protected:
@@ -121,6 +159,7 @@ protected:
   double DeviceForce[3] = { 0, 0, 0 };
   int NumberOfContacts = 0;
   double SimulationTime = 0;
+  bool UsedExternalContacts = false;
 
 private:
   vtkHSSCollisionResponse(const vtkHSSCollisionResponse&) = delete;

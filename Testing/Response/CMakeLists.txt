@@ -20,3 +20,22 @@ add_test(NAME hss.bench.response.quick
           --hss "$<TARGET_FILE:hss>" --data "${HSS_TEST_DATA_DIR}" --out "${CMAKE_CURRENT_BINARY_DIR}/bench")
 set_tests_properties(hss.bench.response.quick PROPERTIES FIXTURES_REQUIRED HSSData TIMEOUT 900
   LABELS "benchmark")
+
+# vtkHSSCollisionDetection -> vtkHSSCollisionResponse on the data meshes (C++ and Python).
+if(TARGET GTest::gtest_main AND TARGET HSS::FiltersCollision)
+  add_executable(hssResponsePipelineTest TestResponsePipeline.cxx)
+  target_link_libraries(hssResponsePipelineTest PRIVATE HSS::FiltersResponse HSS::FiltersCollision
+    VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::IOXML VTK::TestingCore
+    GTest::gtest_main)
+  add_test(NAME hss.response.Pipeline COMMAND hssResponsePipelineTest)
+  set_tests_properties(hss.response.Pipeline PROPERTIES
+    ENVIRONMENT "HSS_TEST_DATA_DIR=${HSS_TEST_DATA_DIR}" FIXTURES_REQUIRED HSSData TIMEOUT 300)
+endif()
+if(HSS_WRAP_PYTHON)
+  add_test(NAME hss.response.PipelinePython
+    COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_response_pipeline.py"
+            --data "${HSS_TEST_DATA_DIR}")
+  set_tests_properties(hss.response.PipelinePython PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/lib/python3/dist-packages"
+    FIXTURES_REQUIRED HSSData LABELS python TIMEOUT 300)
+endif()
