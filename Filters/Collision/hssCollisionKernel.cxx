@@ -29,6 +29,13 @@
 #include <vtkSMPThreadLocal.h>
 #include <vtkSMPTools.h>
 
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#define HSS_COLLISION_SSE2 1
+#else
+#define HSS_COLLISION_SSE2 0
+#endif
+
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
@@ -237,14 +244,16 @@ struct Bucket
 };
 
 /// A (tet, cell) entry carries the tet's level and a float copy of its AABB
-/// rounded outwards, so a bucket scan reads one contiguous block.
+/// rounded outwards, so a bucket scan reads one contiguous block of 32 bytes
+/// per entry: [Lo, Level] and [Hi, Tet], each one 16-byte load.
 struct Entry
 {
   float Lo[3];
+  std::int32_t Level;
   float Hi[3];
   std::uint32_t Tet;
-  std::int32_t Level;
 };
+static_assert(sizeof(Entry) == 32, "Entry is two 16-byte halves");
 
 /// x rounded to a float no greater (Down) or no smaller (Up) than x. The
 /// float nearest x is within half an ulp; stepping one ulp (2^-23 relative,
@@ -277,16 +286,117 @@ inline float Up(double x)
   return f + (std::abs(f) * 1.2e-7f + std::numeric_limits<float>::min());
 }
 
-inline bool InEntry(const Entry& e, const double* p)
+/// A query point in float, for the entry boxes. Rounding to nearest is
+/// monotone, so a point inside a double box is inside its outward-rounded
+/// float box too: the float test can only accept more, never fewer.
+struct FloatPoint
 {
-  return p[0] >= e.Lo[0] && p[0] <= e.Hi[0] && p[1] >= e.Lo[1] && p[1] <= e.Hi[1] &&
-    p[2] >= e.Lo[2] && p[2] <= e.Hi[2];
+#if HSS_COLLISION_SSE2
+  __m128 V;
+  explicit FloatPoint(const double* p)
+    : V(_mm_setr_ps(static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]),
+        static_cast<float>(p[2])))
+  {
+  }
+#else
+  float V[3];
+  explicit FloatPoint(const double* p)
+    : V{ static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]) }
+  {
+  }
+#endif
+};
+
+/// Branch-free point-in-entry-box test (most entries of a bucket miss, in
+/// no predictable pattern, so branches would mispredict).
+inline bool InEntry(const Entry& e, const FloatPoint& q)
+{
+#if HSS_COLLISION_SSE2
+  const __m128 lo = _mm_loadu_ps(e.Lo); // lane 3 is the level: masked out
+  const __m128 hi = _mm_loadu_ps(e.Hi); // lane 3 is the tet: masked out
+  const __m128 in = _mm_and_ps(_mm_cmple_ps(lo, q.V), _mm_cmple_ps(q.V, hi));
+  return (_mm_movemask_ps(in) & 7) == 7;
+#else
+  return (static_cast<int>(q.V[0] >= e.Lo[0]) & static_cast<int>(q.V[0] <= e.Hi[0]) &
+           static_cast<int>(q.V[1] >= e.Lo[1]) & static_cast<int>(q.V[1] <= e.Hi[1]) &
+           static_cast<int>(q.V[2] >= e.Lo[2]) & static_cast<int>(q.V[2] <= e.Hi[2])) != 0;
+#endif
 }
 
 struct LevelInfo
 {
   int Level;
   Box Bounds; // union of the AABBs of the tets at this level
+};
+
+/// Which cells of a 32^3 grid over a region hold queried vertices. A tet
+/// whose AABB covers no occupied cell cannot contain a queried vertex. The
+/// cell of x is floor((x - lo) * n / extent), clamped: monotone in x, so a
+/// vertex inside a box has its cell inside the box's cell range.
+struct Occupancy
+{
+  static constexpr int N = 32;
+  double Lo[3] = { 0, 0, 0 };
+  double Inv[3] = { 0, 0, 0 };
+  Box Region = { { 0, 0, 0 }, { -1, -1, -1 } };
+  std::uint32_t Rows[N * N] = {}; // bit x of row y + N z
+
+  void Reset(const Box& region)
+  {
+    this->Region = region;
+    for (int k = 0; k < 3; ++k)
+    {
+      const double extent = region.Hi[k] - region.Lo[k];
+      this->Lo[k] = region.Lo[k];
+      this->Inv[k] = extent > 0 && std::isfinite(N / extent) ? N / extent : 0.0;
+    }
+    std::fill(std::begin(this->Rows), std::end(this->Rows), 0U);
+  }
+  int Cell(int k, double x) const
+  {
+    const double c = (x - this->Lo[k]) * this->Inv[k];
+    if (!(c > 0))
+    {
+      return 0;
+    }
+    return c >= N ? N - 1 : static_cast<int>(c);
+  }
+  /// The region and its marked cells: p inside the region, in a marked cell.
+  bool Covers(const double* p) const
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      if (!(p[k] >= this->Region.Lo[k] && p[k] <= this->Region.Hi[k]))
+      {
+        return false;
+      }
+    }
+    return (this->Rows[this->Cell(1, p[1]) + N * this->Cell(2, p[2])] >> this->Cell(0, p[0])) & 1U;
+  }
+  void Mark(const double* p)
+  {
+    this->Rows[this->Cell(1, p[1]) + N * this->Cell(2, p[2])] |= 1U << this->Cell(0, p[0]);
+  }
+  bool Any(const Box& b) const
+  {
+    const int x0 = this->Cell(0, b.Lo[0]);
+    const int x1 = this->Cell(0, b.Hi[0]);
+    const std::uint32_t mask = (x1 == N - 1 ? ~0U : (1U << (x1 + 1)) - 1U) & ~((1U << x0) - 1U);
+    const int y0 = this->Cell(1, b.Lo[1]);
+    const int y1 = this->Cell(1, b.Hi[1]);
+    const int z1 = this->Cell(2, b.Hi[2]);
+    for (int z = this->Cell(2, b.Lo[2]); z <= z1; ++z)
+    {
+      for (int y = y0; y <= y1; ++y)
+      {
+        if (this->Rows[y + N * z] & mask)
+        {
+          return true;
+        }
+      }
+    }
+    return false;
+  }
 };
 
 /// Everything kept per object between steps.
@@ -311,7 +421,8 @@ struct ObjectTable
   std::uint64_t BuiltTableSize = 0;
   bool Valid = false;
 
-  std::vector<Box> TetBoxes;
+  std::vector<Box> TetBoxes;         // valid for the tets that were hashed
+  std::vector<std::uint8_t> Outcode; // per point, for the region of interest
   std::vector<std::int16_t> TetLevel;
   std::vector<std::uint8_t> TetDegenerate;
   std::vector<std::uint32_t> EntryStart; // per tet, prefix of its entry count
@@ -325,8 +436,8 @@ struct ObjectTable
   std::vector<LevelInfo> Levels;
   Box Bounds; // union of the hashed tets' AABBs
   bool RoiUsed = false;
-  Box Roi;          // the region the table was restricted to, when RoiUsed
-  Box VertexBounds; // bounds of all points
+  Occupancy Reached; // the cells the table was restricted to, when RoiUsed
+  Box VertexBounds;  // bounds of all points
   std::int64_t Degenerate = 0;
   double UniformSize = 0;
 };
@@ -567,6 +678,7 @@ public:
   std::vector<Contact> ContactBuffer;
   std::vector<std::uint8_t> HitBuffer;
   std::vector<std::int64_t> FrozenSizes;
+  Occupancy Occupied; // scratch: where the partners' vertices are
 
   static std::uint64_t Key(int a, int b)
   {
@@ -586,19 +698,22 @@ public:
 
   /// Checks an object and computes the bounds of its points in the same pass.
   static Status Validate(const Object& obj, size_t o, Box& bounds);
-  static void GrowByVerticesIn(
-    const Object& a, ObjectTable& ta, bool indexIt, const Box& region, Box& out);
+  template<typename F>
+  static void ForVerticesIn(
+    const Object& a, ObjectTable& ta, bool indexIt, const Box& region, F&& fn);
   double AverageEdge(const std::vector<Object>& objects) const;
-  Status Build(const Object& obj, ObjectTable& table, double uniformSize, const Box* roi);
+  Status Build(const Object& obj, ObjectTable& table, double uniformSize, const Box* roi,
+    const Occupancy* occupied);
   void Query(const std::vector<Object>& objects, std::vector<Candidate>& candidates);
   void QueryBrute(const std::vector<Object>& objects, std::vector<Candidate>& candidates);
 };
 
-/// Grows `out` by the queried vertices of object `a` that lie in `region`.
-/// With `indexIt` (the object did not change), a sorted-by-x index is built
-/// once and then searched instead of scanning every vertex.
-void DetectorImpl::GrowByVerticesIn(
-  const Object& a, ObjectTable& ta, bool indexIt, const Box& region, Box& out)
+/// Calls fn(p) for each queried vertex p of object `a` that lies in
+/// `region`. With `indexIt` (the object did not change), a sorted-by-x index
+/// is built once and then searched instead of scanning every vertex.
+template<typename F>
+void DetectorImpl::ForVerticesIn(
+  const Object& a, ObjectTable& ta, bool indexIt, const Box& region, F&& fn)
 {
   const std::int64_t end =
     a.QueryEnd < 0 ? a.NumberOfPoints : std::min(a.QueryEnd, a.NumberOfPoints);
@@ -607,16 +722,12 @@ void DetectorImpl::GrowByVerticesIn(
   {
     return;
   }
-  const auto add = [&](std::int64_t v)
+  const auto visit = [&](std::int64_t v)
   {
     const double* p = a.Points + 3 * v;
     if (Contains(region, p))
     {
-      for (int k = 0; k < 3; ++k)
-      {
-        out.Lo[k] = std::min(out.Lo[k], p[k]);
-        out.Hi[k] = std::max(out.Hi[k], p[k]);
-      }
+      fn(p);
     }
   };
   if (indexIt && (!ta.SortedValid || ta.SortedBegin != begin || ta.SortedEnd != end))
@@ -652,7 +763,7 @@ void DetectorImpl::GrowByVerticesIn(
       const std::uint32_t v = ta.SortedIds[i];
       if (!a.QueryMask || a.QueryMask[v])
       {
-        add(v);
+        visit(v);
       }
     }
     return;
@@ -661,7 +772,7 @@ void DetectorImpl::GrowByVerticesIn(
   {
     if (!a.QueryMask || a.QueryMask[v])
     {
-      add(v);
+      visit(v);
     }
   }
 }
@@ -733,7 +844,8 @@ double DetectorImpl::AverageEdge(const std::vector<Object>& objects) const
   return n ? sum / static_cast<double>(n) : 0.0;
 }
 
-Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSize, const Box* roi)
+Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSize, const Box* roi,
+  const Occupancy* occupied)
 {
   const std::int64_t nt = obj.NumberOfTets;
   const bool uniform = this->Config.Algorithm == Method::Uniform;
@@ -757,7 +869,35 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   }
   const Grid ugrid = LevelGrid(UniformLevel, uniform ? uniformSize : 1.0);
 
-  // Pass 1 (parallel): AABB, degeneracy, level and number of cells of every tet.
+  // Pass 0 (parallel), with a region of interest: a 6-bit outcode per point
+  // (below / above the region on each axis). A tet's AABB misses the region
+  // exactly when its four points share a bit, so those tets are rejected
+  // with four byte loads, before their AABB is computed.
+  const std::uint8_t* outcode = nullptr;
+  if (roi)
+  {
+    tab.Outcode.resize(static_cast<size_t>(obj.NumberOfPoints));
+    const Box r = *roi;
+    ForRange(this->Config.Threaded, obj.NumberOfPoints, 4096,
+      [&](std::int64_t b, std::int64_t e)
+      {
+        for (std::int64_t v = b; v < e; ++v)
+        {
+          const double* p = obj.Points + 3 * v;
+          unsigned code = 0;
+          for (int k = 0; k < 3; ++k)
+          {
+            code |= (static_cast<unsigned>(p[k] < r.Lo[k]) << (2 * k)) |
+              (static_cast<unsigned>(p[k] > r.Hi[k]) << (2 * k + 1));
+          }
+          tab.Outcode[static_cast<size_t>(v)] = static_cast<std::uint8_t>(code);
+        }
+      });
+    outcode = tab.Outcode.data();
+  }
+
+  // Pass 1 (parallel): AABB, degeneracy, level and number of cells of every
+  // tet the region can reach.
   vtkSMPThreadLocal<std::string> localError;
   ForRange(this->Config.Threaded, nt, 1024,
     [&](std::int64_t b, std::int64_t e)
@@ -766,6 +906,15 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
       {
         const auto ts = static_cast<size_t>(t);
         const std::int64_t* tet = obj.Tets + 4 * t;
+        if (outcode && (outcode[tet[0]] & outcode[tet[1]] & outcode[tet[2]] & outcode[tet[3]]) != 0)
+        {
+          // Outside the region other objects' vertices can reach: neither
+          // hashed nor checked, it cannot contain any queried vertex.
+          tab.TetLevel[ts] = 0;
+          tab.TetDegenerate[ts] = 0;
+          tab.EntryStart[ts + 1] = 0;
+          continue;
+        }
         Box& box = tab.TetBoxes[ts];
         for (int k = 0; k < 3; ++k)
         {
@@ -780,20 +929,23 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             box.Hi[k] = std::max(box.Hi[k], x);
           }
         }
+        if (occupied && !occupied->Any(box))
+        {
+          tab.TetLevel[ts] = 0;
+          tab.TetDegenerate[ts] = 0;
+          tab.EntryStart[ts + 1] = 0;
+          continue;
+        }
         const double side =
           std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
         tab.TetLevel[ts] = 0;
         tab.EntryStart[ts + 1] = 0;
-        // Tets outside the region other objects' vertices can reach are not
-        // hashed, nor checked: they cannot contain any queried vertex.
-        const bool reachable = !roi || Overlap(box, *roi);
-        const bool degenerate = reachable &&
-          Degenerate(Volume6(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
-                       obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]),
-            side);
+        const bool degenerate = Degenerate(Volume6(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
+                                             obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]),
+          side);
         tab.TetDegenerate[ts] = degenerate ? 1 : 0;
         std::uint32_t cells = 0;
-        if (reachable && !degenerate && !brute)
+        if (!degenerate && !brute)
         {
           const int level = uniform ? UniformLevel : LevelOf(side);
           tab.TetLevel[ts] = static_cast<std::int16_t>(level);
@@ -1078,6 +1230,7 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
           continue;
         }
         const double* p = oa.Points + 3 * v;
+        const FloatPoint fp(p);
         for (int b : partners[static_cast<size_t>(a)])
         {
           const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
@@ -1136,7 +1289,8 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
             const Entry* const end = e + bk.Count;
             for (; e != end; ++e)
             {
-              if (e->Level != li.Level || !InEntry(*e, p) || e->Tet == prev)
+              if (!(static_cast<int>(InEntry(*e, fp)) & static_cast<int>(e->Level == li.Level) &
+                    static_cast<int>(e->Tet != prev)))
               {
                 continue;
               }
@@ -1272,31 +1426,68 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     {
       if (d.PairOn(static_cast<int>(a), static_cast<int>(o)) && objects[a].NumberOfPoints > 0)
       {
-        DetectorImpl::GrowByVerticesIn(
-          objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds, roi);
+        DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
+          [&roi](const double* p)
+          {
+            for (int k = 0; k < 3; ++k)
+            {
+              roi.Lo[k] = std::min(roi.Lo[k], p[k]);
+              roi.Hi[k] = std::max(roi.Hi[k], p[k]);
+            }
+          });
       }
     }
     const bool sameSettings = tab.BuiltMethod == static_cast<int>(cfg.Algorithm) &&
       tab.BuiltCellSize == uniformSize &&
       (cfg.TableSize == 0 || NextPrime(cfg.TableSize) == tab.BuiltTableSize);
     const bool nothingToQuery = roi.Lo[0] > roi.Hi[0];
-    const bool roiCovered = !tab.RoiUsed || nothingToQuery ||
-      (tab.Roi.Lo[0] <= roi.Lo[0] && tab.Roi.Lo[1] <= roi.Lo[1] && tab.Roi.Lo[2] <= roi.Lo[2] &&
-        tab.Roi.Hi[0] >= roi.Hi[0] && tab.Roi.Hi[1] >= roi.Hi[1] && tab.Roi.Hi[2] >= roi.Hi[2]);
+    // A table restricted to where the partners' vertices were still serves
+    // an unchanged object when every vertex now queried lies in a cell it
+    // covers (one more pass over those vertices, only for such tables).
+    bool roiCovered = !tab.RoiUsed || nothingToQuery;
+    if (!roiCovered && unchanged[o])
+    {
+      roiCovered = true;
+      for (size_t a = 0; a < no && roiCovered; ++a)
+      {
+        if (d.PairOn(static_cast<int>(a), static_cast<int>(o)) && objects[a].NumberOfPoints > 0)
+        {
+          DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
+            [&](const double* p) { roiCovered = roiCovered && tab.Reached.Covers(p); });
+        }
+      }
+    }
     if (!(unchanged[o] && sameSettings && roiCovered))
     {
-      // An object that changed is hashed only where it can be reached; one
-      // that did not change but whose old region no longer suffices is hashed
-      // in full, so that it can be kept while it stays still.
+      // An object that changed is hashed only where it can be reached (the
+      // cells of a 32^3 grid over the region that hold partner vertices);
+      // one that did not change but whose old region no longer suffices is
+      // hashed in full, so that it can be kept while it stays still.
       const bool useRoi = !unchanged[o] && cfg.Algorithm != Method::BruteForce;
+      if (useRoi)
+      {
+        d.Occupied.Reset(roi); // an empty region covers nothing
+        for (size_t a = 0; a < no; ++a)
+        {
+          if (d.PairOn(static_cast<int>(a), static_cast<int>(o)) && objects[a].NumberOfPoints > 0)
+          {
+            DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0,
+              tab.VertexBounds, [&d](const double* p) { d.Occupied.Mark(p); });
+          }
+        }
+      }
       tab.Valid = false;
-      st = d.Build(obj, tab, uniformSize, useRoi ? &roi : nullptr);
+      st = d.Build(obj, tab, uniformSize, useRoi ? &roi : nullptr,
+        useRoi && !nothingToQuery ? &d.Occupied : nullptr);
       if (!st.Ok)
       {
         return { false, "object " + std::to_string(o) + ": " + st.Message };
       }
       tab.RoiUsed = useRoi;
-      tab.Roi = roi;
+      if (useRoi)
+      {
+        tab.Reached = d.Occupied;
+      }
       tab.Points = obj.Points;
       tab.Tets = obj.Tets;
       tab.NumberOfPoints = obj.NumberOfPoints;

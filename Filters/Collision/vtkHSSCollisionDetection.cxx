@@ -328,9 +328,24 @@ int vtkHSSCollisionDetection::RequestData(
     return 0;
   }
   const hss::collision::Statistics& stats = det.GetStatistics();
-  if (stats.DegenerateTets > 0)
+  // The kernel checks only the tets other objects can reach; the warning
+  // counts every zero-volume tet of the inputs.
+  vtkIdType degenerate = 0;
+  for (const auto& g : grids)
   {
-    vtkWarningMacro("Skipped " << stats.DegenerateTets << " zero-volume tetrahedra.");
+    const auto& v = g.View;
+    for (vtkIdType t = 0; t < v.NumberOfTets; ++t)
+    {
+      const std::int64_t* tet = v.Tets + 4 * t;
+      degenerate += hss::collision::IsDegenerateTet(v.Points + 3 * tet[0], v.Points + 3 * tet[1],
+                      v.Points + 3 * tet[2], v.Points + 3 * tet[3])
+        ? 1
+        : 0;
+    }
+  }
+  if (degenerate > 0)
+  {
+    vtkWarningMacro("Skipped " << degenerate << " zero-volume tetrahedra.");
   }
   this->UpdateProgress(0.8);
 
@@ -372,7 +387,7 @@ int vtkHSSCollisionDetection::RequestData(
   AddField(fd, "TotalMs", stats.TotalMs);
   AddField(fd, "Candidates", static_cast<double>(stats.Candidates));
   AddField(fd, "Contacts", static_cast<double>(stats.Contacts));
-  AddField(fd, "DegenerateTets", static_cast<double>(stats.DegenerateTets));
+  AddField(fd, "DegenerateTets", static_cast<double>(degenerate));
   AddField(fd, "RehashedObjects", static_cast<double>(stats.RehashedObjects));
   AddField(fd, "Levels", stats.Levels);
   AddField(fd, "CellSize", stats.CellSize);
