@@ -255,6 +255,40 @@ struct Entry
 };
 static_assert(sizeof(Entry) == 32, "Entry is two 16-byte halves");
 
+/// The entries of a table in bucket order, one array per field, so that a
+/// bucket scan tests four entries with a few SSE2 instructions. Each array
+/// has 3 readable elements of padding past the end.
+struct EntryArrays
+{
+  std::vector<float> Lo[3];
+  std::vector<float> Hi[3];
+  std::vector<std::int32_t> Level;
+  std::vector<std::uint32_t> Tet;
+  size_t Size = 0;
+
+  void Resize(size_t n)
+  {
+    this->Size = n;
+    for (int k = 0; k < 3; ++k)
+    {
+      this->Lo[k].resize(n + 3, std::numeric_limits<float>::infinity());
+      this->Hi[k].resize(n + 3, -std::numeric_limits<float>::infinity());
+    }
+    this->Level.resize(n + 3, 0);
+    this->Tet.resize(n + 3, 0);
+  }
+  void Set(size_t i, const Entry& e)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      this->Lo[k][i] = e.Lo[k];
+      this->Hi[k][i] = e.Hi[k];
+    }
+    this->Level[i] = e.Level;
+    this->Tet[i] = e.Tet;
+  }
+};
+
 /// x rounded to a float no greater (Down) or no smaller (Up) than x. The
 /// float nearest x is within half an ulp; stepping one ulp (2^-23 relative,
 /// plus the smallest normal for values near zero) makes it conservative.
@@ -291,35 +325,71 @@ inline float Up(double x)
 /// float box too: the float test can only accept more, never fewer.
 struct FloatPoint
 {
-#if HSS_COLLISION_SSE2
-  __m128 V;
-  explicit FloatPoint(const double* p)
-    : V(_mm_setr_ps(static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]),
-        static_cast<float>(p[2])))
-  {
-  }
-#else
   float V[3];
   explicit FloatPoint(const double* p)
     : V{ static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]) }
   {
   }
-#endif
 };
 
-/// Branch-free point-in-entry-box test (most entries of a bucket miss, in
-/// no predictable pattern, so branches would mispredict).
-inline bool InEntry(const Entry& e, const FloatPoint& q)
+/// Calls accept(tet) for each entry in [begin, begin + count) of level
+/// `level` whose box holds q, skipping a repeat of the tet accepted just
+/// before (a tet's entries in one bucket are adjacent). Branch-free over
+/// the entries, four at a time with SSE2: most of a bucket's entries miss,
+/// in no predictable pattern.
+template<typename F>
+inline void ScanBucket(const EntryArrays& en, std::uint32_t begin, std::uint32_t count, int level,
+  const FloatPoint& q, F&& accept)
 {
+  std::uint32_t prev = std::numeric_limits<std::uint32_t>::max();
+  const std::uint32_t end = begin + count;
 #if HSS_COLLISION_SSE2
-  const __m128 lo = _mm_loadu_ps(e.Lo); // lane 3 is the level: masked out
-  const __m128 hi = _mm_loadu_ps(e.Hi); // lane 3 is the tet: masked out
-  const __m128 in = _mm_and_ps(_mm_cmple_ps(lo, q.V), _mm_cmple_ps(q.V, hi));
-  return (_mm_movemask_ps(in) & 7) == 7;
+  const __m128 px = _mm_set1_ps(q.V[0]);
+  const __m128 py = _mm_set1_ps(q.V[1]);
+  const __m128 pz = _mm_set1_ps(q.V[2]);
+  const __m128i lv = _mm_set1_epi32(level);
+  for (std::uint32_t i = begin; i < end; i += 4)
+  {
+    __m128 in = _mm_and_ps(
+      _mm_cmple_ps(_mm_loadu_ps(&en.Lo[0][i]), px), _mm_cmple_ps(px, _mm_loadu_ps(&en.Hi[0][i])));
+    in = _mm_and_ps(in,
+      _mm_and_ps(_mm_cmple_ps(_mm_loadu_ps(&en.Lo[1][i]), py),
+        _mm_cmple_ps(py, _mm_loadu_ps(&en.Hi[1][i]))));
+    in = _mm_and_ps(in,
+      _mm_and_ps(_mm_cmple_ps(_mm_loadu_ps(&en.Lo[2][i]), pz),
+        _mm_cmple_ps(pz, _mm_loadu_ps(&en.Hi[2][i]))));
+    in = _mm_and_ps(in,
+      _mm_castsi128_ps(
+        _mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&en.Level[i])), lv)));
+    unsigned bits = static_cast<unsigned>(_mm_movemask_ps(in));
+    if (end - i < 4)
+    {
+      bits &= (1U << (end - i)) - 1U; // lanes past the bucket
+    }
+    while (bits)
+    {
+      const std::uint32_t t = en.Tet[i + static_cast<std::uint32_t>(__builtin_ctz(bits))];
+      bits &= bits - 1;
+      if (t != prev)
+      {
+        prev = t;
+        accept(t);
+      }
+    }
+  }
 #else
-  return (static_cast<int>(q.V[0] >= e.Lo[0]) & static_cast<int>(q.V[0] <= e.Hi[0]) &
-           static_cast<int>(q.V[1] >= e.Lo[1]) & static_cast<int>(q.V[1] <= e.Hi[1]) &
-           static_cast<int>(q.V[2] >= e.Lo[2]) & static_cast<int>(q.V[2] <= e.Hi[2])) != 0;
+  for (std::uint32_t i = begin; i < end; ++i)
+  {
+    const int in = static_cast<int>(q.V[0] >= en.Lo[0][i]) &
+      static_cast<int>(q.V[0] <= en.Hi[0][i]) & static_cast<int>(q.V[1] >= en.Lo[1][i]) &
+      static_cast<int>(q.V[1] <= en.Hi[1][i]) & static_cast<int>(q.V[2] >= en.Lo[2][i]) &
+      static_cast<int>(q.V[2] <= en.Hi[2][i]) & static_cast<int>(en.Level[i] == level);
+    if (in && en.Tet[i] != prev)
+    {
+      prev = en.Tet[i];
+      accept(prev);
+    }
+  }
 #endif
 }
 
@@ -329,28 +399,35 @@ struct LevelInfo
   Box Bounds; // union of the AABBs of the tets at this level
 };
 
-/// Which cells of a 32^3 grid over a region hold queried vertices. A tet
-/// whose AABB covers no occupied cell cannot contain a queried vertex. The
-/// cell of x is floor((x - lo) * n / extent), clamped: monotone in x, so a
-/// vertex inside a box has its cell inside the box's cell range.
+/// Which cells of a grid (at most 32^3) over a region hold queried
+/// vertices. A tet whose AABB covers no occupied cell cannot contain a
+/// queried vertex. The cell of x is floor((x - lo) * n / extent), clamped:
+/// monotone in x, so a vertex inside a box has its cell inside the box's
+/// cell range. Cells are about as large as the hashed object's tets, so a
+/// tet's AABB covers a few cells and the test stays cheap.
 struct Occupancy
 {
-  static constexpr int N = 32;
+  static constexpr int Max = 32;
   double Lo[3] = { 0, 0, 0 };
   double Inv[3] = { 0, 0, 0 };
+  int N[3] = { 1, 1, 1 };
   Box Region = { { 0, 0, 0 }, { -1, -1, -1 } };
-  std::uint32_t Rows[N * N] = {}; // bit x of row y + N z
+  std::uint32_t Rows[Max * Max] = {}; // bit x of row y + N[1] z
 
-  void Reset(const Box& region)
+  /// `cell`: the wanted cell size (<= 0: the finest grid).
+  void Reset(const Box& region, double cell)
   {
     this->Region = region;
     for (int k = 0; k < 3; ++k)
     {
       const double extent = region.Hi[k] - region.Lo[k];
+      const double want = cell > 0 ? std::ceil(extent / cell) : Max;
+      this->N[k] = want >= Max ? Max : (want >= 1 ? static_cast<int>(want) : 1);
       this->Lo[k] = region.Lo[k];
-      this->Inv[k] = extent > 0 && std::isfinite(N / extent) ? N / extent : 0.0;
+      const double inv = this->N[k] / extent;
+      this->Inv[k] = extent > 0 && std::isfinite(inv) ? inv : 0.0;
     }
-    std::fill(std::begin(this->Rows), std::end(this->Rows), 0U);
+    std::fill(this->Rows, this->Rows + this->N[1] * this->N[2], 0U);
   }
   int Cell(int k, double x) const
   {
@@ -359,8 +436,9 @@ struct Occupancy
     {
       return 0;
     }
-    return c >= N ? N - 1 : static_cast<int>(c);
+    return c >= this->N[k] ? this->N[k] - 1 : static_cast<int>(c);
   }
+  int Row(const double* p) const { return this->Cell(1, p[1]) + this->N[1] * this->Cell(2, p[2]); }
   /// The region and its marked cells: p inside the region, in a marked cell.
   bool Covers(const double* p) const
   {
@@ -371,25 +449,46 @@ struct Occupancy
         return false;
       }
     }
-    return (this->Rows[this->Cell(1, p[1]) + N * this->Cell(2, p[2])] >> this->Cell(0, p[0])) & 1U;
+    return (this->Rows[this->Row(p)] >> this->Cell(0, p[0])) & 1U;
   }
-  void Mark(const double* p)
+  void Mark(const double* p) { this->Rows[this->Row(p)] |= 1U << this->Cell(0, p[0]); }
+  /// The cells of p packed as x | y << 5 | z << 10 (Max is 32).
+  std::uint32_t Packed(const double* p) const
   {
-    this->Rows[this->Cell(1, p[1]) + N * this->Cell(2, p[2])] |= 1U << this->Cell(0, p[0]);
+    return static_cast<std::uint32_t>(
+      this->Cell(0, p[0]) | (this->Cell(1, p[1]) << 5) | (this->Cell(2, p[2]) << 10));
   }
-  bool Any(const Box& b) const
+  /// Whether a marked cell lies in the cell range spanned by four packed
+  /// cells (the cell range of the four points' AABB, cells being monotone).
+  bool Any(const std::uint32_t c[4]) const
   {
-    const int x0 = this->Cell(0, b.Lo[0]);
-    const int x1 = this->Cell(0, b.Hi[0]);
-    const std::uint32_t mask = (x1 == N - 1 ? ~0U : (1U << (x1 + 1)) - 1U) & ~((1U << x0) - 1U);
-    const int y0 = this->Cell(1, b.Lo[1]);
-    const int y1 = this->Cell(1, b.Hi[1]);
-    const int z1 = this->Cell(2, b.Hi[2]);
-    for (int z = this->Cell(2, b.Lo[2]); z <= z1; ++z)
+    int lo[3];
+    int hi[3];
+    for (int k = 0; k < 3; ++k)
     {
+      const int a = static_cast<int>((c[0] >> (5 * k)) & 31U);
+      const int b = static_cast<int>((c[1] >> (5 * k)) & 31U);
+      const int d = static_cast<int>((c[2] >> (5 * k)) & 31U);
+      const int e = static_cast<int>((c[3] >> (5 * k)) & 31U);
+      lo[k] = std::min(std::min(a, b), std::min(d, e));
+      hi[k] = std::max(std::max(a, b), std::max(d, e));
+    }
+    return this->AnyIn(lo, hi);
+  }
+  bool AnyIn(const int lo[3], const int hi[3]) const
+  {
+    const int x0 = lo[0];
+    const int x1 = hi[0];
+    const std::uint32_t mask = (x1 == Max - 1 ? ~0U : (1U << (x1 + 1)) - 1U) & ~((1U << x0) - 1U);
+    const int y0 = lo[1];
+    const int y1 = hi[1];
+    const int z1 = hi[2];
+    for (int z = lo[2]; z <= z1; ++z)
+    {
+      const std::uint32_t* row = this->Rows + this->N[1] * z;
       for (int y = y0; y <= y1; ++y)
       {
-        if (this->Rows[y + N * z] & mask)
+        if (row[y] & mask)
         {
           return true;
         }
@@ -398,6 +497,20 @@ struct Occupancy
     return false;
   }
 };
+
+/// A typical tet AABB side of an object: 1.5 (box volume / tets)^(1/3).
+double TypicalTetSide(const Box& b, std::int64_t tets)
+{
+  if (tets <= 0)
+  {
+    return 0;
+  }
+  const double e[3] = { b.Hi[0] - b.Lo[0], b.Hi[1] - b.Lo[1], b.Hi[2] - b.Lo[2] };
+  const double v = e[0] * e[1] * e[2];
+  const double side = v > 0 ? std::cbrt(v / static_cast<double>(tets))
+                            : std::max({ e[0], e[1], e[2] }) / std::cbrt(static_cast<double>(tets));
+  return std::isfinite(side) ? 1.5 * side : 0.0;
+}
 
 /// Everything kept per object between steps.
 struct ObjectTable
@@ -410,6 +523,12 @@ struct ObjectTable
   std::int64_t SortedBegin = 0;
   std::int64_t SortedEnd = 0;
 
+  // The topology whose point ids were last checked.
+  std::uint64_t CheckedTopology = 0;
+  const std::int64_t* CheckedTets = nullptr;
+  std::int64_t CheckedNumberOfTets = -1;
+  std::int64_t CheckedNumberOfPoints = -1;
+
   // Identity of what was hashed, to skip unchanged objects.
   const double* Points = nullptr;
   const std::int64_t* Tets = nullptr;
@@ -421,8 +540,8 @@ struct ObjectTable
   std::uint64_t BuiltTableSize = 0;
   bool Valid = false;
 
-  std::vector<Box> TetBoxes;         // valid for the tets that were hashed
-  std::vector<std::uint8_t> Outcode; // per point, for the region of interest
+  std::vector<Box> TetBoxes;          // valid for the tets that were hashed
+  std::vector<std::uint32_t> Outcode; // per point, for the region of interest
   std::vector<std::int16_t> TetLevel;
   std::vector<std::uint8_t> TetDegenerate;
   std::vector<std::uint32_t> EntryStart; // per tet, prefix of its entry count
@@ -430,7 +549,9 @@ struct ObjectTable
   std::vector<Entry> TetEntry; // per tet: what it puts into each of its cells
   std::vector<std::uint32_t> Touched;
   std::vector<Bucket> Buckets;
-  std::vector<Entry> Entries;
+  EntryArrays Entries;
+  std::vector<std::uint32_t> Hashed;      // the tets with entries
+  std::vector<std::uint32_t> HashedStart; // their entry offsets (prefix sums)
   std::uint32_t Stamp = 0;
   FastMod Mod;
   std::vector<LevelInfo> Levels;
@@ -678,7 +799,8 @@ public:
   std::vector<Contact> ContactBuffer;
   std::vector<std::uint8_t> HitBuffer;
   std::vector<std::int64_t> FrozenSizes;
-  Occupancy Occupied; // scratch: where the partners' vertices are
+  Occupancy Occupied;                        // scratch: where the partners' vertices are
+  std::vector<std::vector<size_t>> Reaching; // scratch: per object, who can reach it
 
   static std::uint64_t Key(int a, int b)
   {
@@ -697,7 +819,7 @@ public:
   }
 
   /// Checks an object and computes the bounds of its points in the same pass.
-  static Status Validate(const Object& obj, size_t o, Box& bounds);
+  static Status Validate(const Object& obj, size_t o, ObjectTable& table);
   template<typename F>
   static void ForVerticesIn(
     const Object& a, ObjectTable& ta, bool indexIt, const Box& region, F&& fn);
@@ -777,8 +899,9 @@ void DetectorImpl::ForVerticesIn(
   }
 }
 
-Status DetectorImpl::Validate(const Object& obj, size_t o, Box& bounds)
+Status DetectorImpl::Validate(const Object& obj, size_t o, ObjectTable& table)
 {
+  Box& bounds = table.VertexBounds;
   {
     const std::string name = "object " + std::to_string(o);
     if (obj.NumberOfPoints < 0 || obj.NumberOfTets < 0)
@@ -808,15 +931,34 @@ Status DetectorImpl::Validate(const Object& obj, size_t o, Box& bounds)
         bounds.Hi[k] = std::max(bounds.Hi[k], x);
       }
     }
-    for (std::int64_t i = 0; i < 4 * obj.NumberOfTets; ++i)
+    const bool topologyKnown = obj.TopologyVersion != 0 &&
+      table.CheckedTopology == obj.TopologyVersion && table.CheckedTets == obj.Tets &&
+      table.CheckedNumberOfTets == obj.NumberOfTets &&
+      table.CheckedNumberOfPoints == obj.NumberOfPoints;
+    if (!topologyKnown)
     {
-      if (obj.Tets[i] < 0 || obj.Tets[i] >= obj.NumberOfPoints)
+      table.CheckedTopology = 0;
+      // One branch-free pass; the offending tet is looked for only on failure.
+      const auto n = static_cast<std::uint64_t>(obj.NumberOfPoints);
+      std::uint64_t bad = 0;
+      for (std::int64_t i = 0; i < 4 * obj.NumberOfTets; ++i)
       {
-        return { false,
-          name + ": tet " + std::to_string(i / 4) + " refers to point " +
-            std::to_string(obj.Tets[i]) + ", outside 0.." +
-            std::to_string(obj.NumberOfPoints - 1) };
+        bad |= static_cast<std::uint64_t>(static_cast<std::uint64_t>(obj.Tets[i]) >= n);
       }
+      for (std::int64_t i = 0; bad && i < 4 * obj.NumberOfTets; ++i)
+      {
+        if (obj.Tets[i] < 0 || obj.Tets[i] >= obj.NumberOfPoints)
+        {
+          return { false,
+            name + ": tet " + std::to_string(i / 4) + " refers to point " +
+              std::to_string(obj.Tets[i]) + ", outside 0.." +
+              std::to_string(obj.NumberOfPoints - 1) };
+        }
+      }
+      table.CheckedTopology = obj.TopologyVersion;
+      table.CheckedTets = obj.Tets;
+      table.CheckedNumberOfTets = obj.NumberOfTets;
+      table.CheckedNumberOfPoints = obj.NumberOfPoints;
     }
   }
   return {};
@@ -861,7 +1003,9 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   {
     // No vertex can reach this object: nothing to hash.
     std::fill(tab.EntryStart.begin(), tab.EntryStart.end(), 0);
-    tab.Entries.clear();
+    tab.Entries.Resize(0);
+    tab.Hashed.clear();
+    tab.HashedStart.assign(1, 0);
     tab.Levels.clear();
     EmptyBox(tab.Bounds);
     tab.Degenerate = 0;
@@ -873,7 +1017,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // (below / above the region on each axis). A tet's AABB misses the region
   // exactly when its four points share a bit, so those tets are rejected
   // with four byte loads, before their AABB is computed.
-  const std::uint8_t* outcode = nullptr;
+  // With an occupancy grid, the point's packed cells follow in bits 8-22.
+  const std::uint32_t* outcode = nullptr;
   if (roi)
   {
     tab.Outcode.resize(static_cast<size_t>(obj.NumberOfPoints));
@@ -890,7 +1035,11 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             code |= (static_cast<unsigned>(p[k] < r.Lo[k]) << (2 * k)) |
               (static_cast<unsigned>(p[k] > r.Hi[k]) << (2 * k + 1));
           }
-          tab.Outcode[static_cast<size_t>(v)] = static_cast<std::uint8_t>(code);
+          if (occupied && code == 0)
+          {
+            code |= occupied->Packed(p) << 8;
+          }
+          tab.Outcode[static_cast<size_t>(v)] = code;
         }
       });
     outcode = tab.Outcode.data();
@@ -906,7 +1055,25 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
       {
         const auto ts = static_cast<size_t>(t);
         const std::int64_t* tet = obj.Tets + 4 * t;
-        if (outcode && (outcode[tet[0]] & outcode[tet[1]] & outcode[tet[2]] & outcode[tet[3]]) != 0)
+        bool outside = false;
+        if (outcode)
+        {
+          const std::uint32_t c[4] = { outcode[tet[0]], outcode[tet[1]], outcode[tet[2]],
+            outcode[tet[3]] };
+          outside = ((c[0] & c[1] & c[2] & c[3]) & 0xffU) != 0;
+          if (!outside && occupied)
+          {
+            // A point outside the region counts as its nearest region cell
+            // (what Cell() clamps to), keeping the range conservative.
+            std::uint32_t cc[4];
+            for (int i = 0; i < 4; ++i)
+            {
+              cc[i] = (c[i] & 0xffU) == 0 ? c[i] >> 8 : occupied->Packed(obj.Points + 3 * tet[i]);
+            }
+            outside = !occupied->Any(cc);
+          }
+        }
+        if (outside)
         {
           // Outside the region other objects' vertices can reach: neither
           // hashed nor checked, it cannot contain any queried vertex.
@@ -928,13 +1095,6 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             box.Lo[k] = std::min(box.Lo[k], x);
             box.Hi[k] = std::max(box.Hi[k], x);
           }
-        }
-        if (occupied && !occupied->Any(box))
-        {
-          tab.TetLevel[ts] = 0;
-          tab.TetDegenerate[ts] = 0;
-          tab.EntryStart[ts + 1] = 0;
-          continue;
         }
         const double side =
           std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
@@ -993,63 +1153,84 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     }
   }
 
-  // Bounds of the hashed tets, levels and their bounds, degenerate count.
-  EmptyBox(tab.Bounds);
-  tab.Levels.clear();
+  // The tets that have entries (the rest lie outside the region of
+  // interest or are degenerate), their entry offsets, the degenerate count.
   tab.Degenerate = 0;
+  tab.Hashed.clear();
+  tab.HashedStart.assign(1, 0);
   std::uint64_t total = 0;
-  tab.EntryStart[0] = 0;
   for (size_t ts = 0; ts < nts; ++ts)
   {
-    total += tab.EntryStart[ts + 1];
-    if (total > std::numeric_limits<std::uint32_t>::max() / 2)
-    {
-      return { false, "more than 2^31 hash entries: choose a larger cell size" };
-    }
-    tab.EntryStart[ts + 1] = static_cast<std::uint32_t>(total);
     if (tab.TetDegenerate[ts])
     {
       ++tab.Degenerate;
       continue;
     }
-    if (brute)
+    const std::uint32_t cells = tab.EntryStart[ts + 1];
+    if (cells == 0 && !brute)
     {
-      Grow(tab.Bounds, tab.TetBoxes[ts]);
       continue;
     }
-    if (tab.EntryStart[ts + 1] == tab.EntryStart[ts])
+    total += cells;
+    if (total > std::numeric_limits<std::uint32_t>::max() / 2)
     {
-      continue; // outside the region of interest
+      return { false, "more than 2^31 hash entries: choose a larger cell size" };
     }
-    Grow(tab.Bounds, tab.TetBoxes[ts]);
-    const int level = tab.TetLevel[ts];
+    tab.Hashed.push_back(static_cast<std::uint32_t>(ts));
+    tab.HashedStart.push_back(static_cast<std::uint32_t>(total));
+  }
+  // Bounds of the hashed tets, levels and their bounds.
+  EmptyBox(tab.Bounds);
+  tab.Levels.clear();
+  for (std::uint32_t t : tab.Hashed)
+  {
+    const Box& box = tab.TetBoxes[t];
+    Grow(tab.Bounds, box);
+    if (brute)
+    {
+      continue;
+    }
+    const int level = tab.TetLevel[t];
     if (tab.Levels.empty() || tab.Levels.back().Level != level)
     {
       auto it = std::find_if(tab.Levels.begin(), tab.Levels.end(),
         [level](const LevelInfo& li) { return li.Level == level; });
       if (it == tab.Levels.end())
       {
-        tab.Levels.push_back(LevelInfo{ level, tab.TetBoxes[ts] });
+        tab.Levels.push_back(LevelInfo{ level, box });
         continue;
       }
       // Keep the level just used at the back: meshes come in runs of a level.
       std::iter_swap(it, tab.Levels.end() - 1);
     }
-    Grow(tab.Levels.back().Bounds, tab.TetBoxes[ts]);
+    Grow(tab.Levels.back().Bounds, box);
   }
   std::sort(tab.Levels.begin(), tab.Levels.end(),
     [](const LevelInfo& a, const LevelInfo& b) { return a.Level < b.Level; });
-  tab.Entries.resize(brute ? 0 : total);
   if (brute)
   {
+    tab.Entries.Resize(0);
     return {};
   }
 
   // Table size: a prime near a quarter of the entries unless set (a cell
-  // holds several entries, so this keeps the load factor near one).
-  const std::uint64_t want =
-    this->Config.TableSize ? this->Config.TableSize : std::max<std::uint64_t>(total / 4, 17);
-  const std::uint64_t tableSize = NextPrime(std::min<std::uint64_t>(want, 1ULL << 31));
+  // holds several entries, so this keeps the load factor near one). A table
+  // whose size is within a factor of two of that is kept, so that a
+  // deforming object's table is not reallocated every step.
+  std::uint64_t tableSize = tab.Buckets.size();
+  if (this->Config.TableSize)
+  {
+    tableSize = NextPrime(std::min<std::uint64_t>(this->Config.TableSize, 1ULL << 31));
+  }
+  else
+  {
+    const std::uint64_t want =
+      std::min<std::uint64_t>(std::max<std::uint64_t>(total / 4, 17), 1ULL << 31);
+    if (tableSize < want / 2 || tableSize > 2 * want || tab.BuiltTableSize != tableSize)
+    {
+      tableSize = NextPrime(want);
+    }
+  }
   if (tab.Buckets.size() != tableSize)
   {
     tab.Buckets.assign(tableSize, Bucket());
@@ -1065,17 +1246,14 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
 
   // Pass 2 (parallel): the bucket of every (tet, cell) entry.
   tab.EntryBucket.resize(total);
-  ForRange(this->Config.Threaded, nt, 1024,
+  const auto nh = static_cast<std::int64_t>(tab.Hashed.size());
+  ForRange(this->Config.Threaded, nh, 512,
     [&](std::int64_t b, std::int64_t e)
     {
-      for (std::int64_t t = b; t < e; ++t)
+      for (std::int64_t h = b; h < e; ++h)
       {
-        const auto ts = static_cast<size_t>(t);
-        std::uint32_t out = tab.EntryStart[ts];
-        if (out == tab.EntryStart[ts + 1])
-        {
-          continue;
-        }
+        const std::uint32_t ts = tab.Hashed[static_cast<size_t>(h)];
+        std::uint32_t out = tab.HashedStart[static_cast<size_t>(h)];
         const int level = tab.TetLevel[ts];
         const Grid g = uniform ? ugrid : LevelGrid(level, 0);
         const Box& box = tab.TetBoxes[ts];
@@ -1123,12 +1301,14 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     running += bk.Count;
     bk.Count = 0; // refilled below
   }
-  for (size_t ts = 0; ts < nts; ++ts)
+  tab.Entries.Resize(total);
+  for (size_t h = 0; h < tab.Hashed.size(); ++h)
   {
-    for (std::uint32_t i = tab.EntryStart[ts]; i < tab.EntryStart[ts + 1]; ++i)
+    const Entry& te = tab.TetEntry[tab.Hashed[h]];
+    for (std::uint32_t i = tab.HashedStart[h]; i < tab.HashedStart[h + 1]; ++i)
     {
       Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
-      tab.Entries[bk.Begin + bk.Count++] = tab.TetEntry[ts];
+      tab.Entries.Set(bk.Begin + bk.Count++, te);
     }
   }
   return {};
@@ -1284,19 +1464,7 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
             // other levels or whose box misses the vertex are filtered out; the
             // narrow phase is exact, so the float boxes (rounded outwards) only
             // need to be conservative.
-            std::uint32_t prev = std::numeric_limits<std::uint32_t>::max();
-            const Entry* e = tb.Entries.data() + bk.Begin;
-            const Entry* const end = e + bk.Count;
-            for (; e != end; ++e)
-            {
-              if (!(static_cast<int>(InEntry(*e, fp)) & static_cast<int>(e->Level == li.Level) &
-                    static_cast<int>(e->Tet != prev)))
-              {
-                continue;
-              }
-              prev = e->Tet;
-              accept(e->Tet);
-            }
+            ScanBucket(tb.Entries, bk.Begin, bk.Count, li.Level, fp, accept);
           }
         }
       }
@@ -1375,7 +1543,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     {
       tab.Valid = false;
       tab.SortedValid = false;
-      st = DetectorImpl::Validate(obj, o, tab.VertexBounds);
+      st = DetectorImpl::Validate(obj, o, tab);
       if (!st.Ok)
       {
         return st;
@@ -1414,6 +1582,24 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     d.Stats.CellSize = uniformSize;
   }
 
+  // Which objects' vertices can reach each object: enabled pairs whose
+  // vertex bounds overlap (a cheap object-level broad phase).
+  std::vector<std::vector<size_t>>& reaching = d.Reaching;
+  reaching.resize(no);
+  for (size_t o = 0; o < no; ++o)
+  {
+    reaching[o].clear();
+    for (size_t a = 0; a < no; ++a)
+    {
+      if (objects[a].NumberOfPoints > 0 && objects[o].NumberOfTets > 0 &&
+        Overlap(d.Tables[a].VertexBounds, d.Tables[o].VertexBounds) &&
+        d.PairOn(static_cast<int>(a), static_cast<int>(o)))
+      {
+        reaching[o].push_back(a);
+      }
+    }
+  }
+
   for (size_t o = 0; o < no; ++o)
   {
     const Object& obj = objects[o];
@@ -1422,20 +1608,17 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     // that lie inside this object's bounds.
     Box roi;
     EmptyBox(roi);
-    for (size_t a = 0; a < no; ++a)
+    for (size_t a : reaching[o])
     {
-      if (d.PairOn(static_cast<int>(a), static_cast<int>(o)) && objects[a].NumberOfPoints > 0)
-      {
-        DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
-          [&roi](const double* p)
+      DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
+        [&roi](const double* p)
+        {
+          for (int k = 0; k < 3; ++k)
           {
-            for (int k = 0; k < 3; ++k)
-            {
-              roi.Lo[k] = std::min(roi.Lo[k], p[k]);
-              roi.Hi[k] = std::max(roi.Hi[k], p[k]);
-            }
-          });
-      }
+            roi.Lo[k] = std::min(roi.Lo[k], p[k]);
+            roi.Hi[k] = std::max(roi.Hi[k], p[k]);
+          }
+        });
     }
     const bool sameSettings = tab.BuiltMethod == static_cast<int>(cfg.Algorithm) &&
       tab.BuiltCellSize == uniformSize &&
@@ -1448,13 +1631,10 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     if (!roiCovered && unchanged[o])
     {
       roiCovered = true;
-      for (size_t a = 0; a < no && roiCovered; ++a)
+      for (size_t a : reaching[o])
       {
-        if (d.PairOn(static_cast<int>(a), static_cast<int>(o)) && objects[a].NumberOfPoints > 0)
-        {
-          DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
-            [&](const double* p) { roiCovered = roiCovered && tab.Reached.Covers(p); });
-        }
+        DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
+          [&](const double* p) { roiCovered = roiCovered && tab.Reached.Covers(p); });
       }
     }
     if (!(unchanged[o] && sameSettings && roiCovered))
@@ -1466,14 +1646,12 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
       const bool useRoi = !unchanged[o] && cfg.Algorithm != Method::BruteForce;
       if (useRoi)
       {
-        d.Occupied.Reset(roi); // an empty region covers nothing
-        for (size_t a = 0; a < no; ++a)
+        // An empty region covers nothing.
+        d.Occupied.Reset(roi, TypicalTetSide(tab.VertexBounds, obj.NumberOfTets));
+        for (size_t a : reaching[o])
         {
-          if (d.PairOn(static_cast<int>(a), static_cast<int>(o)) && objects[a].NumberOfPoints > 0)
-          {
-            DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0,
-              tab.VertexBounds, [&d](const double* p) { d.Occupied.Mark(p); });
-          }
+          DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
+            [&d](const double* p) { d.Occupied.Mark(p); });
         }
       }
       tab.Valid = false;
@@ -1499,7 +1677,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
       ++d.Stats.RehashedObjects;
     }
     d.Stats.DegenerateTets += tab.Degenerate;
-    d.Stats.HashEntries += static_cast<std::int64_t>(tab.Entries.size());
+    d.Stats.HashEntries += static_cast<std::int64_t>(tab.Entries.Size);
   }
   {
     std::vector<int> levels;

@@ -35,6 +35,10 @@ struct Object
   /// version and size are unchanged since the last Detect() are not re-hashed.
   /// 0 means "unknown": always re-hash.
   std::uint64_t Version = 0;
+  /// Changes whenever Tets change (e.g. the cells' MTime). While it, the tet
+  /// array and the counts stay as they were, the tets' point ids are not
+  /// checked again; 0 means "unknown": always checked.
+  std::uint64_t TopologyVersion = 0;
   /// Optional, NumberOfPoints flags: only vertices with a non-zero flag are
   /// queried (e.g. surface vertices). nullptr queries all vertices.
   const std::uint8_t* QueryMask = nullptr;

@@ -137,6 +137,7 @@ bool ExtractGridObject(
       return false;
     }
   }
+  out.View.TopologyVersion = out.CellsMTime;
   out.View.Version = (static_cast<std::uint64_t>(out.PointsMTime) << 20) ^ out.CellsMTime;
   if (out.View.Version == 0)
   {
