@@ -130,7 +130,7 @@ int hssCmdSimulate(int argc, char** argv)
     }
     csv
       << "time_s,tool_x,tool_y,tool_z,feedback_x,feedback_y,feedback_z,device_x,device_y,device_z,"
-         "contacts,penetration_m,energy_J,work_J\n";
+         "contacts,penetration_m,energy_J,work_J,energy_nominal_J\n";
     pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
   }
   const int frames = 20; // frames written to the .pvd
@@ -139,11 +139,16 @@ int hssCmdSimulate(int argc, char** argv)
   bool finite = sim.IsFinite();
   int iterMax = 0, contactsMax = 0;
   double maxPen = 0, emax = sim.GetEnergy(), fmax = 0, dmax = 0, maxDisp = 0;
+  double nominalMax = sim.GetNominalEnergy();
+  bool diverged = false;
   const double e0 = sim.GetEnergy();
   for (long s = 0; s < steps; ++s)
   {
     const auto t0 = std::chrono::steady_clock::now();
-    finite = sim.Step(dt) && finite;
+    // A diverged model is contained (state of the step before, zero force)
+    // and stops; `finite` is about what the simulation hands out.
+    sim.Step(dt);
+    diverged = diverged || sim.HasDiverged();
     ms.push_back(
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     finite = finite && sim.IsFinite();
@@ -161,6 +166,7 @@ int hssCmdSimulate(int argc, char** argv)
     iterMax = std::max(iterMax, stats.ContactIterations);
     contactsMax = std::max(contactsMax, stats.Contacts);
     emax = std::max(emax, sim.GetEnergy());
+    nominalMax = std::max(nominalMax, sim.GetNominalEnergy());
     fmax = std::max(fmax, std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
     dmax = std::max(dmax, std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
     maxDisp = std::max(maxDisp, sim.GetMaxDisplacement());
@@ -169,7 +175,7 @@ int hssCmdSimulate(int argc, char** argv)
       csv << sim.GetTime() << ',' << p[0] << ',' << p[1] << ',' << p[2] << ',' << f[0] << ','
           << f[1] << ',' << f[2] << ',' << d[0] << ',' << d[1] << ',' << d[2] << ','
           << sim.GetStatistics().Contacts << ',' << sim.GetStatistics().PenetrationAfter << ','
-          << sim.GetEnergy() << ',' << sim.GetWorkDone() << '\n';
+          << sim.GetEnergy() << ',' << sim.GetWorkDone() << ',' << sim.GetNominalEnergy() << '\n';
       if (s % every == 0 || s + 1 == steps)
       {
         for (int o = 0; o <= sim.GetNumberOfOrgans(); ++o)
@@ -205,6 +211,14 @@ int hssCmdSimulate(int argc, char** argv)
   r["energy_initial_J"] = e0;
   r["energy_max_J"] = emax;
   r["energy_final_J"] = sim.GetEnergy();
+  // What the energy is (see Simulation::GetEnergy): XPBD's elastic part is
+  // the energy of the forces its solve applied; the nominal one and the
+  // strain no force stands behind are reported next to it.
+  r["energy_definition"] = sim.Settings().Integrator.Method == hss::deform::Integrator::XPBD
+    ? "kinetic + XPBD force energy"
+    : "kinetic + nominal elastic";
+  r["energy_nominal_max_J"] = nominalMax;
+  r["diverged"] = diverged;
   r["work_done_J"] = sim.GetWorkDone();
   r["feedback_force_max_N"] = fmax;
   r["device_force_max_N"] = dmax;
@@ -245,5 +259,5 @@ int hssCmdSimulate(int argc, char** argv)
     std::printf("%ld steps, finite %s, max displacement %.4g m, device force max %.3g N, median "
                 "step %.3f ms\n",
       steps, finite ? "yes" : "no", maxDisp, dmax, hss::cli::Median(ms));
-  return finite ? 0 : 3;
+  return finite && !diverged ? 0 : 3;
 }

@@ -530,6 +530,7 @@ void TetModel::UpdateStiffness()
   // Packed copies for the XPBD loop: 32-bit ids, only what it reads, only
   // constraints that can move something.
   this->EdgeStepH = 0;
+  this->LambdaH = 0; // the multipliers belong to the old compliances
   this->HotEdges.clear();
   this->HotTets.clear();
   this->HotTris.clear();
@@ -642,6 +643,35 @@ double TetModel::PotentialEnergy() const
   return e;
 }
 
+double TetModel::ForceEnergy() const
+{
+  if (!(this->LambdaH > 0))
+  {
+    return -1;
+  }
+  const size_t ne = this->HotEdges.size(), nt = this->HotTets.size(), nf = this->HotTris.size();
+  if (this->Lambda.size() < ne + nt + nf)
+  {
+    return -1;
+  }
+  // f = lambda / h^2; 1/2 alpha f^2 per constraint.
+  const double invH4 = 1.0 / (this->LambdaH * this->LambdaH * this->LambdaH * this->LambdaH);
+  double e = 0;
+  for (size_t c = 0; c < ne; ++c)
+  {
+    e += this->HotEdges[c].Compliance * this->Lambda[c] * this->Lambda[c];
+  }
+  for (size_t c = 0; c < nt; ++c)
+  {
+    e += this->HotTets[c].Compliance * this->Lambda[ne + c] * this->Lambda[ne + c];
+  }
+  for (size_t c = 0; c < nf; ++c)
+  {
+    e += this->HotTris[c].Compliance * this->Lambda[ne + nt + c] * this->Lambda[ne + nt + c];
+  }
+  return 0.5 * e * invH4;
+}
+
 double TetModel::KineticEnergy() const
 {
   double e = 0;
@@ -681,6 +711,7 @@ void TetModel::ResetToRest()
 {
   this->X = this->X0;
   std::fill(this->V.begin(), this->V.end(), dvec3(0.0));
+  this->LambdaH = 0;
 }
 
 void TetModel::Step(double dt, const glm::dvec3* external)
@@ -691,6 +722,10 @@ void TetModel::Step(double dt, const glm::dvec3* external)
   }
   const int sub = std::max(1, this->Settings.Substeps);
   const double h = dt / sub;
+  if (this->Settings.Method != Integrator::XPBD)
+  {
+    this->LambdaH = 0; // no multipliers of this state
+  }
   this->AnchorImpulse.assign(this->Anchors.size(), dvec3(0.0));
   for (int s = 0; s < sub; ++s)
   {
@@ -941,6 +976,7 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
       x[t.V[2]] += (w2 * f) * g2;
     }
   }
+  this->LambdaH = h;
   const double invH = 1.0 / h;
   for (size_t i = 0; i < n; ++i)
   {

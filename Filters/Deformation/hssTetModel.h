@@ -119,7 +119,16 @@ public:
   /// these vertices changes the total energy, at the cost of their neighbourhood.
   double LocalEnergy(const std::int64_t* ids, size_t count) const;
   double PotentialEnergy() const; ///< elastic energy (J), anchors excluded
-  double KineticEnergy() const;   ///< J
+  /// XPBD's stored energy: the energy of the elastic forces its last solve
+  /// applied, sum over constraints of 1/2 alpha f^2 with f = lambda / h^2 and
+  /// alpha the constraint's compliance (anchors excluded). A converged solve
+  /// satisfies C = -alpha f, where this equals PotentialEnergy(); an
+  /// iteration-limited one leaves part of C without a force behind it (a
+  /// position error the next steps project out at the solver's rate), which
+  /// PotentialEnergy() counts at the nominal stiffness and this does not.
+  /// Negative when no XPBD solve happened since Finalize() / ResetToRest().
+  double ForceEnergy() const;
+  double KineticEnergy() const; ///< J
   /// Largest |x - rest| (m).
   double MaxDisplacement() const;
   /// True when every position and velocity is finite.
@@ -238,6 +247,7 @@ private:
   std::vector<glm::dvec3> F, R, P, Ap, Z, Xp, Q, Dv;
   std::vector<double> Diag;
   std::vector<double> Lambda;
+  double LambdaH = 0; ///< sub-step of the multipliers in Lambda (0: none)
 };
 } // namespace hss::deform
 

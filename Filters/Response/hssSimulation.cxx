@@ -638,6 +638,9 @@ bool Simulation::Initialize(std::string* error)
       if (a != b)
         this->Detector->SetPairEnabled(a, b, false);
   this->InitialEnergy = this->GetEnergy();
+  this->TotalMass = 0;
+  for (double m : this->Model.Masses())
+    this->TotalMass += m;
   this->Initialized = true;
   return true;
 }
@@ -1232,6 +1235,9 @@ bool Simulation::Step(double dt)
       return false;
     }
   }
+  this->SafeX = this->Model.Positions(); // restored if the step diverges
+  this->SafeV = this->Model.Velocities();
+  const double workBefore = this->Work;
   this->Time += dt;
   this->ToolPrev = this->ToolPos;
   this->ToolPrevWorld = this->ToolWorld;
@@ -1438,12 +1444,17 @@ bool Simulation::Step(double dt)
   this->Stats.DeformMs = Ms(t1, t2);
   this->Stats.FeedbackMs = Ms(t2, t3);
   this->Stats.TotalMs = Ms(t0, t3);
-  // Finite, and no vertex beyond 100 scene sizes from its rest position
-  // (only the explicit integrator gets there: it diverged).
+  // Divergence (only the explicit integrator beyond its stability limit gets
+  // there): a position or velocity not finite, a vertex beyond 100 scene
+  // sizes from rest, or kinetic energy above ten times the initial energy
+  // plus the work done on the organs (energy nobody put in: stable
+  // integrators stay below 1x, see the sweep in Testing/Response). It is
+  // contained: the state goes back to that of the start of this step, the
+  // forces to zero, and the model is not advanced further.
   {
-    const auto& X = this->Model.Positions();
+    auto& X = this->Model.Positions();
+    auto& V = this->Model.Velocities();
     const auto& X0 = this->Model.RestPositions();
-    const auto& V = this->Model.Velocities();
     const double limit2 = 1e4 * this->SceneSize * this->SceneSize;
     bool ok = true;
     for (size_t i = 0; i < X.size() && ok; ++i)
@@ -1452,8 +1463,24 @@ bool Simulation::Step(double dt)
       const double d2 = glm::dot(d, d);
       ok = d2 <= limit2 && std::isfinite(V[i].x + V[i].y + V[i].z);
     }
+    // (above a rounding floor: all mass moving at 1e-6 scene sizes per second)
+    const double floor = 0.5 * this->TotalMass * 1e-12 * this->SceneSize * this->SceneSize;
+    ok = ok && !(this->Model.KineticEnergy() > 10 * (this->InitialEnergy + this->Work) + floor);
     if (!ok)
-      this->Error = "the model diverged (a vertex is not finite or beyond 100 scene sizes)";
+    {
+      this->Error =
+        "the model diverged (not finite, beyond 100 scene sizes or kinetic energy above "
+        "10x the energy put in): restored the state before the step, stopped";
+      X = this->SafeX;
+      V = this->SafeV;
+      this->Work = workBefore;
+      for (std::int64_t v : this->ForceTouched)
+        this->ContactForce[v] = dvec3(0.0);
+      this->ForceTouched.clear();
+      for (int i = 0; i < 3; ++i)
+        this->Feedback[i] = this->Device[i] = this->Local.Force[i] = 0;
+      this->Local.Stiffness = 0;
+    }
     this->StateFinite = ok;
   }
   this->Stats.CpuMs = ThreadCpuMs() - cpu0;
@@ -1527,8 +1554,15 @@ void Simulation::GetDeviceForce(double f[3]) const
 }
 double Simulation::GetEnergy() const
 {
+  const double force =
+    this->S.Integrator.Method == hss::deform::Integrator::XPBD ? this->Model.ForceEnergy() : -1.0;
+  return force >= 0 ? force + this->Model.KineticEnergy() : this->GetNominalEnergy();
+}
+double Simulation::GetNominalEnergy() const
+{
   return this->Model.PotentialEnergy() + this->Model.KineticEnergy();
 }
+
 double Simulation::GetMaxDisplacement() const
 {
   return this->Model.MaxDisplacement();

@@ -193,7 +193,22 @@ public:
   void GetDeviceForce(double f[3]) const; ///< after the force filter (N)
   LocalContactModel GetLocalContactModel() const { return this->Local; }
   const StepStatistics& GetStatistics() const { return this->Stats; }
-  double GetEnergy() const; ///< kinetic + elastic energy of the organs (J)
+  /// Kinetic + elastic energy of the organs (J), the energy the bound
+  /// E <= GetInitialEnergy() + GetWorkDone() holds for. The elastic part is
+  /// the integrator's own: for implicit and Verlet the nominal energy of the
+  /// positions; for XPBD the energy of the elastic forces its last solve
+  /// applied (TetModel::ForceEnergy: equal to the nominal one when the solve
+  /// converged). An iteration-limited XPBD solve of a stiff material leaves
+  /// strain with no force behind it: the next steps project it out at the
+  /// solver's rate without ever releasing 1/2 k C^2 into motion (deformation
+  /// and kinetic energy do not grow with k, the nominal energy grows as k),
+  /// so it is a position error of the solver, not stored energy. With
+  /// enough sub-steps the two agree (hss simulate reports both).
+  double GetEnergy() const;
+  /// Kinetic + nominal elastic energy (J): 1/2 k w C^2 of the positions at
+  /// the material's stiffness, whatever the integrator.
+  double GetNominalEnergy() const;
+
   double GetInitialEnergy() const { return this->InitialEnergy; }
   double GetWorkDone() const { return this->Work; } ///< |work| of the tool on the organs (J)
   double GetMaxDisplacement() const;
@@ -203,6 +218,10 @@ public:
   /// or 1e-3 of the tool's mean edge.
   double GetContactTolerance() const { return this->Tolerance; }
   bool IsFinite() const;
+  /// The model diverged (only the explicit integrator beyond its stability
+  /// limit does): its state is that of the start of the step that diverged,
+  /// the forces are zero, and Step() refuses to go on until Reset().
+  bool HasDiverged() const { return !this->StateFinite; }
   hss::deform::TetModel& GetModel() { return this->Model; }
   const std::string& GetLastError() const { return this->Error; }
 
@@ -285,8 +304,10 @@ private:
   std::vector<glm::dvec3> NearX;
   bool NearValid = false;
   bool StateFinite = true;
+  std::vector<glm::dvec3> SafeX, SafeV; ///< the state at the start of the step
   double NearMargin = 0;
   double SceneSize = 0; ///< diagonal of the organs' rest bounding box (m)
+  double TotalMass = 0; ///< kg
   std::vector<std::pair<std::int64_t, bool>> ToolCandidates; ///< vertex, tunnelling only
   bool Initialized = false;
   std::string Error;

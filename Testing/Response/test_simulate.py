@@ -2,7 +2,9 @@
 
 Modes (each a ctest entry):
   options  every deformation x feedback option at dt 1 ms and 33 ms
-  sweep    tissue stiffness 1e2 .. 1e7 for every deformation option at 1 ms and 33 ms
+  sweep    tissue stiffness 1e2 .. 1e7 for every deformation option at 1 ms and 33 ms,
+           implicit and XPBD (every bound), Verlet (bounded within its stability
+           limit; beyond it the divergence is detected and contained)
   out      --out writes a .pvd series of .vtu files and a force CSV that parse
   preset   the clinical preset as shipped (Data/scenes/training.json)
 
@@ -30,7 +32,7 @@ def check(ok, what):
         print("FAIL: " + what)
 
 
-def simulate(hss, data, steps, dt, sets, out=None):
+def simulate(hss, data, steps, dt, sets, out=None, may_diverge=False):
     cmd = [hss, "simulate", "--data", data, "--steps", str(steps), "--dt", str(dt), "--json"]
     for kv in sets:
         cmd += ["--set", kv]
@@ -38,7 +40,8 @@ def simulate(hss, data, steps, dt, sets, out=None):
         cmd += ["--out", out]
     p = subprocess.run(cmd, capture_output=True, text=True)
     label = " ".join(sets) + " dt=%g" % dt
-    if p.returncode != 0:
+    # Exit code 3: the model diverged (contained) or is not finite.
+    if p.returncode != 0 and not (may_diverge and p.returncode == 3):
         check(False, "%s: exit code %d: %s" % (label, p.returncode, p.stderr.strip()))
         return None, label
     return json.loads(p.stdout), label
@@ -108,20 +111,63 @@ def mode_options(args, volume):
 
 
 def mode_sweep(args, volume):
-    # Implicit Euler: every bound, the energy one included. XPBD (the clinical
-    # integrator, one iteration): stable and bounded, but its iteration-limited
-    # solve leaves strain that the nominal-stiffness energy over-counts at stiff
-    # settings, so its energy is not held to the work bound above 1e4 Pa.
+    # Every integrator the scene can choose, every stiffness, both steps, every
+    # deformation option: finite, displacement within the scene, device force
+    # within the threshold, and energy never above the initial energy plus the
+    # work done on the organs. The energy is the integrator's own (JSON
+    # energy_definition): for implicit Euler the nominal elastic energy of the
+    # positions; for XPBD the energy of the elastic forces its solve applied,
+    # which is the nominal one once the solve converges (checked below) and
+    # leaves out the strain an iteration-limited solve of a stiff material
+    # holds with no force behind it (see Simulation::GetEnergy).
+    stiffness = ("1e2", "1e7") if args.light else ("1e2", "1e3", "1e4", "1e5", "1e6", "1e7")
     for integrator in ("implicit", "xpbd"):
         for dt, steps in ((0.001, 200), (0.033, 20)):
             for d in ("penalty", "contact", "spring"):
-                for k in ("1e2", "1e7") if args.light else ("1e2", "1e4", "1e5", "1e7"):
+                for k in stiffness:
                     r, label = simulate(args.hss, args.data, steps, dt,
                                         ["integrator=" + integrator, "response.deformation=" + d,
                                          "tissue.stiffness=" + k, "tool.speed=0.05"])
-                    check_run(r, label, volume, integrator == "implicit" or float(k) <= 1e4)
+                    check_run(r, label, volume)
                     if r:
+                        check(not r["diverged"], label + ": diverged")
                         check(r.get("contacts_max", 0) > 0, label + ": no contact")
+    # XPBD's energy is the nominal one when its solve converges: with enough
+    # sub-steps the two agree, and the nominal energy obeys the bound too.
+    r, label = simulate(args.hss, args.data, 200, 0.001,
+                        ["integrator=xpbd", "integrator.substeps=16", "response.deformation=spring",
+                         "tissue.stiffness=1e4", "tool.speed=0.05"])
+    check_run(r, label, volume)
+    if r:
+        nominal = r["energy_nominal_max_J"]
+        check(abs(r["energy_max_J"] - nominal) <= 0.1 * nominal,
+              "%s: converged XPBD force energy %.4g J differs from the nominal %.4g J by > 10%%"
+              % (label, r["energy_max_J"], nominal))
+        check(nominal <= r["energy_initial_J"] + r["work_done_J"],
+              "%s: converged XPBD nominal energy %.4g J above initial + work" % (label, nominal))
+    # Explicit Verlet, the comparison: within its stability limit (0.1 ms
+    # sub-steps, soft tissue) it obeys every bound; beyond it (stiff tissue, or
+    # a 33 ms step even on soft tissue) it is expected to blow up, and the
+    # simulation must detect and contain that: reported as diverged, state and
+    # forces finite, no vertex beyond the scene size, device force in range.
+    for k in ("1e2", "1e3"):
+        r, label = simulate(args.hss, args.data, 200, 0.001,
+                            ["integrator=verlet", "integrator.substeps=10",
+                             "response.deformation=spring", "tissue.stiffness=" + k,
+                             "tool.speed=0.05"])
+        check_run(r, label, volume)
+        if r:
+            check(not r["diverged"], label + ": Verlet diverged within its stability limit")
+    for dt, steps in ((0.001, 200), (0.033, 20)):
+        for d in ("penalty", "contact", "spring"):
+            for k in ("1e2", "1e7") if dt > 0.01 else ("1e5", "1e7"):
+                r, label = simulate(args.hss, args.data, steps, dt,
+                                    ["integrator=verlet", "response.deformation=" + d,
+                                     "tissue.stiffness=" + k, "tool.speed=0.05"],
+                                    may_diverge=True)
+                check_run(r, label, volume, energy=False)
+                if r:
+                    check(r["diverged"], label + ": explicit Verlet beyond its limit not detected")
 
 
 def mode_preset(args, volume):

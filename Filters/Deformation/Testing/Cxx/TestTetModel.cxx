@@ -224,6 +224,40 @@ TEST(TetModel, IntegratorsAgreeOnStatics)
   EXPECT_NEAR(tops[0], tops[1], 0.05 * tops[0]);
 }
 
+TEST(TetModel, ForceEnergyOfAConvergedSolveIsThePotentialEnergy)
+{
+  // Pulled top layer at equilibrium, XPBD converged by sub-steps: the energy
+  // of the forces its solve applied equals the elastic energy of the positions.
+  TetModel model = Block(Stiff(2e3), Integrator::XPBD, 20, 10);
+  EXPECT_LT(model.ForceEnergy(), 0.0) << "no solve yet: no force energy";
+  std::vector<glm::dvec3> ext(model.GetNumberOfPoints(), glm::dvec3(0.0));
+  for (size_t i = 0; i < ext.size(); ++i)
+  {
+    ext[i].z = model.RestPositions()[i].z > 0.025 ? 0.05 : 0.0;
+  }
+  for (int s = 0; s < 150; ++s)
+  {
+    model.Step(0.01, ext.data());
+  }
+  const double u = model.PotentialEnergy();
+  ASSERT_GT(u, 1e-6);
+  EXPECT_NEAR(model.ForceEnergy(), u, 0.01 * u);
+  // One iteration, one sub-step, 1e7 Pa: far from converged, the force
+  // energy stays below the nominal one.
+  TetModel stiff = Block(Stiff(1e7), Integrator::XPBD, 1, 1);
+  for (int s = 0; s < 20; ++s)
+  {
+    stiff.Step(0.033, ext.data());
+  }
+  EXPECT_GE(stiff.ForceEnergy(), 0.0);
+  EXPECT_LT(stiff.ForceEnergy(), stiff.PotentialEnergy());
+  model.ResetToRest();
+  EXPECT_LT(model.ForceEnergy(), 0.0) << "multipliers of another state";
+  TetModel implicit = Block(Stiff(2e3), Integrator::ImplicitEuler);
+  implicit.Step(0.01, ext.data());
+  EXPECT_LT(implicit.ForceEnergy(), 0.0) << "implicit Euler has no multipliers";
+}
+
 TEST(TetModel, VtkFilter)
 {
   const auto mesh = hss::test::CubeOfTets(2, 0.01);

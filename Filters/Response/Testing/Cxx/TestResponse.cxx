@@ -211,9 +211,9 @@ TEST(Simulation, StabilitySweep)
 
 TEST(Simulation, StabilitySweepXPBD)
 {
-  // XPBD at stiff settings is stable but its iteration-limited solve leaves
-  // strain that the nominal-stiffness energy over-counts, so only finiteness
-  // and bounds are checked here (the energy bound is checked with implicit Euler).
+  // XPBD at every stiffness: finite, bounded, and its energy (kinetic plus
+  // the energy of the forces its solve applied, Simulation::GetEnergy) never
+  // above the initial energy plus the work done on the organs.
   for (const char* def : { "penalty", "contact", "spring" })
   {
     for (double k : { 1e2, 1e7 })
@@ -228,11 +228,66 @@ TEST(Simulation, StabilitySweepXPBD)
         ASSERT_TRUE(sim.Initialize(&e)) << e;
         const RunResult r = RunSteps(sim, dt > 0.01 ? 12 : 100, dt);
         ASSERT_TRUE(r.Finite) << def << " k " << k << " dt " << dt;
+        EXPECT_GT(r.ContactSteps, 0) << def << " k " << k << " dt " << dt;
+        EXPECT_LE(r.EnergyMax, r.Bound * (1 + 1e-9) + 1e-15) << def << " k " << k << " dt " << dt;
         EXPECT_LT(r.DisplacementMax, 0.02) << def << " k " << k << " dt " << dt;
         EXPECT_LE(r.DeviceMax, 2.0);
       }
     }
   }
+}
+
+TEST(Simulation, XPBDEnergyIsTheNominalOneWhenConverged)
+{
+  // Enough sub-steps make the XPBD solve converge: then the energy of its
+  // forces and the nominal elastic energy of the positions agree.
+  Simulation sim;
+  MakeScene(sim);
+  std::string e;
+  ASSERT_TRUE(sim.Set("response.deformation", "spring", &e));
+  ASSERT_TRUE(sim.Set("tissue.stiffness", "1e3", &e));
+  ASSERT_TRUE(sim.Set("integrator.iterations", "1", &e));
+  ASSERT_TRUE(sim.Set("integrator.substeps", "32", &e));
+  ASSERT_TRUE(sim.Initialize(&e)) << e;
+  const RunResult r = RunSteps(sim, 100, 0.001);
+  ASSERT_TRUE(r.Finite);
+  ASSERT_GT(r.ContactSteps, 10);
+  const double nominal = sim.GetNominalEnergy();
+  ASSERT_GT(nominal, 0.0);
+  EXPECT_NEAR(sim.GetEnergy(), nominal, 0.1 * nominal);
+}
+
+TEST(Simulation, ExplicitDivergenceIsContained)
+{
+  // Verlet at 1e7 Pa and 33 ms is far beyond its stability limit: the step
+  // that blows up is detected and undone, nothing non-finite comes out, and
+  // the model stops until Reset().
+  Simulation sim;
+  MakeScene(sim);
+  std::string e;
+  ASSERT_TRUE(sim.Set("integrator", "verlet", &e));
+  ASSERT_TRUE(sim.Set("tissue.stiffness", "1e7", &e));
+  ASSERT_TRUE(sim.Set("response.deformation", "penalty", &e));
+  ASSERT_TRUE(sim.Initialize(&e)) << e;
+  int failed = 0;
+  for (int s = 0; s < 40; ++s)
+  {
+    failed += !sim.Step(0.033);
+    ASSERT_TRUE(sim.IsFinite()) << "step " << s;
+    EXPECT_LT(sim.GetMaxDisplacement(), sim.GetSceneSize()) << "step " << s;
+    double d[3];
+    sim.GetDeviceForce(d);
+    EXPECT_LE(glm::length(dvec3(d[0], d[1], d[2])), 2.0);
+  }
+  EXPECT_TRUE(sim.HasDiverged());
+  EXPECT_GT(failed, 0);
+  EXPECT_NE(sim.GetLastError().find("diverged"), std::string::npos) << sim.GetLastError();
+  double f[3];
+  sim.GetFeedbackForce(f);
+  EXPECT_EQ(glm::length(dvec3(f[0], f[1], f[2])), 0.0) << "a diverged model gives no force";
+  sim.Reset();
+  EXPECT_FALSE(sim.HasDiverged());
+  EXPECT_EQ(sim.GetMaxDisplacement(), 0.0);
 }
 
 TEST(Simulation, Extremes)
