@@ -50,6 +50,15 @@ void MakeScene(Simulation& sim, double scale = 1.0, double density = 1050)
   ASSERT_TRUE(sim.Set("tissue.density", std::to_string(density), &e)) << e;
 }
 
+/// Settings by key, then Initialize(); fails the test on any error.
+void InitializeWith(Simulation& sim, std::initializer_list<std::pair<const char*, const char*>> kv)
+{
+  std::string e;
+  for (const auto& [key, value] : kv)
+    ASSERT_TRUE(sim.Set(key, value, &e)) << e;
+  ASSERT_TRUE(sim.Initialize(&e)) << e;
+}
+
 struct RunResult
 {
   bool Finite = true;
@@ -243,12 +252,9 @@ TEST(Simulation, XPBDEnergyIsTheNominalOneWhenConverged)
   // forces and the nominal elastic energy of the positions agree.
   Simulation sim;
   MakeScene(sim);
-  std::string e;
-  ASSERT_TRUE(sim.Set("response.deformation", "spring", &e));
-  ASSERT_TRUE(sim.Set("tissue.stiffness", "1e3", &e));
-  ASSERT_TRUE(sim.Set("integrator.iterations", "1", &e));
-  ASSERT_TRUE(sim.Set("integrator.substeps", "32", &e));
-  ASSERT_TRUE(sim.Initialize(&e)) << e;
+  InitializeWith(sim,
+    { { "response.deformation", "spring" }, { "tissue.stiffness", "1e3" },
+      { "integrator.iterations", "1" }, { "integrator.substeps", "32" } });
   const RunResult r = RunSteps(sim, 100, 0.001);
   ASSERT_TRUE(r.Finite);
   ASSERT_GT(r.ContactSteps, 10);
@@ -264,11 +270,9 @@ TEST(Simulation, ExplicitDivergenceIsContained)
   // the model stops until Reset().
   Simulation sim;
   MakeScene(sim);
-  std::string e;
-  ASSERT_TRUE(sim.Set("integrator", "verlet", &e));
-  ASSERT_TRUE(sim.Set("tissue.stiffness", "1e7", &e));
-  ASSERT_TRUE(sim.Set("response.deformation", "penalty", &e));
-  ASSERT_TRUE(sim.Initialize(&e)) << e;
+  InitializeWith(sim,
+    { { "integrator", "verlet" }, { "tissue.stiffness", "1e7" },
+      { "response.deformation", "penalty" } });
   int failed = 0;
   for (int s = 0; s < 40; ++s)
   {
