@@ -244,6 +244,7 @@ int hssCmdSimulate(int argc, char** argv)
   r["contact_tolerance_m"] = sim.GetContactTolerance();
   r["contact_iterations_max"] = iterMax;
   r["contact_iterations_limit"] = st.ContactIterations;
+  r["substeps_per_step"] = sim.GetStatistics().Substeps; // response.max_substep
   r["contacts_max"] = contactsMax;
   r["contacts_final"] = sim.GetStatistics().Contacts;
   r["springs_final"] = sim.GetStatistics().Springs;

@@ -298,6 +298,8 @@ bool Simulation::Set(const std::string& key, const std::string& value, std::stri
       return fail("expected an integer >= 1");
     s.ContactIterations = static_cast<int>(d);
   }
+  else if (k == "response.max_substep")
+    return num(s.MaxSubstep, false);
   else if (k == "response.contact_tolerance")
     return num(s.ContactTolerance, false);
   else if (k == "force.threshold")
@@ -1206,6 +1208,50 @@ void Simulation::SolveContacts(double dt)
 
 bool Simulation::Step(double dt)
 {
+  const double sub = this->S.MaxSubstep;
+  const int n = sub > 0 && dt > sub && std::isfinite(dt)
+    ? static_cast<int>(std::min(1e6, std::ceil(dt / sub * (1 - 1e-12))))
+    : 1;
+  if (n <= 1)
+    return this->StepOnce(dt, this->ToolTarget);
+  if (this->HasExternal)
+  {
+    this->ClearExternalContacts();
+    this->Error = "external contacts describe one state, but response.max_substep splits this "
+                  "step into " +
+      std::to_string(n);
+    return false;
+  }
+  // n sub-steps of dt / n, the driven tool moving linearly to its target.
+  const dvec3 from = this->ToolPos, to = this->ToolTarget;
+  StepStatistics sum;
+  bool ok = true;
+  for (int i = 0; i < n && ok; ++i)
+  {
+    ok = this->StepOnce(dt / n, from + (to - from) * (static_cast<double>(i + 1) / n));
+    const StepStatistics& st = this->Stats;
+    sum.DetectMs += st.DetectMs;
+    sum.PreprocessMs += st.PreprocessMs;
+    sum.DeformMs += st.DeformMs;
+    sum.FeedbackMs += st.FeedbackMs;
+    sum.TotalMs += st.TotalMs;
+    sum.CpuMs += st.CpuMs;
+    sum.Contacts = st.Contacts;
+    sum.Tunnelled += st.Tunnelled;
+    sum.Springs = st.Springs;
+    sum.ContactIterations = std::max(sum.ContactIterations, st.ContactIterations);
+    sum.NearRegionRebuilt = sum.NearRegionRebuilt || st.NearRegionRebuilt;
+    sum.PenetrationBefore = std::max(sum.PenetrationBefore, st.PenetrationBefore);
+    sum.PenetrationAfter = std::max(sum.PenetrationAfter, st.PenetrationAfter);
+  }
+  sum.Substeps = n;
+  this->Stats = sum;
+  this->ToolTarget = to;
+  return ok;
+}
+
+bool Simulation::StepOnce(double dt, const glm::dvec3& target)
+{
   if (!this->Initialized || !(dt > 0) || !std::isfinite(dt))
   {
     this->Error = !this->Initialized ? "Step() before Initialize()" : "dt must be finite and > 0";
@@ -1223,7 +1269,7 @@ bool Simulation::Step(double dt)
   const double cpu0 = ThreadCpuMs();
   const dvec3 next = this->S.ScriptedTool ? this->ToolStart +
       this->ToolDir * std::min(this->S.ToolSpeed * (this->Time + dt), this->S.ToolTravel)
-                                          : this->ToolTarget;
+                                          : target;
   if (this->HasExternal)
   {
     std::string why;

@@ -65,11 +65,16 @@ struct SimulationSettings
   BacktrackSettings Backtrack;                ///< [response.step_amount], [response.epsilon]
   DeformationResponse Deformation = DeformationResponse::Contact; ///< [response.deformation]
   FeedbackResponse Feedback = FeedbackResponse::Spring;           ///< [response.feedback]
-  double PenaltyStiffness = 200;  ///< [response.penalty_stiffness] N/m per contact
-  double PenaltyDamping = 0.5;    ///< [response.penalty_damping] N s/m per contact
-  double SpringStiffness = 50;    ///< [response.spring_stiffness] N/m per spring
-  int ContactIterations = 100;    ///< [response.contact_iterations]
-  double ContactTolerance = 0;    ///< [response.contact_tolerance] m; 0: 1e-3 tool edge
+  double PenaltyStiffness = 200; ///< [response.penalty_stiffness] N/m per contact
+  double PenaltyDamping = 0.5;   ///< [response.penalty_damping] N s/m per contact
+  double SpringStiffness = 50;   ///< [response.spring_stiffness] N/m per spring
+  int ContactIterations = 100;   ///< [response.contact_iterations]
+  double ContactTolerance = 0;   ///< [response.contact_tolerance] m; 0: 1e-3 tool edge
+  /// [response.max_substep] s; > 0: a Step(dt) longer than this runs
+  /// ceil(dt / max_substep) whole sub-steps (detection, response, model,
+  /// feedback) with the tool moving linearly, so that a 33 ms visual frame
+  /// has the contact dynamics of the 1 ms haptic step. 0: off.
+  double MaxSubstep = 0;
   ForceMapSettings ForceMap;      ///< [force.threshold], [force.common_force], [force.mapping]
   bool ScriptedTool = true;       ///< [tool.scripted]
   double ToolSpeed = 0.01;        ///< [tool.speed] m/s along the scripted path
@@ -113,8 +118,9 @@ struct StepStatistics
   int Contacts = 0, Tunnelled = 0, Springs = 0, ContactIterations = 0;
   bool NearRegionRebuilt = false; ///< the near-tool element lists were rebuilt this step
   bool ExternalContacts = false;  ///< the step used contacts given by SetExternalContacts
-  double PenetrationBefore = 0;   ///< largest depth found by preprocessing (m)
-  double PenetrationAfter = 0;    ///< largest violation of the contact set after the response (m)
+  int Substeps = 1; ///< sub-steps of the last Step() (response.max_substep); times are sums
+  double PenetrationBefore = 0; ///< largest depth found by preprocessing (m)
+  double PenetrationAfter = 0;  ///< largest violation of the contact set after the response (m)
 };
 
 class HSSFILTERSRESPONSE_EXPORT Simulation
@@ -254,6 +260,7 @@ private:
   };
   bool LoadMesh(const std::string& name, std::vector<double>& pts, std::vector<std::int64_t>& tets,
     std::vector<std::uint8_t>* fixed, std::string* error);
+  bool StepOnce(double dt, const glm::dvec3& target);
   void Preprocess();
   bool CheckExternalContacts(const glm::dvec3& toolPos, std::string& error) const;
   void UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi);

@@ -7,7 +7,7 @@ set(hss_simulate_light)
 if(HSS_SANITIZE)
   set(hss_simulate_light --light)
 endif()
-foreach(mode options sweep out preset)
+foreach(mode options sweep out preset substep)
   add_test(NAME hss.simulate.${mode}
     COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_simulate.py" ${mode}
             --hss "$<TARGET_FILE:hss>" --data "${HSS_TEST_DATA_DIR}"

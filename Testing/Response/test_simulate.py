@@ -7,6 +7,7 @@ Modes (each a ctest entry):
            limit; beyond it the divergence is detected and contained)
   out      --out writes a .pvd series of .vtu files and a force CSV that parse
   preset   the clinical preset as shipped (Data/scenes/training.json)
+  substep  33 ms frames split into 1 ms sub-steps give the 1 ms contact dynamics
 
 Every run must be finite, keep its energy below the initial energy plus the
 work the tool did, move no vertex by more than the scene size, keep the
@@ -170,6 +171,27 @@ def mode_sweep(args, volume):
                     check(r["diverged"], label + ": explicit Verlet beyond its limit not detected")
 
 
+def mode_substep(args, volume):
+    # The contact dynamics depend on the step: at 33 ms the tool enters the
+    # coarse kidney surface by a third of a millimetre before the response
+    # acts, so more tool vertices make contact and the feedback force is
+    # larger than at 1 ms. response.max_substep=0.001 runs a 33 ms frame as
+    # 33 sub-steps of 1 ms and must give the 1 ms run's contact dynamics.
+    for d in ("contact", "spring"):
+        fine, label = simulate(args.hss, args.data, 1500, 0.001, ["response.deformation=" + d])
+        check_run(fine, label, volume)
+        frame, label = simulate(args.hss, args.data, 45, 0.033,
+                                ["response.deformation=" + d, "response.max_substep=0.001"])
+        check_run(frame, label, volume)
+        if not fine or not frame:
+            continue
+        check(frame["substeps_per_step"] == 33, "%s: %s sub-steps, expected 33"
+              % (label, frame["substeps_per_step"]))
+        for k in ("feedback_force_max_N", "max_penetration_m", "max_displacement_m"):
+            check(abs(frame[k] - fine[k]) <= 0.02 * fine[k] + 1e-9,
+                  "%s: %s %.4g, at 1 ms %.4g" % (label, k, frame[k], fine[k]))
+
+
 def mode_preset(args, volume):
     r, label = simulate(args.hss, args.data, 1200, 0.001, [])
     check_run(r, "preset " + label, volume)
@@ -237,7 +259,7 @@ def mode_out(args, volume):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=["options", "sweep", "out", "preset"])
+    ap.add_argument("mode", choices=["options", "sweep", "out", "preset", "substep"])
     ap.add_argument("--hss", required=True)
     ap.add_argument("--data", required=True)
     ap.add_argument("--work", default=".")
