@@ -168,6 +168,7 @@ int hssCmdCollide(int argc, char** argv)
   j["candidates"] = static_cast<Json::Int64>(first.Candidates);
   j["degenerate_tets"] = static_cast<Json::Int64>(first.DegenerateTets);
   j["levels"] = first.Levels;
+  j["hash_entries"] = static_cast<Json::Int64>(first.HashEntries);
   if (s.Algorithm == Method::Uniform)
   {
     j["cell_size"] = first.CellSize;

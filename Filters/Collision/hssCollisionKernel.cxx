@@ -336,10 +336,11 @@ struct FloatPoint
 /// `level` whose box holds q, skipping a repeat of the tet accepted just
 /// before (a tet's entries in one bucket are adjacent). Branch-free over
 /// the entries, four at a time with SSE2: most of a bucket's entries miss,
-/// in no predictable pattern.
+/// in no predictable pattern. With `sorted` (the bucket's entries ascend in
+/// Lo.x), the scan stops at the first block starting beyond q.x.
 template<typename F>
 inline void ScanBucket(const EntryArrays& en, std::uint32_t begin, std::uint32_t count, int level,
-  const FloatPoint& q, F&& accept)
+  const FloatPoint& q, bool sorted, F&& accept)
 {
   std::uint32_t prev = std::numeric_limits<std::uint32_t>::max();
   const std::uint32_t end = begin + count;
@@ -348,7 +349,7 @@ inline void ScanBucket(const EntryArrays& en, std::uint32_t begin, std::uint32_t
   const __m128 py = _mm_set1_ps(q.V[1]);
   const __m128 pz = _mm_set1_ps(q.V[2]);
   const __m128i lv = _mm_set1_epi32(level);
-  for (std::uint32_t i = begin; i < end; i += 4)
+  const auto block = [&](std::uint32_t i, unsigned lanes)
   {
     __m128 in = _mm_and_ps(
       _mm_cmple_ps(_mm_loadu_ps(&en.Lo[0][i]), px), _mm_cmple_ps(px, _mm_loadu_ps(&en.Hi[0][i])));
@@ -361,11 +362,7 @@ inline void ScanBucket(const EntryArrays& en, std::uint32_t begin, std::uint32_t
     in = _mm_and_ps(in,
       _mm_castsi128_ps(
         _mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&en.Level[i])), lv)));
-    unsigned bits = static_cast<unsigned>(_mm_movemask_ps(in));
-    if (end - i < 4)
-    {
-      bits &= (1U << (end - i)) - 1U; // lanes past the bucket
-    }
+    unsigned bits = static_cast<unsigned>(_mm_movemask_ps(in)) & lanes;
     while (bits)
     {
       const std::uint32_t t = en.Tet[i + static_cast<std::uint32_t>(__builtin_ctz(bits))];
@@ -376,10 +373,27 @@ inline void ScanBucket(const EntryArrays& en, std::uint32_t begin, std::uint32_t
         accept(t);
       }
     }
+  };
+  std::uint32_t i = begin;
+  for (; i + 4 <= end; i += 4)
+  {
+    block(i, 15U);
+    if (sorted && en.Lo[0][i + 3] > q.V[0])
+    {
+      return;
+    }
+  }
+  if (i < end)
+  {
+    block(i, (1U << (end - i)) - 1U); // lanes past the bucket masked out
   }
 #else
   for (std::uint32_t i = begin; i < end; ++i)
   {
+    if (sorted && en.Lo[0][i] > q.V[0])
+    {
+      return;
+    }
     const int in = static_cast<int>(q.V[0] >= en.Lo[0][i]) &
       static_cast<int>(q.V[0] <= en.Hi[0][i]) & static_cast<int>(q.V[1] >= en.Lo[1][i]) &
       static_cast<int>(q.V[1] <= en.Hi[1][i]) & static_cast<int>(q.V[2] >= en.Lo[2][i]) &
@@ -428,6 +442,15 @@ struct Occupancy
       this->Inv[k] = extent > 0 && std::isfinite(inv) ? inv : 0.0;
     }
     std::fill(this->Rows, this->Rows + this->N[1] * this->N[2], 0U);
+  }
+  /// Copies the grid and the rows in use (not the whole row array).
+  void CopyFrom(const Occupancy& o)
+  {
+    std::copy(o.Lo, o.Lo + 3, this->Lo);
+    std::copy(o.Inv, o.Inv + 3, this->Inv);
+    std::copy(o.N, o.N + 3, this->N);
+    this->Region = o.Region;
+    std::copy(o.Rows, o.Rows + o.N[1] * o.N[2], this->Rows);
   }
   int Cell(int k, double x) const
   {
@@ -550,6 +573,7 @@ struct ObjectTable
   std::vector<std::uint32_t> Touched;
   std::vector<Bucket> Buckets;
   EntryArrays Entries;
+  bool SortedBuckets = false;             // each bucket's entries ascend in Lo.x
   std::vector<std::uint32_t> Hashed;      // the tets with entries
   std::vector<std::uint32_t> HashedStart; // their entry offsets (prefix sums)
   std::uint32_t Stamp = 0;
@@ -801,6 +825,11 @@ public:
   std::vector<std::int64_t> FrozenSizes;
   Occupancy Occupied;                        // scratch: where the partners' vertices are
   std::vector<std::vector<size_t>> Reaching; // scratch: per object, who can reach it
+  std::vector<std::vector<int>> Partners;    // scratch: per object, whom it queries
+  std::vector<std::int64_t> QueryStart;      // scratch: the global vertex index
+  std::vector<int> QueryOwner;
+  std::vector<std::int64_t> QueryFirst;
+  std::vector<const std::uint32_t*> QueryList;
 
   static std::uint64_t Key(int a, int b)
   {
@@ -1302,14 +1331,43 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     bk.Count = 0; // refilled below
   }
   tab.Entries.Resize(total);
+  // A table hashed in full (its object did not change, so it is kept for
+  // many steps) has each bucket sorted by (Lo.x, tet): a query stops early,
+  // and a tet's entries in a bucket stay adjacent (they share Lo.x).
+  tab.SortedBuckets = roi == nullptr;
+  if (!tab.SortedBuckets)
+  {
+    for (size_t h = 0; h < tab.Hashed.size(); ++h)
+    {
+      const Entry& te = tab.TetEntry[tab.Hashed[h]];
+      for (std::uint32_t i = tab.HashedStart[h]; i < tab.HashedStart[h + 1]; ++i)
+      {
+        Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
+        tab.Entries.Set(bk.Begin + bk.Count++, te);
+      }
+    }
+    return {};
+  }
+  std::vector<Entry> ordered(total);
   for (size_t h = 0; h < tab.Hashed.size(); ++h)
   {
     const Entry& te = tab.TetEntry[tab.Hashed[h]];
     for (std::uint32_t i = tab.HashedStart[h]; i < tab.HashedStart[h + 1]; ++i)
     {
       Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
-      tab.Entries.Set(bk.Begin + bk.Count++, te);
+      ordered[bk.Begin + bk.Count++] = te;
     }
+  }
+  for (std::uint32_t b : tab.Touched)
+  {
+    const Bucket& bk = tab.Buckets[b];
+    std::sort(ordered.begin() + bk.Begin, ordered.begin() + bk.Begin + bk.Count,
+      [](const Entry& x, const Entry& y)
+      { return x.Lo[0] != y.Lo[0] ? x.Lo[0] < y.Lo[0] : x.Tet < y.Tet; });
+  }
+  for (std::uint64_t i = 0; i < total; ++i)
+  {
+    tab.Entries.Set(i, ordered[i]);
   }
   return {};
 }
@@ -1317,27 +1375,36 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
 void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candidate>& candidates)
 {
   const int n = static_cast<int>(objects.size());
-  // Partners of each object: enabled pairs whose bounds overlap.
-  std::vector<std::vector<int>> partners(static_cast<size_t>(n));
-  for (int a = 0; a < n; ++a)
+  // Partners of each object: the objects its vertices can reach (enabled
+  // pairs, see Detect) whose hashed tets' bounds overlap its vertex bounds.
+  auto& partners = this->Partners;
+  partners.resize(static_cast<size_t>(n));
+  for (auto& p : partners)
   {
-    for (int b = 0; b < n; ++b)
+    p.clear();
+  }
+  for (int b = 0; b < n; ++b)
+  {
+    const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
+    for (size_t a : this->Reaching[static_cast<size_t>(b)])
     {
-      const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
-      if (objects[static_cast<size_t>(b)].NumberOfTets > 0 && this->PairOn(a, b) &&
-        Overlap(this->Tables[static_cast<size_t>(a)].VertexBounds, tb.Bounds))
+      if (Overlap(this->Tables[a].VertexBounds, tb.Bounds))
       {
-        partners[static_cast<size_t>(a)].push_back(b);
+        partners[a].push_back(b);
       }
     }
   }
   // One global index over the queried vertices of objects that have
   // partners: a range of ids, or, for an object with a sorted-by-x index (it
   // did not change), the ids in the x-range of its partners' bounds.
-  std::vector<std::int64_t> start(1, 0);
-  std::vector<int> owner;
-  std::vector<std::int64_t> first;
-  std::vector<const std::uint32_t*> list;
+  auto& start = this->QueryStart;
+  auto& owner = this->QueryOwner;
+  auto& first = this->QueryFirst;
+  auto& list = this->QueryList;
+  start.assign(1, 0);
+  owner.clear();
+  first.clear();
+  list.clear();
   this->VertexLists.resize(static_cast<size_t>(n));
   for (int a = 0; a < n; ++a)
   {
@@ -1388,88 +1455,94 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
     start.push_back(start.back() + (end - begin));
   }
   const bool brute = this->Config.Algorithm == Method::BruteForce;
-  vtkSMPThreadLocal<std::vector<Candidate>> local;
-  ForRange(this->Config.Threaded, start.back(), 512,
-    [&](std::int64_t gb, std::int64_t ge)
+  const auto work = [&](std::int64_t gb, std::int64_t ge, std::vector<Candidate>& out)
+  {
+    size_t k =
+      static_cast<size_t>(std::upper_bound(start.begin(), start.end(), gb) - start.begin()) - 1;
+    for (std::int64_t g = gb; g < ge; ++g)
     {
-      auto& out = local.Local();
-      size_t k =
-        static_cast<size_t>(std::upper_bound(start.begin(), start.end(), gb) - start.begin()) - 1;
-      for (std::int64_t g = gb; g < ge; ++g)
+      while (g >= start[k + 1])
       {
-        while (g >= start[k + 1])
-        {
-          ++k;
-        }
-        const int a = owner[k];
-        const Object& oa = objects[static_cast<size_t>(a)];
-        const std::int64_t v =
-          list[k] ? static_cast<std::int64_t>(list[k][g - start[k]]) : first[k] + (g - start[k]);
-        if (oa.QueryMask && !oa.QueryMask[v])
+        ++k;
+      }
+      const int a = owner[k];
+      const Object& oa = objects[static_cast<size_t>(a)];
+      const std::int64_t v =
+        list[k] ? static_cast<std::int64_t>(list[k][g - start[k]]) : first[k] + (g - start[k]);
+      if (oa.QueryMask && !oa.QueryMask[v])
+      {
+        continue;
+      }
+      const double* p = oa.Points + 3 * v;
+      const FloatPoint fp(p);
+      for (int b : partners[static_cast<size_t>(a)])
+      {
+        const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
+        if (!Contains(tb.Bounds, p))
         {
           continue;
         }
-        const double* p = oa.Points + 3 * v;
-        const FloatPoint fp(p);
-        for (int b : partners[static_cast<size_t>(a)])
+        const Object& ob = objects[static_cast<size_t>(b)];
+        const auto accept = [&](std::uint32_t t)
         {
-          const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
-          if (!Contains(tb.Bounds, p))
+          if (a == b)
+          {
+            const std::int64_t* tet = ob.Tets + 4 * static_cast<std::int64_t>(t);
+            if (tet[0] == v || tet[1] == v || tet[2] == v || tet[3] == v)
+            {
+              return;
+            }
+          }
+          out.push_back(Candidate{ a, b, v, static_cast<std::int64_t>(t) });
+        };
+        if (brute)
+        {
+          for (std::int64_t t = 0; t < ob.NumberOfTets; ++t)
+          {
+            if (!tb.TetDegenerate[static_cast<size_t>(t)] &&
+              Contains(tb.TetBoxes[static_cast<size_t>(t)], p))
+            {
+              accept(static_cast<std::uint32_t>(t));
+            }
+          }
+          continue;
+        }
+        for (const LevelInfo& li : tb.Levels)
+        {
+          if (!Contains(li.Bounds, p))
           {
             continue;
           }
-          const Object& ob = objects[static_cast<size_t>(b)];
-          const auto accept = [&](std::uint32_t t)
+          const Grid grid = LevelGrid(li.Level, tb.UniformSize);
+          const std::int64_t cx = grid.Cell(p[0]);
+          const std::int64_t cy = grid.Cell(p[1]);
+          const std::int64_t cz = grid.Cell(p[2]);
+          const Bucket& bk = tb.Buckets[tb.Mod(CellHash(cx, cy, cz, li.Level))];
+          if (bk.Stamp != tb.Stamp)
           {
-            if (a == b)
-            {
-              const std::int64_t* tet = ob.Tets + 4 * static_cast<std::int64_t>(t);
-              if (tet[0] == v || tet[1] == v || tet[2] == v || tet[3] == v)
-              {
-                return;
-              }
-            }
-            out.push_back(Candidate{ a, b, v, static_cast<std::int64_t>(t) });
-          };
-          if (brute)
-          {
-            for (std::int64_t t = 0; t < ob.NumberOfTets; ++t)
-            {
-              if (!tb.TetDegenerate[static_cast<size_t>(t)] &&
-                Contains(tb.TetBoxes[static_cast<size_t>(t)], p))
-              {
-                accept(static_cast<std::uint32_t>(t));
-              }
-            }
             continue;
           }
-          for (const LevelInfo& li : tb.Levels)
-          {
-            if (!Contains(li.Bounds, p))
-            {
-              continue;
-            }
-            const Grid grid = LevelGrid(li.Level, tb.UniformSize);
-            const std::int64_t cx = grid.Cell(p[0]);
-            const std::int64_t cy = grid.Cell(p[1]);
-            const std::int64_t cz = grid.Cell(p[2]);
-            const Bucket& bk = tb.Buckets[tb.Mod(CellHash(cx, cy, cz, li.Level))];
-            if (bk.Stamp != tb.Stamp)
-            {
-              continue;
-            }
-            // A tet's entries in one bucket are adjacent (filled tet by tet), so
-            // skipping a repeat of the previous tet removes every duplicate that
-            // hash collisions between its own cells could cause. Entries of
-            // other levels or whose box misses the vertex are filtered out; the
-            // narrow phase is exact, so the float boxes (rounded outwards) only
-            // need to be conservative.
-            ScanBucket(tb.Entries, bk.Begin, bk.Count, li.Level, fp, accept);
-          }
+          // A tet's entries in one bucket are adjacent (filled tet by tet), so
+          // skipping a repeat of the previous tet removes every duplicate that
+          // hash collisions between its own cells could cause. Entries of
+          // other levels or whose box misses the vertex are filtered out; the
+          // narrow phase is exact, so the float boxes (rounded outwards) only
+          // need to be conservative.
+          ScanBucket(tb.Entries, bk.Begin, bk.Count, li.Level, fp, tb.SortedBuckets, accept);
         }
       }
-    });
+    }
+  };
   candidates.clear();
+  constexpr std::int64_t grain = 512;
+  if (!this->Config.Threaded || start.back() <= grain)
+  {
+    work(0, start.back(), candidates);
+    return;
+  }
+  vtkSMPThreadLocal<std::vector<Candidate>> local;
+  vtkSMPTools::For(
+    0, start.back(), grain, [&](std::int64_t gb, std::int64_t ge) { work(gb, ge, local.Local()); });
   for (auto& l : local)
   {
     candidates.insert(candidates.end(), l.begin(), l.end());
@@ -1664,7 +1737,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
       tab.RoiUsed = useRoi;
       if (useRoi)
       {
-        tab.Reached = d.Occupied;
+        tab.Reached.CopyFrom(d.Occupied);
       }
       tab.Points = obj.Points;
       tab.Tets = obj.Tets;
