@@ -181,7 +181,8 @@ double MaxDisplacement(vtkMultiBlockDataSet* out)
 }
 
 constexpr double Speed = 5e-5; // m per 1 ms step: 0.05 m/s
-constexpr int Push = 220;      // 11 mm, the training scene's travel
+constexpr int Start = 80;      // the first update puts the tool 4 mm along, short of the organ
+constexpr int Push = 140;      // then 7 mm more: 11 mm, the training scene's travel
 } // namespace
 
 TEST(ResponsePipeline, DetectionContactsGiveTheOwnDetectionsResult)
@@ -200,7 +201,7 @@ TEST(ResponsePipeline, DetectionContactsGiveTheOwnDetectionsResult)
     double worstPoints = 0, worstForce = 0;
     for (int u = 0; u < Push + 30; ++u)
     {
-      auto tool = scene.ToolAt(Speed * std::min(u + 1, Push));
+      auto tool = scene.ToolAt(Speed * (Start + std::min(u + 1, Push)));
       own->SetToolData(tool);
       own->Update();
       Detect(detect, piped, scene, tool, u == 0);
@@ -244,7 +245,7 @@ TEST(ResponsePipeline, BadContactsAreRefusedAndNothingMoves)
   int u = 0;
   auto step = [&](int k)
   {
-    auto tool = scene.ToolAt(Speed * std::min(k + 1, Push));
+    auto tool = scene.ToolAt(Speed * (Start + std::min(k + 1, Push)));
     own->SetToolData(tool);
     own->Update();
     Detect(detect, piped, scene, tool, k == 0);
@@ -253,14 +254,14 @@ TEST(ResponsePipeline, BadContactsAreRefusedAndNothingMoves)
     piped->Update();
     return tool;
   };
-  for (; u < 150; ++u)
+  for (; u < 70; ++u)
     step(u);
   ASSERT_FALSE(errors->GetError()) << errors->GetErrorMessage();
   ASSERT_GT(own->GetNumberOfContacts(), 0);
   ASSERT_LE(MaxPointDifference(own->GetOutput(), piped->GetOutput()), 1e-12);
 
   // Good contacts for the next state, to be spoilt one way at a time.
-  auto tool = scene.ToolAt(Speed * (u + 1));
+  auto tool = scene.ToolAt(Speed * (Start + u + 1));
   Detect(detect, piped, scene, tool, false);
   detect->Update();
   vtkPolyData* good = detect->GetOutput();

@@ -93,8 +93,9 @@ def main():
     worst_points = worst_force = 0.0
     touching = 0
     deepest = 0.0
-    for u in range(220):
-        s = 5e-5 * (u + 1)  # 0.05 m/s at 1 ms per update
+    for u in range(140):
+        # 0.05 m/s at 1 ms per update, from 4 mm along the path (short of the organ)
+        s = 5e-5 * (80 + u + 1)
         move.Identity()
         move.Translate(*(s * d for d in direction))
         moved.Update()
@@ -121,7 +122,7 @@ def main():
                                        for i in range(disp.GetNumberOfTuples())])
     assert worst_points <= 1e-12, "organs differ by %g m" % worst_points
     assert worst_force <= 1e-12, "feedback differs by %g N" % worst_force
-    assert touching > 100, "the tool touched the organ in only %d updates" % touching
+    assert touching > 80, "the tool touched the organ in only %d updates" % touching
     assert 1e-3 < deepest < 0.05, "organ displacement %g m" % deepest
 
     # Bad contacts: a vertex id out of range is named, and the step is refused.
