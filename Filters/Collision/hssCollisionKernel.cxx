@@ -475,6 +475,24 @@ struct Occupancy
     return (this->Rows[this->Row(p)] >> this->Cell(0, p[0])) & 1U;
   }
   void Mark(const double* p) { this->Rows[this->Row(p)] |= 1U << this->Cell(0, p[0]); }
+  /// Marks the cells a box covers.
+  void MarkBox(const Box& b)
+  {
+    const int x0 = this->Cell(0, b.Lo[0]);
+    const int x1 = this->Cell(0, b.Hi[0]);
+    const std::uint32_t mask = (x1 == Max - 1 ? ~0U : (1U << (x1 + 1)) - 1U) & ~((1U << x0) - 1U);
+    const int y0 = this->Cell(1, b.Lo[1]);
+    const int y1 = this->Cell(1, b.Hi[1]);
+    const int z1 = this->Cell(2, b.Hi[2]);
+    for (int z = this->Cell(2, b.Lo[2]); z <= z1; ++z)
+    {
+      std::uint32_t* row = this->Rows + this->N[1] * z;
+      for (int y = y0; y <= y1; ++y)
+      {
+        row[y] |= mask;
+      }
+    }
+  }
   /// The cells of p packed as x | y << 5 | z << 10 (Max is 32).
   std::uint32_t Packed(const double* p) const
   {
@@ -573,6 +591,7 @@ struct ObjectTable
   std::vector<std::uint32_t> Touched;
   std::vector<Bucket> Buckets;
   EntryArrays Entries;
+  Occupancy Near;                         // the coarse cells some hashed tet's AABB covers
   bool SortedBuckets = false;             // each bucket's entries ascend in Lo.x
   std::vector<std::uint32_t> Hashed;      // the tets with entries
   std::vector<std::uint32_t> HashedStart; // their entry offsets (prefix sums)
@@ -1033,6 +1052,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     // No vertex can reach this object: nothing to hash.
     std::fill(tab.EntryStart.begin(), tab.EntryStart.end(), 0);
     tab.Entries.Resize(0);
+    tab.Near.Reset(tab.Bounds, 0); // an empty region covers nothing
     tab.Hashed.clear();
     tab.HashedStart.assign(1, 0);
     tab.Levels.clear();
@@ -1240,6 +1260,15 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   {
     tab.Entries.Resize(0);
     return {};
+  }
+
+  // The cells of a coarse grid over the hashed tets that some tet AABB
+  // covers: a vertex in another cell looks nothing up.
+  tab.Near.Reset(
+    tab.Bounds, TypicalTetSide(tab.Bounds, static_cast<std::int64_t>(tab.Hashed.size())));
+  for (std::uint32_t t : tab.Hashed)
+  {
+    tab.Near.MarkBox(tab.TetBoxes[t]);
   }
 
   // Table size: a prime near a quarter of the entries unless set (a cell
@@ -1505,6 +1534,10 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
               accept(static_cast<std::uint32_t>(t));
             }
           }
+          continue;
+        }
+        if (!tb.Near.Covers(p))
+        {
           continue;
         }
         for (const LevelInfo& li : tb.Levels)
