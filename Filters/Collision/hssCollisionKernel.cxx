@@ -443,15 +443,6 @@ struct Occupancy
     }
     std::fill(this->Rows, this->Rows + this->N[1] * this->N[2], 0U);
   }
-  /// Copies the grid and the rows in use (not the whole row array).
-  void CopyFrom(const Occupancy& o)
-  {
-    std::copy(o.Lo, o.Lo + 3, this->Lo);
-    std::copy(o.Inv, o.Inv + 3, this->Inv);
-    std::copy(o.N, o.N + 3, this->N);
-    this->Region = o.Region;
-    std::copy(o.Rows, o.Rows + o.N[1] * o.N[2], this->Rows);
-  }
   int Cell(int k, double x) const
   {
     const double c = (x - this->Lo[k]) * this->Inv[k];
@@ -842,7 +833,30 @@ public:
   std::vector<Contact> ContactBuffer;
   std::vector<std::uint8_t> HitBuffer;
   std::vector<std::int64_t> FrozenSizes;
-  Occupancy Occupied;                        // scratch: where the partners' vertices are
+  std::vector<Status> ObjectStatus; // scratch: per object, of this step
+  std::vector<char> Rehashed;       // scratch: per object, hashed this step
+
+  /// Runs f(o) for every object, in parallel (one object per task) or not.
+  template<typename F>
+  void ForObjects(bool parallel, size_t n, F&& f)
+  {
+    if (parallel)
+    {
+      vtkSMPTools::For(0, static_cast<std::int64_t>(n), 1,
+        [&](std::int64_t b, std::int64_t e)
+        {
+          for (std::int64_t o = b; o < e; ++o)
+          {
+            f(static_cast<size_t>(o));
+          }
+        });
+      return;
+    }
+    for (size_t o = 0; o < n; ++o)
+    {
+      f(o);
+    }
+  }
   std::vector<std::vector<size_t>> Reaching; // scratch: per object, who can reach it
   std::vector<std::vector<int>> Partners;    // scratch: per object, whom it queries
   std::vector<std::int64_t> QueryStart;      // scratch: the global vertex index
@@ -868,6 +882,7 @@ public:
 
   /// Checks an object and computes the bounds of its points in the same pass.
   static Status Validate(const Object& obj, size_t o, ObjectTable& table);
+  static void EnsureSorted(const Object& a, ObjectTable& ta);
   template<typename F>
   static void ForVerticesIn(
     const Object& a, ObjectTable& ta, bool indexIt, const Box& region, F&& fn);
@@ -900,7 +915,41 @@ void DetectorImpl::ForVerticesIn(
       fn(p);
     }
   };
-  if (indexIt && (!ta.SortedValid || ta.SortedBegin != begin || ta.SortedEnd != end))
+  if (indexIt)
+  {
+    EnsureSorted(a, ta);
+  }
+  if (indexIt && ta.SortedValid && ta.SortedBegin == begin && ta.SortedEnd == end)
+  {
+    auto it = std::lower_bound(ta.SortedX.begin(), ta.SortedX.end(), region.Lo[0]);
+    for (size_t i = static_cast<size_t>(it - ta.SortedX.begin());
+         i < ta.SortedX.size() && ta.SortedX[i] <= region.Hi[0]; ++i)
+    {
+      const std::uint32_t v = ta.SortedIds[i];
+      if (!a.QueryMask || a.QueryMask[v])
+      {
+        visit(v);
+      }
+    }
+    return;
+  }
+  for (std::int64_t v = begin; v < end; ++v)
+  {
+    if (!a.QueryMask || a.QueryMask[v])
+    {
+      visit(v);
+    }
+  }
+}
+
+/// Builds the sorted-by-x index of an unchanged object's queried range
+/// unless it is there already.
+void DetectorImpl::EnsureSorted(const Object& a, ObjectTable& ta)
+{
+  const std::int64_t end =
+    a.QueryEnd < 0 ? a.NumberOfPoints : std::min(a.QueryEnd, a.NumberOfPoints);
+  const std::int64_t begin = std::clamp<std::int64_t>(a.QueryBegin, 0, end);
+  if (!ta.SortedValid || ta.SortedBegin != begin || ta.SortedEnd != end)
   {
     // All vertices of the range; the query mask is applied when it is used
     // (its contents may change while the object does not).
@@ -923,27 +972,6 @@ void DetectorImpl::ForVerticesIn(
     ta.SortedValid = true;
     ta.SortedBegin = begin;
     ta.SortedEnd = end;
-  }
-  if (indexIt && ta.SortedValid)
-  {
-    auto it = std::lower_bound(ta.SortedX.begin(), ta.SortedX.end(), region.Lo[0]);
-    for (size_t i = static_cast<size_t>(it - ta.SortedX.begin());
-         i < ta.SortedX.size() && ta.SortedX[i] <= region.Hi[0]; ++i)
-    {
-      const std::uint32_t v = ta.SortedIds[i];
-      if (!a.QueryMask || a.QueryMask[v])
-      {
-        visit(v);
-      }
-    }
-    return;
-  }
-  for (std::int64_t v = begin; v < end; ++v)
-  {
-    if (!a.QueryMask || a.QueryMask[v])
-    {
-      visit(v);
-    }
   }
 }
 
@@ -1567,7 +1595,7 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
     }
   };
   candidates.clear();
-  constexpr std::int64_t grain = 512;
+  constexpr std::int64_t grain = 64;
   if (!this->Config.Threaded || start.back() <= grain)
   {
     work(0, start.back(), candidates);
@@ -1638,22 +1666,37 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
   const size_t no = objects.size();
   d.Tables.resize(no);
   std::vector<char> unchanged(no, 0);
+  size_t changed = 0;
   for (size_t o = 0; o < no; ++o)
   {
     const Object& obj = objects[o];
-    ObjectTable& tab = d.Tables[o];
+    const ObjectTable& tab = d.Tables[o];
     unchanged[o] = tab.Valid && obj.Version != 0 && tab.Version == obj.Version &&
       tab.Points == obj.Points && tab.Tets == obj.Tets &&
       tab.NumberOfPoints == obj.NumberOfPoints && tab.NumberOfTets == obj.NumberOfTets;
+    changed += unchanged[o] ? 0 : 1;
+  }
+  // Objects are independent here and below: with several changed objects,
+  // the threads take whole objects (each object's data stays on one core).
+  const bool byObject = cfg.Threaded && changed >= 2;
+  std::vector<Status>& status = d.ObjectStatus;
+  status.assign(no, Status());
+  const auto validate = [&](size_t o)
+  {
     if (!unchanged[o])
     {
+      ObjectTable& tab = d.Tables[o];
       tab.Valid = false;
       tab.SortedValid = false;
-      st = DetectorImpl::Validate(obj, o, tab);
-      if (!st.Ok)
-      {
-        return st;
-      }
+      status[o] = DetectorImpl::Validate(objects[o], o, tab);
+    }
+  };
+  d.ForObjects(byObject, no, validate);
+  for (const Status& s : status)
+  {
+    if (!s.Ok)
+    {
+      return s;
     }
   }
 
@@ -1706,7 +1749,22 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     }
   }
 
+  // The sorted indexes of unchanged objects that others query, made before
+  // the objects are processed in parallel (which then only read them).
   for (size_t o = 0; o < no; ++o)
+  {
+    for (size_t a : reaching[o])
+    {
+      if (unchanged[a])
+      {
+        DetectorImpl::EnsureSorted(objects[a], d.Tables[a]);
+      }
+    }
+  }
+
+  std::vector<char>& rehashed = d.Rehashed;
+  rehashed.assign(no, 0);
+  const auto process = [&](size_t o)
   {
     const Object& obj = objects[o];
     ObjectTable& tab = d.Tables[o];
@@ -1743,47 +1801,55 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
           [&](const double* p) { roiCovered = roiCovered && tab.Reached.Covers(p); });
       }
     }
-    if (!(unchanged[o] && sameSettings && roiCovered))
+    if (unchanged[o] && sameSettings && roiCovered)
     {
-      // An object that changed is hashed only where it can be reached (the
-      // cells of a 32^3 grid over the region that hold partner vertices);
-      // one that did not change but whose old region no longer suffices is
-      // hashed in full, so that it can be kept while it stays still.
-      const bool useRoi = !unchanged[o] && cfg.Algorithm != Method::BruteForce;
-      if (useRoi)
-      {
-        // An empty region covers nothing.
-        d.Occupied.Reset(roi, TypicalTetSide(tab.VertexBounds, obj.NumberOfTets));
-        for (size_t a : reaching[o])
-        {
-          DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
-            [&d](const double* p) { d.Occupied.Mark(p); });
-        }
-      }
-      tab.Valid = false;
-      st = d.Build(obj, tab, uniformSize, useRoi ? &roi : nullptr,
-        useRoi && !nothingToQuery ? &d.Occupied : nullptr);
-      if (!st.Ok)
-      {
-        return { false, "object " + std::to_string(o) + ": " + st.Message };
-      }
-      tab.RoiUsed = useRoi;
-      if (useRoi)
-      {
-        tab.Reached.CopyFrom(d.Occupied);
-      }
-      tab.Points = obj.Points;
-      tab.Tets = obj.Tets;
-      tab.NumberOfPoints = obj.NumberOfPoints;
-      tab.NumberOfTets = obj.NumberOfTets;
-      tab.Version = obj.Version;
-      tab.BuiltMethod = static_cast<int>(cfg.Algorithm);
-      tab.BuiltCellSize = uniformSize;
-      tab.Valid = true;
-      ++d.Stats.RehashedObjects;
+      return;
     }
-    d.Stats.DegenerateTets += tab.Degenerate;
-    d.Stats.HashEntries += static_cast<std::int64_t>(tab.Entries.Size);
+    // An object that changed is hashed only where it can be reached (the
+    // cells of a grid over the region that hold partner vertices); one that
+    // did not change but whose old region no longer suffices is hashed in
+    // full, so that it can be kept while it stays still.
+    const bool useRoi = !unchanged[o] && cfg.Algorithm != Method::BruteForce;
+    if (useRoi)
+    {
+      // An empty region covers nothing.
+      tab.Reached.Reset(roi, TypicalTetSide(tab.VertexBounds, obj.NumberOfTets));
+      for (size_t a : reaching[o])
+      {
+        DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
+          [&tab](const double* p) { tab.Reached.Mark(p); });
+      }
+    }
+    tab.Valid = false;
+    tab.RoiUsed = false;
+    const Status bs = d.Build(obj, tab, uniformSize, useRoi ? &roi : nullptr,
+      useRoi && !nothingToQuery ? &tab.Reached : nullptr);
+    if (!bs.Ok)
+    {
+      status[o] = { false, "object " + std::to_string(o) + ": " + bs.Message };
+      return;
+    }
+    tab.RoiUsed = useRoi;
+    tab.Points = obj.Points;
+    tab.Tets = obj.Tets;
+    tab.NumberOfPoints = obj.NumberOfPoints;
+    tab.NumberOfTets = obj.NumberOfTets;
+    tab.Version = obj.Version;
+    tab.BuiltMethod = static_cast<int>(cfg.Algorithm);
+    tab.BuiltCellSize = uniformSize;
+    tab.Valid = true;
+    rehashed[o] = 1;
+  };
+  d.ForObjects(byObject, no, process);
+  for (size_t o = 0; o < no; ++o)
+  {
+    if (!status[o].Ok)
+    {
+      return status[o];
+    }
+    d.Stats.RehashedObjects += rehashed[o];
+    d.Stats.DegenerateTets += d.Tables[o].Degenerate;
+    d.Stats.HashEntries += static_cast<std::int64_t>(d.Tables[o].Entries.Size);
   }
   {
     std::vector<int> levels;
