@@ -181,7 +181,7 @@ PROXIES = {
     "HSSTissueModel": ["Input", "Density", "DistanceStiffness", "VolumeStiffness",
                        "AreaStiffness", "Damping", "Integrator", "Iterations", "TimeStep",
                        "NumberOfSteps"],
-    "HSSCollisionResponse": ["Input", "Tool", "Deformation", "Feedback", "Integrator",
+    "HSSCollisionResponse": ["Input", "Tool", "Contacts", "Deformation", "Feedback", "Integrator",
                              "TissueStiffness", "ForceThreshold", "TimeStep", "NumberOfSteps",
                              "Reset", "SceneFile", "Parameters", "FeedbackForce", "DeviceForce",
                              "NumberOfContacts", "SimulationTime"],

@@ -42,6 +42,19 @@
         </DataTypeDomain>
         <Documentation>The rigid tool, a tetrahedral mesh; the simulated tool follows this grid's centroid (move it with a Transform filter).</Documentation>
       </InputProperty>
+      <InputProperty name="Contacts" command="SetInputConnection" port_index="2">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPolyData" />
+        </DataTypeDomain>
+        <Hints>
+          <Optional />
+        </Hints>
+        <Documentation>Optional: the contacts output of HSS Collision Detection run on the organs (in this filter's order, in their current shape) and then the tool. When set, a step uses these contacts instead of detecting its own; Number Of Steps must be 1.</Documentation>
+      </InputProperty>
 
       <StringVectorProperty name="Deformation" command="SetDeformation" number_of_elements="1"
         default_values="contact">
