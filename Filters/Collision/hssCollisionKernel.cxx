@@ -2,15 +2,24 @@
 //
 // Data layout per object (rebuilt only when the object changed):
 //  - per tet: its AABB, its hierarchy level (or the uniform level), a flag
-//    for degenerate tets;
-//  - a hash table of `Bucket`s (time stamp, first entry, count) over an
-//    entry array filled by a counting sort. A bucket whose stamp is not the
-//    current one is empty, so the table is never cleared between steps.
-//  - an entry is (tet, offset of the cell inside the tet's cell range). A
-//    vertex looking up cell c accepts an entry only when the entry's cell is
-//    c: hash collisions (other cells, other levels) and the several cells of
-//    one tet can therefore never report a (vertex, tet) pair twice.
-//
+//    for degenerate tets, and the float copy of its AABB (rounded outwards)
+//    that its entries carry;
+//  - a hash table of `Bucket`s (time stamp, first entry, count) over the
+//    entries, filled by a counting sort and stored one array per field
+//    (EntryArrays). A bucket whose stamp is not the current one is empty, so
+//    the table is never cleared between steps;
+//  - an entry is (float AABB, level, tet) for one cell of the tet. A vertex
+//    accepts an entry of its own level whose box holds it; a tet's entries
+//    in one bucket are adjacent (written tet by tet, and in Lo.x order for
+//    sorted buckets), so a repeat of the tet just accepted is skipped and
+//    hash collisions or the several cells of one tet never report a
+//    (vertex, tet) pair twice. The narrow phase is exact, so the float boxes
+//    only need to be conservative;
+//  - for a changed object, only the tets its partners' vertices can reach
+//    are hashed (per-point outcodes, then an occupancy grid of those
+//    vertices); a coarse grid of the cells the hashed AABBs cover lets a
+//    vertex elsewhere skip every lookup.
+
 // Narrow phase, the face rule: each face's plane test is evaluated with the
 // face's three point ids in ascending order, d = n . (p - a) with
 // n = (b - a) x (c - a). Two tets sharing a face evaluate the very same
