@@ -851,13 +851,18 @@ public:
   {
     if (parallel)
     {
-      vtkSMPTools::For(0, static_cast<std::int64_t>(n), 1,
-        [&](std::int64_t b, std::int64_t e)
+      // Nested: a thread done with its objects helps with another's passes.
+      vtkSMPTools::LocalScope(vtkSMPTools::Config(true),
+        [&]()
         {
-          for (std::int64_t o = b; o < e; ++o)
-          {
-            f(static_cast<size_t>(o));
-          }
+          vtkSMPTools::For(0, static_cast<std::int64_t>(n), 1,
+            [&](std::int64_t b, std::int64_t e)
+            {
+              for (std::int64_t o = b; o < e; ++o)
+              {
+                f(static_cast<size_t>(o));
+              }
+            });
         });
       return;
     }
