@@ -252,9 +252,8 @@ struct Bucket
   std::uint32_t Count = 0;
 };
 
-/// A (tet, cell) entry carries the tet's level and a float copy of its AABB
-/// rounded outwards, so a bucket scan reads one contiguous block of 32 bytes
-/// per entry: [Lo, Level] and [Hi, Tet], each one 16-byte load.
+/// What a tet puts into each of its cells: its level and a float copy of its
+/// AABB rounded outwards (stored field by field in EntryArrays).
 struct Entry
 {
   float Lo[3];
@@ -262,7 +261,6 @@ struct Entry
   float Hi[3];
   std::uint32_t Tet;
 };
-static_assert(sizeof(Entry) == 32, "Entry is two 16-byte halves");
 
 /// The entries of a table in bucket order, one array per field, so that a
 /// bucket scan tests four entries with a few SSE2 instructions. Each array
@@ -585,7 +583,8 @@ struct ObjectTable
   std::vector<std::uint32_t> Outcode; // per point, for the region of interest
   std::vector<std::int16_t> TetLevel;
   std::vector<std::uint8_t> TetDegenerate;
-  std::vector<std::uint32_t> EntryStart; // per tet, prefix of its entry count
+  std::vector<const double*> PartnerPoints; // scratch: partner vertices in VertexBounds
+  std::vector<std::uint32_t> TetCells;      // per tet, its number of cells (0: not hashed)
   std::vector<std::uint32_t> EntryBucket;
   std::vector<Entry> TetEntry; // per tet: what it puts into each of its cells
   std::vector<std::uint32_t> Touched;
@@ -904,7 +903,6 @@ public:
   Status Build(const Object& obj, ObjectTable& table, double uniformSize, const Box* roi,
     const Occupancy* occupied);
   void Query(const std::vector<Object>& objects, std::vector<Candidate>& candidates);
-  void QueryBrute(const std::vector<Object>& objects, std::vector<Candidate>& candidates);
 };
 
 /// Calls fn(p) for each queried vertex p of object `a` that lies in
@@ -1086,13 +1084,13 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   tab.TetBoxes.resize(nts);
   tab.TetLevel.resize(nts);
   tab.TetDegenerate.resize(nts);
-  tab.EntryStart.resize(nts + 1);
+  tab.TetCells.resize(nts);
   tab.TetEntry.resize(brute ? 0 : nts);
   tab.UniformSize = uniformSize;
   if (roi && roi->Lo[0] > roi->Hi[0])
   {
     // No vertex can reach this object: nothing to hash.
-    std::fill(tab.EntryStart.begin(), tab.EntryStart.end(), 0);
+    std::fill(tab.TetCells.begin(), tab.TetCells.end(), 0);
     tab.Entries.Resize(0);
     tab.Near.Reset(tab.Bounds, 0); // an empty region covers nothing
     tab.Hashed.clear();
@@ -1170,7 +1168,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
           // hashed nor checked, it cannot contain any queried vertex.
           tab.TetLevel[ts] = 0;
           tab.TetDegenerate[ts] = 0;
-          tab.EntryStart[ts + 1] = 0;
+          tab.TetCells[ts] = 0;
           continue;
         }
         Box& box = tab.TetBoxes[ts];
@@ -1190,7 +1188,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         const double side =
           std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
         tab.TetLevel[ts] = 0;
-        tab.EntryStart[ts + 1] = 0;
+        tab.TetCells[ts] = 0;
         const bool degenerate = Degenerate(Volume6(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
                                              obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]),
           side);
@@ -1233,7 +1231,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
           te.Tet = static_cast<std::uint32_t>(t);
           te.Level = level;
         }
-        tab.EntryStart[ts + 1] = cells;
+        tab.TetCells[ts] = cells;
       }
     });
   for (auto& e : localError)
@@ -1257,7 +1255,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
       ++tab.Degenerate;
       continue;
     }
-    const std::uint32_t cells = tab.EntryStart[ts + 1];
+    const std::uint32_t cells = tab.TetCells[ts];
     if (cells == 0 && !brute)
     {
       continue;
@@ -1783,14 +1781,18 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     const Object& obj = objects[o];
     ObjectTable& tab = d.Tables[o];
     // The region of interest: the queried vertices of the partner objects
-    // that lie inside this object's bounds.
+    // that lie inside this object's bounds, gathered once for the passes
+    // below.
     Box roi;
     EmptyBox(roi);
+    std::vector<const double*>& near = tab.PartnerPoints;
+    near.clear();
     for (size_t a : reaching[o])
     {
       DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
-        [&roi](const double* p)
+        [&](const double* p)
         {
+          near.push_back(p);
           for (int k = 0; k < 3; ++k)
           {
             roi.Lo[k] = std::min(roi.Lo[k], p[k]);
@@ -1804,16 +1806,12 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     const bool nothingToQuery = roi.Lo[0] > roi.Hi[0];
     // A table restricted to where the partners' vertices were still serves
     // an unchanged object when every vertex now queried lies in a cell it
-    // covers (one more pass over those vertices, only for such tables).
+    // covers.
     bool roiCovered = !tab.RoiUsed || nothingToQuery;
     if (!roiCovered && unchanged[o])
     {
-      roiCovered = true;
-      for (size_t a : reaching[o])
-      {
-        DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
-          [&](const double* p) { roiCovered = roiCovered && tab.Reached.Covers(p); });
-      }
+      roiCovered = std::all_of(
+        near.begin(), near.end(), [&tab](const double* p) { return tab.Reached.Covers(p); });
     }
     if (unchanged[o] && sameSettings && roiCovered)
     {
@@ -1828,10 +1826,9 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     {
       // An empty region covers nothing.
       tab.Reached.Reset(roi, TypicalTetSide(tab.VertexBounds, obj.NumberOfTets));
-      for (size_t a : reaching[o])
+      for (const double* p : near)
       {
-        DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
-          [&tab](const double* p) { tab.Reached.Mark(p); });
+        tab.Reached.Mark(p);
       }
     }
     tab.Valid = false;
