@@ -51,6 +51,29 @@ void Put32(uint8_t* p, int32_t v)
     p[i] = uint8_t((u >> (8 * i)) & 0xff);
   }
 }
+
+/// The framing checks shared by the fixed-size HSS-FF reports: present,
+/// the expected id, exactly the expected length.
+ReportResult CheckFixedReport(const uint8_t* d, size_t n, uint8_t id, size_t size)
+{
+  if (n == 0 || !d)
+  {
+    return ReportResult::Empty;
+  }
+  if (d[0] != id)
+  {
+    return ReportResult::UnknownId;
+  }
+  if (n < size)
+  {
+    return ReportResult::Short;
+  }
+  if (n > size)
+  {
+    return ReportResult::Long;
+  }
+  return ReportResult::Ok;
+}
 } // namespace
 
 ReportResult ParseSpaceMouseReport(const uint8_t* d, size_t n, SpaceMouseState& s)
@@ -133,21 +156,10 @@ namespace hssff
 {
 ReportResult ParseInputReport(const uint8_t* d, size_t n, InputReport& r)
 {
-  if (n == 0 || !d)
+  const ReportResult framing = CheckFixedReport(d, n, InputReportId, InputReportSize);
+  if (framing != ReportResult::Ok)
   {
-    return ReportResult::Empty;
-  }
-  if (d[0] != InputReportId)
-  {
-    return ReportResult::UnknownId;
-  }
-  if (n < InputReportSize)
-  {
-    return ReportResult::Short;
-  }
-  if (n > InputReportSize)
-  {
-    return ReportResult::Long;
+    return framing;
   }
   InputReport v;
   for (int i = 0; i < 3; ++i)
@@ -212,21 +224,10 @@ void EncodeForceReport(const double f[3], uint8_t seq, bool valid, uint8_t out[F
 ReportResult ParseForceReport(
   const uint8_t* d, size_t n, int16_t mn[3], uint8_t& seq, uint8_t& flags)
 {
-  if (n == 0 || !d)
+  const ReportResult framing = CheckFixedReport(d, n, ForceReportId, ForceReportSize);
+  if (framing != ReportResult::Ok)
   {
-    return ReportResult::Empty;
-  }
-  if (d[0] != ForceReportId)
-  {
-    return ReportResult::UnknownId;
-  }
-  if (n < ForceReportSize)
-  {
-    return ReportResult::Short;
-  }
-  if (n > ForceReportSize)
-  {
-    return ReportResult::Long;
+    return framing;
   }
   for (int i = 0; i < 3; ++i)
   {
