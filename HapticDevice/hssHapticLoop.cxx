@@ -211,25 +211,29 @@ void HapticLoop::Tick(double t)
 
   // Newest simulation state. A write that stays in flight (its writer was
   // preempted, or died in shared memory) never blocks the tick: the loop keeps
-  // the state it has, and the watchdog takes over if that goes on.
-  uint64_t version = this->SimVersion;
-  SimulationState s;
-  if (!this->SimInPtr->TryReadFor(s, &version, 256))
+  // the state it has, and the watchdog takes over if that goes on. Most ticks
+  // see no new state (the simulation runs far slower) and copy nothing.
+  if (!this->SimInPtr->Unchanged(this->SimVersion))
   {
-    this->StatStalledReads.fetch_add(1, std::memory_order_relaxed);
-    version = this->SimVersion;
-  }
-  if (version != this->SimVersion)
-  {
-    this->SimVersion = version;
-    if (this->HaveSim)
+    uint64_t version = this->SimVersion;
+    SimulationState s;
+    if (!this->SimInPtr->TryReadFor(s, &version, 256))
     {
-      std::memcpy(this->PrevSimForce, this->Sim.Force, sizeof(this->PrevSimForce));
-      this->PrevSimArrival = this->SimArrival;
+      this->StatStalledReads.fetch_add(1, std::memory_order_relaxed);
+      version = this->SimVersion;
     }
-    this->Sim = s;
-    this->SimArrival = t;
-    this->HaveSim = true;
+    if (version != this->SimVersion)
+    {
+      this->SimVersion = version;
+      if (this->HaveSim)
+      {
+        std::memcpy(this->PrevSimForce, this->Sim.Force, sizeof(this->PrevSimForce));
+        this->PrevSimArrival = this->SimArrival;
+      }
+      this->Sim = s;
+      this->SimArrival = t;
+      this->HaveSim = true;
+    }
   }
 
   LoopState out;
@@ -471,10 +475,10 @@ void HapticLoop::Run()
     first = false;
     prev = now;
     this->Tick(double(now - start) * 1e-9);
-    this->StatTicks.fetch_add(1, std::memory_order_relaxed);
-    this->StatSeconds.store(double(NowNs() - start) * 1e-9, std::memory_order_relaxed);
-    next += period;
     const uint64_t after = NowNs();
+    this->StatTicks.fetch_add(1, std::memory_order_relaxed);
+    this->StatSeconds.store(double(after - start) * 1e-9, std::memory_order_relaxed);
+    next += period;
     if (after > next + period)
     {
       next = after + period; // far behind: resynchronise rather than burst

@@ -116,6 +116,13 @@ public:
   /// Number of completed writes.
   uint64_t Version() const { return this->Sequence.load(std::memory_order_acquire) / 2; }
 
+  /// True when no write has started since the read that returned `version`:
+  /// a read now would return the same value, so it can be skipped.
+  bool Unchanged(uint64_t version) const
+  {
+    return this->Sequence.load(std::memory_order_acquire) == 2 * version;
+  }
+
 private:
   void Store(const T& v)
   {
