@@ -6,6 +6,7 @@
 #include "hssCommands.h"
 
 #include "hssHapticBench.h"
+#include "hssHapticCli.h"
 #include "hssHapticJson.h"
 
 #include <atomic>
@@ -23,8 +24,7 @@ using namespace hss::haptic;
 
 int Fail(const std::string& msg)
 {
-  std::fprintf(stderr, "hss bench haptic: %s\n", msg.c_str());
-  return 1;
+  return cli::Fail("bench haptic", msg);
 }
 } // namespace
 
@@ -37,20 +37,15 @@ int hssCmdBenchHaptic(int argc, char** argv)
   const std::string rateText = args.Value("rate", "1000");
   if (!args.UnknownOption().empty() || !args.Rest().empty())
   {
-    std::fprintf(stderr,
-      "hss bench haptic: %s\nusage: hss bench haptic [--seconds S] [--rate HZ] [--json] [--out "
-      "F]\n",
-      args.UnknownOption().empty() ? "unexpected argument" : args.UnknownOption().c_str());
-    return 2;
+    return cli::UsageError("bench haptic", args.UnknownOption(),
+      "hss bench haptic [--seconds S] [--rate HZ] [--json] [--out F]");
   }
-  char* end = nullptr;
-  const double seconds = std::strtod(secondsText.c_str(), &end);
-  if (!end || *end || !(seconds > 0) || seconds > 600)
+  double seconds = 0, rate = 0;
+  if (!cli::ParseNumber(secondsText, 0, 600, seconds) || !(seconds > 0))
   {
     return Fail("--seconds must be a number in (0, 600], got '" + secondsText + "'");
   }
-  const double rate = std::strtod(rateText.c_str(), &end);
-  if (!end || *end || !(rate >= 10) || rate > 20000)
+  if (!cli::ParseNumber(rateText, 10, 20000, rate))
   {
     return Fail("--rate must be a number in [10, 20000], got '" + rateText + "'");
   }

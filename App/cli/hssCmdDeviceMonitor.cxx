@@ -5,6 +5,7 @@
 #include "hssCliUtil.h"
 #include "hssCommands.h"
 
+#include "hssHapticCli.h"
 #include "hssHapticDevice.h"
 #include "hssHapticJson.h"
 #ifdef HSS_HAVE_HIDAPI
@@ -37,8 +38,7 @@ std::string Sample(
 
 int Fail(const std::string& msg)
 {
-  std::fprintf(stderr, "hss device-monitor: %s\n", msg.c_str());
-  return 1;
+  return cli::Fail("device-monitor", msg);
 }
 } // namespace
 
@@ -52,20 +52,15 @@ int hssCmdDeviceMonitor(int argc, char** argv)
   const std::string rateText = args.Value("rate", "100");
   if (!args.UnknownOption().empty() || !args.Rest().empty())
   {
-    std::fprintf(stderr,
-      "hss device-monitor: %s\nusage: hss device-monitor [--path HIDPATH | --virtual TRAJ.csv] "
-      "--seconds S [--rate HZ] [--json]\n",
-      args.UnknownOption().empty() ? "unexpected argument" : args.UnknownOption().c_str());
-    return 2;
+    return cli::UsageError("device-monitor", args.UnknownOption(),
+      "hss device-monitor [--path HIDPATH | --virtual TRAJ.csv] --seconds S [--rate HZ] [--json]");
   }
-  char* end = nullptr;
-  const double seconds = std::strtod(secondsText.c_str(), &end);
-  if (!end || *end || !(seconds > 0) || seconds > 3600)
+  double seconds = 0, rate = 0;
+  if (!cli::ParseNumber(secondsText, 0, 3600, seconds) || !(seconds > 0))
   {
     return Fail("--seconds must be a number in (0, 3600], got '" + secondsText + "'");
   }
-  const double rate = std::strtod(rateText.c_str(), &end);
-  if (!end || *end || !(rate > 0) || rate > 10000)
+  if (!cli::ParseNumber(rateText, 0, 10000, rate) || !(rate > 0))
   {
     return Fail("--rate must be a number in (0, 10000], got '" + rateText + "'");
   }

@@ -2,6 +2,7 @@
 #include "hssCliUtil.h"
 #include "hssCommands.h"
 
+#include "hssHapticCli.h"
 #include "hssHapticJson.h"
 #ifdef HSS_HAVE_HIDAPI
 #include "hssHidDevice.h"
@@ -16,9 +17,7 @@ int hssCmdDevices(int argc, char** argv)
   const bool asJson = args.Flag("json");
   if (!args.UnknownOption().empty() || !args.Rest().empty())
   {
-    std::fprintf(stderr, "hss devices: %s\nusage: hss devices [--json]\n",
-      args.UnknownOption().empty() ? "unexpected argument" : args.UnknownOption().c_str());
-    return 2;
+    return hss::haptic::cli::UsageError("devices", args.UnknownOption(), "hss devices [--json]");
   }
   std::vector<hss::haptic::DeviceInfo> list;
 #ifdef HSS_HAVE_HIDAPI
@@ -26,8 +25,7 @@ int hssCmdDevices(int argc, char** argv)
   list = hss::haptic::EnumerateHidDevices(&error);
   if (!error.empty())
   {
-    std::fprintf(stderr, "hss devices: %s\n", error.c_str());
-    return 1;
+    return hss::haptic::cli::Fail("devices", error);
   }
 #endif
   if (asJson)

@@ -7,6 +7,7 @@
 #include "hssCliUtil.h"
 #include "hssCommands.h"
 
+#include "hssHapticCli.h"
 #include "hssHapticDevice.h"
 #include "hssHapticJson.h"
 #include "hssHapticLoop.h"
@@ -38,15 +39,7 @@ extern "C" void OnStopSignal(int)
 
 int Fail(const std::string& msg)
 {
-  std::fprintf(stderr, "hss haptic-server: %s\n", msg.c_str());
-  return 1;
-}
-
-bool ParseNumber(const std::string& text, double lo, double hi, double& v)
-{
-  char* end = nullptr;
-  v = std::strtod(text.c_str(), &end);
-  return end && end != text.c_str() && !*end && v >= lo && v <= hi;
+  return cli::Fail("haptic-server", msg);
 }
 } // namespace
 
@@ -64,20 +57,17 @@ int hssCmdHapticServer(int argc, char** argv)
   const std::string maxForceText = args.Value("max-force", "-1");
   if (!args.UnknownOption().empty() || !args.Rest().empty())
   {
-    std::fprintf(stderr,
-      "hss haptic-server: %s\nusage: hss haptic-server [--name SHM] [--virtual TRAJ.csv | --path "
-      "HIDPATH] [--rate HZ] [--seconds S] [--mode local|interpolate] [--max-force N] "
-      "[--no-realtime] [--json]\n",
-      args.UnknownOption().empty() ? "unexpected argument" : args.UnknownOption().c_str());
-    return 2;
+    return cli::UsageError("haptic-server", args.UnknownOption(),
+      "hss haptic-server [--name SHM] [--virtual TRAJ.csv | --path HIDPATH] [--rate HZ] "
+      "[--seconds S] [--mode local|interpolate] [--max-force N] [--no-realtime] [--json]");
   }
   LoopConfig cfg;
   double seconds = 0;
-  if (!ParseNumber(rateText, 1, 10000, cfg.RateHz))
+  if (!cli::ParseNumber(rateText, 1, 10000, cfg.RateHz))
   {
     return Fail("--rate must be a number in [1, 10000] Hz, got '" + rateText + "'");
   }
-  if (!ParseNumber(secondsText, 0, 1e7, seconds))
+  if (!cli::ParseNumber(secondsText, 0, 1e7, seconds))
   {
     return Fail(
       "--seconds must be a number >= 0 (0: until SIGINT/SIGTERM), got '" + secondsText + "'");
@@ -86,7 +76,7 @@ int hssCmdHapticServer(int argc, char** argv)
   {
     return Fail("--mode must be 'local' or 'interpolate', got '" + modeText + "'");
   }
-  if (!ParseNumber(maxForceText, -1, 1e6, cfg.MaxForce))
+  if (!cli::ParseNumber(maxForceText, -1, 1e6, cfg.MaxForce))
   {
     return Fail("--max-force must be a number of newtons (< 0: the device's limit), got '" +
       maxForceText + "'");

@@ -1,0 +1,39 @@
+// Helpers shared by the haptic CLI commands (hss bench haptic, device-monitor,
+// haptic-server): number options and error lines. JSON: hssHapticJson.h.
+#ifndef hssHapticCli_h
+#define hssHapticCli_h
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+namespace hss::haptic::cli
+{
+/// The whole of `text` as a number in [lo, hi] (NaN never is). False, and v
+/// unspecified, otherwise.
+inline bool ParseNumber(const std::string& text, double lo, double hi, double& v)
+{
+  char* end = nullptr;
+  v = std::strtod(text.c_str(), &end);
+  return end && end != text.c_str() && !*end && v >= lo && v <= hi;
+}
+
+/// Prints "hss COMMAND: MSG" to stderr; returns the exit code 1.
+inline int Fail(const char* command, const std::string& msg)
+{
+  std::fprintf(stderr, "hss %s: %s\n", command, msg.c_str());
+  return 1;
+}
+
+/// For a leftover option (unknownOption, or an unexpected positional argument
+/// when it is empty): prints the problem and "usage: USAGE"; returns the exit
+/// code 2.
+inline int UsageError(const char* command, const std::string& unknownOption, const char* usage)
+{
+  std::fprintf(stderr, "hss %s: %s\nusage: %s\n", command,
+    unknownOption.empty() ? "unexpected argument" : unknownOption.c_str(), usage);
+  return 2;
+}
+} // namespace hss::haptic::cli
+
+#endif
