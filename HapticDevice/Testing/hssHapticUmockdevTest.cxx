@@ -264,6 +264,18 @@ void Unplug(Host* h)
   umockdev_testbed_remove_device(h->Bed, h->SysPath.c_str());
 }
 
+/// Once the device is unplugged every call on its node fails with ENODEV:
+/// completes the call so and returns true.
+bool FailedUnplugged(const Host* h, UMockdevIoctlClient* client)
+{
+  if (!h->Unplugged)
+  {
+    return false;
+  }
+  umockdev_ioctl_client_complete(client, -1, ENODEV);
+  return true;
+}
+
 gboolean OnTimer(gpointer data)
 {
   Host* h = static_cast<Host*>(data);
@@ -303,9 +315,8 @@ gboolean OnTimer(gpointer data)
 gboolean OnRead(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer data)
 {
   Host* h = static_cast<Host*>(data);
-  if (h->Unplugged)
+  if (FailedUnplugged(h, client))
   {
-    umockdev_ioctl_client_complete(client, -1, ENODEV);
     return TRUE;
   }
   h->PendingReads.push_back(G_TYPE_CHECK_INSTANCE_CAST(
@@ -316,9 +327,8 @@ gboolean OnRead(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer data)
 gboolean OnWrite(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer data)
 {
   Host* h = static_cast<Host*>(data);
-  if (h->Unplugged)
+  if (FailedUnplugged(h, client))
   {
-    umockdev_ioctl_client_complete(client, -1, ENODEV);
     return TRUE;
   }
   UMockdevIoctlData* arg = umockdev_ioctl_client_get_arg(client);
@@ -331,9 +341,8 @@ gboolean OnWrite(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer data)
 gboolean OnIoctl(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer data)
 {
   Host* h = static_cast<Host*>(data);
-  if (h->Unplugged)
+  if (FailedUnplugged(h, client))
   {
-    umockdev_ioctl_client_complete(client, -1, ENODEV);
     return TRUE;
   }
   const gulong request = umockdev_ioctl_client_get_request(client);
