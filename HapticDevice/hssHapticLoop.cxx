@@ -199,10 +199,8 @@ void HapticLoop::ComputeModelForce(
 
 void HapticLoop::Tick(double t)
 {
-  if (!this->Started)
+  if (this->TickCount == 0)
   {
-    this->Started = true;
-    this->StartTime = t;
     this->LastT = t;
   }
   const double dt = std::max(0.0, t - this->LastT);

@@ -215,10 +215,8 @@ private:
   SeqLock<LoopState>* OutPtr = &Out;
 
   // Tick state (loop thread only).
-  bool Started = false;
-  double StartTime = 0;
   double LastT = 0;
-  uint64_t TickCount = 0;
+  uint64_t TickCount = 0; ///< 0 until the first tick
   uint64_t SimVersion = 0;
   double SimArrival = -1; ///< loop time when the latest simulation state arrived
   SimulationState Sim;
