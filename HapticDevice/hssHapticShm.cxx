@@ -128,6 +128,44 @@ Inspection Inspect(const std::string& name)
   return r;
 }
 
+/// Takes the publisher role of the segment `n` (already judged usable). False
+/// with the reason in `error`, and `retry` set when waiting may help.
+bool ClaimPublisher(ShmSegment& seg, const std::string& n, std::string& error, bool& retry)
+{
+  std::atomic<int32_t>& claim = seg.Header.ClientPid;
+  const int32_t me = int32_t(getpid());
+  int32_t expected = 0;
+  if (claim.compare_exchange_strong(expected, me))
+  {
+    return true;
+  }
+  if (expected < 0)
+  {
+    error = "the haptic server on " + Quote(n) + " is freeing the claim of a dead client";
+    retry = true;
+    return false;
+  }
+  if (expected == me)
+  {
+    error = "this process is already connected to " + Quote(n);
+    return false;
+  }
+  if (ProcessAlive(expected))
+  {
+    error = "another client (pid " + std::to_string(expected) + ") is publishing to " + Quote(n);
+    return false;
+  }
+  // The previous client died, maybe in the middle of a write.
+  if (claim.compare_exchange_strong(expected, me))
+  {
+    seg.Simulation.RecoverFromDeadWriter();
+    return true;
+  }
+  error = "another client is connecting to " + Quote(n);
+  retry = true;
+  return false;
+}
+
 uint64_t InodeOf(const std::string& name)
 {
   const int fd = shm_open(name.c_str(), O_RDONLY, 0);
@@ -482,42 +520,7 @@ bool HapticClient::Connect(const std::string& name, std::string& error, double w
         }
         else
         {
-          // Claim the publisher role.
-          ShmHeader& hw = seg->Header;
-          const int32_t me = int32_t(getpid());
-          int32_t expected = 0;
-          if (hw.ClientPid.compare_exchange_strong(expected, me))
-          {
-            ok = true;
-          }
-          else if (expected < 0)
-          {
-            error = "the haptic server on " + Quote(n) + " is freeing the claim of a dead client";
-            retry = true;
-          }
-          else if (expected == me)
-          {
-            error = "this process is already connected to " + Quote(n);
-          }
-          else if (!ProcessAlive(expected))
-          {
-            // The previous client died, maybe in the middle of a write.
-            if (hw.ClientPid.compare_exchange_strong(expected, me))
-            {
-              seg->Simulation.RecoverFromDeadWriter();
-              ok = true;
-            }
-            else
-            {
-              error = "another client is connecting to " + Quote(n);
-              retry = true;
-            }
-          }
-          else
-          {
-            error =
-              "another client (pid " + std::to_string(expected) + ") is publishing to " + Quote(n);
-          }
+          ok = ClaimPublisher(*seg, n, error, retry);
         }
         if (ok)
         {
