@@ -168,10 +168,8 @@ TEST(Simulation, EachDeformationOption)
     {
       Simulation sim;
       MakeScene(sim);
-      std::string e;
-      ASSERT_TRUE(sim.Set("response.deformation", def, &e));
-      ASSERT_TRUE(sim.Set("response.feedback", fb, &e));
-      ASSERT_TRUE(sim.Initialize(&e)) << e;
+      ASSERT_NO_FATAL_FAILURE(
+        InitializeWith(sim, { { "response.deformation", def }, { "response.feedback", fb } }));
       const RunResult r = RunSteps(sim, 160, 0.001);
       ASSERT_TRUE(r.Finite) << def << "/" << fb;
       EXPECT_GT(r.ContactSteps, 10) << def;
@@ -203,11 +201,10 @@ TEST(Simulation, StabilitySweep)
       {
         Simulation sim;
         MakeScene(sim);
-        std::string e;
-        ASSERT_TRUE(sim.Set("response.deformation", def, &e));
-        ASSERT_TRUE(sim.Set("tissue.stiffness", std::to_string(k), &e));
-        ASSERT_TRUE(sim.Set("integrator", "implicit", &e));
-        ASSERT_TRUE(sim.Initialize(&e)) << e;
+        const std::string ks = std::to_string(k);
+        ASSERT_NO_FATAL_FAILURE(InitializeWith(sim,
+          { { "response.deformation", def }, { "tissue.stiffness", ks.c_str() },
+            { "integrator", "implicit" } }));
         const RunResult r = RunSteps(sim, dt > 0.01 ? 12 : 150, dt);
         ASSERT_TRUE(r.Finite) << def << " k " << k << " dt " << dt;
         EXPECT_LE(r.EnergyMax, r.Bound * 1.05 + 1e-9) << def << " k " << k << " dt " << dt;
@@ -231,10 +228,9 @@ TEST(Simulation, StabilitySweepXPBD)
       {
         Simulation sim;
         MakeScene(sim);
-        std::string e;
-        ASSERT_TRUE(sim.Set("response.deformation", def, &e));
-        ASSERT_TRUE(sim.Set("tissue.stiffness", std::to_string(k), &e));
-        ASSERT_TRUE(sim.Initialize(&e)) << e;
+        const std::string ks = std::to_string(k);
+        ASSERT_NO_FATAL_FAILURE(InitializeWith(
+          sim, { { "response.deformation", def }, { "tissue.stiffness", ks.c_str() } }));
         const RunResult r = RunSteps(sim, dt > 0.01 ? 12 : 100, dt);
         ASSERT_TRUE(r.Finite) << def << " k " << k << " dt " << dt;
         EXPECT_GT(r.ContactSteps, 0) << def << " k " << k << " dt " << dt;
