@@ -6,12 +6,12 @@
 #include "hssCommands.h"
 
 #include "hssBacktrack.h"
+#include "hssCollisionVTK.h"
 #include "hssForceMap.h"
 #include "hssLinePlot.h"
 #include "hssSimulation.h"
 #include "hssTetModel.h"
 
-#include "vtkIdList.h"
 #include "vtkNew.h"
 #include "vtkUnstructuredGrid.h"
 #include "vtkXMLUnstructuredGridReader.h"
@@ -140,32 +140,26 @@ void Continuity(const std::vector<dvec3>& f, double dt, double fc, double& maxRa
   fraction = total > 0 ? above / total : 0.0;
 }
 
-bool LoadTool(const std::string& file, std::vector<dvec3>& pts, std::vector<std::int64_t>& tets)
+/// The tool mesh (tets only, finite points: hss::collision::CopyGridTets's
+/// checks) as flat coordinates and as points.
+bool LoadTool(const std::string& file, std::vector<double>& flat, std::vector<dvec3>& pts,
+  std::vector<std::int64_t>& tets, std::string& why)
 {
   std::ifstream probe(file);
   if (!probe)
+  {
+    why = "not found";
     return false;
+  }
   vtkNew<vtkXMLUnstructuredGridReader> reader;
   reader->SetFileName(file.c_str());
   reader->Update();
-  vtkUnstructuredGrid* g = reader->GetOutput();
+  if (!hss::collision::CopyGridTets(reader->GetOutput(), flat, tets, why))
+    return false;
   pts.clear();
-  tets.clear();
-  for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i)
-  {
-    double p[3];
-    g->GetPoint(i, p);
-    pts.emplace_back(p[0], p[1], p[2]);
-  }
-  vtkNew<vtkIdList> ids;
-  for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c)
-  {
-    g->GetCellPoints(c, ids);
-    if (ids->GetNumberOfIds() == 4)
-      for (int k = 0; k < 4; ++k)
-        tets.push_back(ids->GetId(k));
-  }
-  return !tets.empty();
+  for (size_t i = 0; i + 2 < flat.size(); i += 3)
+    pts.emplace_back(flat[i], flat[i + 1], flat[i + 2]);
+  return true;
 }
 
 void Png(const Options& o, const hss::response::Plot& p, const std::string& name, Json::Value& out)
@@ -184,17 +178,17 @@ void Png(const Options& o, const hss::response::Plot& p, const std::string& name
 Json::Value BenchBacktracking(const Options& o, Json::Value& pngs)
 {
   Json::Value rows(Json::arrayValue);
+  std::vector<double> flat;
   std::vector<dvec3> pts;
   std::vector<std::int64_t> tets;
-  if (!LoadTool(o.Data + "/tool.vtu", pts, tets))
+  std::string why;
+  if (!LoadTool(o.Data + "/tool.vtu", flat, pts, tets, why))
   {
-    std::fprintf(stderr, "hss bench response: no tool mesh in %s\n", o.Data.c_str());
+    std::fprintf(
+      stderr, "hss bench response: no tool mesh in %s (%s)\n", o.Data.c_str(), why.c_str());
     return rows;
   }
   hss::deform::TetModel m;
-  std::vector<double> flat;
-  for (const dvec3& p : pts)
-    flat.insert(flat.end(), { p.x, p.y, p.z });
   m.AddBody(flat.data(), static_cast<std::int64_t>(pts.size()), tets.data(),
     static_cast<std::int64_t>(tets.size() / 4), hss::deform::Material());
   m.Finalize();
