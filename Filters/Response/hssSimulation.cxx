@@ -1078,7 +1078,7 @@ void Simulation::UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi)
       if (meets(a, b))
         o.NearSurface.push_back(tri);
     }
-    o.NearMask.assign(n, 0);
+    o.NearMask.resize(n);
     for (std::int64_t v = 0; v < n; ++v)
       o.NearMask[v] = o.SurfaceMask[v] && inside(X[off + v]);
   }
@@ -1113,7 +1113,6 @@ void Simulation::UpdateSprings()
     std::copy(c.W, c.W + 4, s.W);
     s.ToolLocal = c.Reference - this->ToolPos;
     s.ToolVertex = c.Kind == 1 ? c.Vertex : -1;
-    s.Entry = c.Reference;
     if (c.Kind == 1)
     {
       // The entry point on the organ surface, where the tool vertex crossed it.
@@ -1132,9 +1131,7 @@ void Simulation::UpdateSprings()
   for (auto it = this->Springs.begin(); it != this->Springs.end();)
   {
     const dvec3 d = this->SpringToolEnd(it->second) - this->SpringOrganEnd(it->second);
-    const double along =
-      it->second.Kind == 0 ? glm::dot(it->second.Direction, d) : glm::dot(it->second.Direction, d);
-    if (!(along > 0))
+    if (!(glm::dot(it->second.Direction, d) > 0))
       it = this->Springs.erase(it);
     else
       ++it;
