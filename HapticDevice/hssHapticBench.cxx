@@ -175,7 +175,7 @@ double TickCostNs(int ticks)
     {
       loop.PublishSimulation(s);
     }
-    loop.Tick(std::fmod(i * dt, 1.0) + std::floor(i * dt));
+    loop.Tick(i * dt);
   }
   const auto t1 = std::chrono::steady_clock::now();
   return std::chrono::duration<double, std::nano>(t1 - t0).count() / ticks;
