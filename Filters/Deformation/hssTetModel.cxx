@@ -1002,51 +1002,85 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   }
 }
 
-void TetModel::MultiplyStiffness(
-  const std::vector<glm::dvec3>& p, std::vector<glm::dvec3>& out) const
+void TetModel::UpdateStiffnessGeometry()
 {
-  out.assign(p.size(), dvec3(0.0));
-  for (const Edge& e : this->Edges)
+  this->EdgeU.resize(this->Edges.size());
+  this->EdgeT.resize(this->Edges.size());
+  for (size_t c = 0; c < this->Edges.size(); ++c)
   {
+    const Edge& e = this->Edges[c];
     const dvec3 d = this->X[e.J] - this->X[e.I];
     const double L = glm::length(d);
     if (!(L > 0))
     {
+      this->EdgeT[c] = -1;
       continue;
     }
-    const dvec3 u = d / L;
+    this->EdgeU[c] = d / L;
+    this->EdgeT[c] = std::max(0.0, 1.0 - e.Rest / L); // clamped: positive semi-definite
+  }
+  this->TetG.resize(this->Tets.size());
+  for (size_t c = 0; c < this->Tets.size(); ++c)
+  {
+    const Tet& t = this->Tets[c];
+    const auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
+    std::copy(vg.G, vg.G + 4, this->TetG[c].begin());
+  }
+  this->TriG.resize(this->Tris.size());
+  for (size_t c = 0; c < this->Tris.size(); ++c)
+  {
+    const Tri& t = this->Tris[c];
+    const auto ag = TriArea(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]]);
+    std::copy(ag.G, ag.G + 3, this->TriG[c].begin());
+  }
+}
+
+void TetModel::MultiplyStiffness(
+  const std::vector<glm::dvec3>& p, std::vector<glm::dvec3>& out) const
+{
+  out.assign(p.size(), dvec3(0.0));
+  for (size_t c = 0; c < this->Edges.size(); ++c)
+  {
+    const Edge& e = this->Edges[c];
+    const double t = this->EdgeT[c];
+    if (t < 0)
+    {
+      continue;
+    }
+    const dvec3& u = this->EdgeU[c];
     const dvec3 dp = p[e.J] - p[e.I];
-    const double t = std::max(0.0, 1.0 - e.Rest / L); // clamped: positive semi-definite
     const dvec3 kd = e.Spring * (glm::dot(u, dp) * u + t * (dp - glm::dot(u, dp) * u));
     out[e.J] += kd;
     out[e.I] -= kd;
   }
-  for (const Tet& t : this->Tets)
+  for (size_t c = 0; c < this->Tets.size(); ++c)
   {
-    const auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
+    const Tet& t = this->Tets[c];
+    const auto& G = this->TetG[c];
     double gp = 0;
     for (int k = 0; k < 4; ++k)
     {
-      gp += glm::dot(vg.G[k], p[t.V[k]]);
+      gp += glm::dot(G[k], p[t.V[k]]);
     }
     const double s = t.Kappa * gp / (t.Rest * t.Rest);
     for (int k = 0; k < 4; ++k)
     {
-      out[t.V[k]] += s * vg.G[k];
+      out[t.V[k]] += s * G[k];
     }
   }
-  for (const Tri& t : this->Tris)
+  for (size_t c = 0; c < this->Tris.size(); ++c)
   {
-    const auto ag = TriArea(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]]);
+    const Tri& t = this->Tris[c];
+    const auto& G = this->TriG[c];
     double gp = 0;
     for (int k = 0; k < 3; ++k)
     {
-      gp += glm::dot(ag.G[k], p[t.V[k]]);
+      gp += glm::dot(G[k], p[t.V[k]]);
     }
     const double s = t.Kappa * gp / (t.Rest * t.Rest);
     for (int k = 0; k < 3; ++k)
     {
-      out[t.V[k]] += s * ag.G[k];
+      out[t.V[k]] += s * G[k];
     }
   }
   for (const Anchor& a : this->Anchors)
@@ -1092,6 +1126,8 @@ void TetModel::StepImplicit(double h, const glm::dvec3* external)
   {
     this->F[i] -= this->VertexDamping(i) * this->Mass[i] * this->V[i];
   }
+  // The positions stay put until the update at the end: K's geometry once.
+  this->UpdateStiffnessGeometry();
   std::vector<glm::dvec3>& kv = this->Ap;
   this->MultiplyStiffness(this->V, kv);
   std::vector<glm::dvec3>& b = this->R;
@@ -1108,12 +1144,13 @@ void TetModel::StepImplicit(double h, const glm::dvec3* external)
     diag[e.I] += e.Spring;
     diag[e.J] += e.Spring;
   }
-  for (const Tet& t : this->Tets)
+  for (size_t c = 0; c < this->Tets.size(); ++c)
   {
-    const auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
+    const Tet& t = this->Tets[c];
     for (int k = 0; k < 4; ++k)
     {
-      diag[t.V[k]] += t.Kappa * glm::dot(vg.G[k], vg.G[k]) / (3.0 * t.Rest * t.Rest);
+      diag[t.V[k]] +=
+        t.Kappa * glm::dot(this->TetG[c][k], this->TetG[c][k]) / (3.0 * t.Rest * t.Rest);
     }
   }
   for (const Anchor& a : this->Anchors)

@@ -219,6 +219,11 @@ private:
   void StepImplicit(double dt, const glm::dvec3* external);
   void StepVerlet(double dt, const glm::dvec3* external);
   void AddForces(std::vector<glm::dvec3>& f, const glm::dvec3* external, bool anchors) const;
+  /// The geometry K(x) depends on, for the current positions: edge
+  /// directions and clamped transverse factors (< 0: zero-length edge, no
+  /// stiffness), tet volume and triangle area gradients. MultiplyStiffness
+  /// reads it, so positions must not change in between.
+  void UpdateStiffnessGeometry();
   void MultiplyStiffness(const std::vector<glm::dvec3>& p, std::vector<glm::dvec3>& out) const;
   double VertexDamping(std::int64_t i) const;
 
@@ -246,6 +251,10 @@ private:
   mutable std::uint32_t Stamp = 0;
   std::vector<glm::dvec3> F, R, P, Ap, Z, Xp, Q, Dv;
   std::vector<double> Diag;
+  std::vector<glm::dvec3> EdgeU;               ///< see UpdateStiffnessGeometry
+  std::vector<double> EdgeT;                   ///< see UpdateStiffnessGeometry
+  std::vector<std::array<glm::dvec3, 4>> TetG; ///< see UpdateStiffnessGeometry
+  std::vector<std::array<glm::dvec3, 3>> TriG; ///< see UpdateStiffnessGeometry
   std::vector<double> Lambda;
   double LambdaH = 0; ///< sub-step of the multipliers in Lambda (0: none)
 };
