@@ -1356,15 +1356,6 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
     this->AnchorForceBefore[i] = this->Model.AnchorForce(anchors[i]);
   }
   this->Model.Step(dt);
-  for (size_t i = 0; i < anchors.size(); ++i)
-  {
-    const dvec3 motion = anchorPoint(anchors[i]) - this->AnchorBefore[i];
-    const dvec3 fa = this->Model.AnchorForce(anchors[i]);
-    const dvec3 applied = this->Model.AnchorAppliedForce(i, dt);
-    this->Work += std::max(
-      { std::fabs(glm::dot(fa, motion)), std::fabs(glm::dot(this->AnchorForceBefore[i], motion)),
-        std::fabs(glm::dot(applied, motion)) });
-  }
   // Contact forces on the organ vertices: the anchors' applied forces, or the
   // contact solve's impulses (below), spread by the material-point weights.
   for (std::int64_t v : this->ForceTouched)
@@ -1378,10 +1369,15 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
   };
   for (size_t i = 0; i < anchors.size(); ++i)
   {
-    const dvec3 fa = this->Model.AnchorAppliedForce(i, dt);
+    const dvec3 motion = anchorPoint(anchors[i]) - this->AnchorBefore[i];
+    const dvec3 fa = this->Model.AnchorForce(anchors[i]);
+    const dvec3 applied = this->Model.AnchorAppliedForce(i, dt);
+    this->Work += std::max(
+      { std::fabs(glm::dot(fa, motion)), std::fabs(glm::dot(this->AnchorForceBefore[i], motion)),
+        std::fabs(glm::dot(applied, motion)) });
     for (int k = 0; k < 4; ++k)
       if (anchors[i].Vertex[k] >= 0 && anchors[i].Weight[k] != 0)
-        addForce(anchors[i].Vertex[k], anchors[i].Weight[k] * fa);
+        addForce(anchors[i].Vertex[k], anchors[i].Weight[k] * applied);
   }
   if (this->S.Deformation == DeformationResponse::Contact && !this->Contacts.empty())
   {
