@@ -47,10 +47,7 @@ std::string Fmt(double v)
   return buf;
 }
 
-double Median(std::vector<double> v)
-{
-  return hss::cli::Median(std::move(v));
-}
+using hss::cli::Median;
 
 /// JSON number, or null when not finite (JSON has no inf/NaN).
 Json::Value Num(double v)
