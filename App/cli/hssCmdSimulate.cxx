@@ -162,11 +162,12 @@ int hssCmdSimulate(int argc, char** argv)
     sim.GetFeedbackForce(f);
     sim.GetDeviceForce(d);
     sim.GetToolPosition(p);
-    maxPen = std::max(maxPen, sim.GetStatistics().PenetrationAfter);
+    maxPen = std::max(maxPen, stats.PenetrationAfter);
     iterMax = std::max(iterMax, stats.ContactIterations);
     contactsMax = std::max(contactsMax, stats.Contacts);
-    emax = std::max(emax, sim.GetEnergy());
-    nominalMax = std::max(nominalMax, sim.GetNominalEnergy());
+    const double energy = sim.GetEnergy(), nominal = sim.GetNominalEnergy();
+    emax = std::max(emax, energy);
+    nominalMax = std::max(nominalMax, nominal);
     fmax = std::max(fmax, std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
     dmax = std::max(dmax, std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
     maxDisp = std::max(maxDisp, sim.GetMaxDisplacement());
@@ -174,8 +175,8 @@ int hssCmdSimulate(int argc, char** argv)
     {
       csv << sim.GetTime() << ',' << p[0] << ',' << p[1] << ',' << p[2] << ',' << f[0] << ','
           << f[1] << ',' << f[2] << ',' << d[0] << ',' << d[1] << ',' << d[2] << ','
-          << sim.GetStatistics().Contacts << ',' << sim.GetStatistics().PenetrationAfter << ','
-          << sim.GetEnergy() << ',' << sim.GetWorkDone() << ',' << sim.GetNominalEnergy() << '\n';
+          << stats.Contacts << ',' << stats.PenetrationAfter << ',' << energy << ','
+          << sim.GetWorkDone() << ',' << nominal << '\n';
       if (s % every == 0 || s + 1 == steps)
       {
         for (int o = 0; o <= sim.GetNumberOfOrgans(); ++o)
