@@ -14,6 +14,7 @@
 #include "vtkPoints.h"
 #include "vtkUnstructuredGrid.h"
 
+#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -73,6 +74,26 @@ int vtkHSSTissueModel::RequestData(
     vtkErrorMacro(<< error);
     return 0;
   }
+  if (model.GetNumberOfDegenerateElements() > 0)
+  {
+    vtkWarningMacro("skipped " << model.GetNumberOfDegenerateElements()
+                               << " zero-volume tetrahedra (they carry mass, no elastic energy)");
+  }
+  vtkIdType inverted = 0;
+  for (size_t t = 0; t < tets.size(); t += 4)
+  {
+    const double* p = pts.data();
+    inverted += hss::collision::TetVolume6(p + 3 * tets[t], p + 3 * tets[t + 1],
+                  p + 3 * tets[t + 2], p + 3 * tets[t + 3]) < 0
+      ? 1
+      : 0;
+  }
+  if (inverted > 0)
+  {
+    vtkWarningMacro(<< inverted
+                    << " tetrahedra are inverted (negative volume) in the rest shape; they keep "
+                       "that orientation");
+  }
   hss::deform::IntegratorSettings s;
   s.Method = method;
   s.Iterations = this->Iterations;
@@ -92,6 +113,7 @@ int vtkHSSTissueModel::RequestData(
         glm::dvec3(ea->GetComponent(i, 0), ea->GetComponent(i, 1), ea->GetComponent(i, 2));
     }
   }
+  const auto start = std::chrono::steady_clock::now();
   for (int step = 0; step < this->NumberOfSteps; ++step)
   {
     model.Step(this->TimeStep, external.empty() ? nullptr : external.data());
@@ -100,6 +122,8 @@ int vtkHSSTissueModel::RequestData(
       this->UpdateProgress(static_cast<double>(step) / this->NumberOfSteps);
     }
   }
+  const double totalMs =
+    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   if (!model.IsFinite())
   {
     vtkWarningMacro("the state is not finite after "
@@ -137,7 +161,9 @@ int vtkHSSTissueModel::RequestData(
   vtkNew<vtkFieldData> fd;
   for (auto [name, value] :
     { std::pair<const char*, double>{ "PotentialEnergy", model.PotentialEnergy() },
-      std::pair<const char*, double>{ "KineticEnergy", model.KineticEnergy() } })
+      std::pair<const char*, double>{ "KineticEnergy", model.KineticEnergy() },
+      std::pair<const char*, double>{
+        "StepMs", this->NumberOfSteps > 0 ? totalMs / this->NumberOfSteps : 0.0 } })
   {
     vtkNew<vtkDoubleArray> a;
     a->SetName(name);

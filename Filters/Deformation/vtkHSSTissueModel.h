@@ -8,7 +8,9 @@
  * from rest and advances NumberOfSteps steps of TimeStep seconds with the
  * chosen integrator ("xpbd", "implicit", "verlet"). Output: the deformed grid
  * with point arrays "Displacement" (m), "Velocity" (m/s), "ElasticForce" (N)
- * and field data "PotentialEnergy", "KineticEnergy" (J).
+ * and field data "PotentialEnergy", "KineticEnergy" (J) and "StepMs" (mean
+ * wall time of one step). Zero-volume tets are skipped and inverted rest tets
+ * kept as they are, each with a warning giving their number.
  */
 #ifndef vtkHSSTissueModel_h
 #define vtkHSSTissueModel_h

@@ -391,7 +391,14 @@ int vtkHSSCollisionResponse::RequestData(
   contacts->SetName("Contacts");
   contacts->InsertNextValue(this->NumberOfContacts);
   fd->AddArray(contacts);
-  fd->AddArray(Scalar("PenetrationAfter", sim.GetStatistics().PenetrationAfter));
+  // Accuracy next to cost: what the response left, and what the last step took.
+  const auto& st = sim.GetStatistics();
+  fd->AddArray(Scalar("PenetrationAfter", st.PenetrationAfter));
+  fd->AddArray(Scalar("DetectMs", st.DetectMs));
+  fd->AddArray(Scalar("PreprocessMs", st.PreprocessMs));
+  fd->AddArray(Scalar("DeformMs", st.DeformMs));
+  fd->AddArray(Scalar("FeedbackMs", st.FeedbackMs));
+  fd->AddArray(Scalar("StepMs", st.TotalMs));
   fd->AddArray(Scalar("Energy", sim.GetEnergy()));
   fd->AddArray(Scalar("Time", this->SimulationTime));
   return 1;

@@ -20,7 +20,9 @@
  * arrays "Displacement" (m) and "ContactForce" (N, what the deformation
  * response applied in the last step). The output's field data carries
  * "FeedbackForce" (N, the raw force on the tool), "DeviceForce" (N, after the
- * force filter), "Contacts", "PenetrationAfter" (m), "Energy" (J) and "Time" (s).
+ * force filter), "Contacts", "PenetrationAfter" (m), "Energy" (J), "Time" (s)
+ * and the last step's cost next to that accuracy: "DetectMs", "PreprocessMs",
+ * "DeformMs", "FeedbackMs" and "StepMs".
  *
  * Input port 2 (optional): contacts from a detection run elsewhere, the
  * vtkPolyData output 0 of vtkHSSCollisionDetection (one point per

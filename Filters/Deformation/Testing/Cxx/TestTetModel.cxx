@@ -6,11 +6,13 @@
 #include "vtkHSSTissueModel.h"
 
 #include "vtkCellArray.h"
+#include "vtkCommand.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
+#include "vtkTestErrorObserver.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
 
@@ -299,4 +301,34 @@ TEST(TetModel, VtkFilter)
   EXPECT_EQ(disp->GetComponent(0, 2), 0.0);                         // fixed
   EXPECT_GT(disp->GetComponent(mesh.NumberOfPoints() - 1, 2), 0.0); // pulled up
   EXPECT_GT(out->GetFieldData()->GetArray("PotentialEnergy")->GetComponent(0, 0), 0.0);
+}
+
+TEST(TetModel, VtkFilterNamesInvertedTetsAndReportsItsCost)
+{
+  // One tet given with negative volume: a warning with the count, the step's
+  // cost in the field data next to the energies.
+  vtkNew<vtkUnstructuredGrid> grid;
+  vtkNew<vtkPoints> pts;
+  pts->InsertNextPoint(0, 0, 0);
+  pts->InsertNextPoint(0.01, 0, 0);
+  pts->InsertNextPoint(0, 0.01, 0);
+  pts->InsertNextPoint(0, 0, 0.01);
+  grid->SetPoints(pts);
+  const vtkIdType ids[4] = { 0, 2, 1, 3 };
+  grid->InsertNextCell(VTK_TETRA, 4, ids);
+  vtkNew<vtkHSSTissueModel> filter;
+  vtkNew<vtkTest::ErrorObserver> obs;
+  filter->AddObserver(vtkCommand::WarningEvent, obs);
+  filter->AddObserver(vtkCommand::ErrorEvent, obs);
+  filter->SetInputData(grid);
+  filter->SetNumberOfSteps(3);
+  filter->Update();
+  EXPECT_FALSE(obs->GetError());
+  ASSERT_TRUE(obs->GetWarning());
+  EXPECT_NE(obs->GetWarningMessage().find("1 tetrahedra are inverted"), std::string::npos)
+    << obs->GetWarningMessage();
+  vtkDataArray* cost = filter->GetOutput()->GetFieldData()->GetArray("StepMs");
+  ASSERT_NE(cost, nullptr);
+  EXPECT_GE(cost->GetComponent(0, 0), 0.0);
+  EXPECT_TRUE(std::isfinite(cost->GetComponent(0, 0)));
 }

@@ -82,6 +82,13 @@ def main():
     assert felt > 0, "no feedback force"
     pen = out.GetFieldData().GetArray("PenetrationAfter").GetValue(0)
     assert pen < 1e-5, "contact response left %g m" % pen
+    # The cost of that accuracy sits next to it.
+    fd = out.GetFieldData()
+    for name in ("DetectMs", "PreprocessMs", "DeformMs", "FeedbackMs", "StepMs"):
+        a = fd.GetArray(name)
+        assert a is not None, "no %s in the field data" % name
+        assert math.isfinite(a.GetValue(0)) and a.GetValue(0) >= 0, "%s = %r" % (name, a.GetValue(0))
+    assert fd.GetArray("StepMs").GetValue(0) >= fd.GetArray("DeformMs").GetValue(0)
     print("ok: pushed %.3g mm, felt up to %.3g N" % (deepest * 1e3, felt))
     return 0
 
