@@ -50,8 +50,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <numeric>
@@ -295,6 +297,40 @@ struct EntryArrays
     this->Tet[i] = e.Tet;
   }
 };
+
+/// The number of cells of grid `g` that box `b` overlaps, or 0 when they
+/// cannot be counted (then `why`, if given, says why after the tet's id).
+std::uint32_t CellCount(const Box& b, const Grid& g, std::string* why)
+{
+  std::uint32_t cells = 1;
+  for (int k = 0; k < 3; ++k)
+  {
+    const double slo = g.Scaled(b.Lo[k]);
+    const double shi = g.Scaled(b.Hi[k]);
+    if (!(std::abs(slo) < MaxCellIndex && std::abs(shi) < MaxCellIndex))
+    {
+      if (why)
+      {
+        *why = ": coordinates too large for its cell size (cell index beyond 4e18)";
+      }
+      return 0;
+    }
+    const std::int64_t span = Grid::FloorToInt(shi) - Grid::FloorToInt(slo) + 1;
+    if (span > MaxCellsPerAxis)
+    {
+      if (why)
+      {
+        char size[32];
+        std::snprintf(size, sizeof size, "%g", g.Size);
+        *why = " spans " + std::to_string(span) + " cells per axis at cell size " + size +
+          " m (limit " + std::to_string(MaxCellsPerAxis) + "): choose a larger cell size";
+      }
+      return 0;
+    }
+    cells *= static_cast<std::uint32_t>(span);
+  }
+  return cells;
+}
 
 /// x rounded to a float no greater (Down) or no smaller (Up) than x. The
 /// float nearest x is within half an ulp; stepping one ulp (2^-23 relative,
@@ -876,6 +912,9 @@ public:
   std::vector<int> QueryOwner;
   std::vector<std::int64_t> QueryFirst;
   std::vector<const std::uint32_t*> QueryList;
+  /// Per-thread candidates of a threaded query, kept between steps: making a
+  /// vtkSMPThreadLocal reads the system's CPU count from a file.
+  vtkSMPThreadLocal<std::vector<Candidate>> LocalCandidates;
 
   static std::uint64_t Key(int a, int b)
   {
@@ -1136,7 +1175,10 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
 
   // Pass 1 (parallel): AABB, degeneracy, level and number of cells of every
   // tet the region can reach.
-  vtkSMPThreadLocal<std::string> localError;
+  // The smallest id of a tet whose cells cannot be counted (nt: none). An
+  // atomic, not a thread-local: constructing one of those asks the system for
+  // its CPU count, a file read on every step.
+  std::atomic<std::int64_t> firstBad{ nt };
   ForRange(this->Config.Threaded, nt, 1024,
     [&](std::int64_t b, std::int64_t e)
     {
@@ -1199,28 +1241,13 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
           const int level = uniform ? UniformLevel : LevelOf(side);
           tab.TetLevel[ts] = static_cast<std::int16_t>(level);
           const Grid g = uniform ? ugrid : LevelGrid(level, 0);
-          cells = 1;
-          for (int k = 0; k < 3; ++k)
+          cells = CellCount(box, g, nullptr);
+          if (cells == 0)
           {
-            const double slo = g.Scaled(box.Lo[k]);
-            const double shi = g.Scaled(box.Hi[k]);
-            if (!(std::abs(slo) < MaxCellIndex && std::abs(shi) < MaxCellIndex))
+            std::int64_t seen = firstBad.load(std::memory_order_relaxed);
+            while (t < seen && !firstBad.compare_exchange_weak(seen, t, std::memory_order_relaxed))
             {
-              localError.Local() = "tet " + std::to_string(t) +
-                ": coordinates too large for its cell size (cell index beyond 4e18)";
-              cells = 0;
-              break;
             }
-            const std::int64_t span = Grid::FloorToInt(shi) - Grid::FloorToInt(slo) + 1;
-            if (span > MaxCellsPerAxis)
-            {
-              localError.Local() = "tet " + std::to_string(t) + " spans " + std::to_string(span) +
-                " cells per axis at cell size " + std::to_string(g.Size) +
-                " (limit 1024): choose a larger cell size";
-              cells = 0;
-              break;
-            }
-            cells *= static_cast<std::uint32_t>(span);
           }
           Entry& te = tab.TetEntry[ts];
           for (int k = 0; k < 3; ++k)
@@ -1234,12 +1261,14 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         tab.TetCells[ts] = cells;
       }
     });
-  for (auto& e : localError)
+  if (const std::int64_t t = firstBad.load(); t < nt)
   {
-    if (!e.empty())
-    {
-      return { false, e };
-    }
+    // The smallest failing tet id, whatever the thread count: its message.
+    const Box& box = tab.TetBoxes[static_cast<size_t>(t)];
+    const Grid g = uniform ? ugrid : LevelGrid(tab.TetLevel[static_cast<size_t>(t)], 0);
+    std::string why;
+    CellCount(box, g, &why);
+    return { false, "tet " + std::to_string(t) + why };
   }
 
   // The tets that have entries (the rest lie outside the region of
@@ -1613,7 +1642,11 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
     work(0, start.back(), candidates);
     return;
   }
-  vtkSMPThreadLocal<std::vector<Candidate>> local;
+  auto& local = this->LocalCandidates;
+  for (auto& l : local)
+  {
+    l.clear();
+  }
   vtkSMPTools::For(
     0, start.back(), grain, [&](std::int64_t gb, std::int64_t ge) { work(gb, ge, local.Local()); });
   for (auto& l : local)

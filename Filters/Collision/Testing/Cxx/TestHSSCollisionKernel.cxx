@@ -456,6 +456,15 @@ void BadInput()
   st = d.Detect(Views({ m, m }), c);
   HSS_CHECK(!st.Ok && st.Message.find("cell size") != std::string::npos,
     "uniform cell size too small is an error: " << st.Message);
+  // Every tet fails: the message names the first one, whatever the threads.
+  HSS_CHECK(st.Message.find("object 0: tet 0 spans ") != std::string::npos &&
+      st.Message.find("cell size 1e-09 m") != std::string::npos,
+    "names object 0, tet 0 and the size: " << st.Message);
+  s.Threaded = false;
+  d.SetSettings(s);
+  Status serial = d.Detect(Views({ m, m }), c);
+  HSS_CHECK(!serial.Ok && serial.Message == st.Message,
+    "same error threaded and serial: " << serial.Message);
   // Micrometre tets a thousand kilometres from the origin.
   std::mt19937_64 rng(5);
   std::vector<Mesh> far;
