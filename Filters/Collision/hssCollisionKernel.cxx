@@ -550,6 +550,13 @@ struct Occupancy
     }
     return this->AnyIn(lo, hi);
   }
+  /// Whether a marked cell lies in the cell range of box b (clamped).
+  bool AnyBox(const Box& b) const
+  {
+    const int lo[3] = { this->Cell(0, b.Lo[0]), this->Cell(1, b.Lo[1]), this->Cell(2, b.Lo[2]) };
+    const int hi[3] = { this->Cell(0, b.Hi[0]), this->Cell(1, b.Hi[1]), this->Cell(2, b.Hi[2]) };
+    return this->AnyIn(lo, hi);
+  }
   bool AnyIn(const int lo[3], const int hi[3]) const
   {
     const int x0 = lo[0];
@@ -615,6 +622,25 @@ struct ObjectTable
   std::uint64_t BuiltTableSize = 0;
   bool Valid = false;
 
+  // Clusters of spatially close tets (Morton order of their centroids when
+  // the topology was first seen), with the points each cluster uses: a
+  // cluster whose points' box misses the region of interest is skipped
+  // without looking at its tets. Kept while the topology is.
+  std::uint64_t ClusterTopology = 0;
+  const std::int64_t* ClusterTets = nullptr;
+  std::int64_t ClusterNumberOfTets = -1;
+  std::int64_t ClusterNumberOfPoints = -1;
+  std::vector<std::uint32_t> ClusterTet;      // tet ids, cluster by cluster
+  std::vector<std::uint32_t> ClusterConn;     // their 4 point ids each, in that order
+  std::vector<std::uint32_t> ClusterTetStart; // offsets into ClusterTet
+  std::vector<std::uint32_t> ClusterPoint;    // point ids, cluster by cluster
+  std::vector<std::uint32_t> ClusterPointStart;
+  std::vector<std::uint8_t> ClusterLive; // scratch: the cluster reaches the region
+  std::vector<std::uint32_t> Considered; // scratch: the slots of live clusters
+
+  // Per-tet data, indexed by slot: the tet id, or with clusters the tet's
+  // position in cluster order (so that a live cluster's data is contiguous).
+  // Hashed holds slots; Entry::Tet is always the tet id.
   std::vector<Box> TetBoxes;          // valid for the tets that were hashed
   std::vector<std::uint32_t> Outcode; // per point, for the region of interest
   std::vector<std::int16_t> TetLevel;
@@ -935,6 +961,7 @@ public:
   /// Checks an object and computes the bounds of its points in the same pass.
   static Status Validate(const Object& obj, size_t o, ObjectTable& table);
   static void EnsureSorted(const Object& a, ObjectTable& ta);
+  static bool EnsureClusters(const Object& obj, ObjectTable& tab);
   template<typename F>
   static void ForVerticesIn(
     const Object& a, ObjectTable& ta, bool indexIt, const Box& region, F&& fn);
@@ -1091,6 +1118,93 @@ Status DetectorImpl::Validate(const Object& obj, size_t o, ObjectTable& table)
   return {};
 }
 
+/// Spreads the low 10 bits of x to every third bit (Morton interleaving).
+std::uint32_t Spread3(std::uint32_t x)
+{
+  x &= 0x3ffU;
+  x = (x | (x << 16)) & 0x030000ffU;
+  x = (x | (x << 8)) & 0x0300f00fU;
+  x = (x | (x << 4)) & 0x030c30c3U;
+  x = (x | (x << 2)) & 0x09249249U;
+  return x;
+}
+
+/// Makes the tet clusters of an object whose topology is known (checked by
+/// Validate under a non-zero TopologyVersion) unless they are there; false
+/// when the topology is unknown, so that none can be kept.
+bool DetectorImpl::EnsureClusters(const Object& obj, ObjectTable& tab)
+{
+  if (tab.CheckedTopology == 0 || tab.CheckedTets != obj.Tets)
+  {
+    return false;
+  }
+  if (tab.ClusterTopology == tab.CheckedTopology && tab.ClusterTets == obj.Tets &&
+    tab.ClusterNumberOfTets == obj.NumberOfTets && tab.ClusterNumberOfPoints == obj.NumberOfPoints)
+  {
+    return true;
+  }
+  constexpr std::int64_t clusterSize = 32;
+  const Box& vb = tab.VertexBounds;
+  double scale[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    const double e = vb.Hi[k] - vb.Lo[k];
+    scale[k] = e > 0 ? 1023.0 / e : 0.0;
+  }
+  std::vector<std::uint64_t> keys(static_cast<size_t>(obj.NumberOfTets));
+  for (std::int64_t t = 0; t < obj.NumberOfTets; ++t)
+  {
+    std::uint32_t code = 0;
+    for (int k = 0; k < 3; ++k)
+    {
+      double c = 0;
+      for (int i = 0; i < 4; ++i)
+      {
+        c += obj.Points[3 * obj.Tets[4 * t + i] + k];
+      }
+      const double x = std::clamp((0.25 * c - vb.Lo[k]) * scale[k], 0.0, 1023.0);
+      code |= Spread3(static_cast<std::uint32_t>(x)) << k;
+    }
+    keys[static_cast<size_t>(t)] =
+      (static_cast<std::uint64_t>(code) << 32) | static_cast<std::uint32_t>(t);
+  }
+  std::sort(keys.begin(), keys.end());
+  tab.ClusterTet.resize(keys.size());
+  tab.ClusterConn.resize(4 * keys.size());
+  tab.ClusterTetStart.clear();
+  tab.ClusterPoint.clear();
+  tab.ClusterPointStart.assign(1, 0);
+  std::vector<std::uint32_t> ids;
+  for (size_t i = 0; i < keys.size(); ++i)
+  {
+    tab.ClusterTet[i] = static_cast<std::uint32_t>(keys[i]);
+    if (i % clusterSize == 0)
+    {
+      tab.ClusterTetStart.push_back(static_cast<std::uint32_t>(i));
+    }
+    const std::int64_t* tet = obj.Tets + 4 * static_cast<std::int64_t>(tab.ClusterTet[i]);
+    for (int k = 0; k < 4; ++k)
+    {
+      tab.ClusterConn[4 * i + static_cast<size_t>(k)] = static_cast<std::uint32_t>(tet[k]);
+      ids.push_back(static_cast<std::uint32_t>(tet[k]));
+    }
+    if ((i + 1) % clusterSize == 0 || i + 1 == keys.size())
+    {
+      std::sort(ids.begin(), ids.end());
+      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+      tab.ClusterPoint.insert(tab.ClusterPoint.end(), ids.begin(), ids.end());
+      tab.ClusterPointStart.push_back(static_cast<std::uint32_t>(tab.ClusterPoint.size()));
+      ids.clear();
+    }
+  }
+  tab.ClusterTetStart.push_back(static_cast<std::uint32_t>(keys.size()));
+  tab.ClusterTopology = tab.CheckedTopology;
+  tab.ClusterTets = obj.Tets;
+  tab.ClusterNumberOfTets = obj.NumberOfTets;
+  tab.ClusterNumberOfPoints = obj.NumberOfPoints;
+  return true;
+}
+
 double DetectorImpl::AverageEdge(const std::vector<Object>& objects) const
 {
   double sum = 0;
@@ -1146,8 +1260,53 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // exactly when its four points share a bit, so those tets are rejected
   // with four byte loads, before their AABB is computed.
   // With an occupancy grid, the point's packed cells follow in bits 8-22.
+  // With clusters (a known topology), whole clusters that miss the region
+  // are skipped first and the tets of the others tested by their AABB; the
+  // outcodes serve an object whose topology is not known to stay.
   const std::uint32_t* outcode = nullptr;
-  if (roi)
+  const bool clustered = roi && EnsureClusters(obj, tab);
+  const std::uint32_t* considered = nullptr;
+  std::int64_t nc = nt; // the tets to look at: considered[0, nc) or all
+  if (clustered)
+  {
+    const auto clusters = static_cast<std::int64_t>(tab.ClusterTetStart.size()) - 1;
+    tab.ClusterLive.resize(static_cast<size_t>(clusters));
+    const Box r = *roi;
+    ForRange(this->Config.Threaded, clusters, 128,
+      [&](std::int64_t b, std::int64_t e)
+      {
+        for (std::int64_t c = b; c < e; ++c)
+        {
+          Box cb;
+          EmptyBox(cb);
+          const auto cs = static_cast<size_t>(c);
+          for (std::uint32_t i = tab.ClusterPointStart[cs]; i < tab.ClusterPointStart[cs + 1]; ++i)
+          {
+            const double* p = obj.Points + 3 * static_cast<std::int64_t>(tab.ClusterPoint[i]);
+            for (int k = 0; k < 3; ++k)
+            {
+              cb.Lo[k] = std::min(cb.Lo[k], p[k]);
+              cb.Hi[k] = std::max(cb.Hi[k], p[k]);
+            }
+          }
+          tab.ClusterLive[cs] = Overlap(cb, r) && (!occupied || occupied->AnyBox(cb)) ? 1 : 0;
+        }
+      });
+    tab.Considered.clear();
+    for (size_t c = 0; c < tab.ClusterLive.size(); ++c)
+    {
+      if (tab.ClusterLive[c])
+      {
+        for (std::uint32_t j = tab.ClusterTetStart[c]; j < tab.ClusterTetStart[c + 1]; ++j)
+        {
+          tab.Considered.push_back(j);
+        }
+      }
+    }
+    considered = tab.Considered.data();
+    nc = static_cast<std::int64_t>(tab.Considered.size());
+  }
+  else if (roi)
   {
     tab.Outcode.resize(static_cast<size_t>(obj.NumberOfPoints));
     const Box r = *roi;
@@ -1179,13 +1338,26 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // atomic, not a thread-local: constructing one of those asks the system for
   // its CPU count, a file read on every step.
   std::atomic<std::int64_t> firstBad{ nt };
-  ForRange(this->Config.Threaded, nt, 1024,
+  ForRange(this->Config.Threaded, nc, 1024,
     [&](std::int64_t b, std::int64_t e)
     {
-      for (std::int64_t t = b; t < e; ++t)
+      for (std::int64_t j = b; j < e; ++j)
       {
-        const auto ts = static_cast<size_t>(t);
-        const std::int64_t* tet = obj.Tets + 4 * t;
+        const auto ts = static_cast<size_t>(considered ? considered[j] : j); // the slot
+        std::int64_t t = j;
+        std::int64_t tet[4];
+        if (clustered)
+        {
+          t = tab.ClusterTet[ts];
+          for (int i = 0; i < 4; ++i)
+          {
+            tet[i] = tab.ClusterConn[4 * ts + static_cast<size_t>(i)];
+          }
+        }
+        else
+        {
+          std::copy(obj.Tets + 4 * t, obj.Tets + 4 * t + 4, tet);
+        }
         bool outside = false;
         if (outcode)
         {
@@ -1227,10 +1399,15 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             box.Hi[k] = std::max(box.Hi[k], x);
           }
         }
-        const double side =
-          std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
         tab.TetLevel[ts] = 0;
         tab.TetCells[ts] = 0;
+        if (clustered && !(Overlap(box, *roi) && (!occupied || occupied->AnyBox(box))))
+        {
+          tab.TetDegenerate[ts] = 0; // as above, tested by its AABB
+          continue;
+        }
+        const double side =
+          std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
         const bool degenerate = Degenerate(Volume6(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
                                              obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]),
           side);
@@ -1264,8 +1441,20 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   if (const std::int64_t t = firstBad.load(); t < nt)
   {
     // The smallest failing tet id, whatever the thread count: its message.
-    const Box& box = tab.TetBoxes[static_cast<size_t>(t)];
-    const Grid g = uniform ? ugrid : LevelGrid(tab.TetLevel[static_cast<size_t>(t)], 0);
+    Box box;
+    EmptyBox(box);
+    for (int i = 0; i < 4; ++i)
+    {
+      const double* p = obj.Points + 3 * obj.Tets[4 * t + i];
+      for (int k = 0; k < 3; ++k)
+      {
+        box.Lo[k] = std::min(box.Lo[k], p[k]);
+        box.Hi[k] = std::max(box.Hi[k], p[k]);
+      }
+    }
+    const double side =
+      std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
+    const Grid g = uniform ? ugrid : LevelGrid(LevelOf(side), 0);
     std::string why;
     CellCount(box, g, &why);
     return { false, "tet " + std::to_string(t) + why };
@@ -1277,8 +1466,9 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   tab.Hashed.clear();
   tab.HashedStart.assign(1, 0);
   std::uint64_t total = 0;
-  for (size_t ts = 0; ts < nts; ++ts)
+  for (std::int64_t j = 0; j < nc; ++j)
   {
+    const auto ts = static_cast<size_t>(considered ? considered[j] : j);
     if (tab.TetDegenerate[ts])
     {
       ++tab.Degenerate;

@@ -91,15 +91,24 @@ void CheckAllMethods(
   const auto ref = Run(objects, s);
   HSS_CHECK(static_cast<std::int64_t>(ref.size()) >= minContacts,
     what << ": scene has only " << ref.size() << " contacts");
+  // With a known topology the detector culls clusters of tets; without, it
+  // tests every tet: both must equal brute force.
+  auto known = objects;
+  for (auto& o : known)
+  {
+    o.TopologyVersion = 1;
+  }
   for (bool threaded : { false, true })
   {
     s.Threaded = threaded;
     const std::string t = threaded ? " threaded" : " serial";
     s.Algorithm = Method::Hierarchical;
     Compare(ref, Run(objects, s), what + ": hierarchical" + t);
+    Compare(ref, Run(known, s), what + ": hierarchical, known topology" + t);
     s.Algorithm = Method::Uniform;
     s.CellSize = 0;
     Compare(ref, Run(objects, s), what + ": uniform" + t);
+    Compare(ref, Run(known, s), what + ": uniform, known topology" + t);
   }
   // Uniform at several cell sizes, hierarchical with a tiny table (forces
   // many hash collisions).
@@ -335,6 +344,69 @@ void StaticOrganMovingTool()
   HSS_CHECK(organHashes <= 2, "static organ re-hashed " << organHashes << " times");
 }
 
+/// Objects whose topology stays while their points move far from where the
+/// tets were first clustered (rigid motions, then the points shuffled):
+/// every step equals brute force, serial and threaded.
+void DeformingKnownTopology()
+{
+  std::mt19937_64 rng(77);
+  std::vector<Mesh> rest = { hss::test::CubeMesh(6, 1.0), hss::test::CubeMesh(4, 0.6),
+    hss::test::CubeMesh(3, 0.3) };
+  for (bool threaded : { false, true })
+  {
+    Detector d;
+    Settings s;
+    s.Threaded = threaded;
+    d.SetSettings(s);
+    Settings bs;
+    bs.Algorithm = Method::BruteForce;
+    std::vector<Mesh> meshes = rest;
+    std::int64_t total = 0;
+    for (int step = 0; step < 30; ++step)
+    {
+      for (size_t i = 1; i < meshes.size(); ++i)
+      {
+        meshes[i].Points = rest[i].Points;
+        hss::test::RandomRigid(meshes[i], rng, 1.0, 0.5);
+        if (step >= 20)
+        {
+          // Each point swaps places with a random other: clusters scatter.
+          std::vector<double>& p = meshes[i].Points;
+          const auto n = static_cast<std::int64_t>(p.size() / 3);
+          std::uniform_int_distribution<std::int64_t> pick(0, n - 1);
+          for (std::int64_t v = 0; v < n; ++v)
+          {
+            const std::int64_t w = pick(rng);
+            for (int k = 0; k < 3; ++k)
+            {
+              std::swap(p[static_cast<size_t>(3 * v + k)], p[static_cast<size_t>(3 * w + k)]);
+            }
+          }
+        }
+      }
+      auto objects = Views(meshes);
+      for (size_t i = 0; i < objects.size(); ++i)
+      {
+        objects[i].TopologyVersion = 5;
+        objects[i].Version = i == 0 ? 1 : 10 + static_cast<std::uint64_t>(step);
+      }
+      std::vector<Contact> c;
+      HSS_CHECK(d.Detect(objects, c).Ok, "detect");
+      std::vector<Key> got;
+      for (const auto& x : c)
+      {
+        got.emplace_back(x.VertexObject, x.VertexId, x.TetObject, x.TetId);
+      }
+      const auto ref = Run(objects, bs);
+      total += static_cast<std::int64_t>(ref.size());
+      Compare(ref, got,
+        std::string("deforming, known topology, step ") + std::to_string(step) +
+          (threaded ? " threaded" : " serial"));
+    }
+    HSS_CHECK(total > 100, "deforming scenes have contacts: " << total);
+  }
+}
+
 /// Unchanged objects, a query mask whose contents change between steps (as
 /// distributed pieces do): every step equals brute force with the same mask.
 void ChangingMaskOnUnchangedObjects()
@@ -490,6 +562,7 @@ int TestHSSCollisionKernel(int, char*[])
   FaceTies();
   PairMaskAndRehash();
   StaticOrganMovingTool();
+  DeformingKnownTopology();
   ChangingMaskOnUnchangedObjects();
   SurfaceOnlyMisses();
   BadInput();
