@@ -252,6 +252,8 @@ struct Bucket
   std::uint32_t Stamp = 0;
   std::uint32_t Begin = 0;
   std::uint32_t Count = 0;
+  /// In a sorted bucket: no entry is wider in x (Hi.x - Lo.x, rounded up).
+  float Width = 0;
 };
 
 /// What a tet puts into each of its cells: its level and a float copy of its
@@ -383,10 +385,22 @@ struct FloatPoint
 /// Lo.x), the scan stops at the first block starting beyond q.x.
 template<typename F>
 inline void ScanBucket(const EntryArrays& en, std::uint32_t begin, std::uint32_t count, int level,
-  const FloatPoint& q, bool sorted, F&& accept)
+  const FloatPoint& q, bool sorted, float width, F&& accept)
 {
   std::uint32_t prev = std::numeric_limits<std::uint32_t>::max();
   const std::uint32_t end = begin + count;
+  if (sorted && count > 8)
+  {
+    // Entries ascend in Lo.x and none is wider than `width`: one with
+    // Lo.x < q.x - width has Hi.x < q.x. Exact in double, so the skipped
+    // entries are exactly ones the float test below rejects.
+    const double from = static_cast<double>(q.V[0]) - static_cast<double>(width);
+    const float* lo = en.Lo[0].data();
+    begin =
+      static_cast<std::uint32_t>(std::lower_bound(lo + begin, lo + end, from,
+                                   [](float x, double t) { return static_cast<double>(x) < t; }) -
+        lo);
+  }
 #if HSS_COLLISION_SSE2
   const __m128 px = _mm_set1_ps(q.V[0]);
   const __m128 py = _mm_set1_ps(q.V[1]);
@@ -1648,10 +1662,17 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   }
   for (std::uint32_t b : tab.Touched)
   {
-    const Bucket& bk = tab.Buckets[b];
+    Bucket& bk = tab.Buckets[b];
     std::sort(ordered.begin() + bk.Begin, ordered.begin() + bk.Begin + bk.Count,
       [](const Entry& x, const Entry& y)
       { return x.Lo[0] != y.Lo[0] ? x.Lo[0] < y.Lo[0] : x.Tet < y.Tet; });
+    double width = 0;
+    for (std::uint32_t i = bk.Begin; i < bk.Begin + bk.Count; ++i)
+    {
+      width = std::max(
+        width, static_cast<double>(ordered[i].Hi[0]) - static_cast<double>(ordered[i].Lo[0]));
+    }
+    bk.Width = Up(width);
   }
   for (std::uint64_t i = 0; i < total; ++i)
   {
@@ -1820,7 +1841,8 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
           // other levels or whose box misses the vertex are filtered out; the
           // narrow phase is exact, so the float boxes (rounded outwards) only
           // need to be conservative.
-          ScanBucket(tb.Entries, bk.Begin, bk.Count, li.Level, fp, tb.SortedBuckets, accept);
+          ScanBucket(
+            tb.Entries, bk.Begin, bk.Count, li.Level, fp, tb.SortedBuckets, bk.Width, accept);
         }
       }
     }
