@@ -24,26 +24,48 @@ struct Command
   const char* Name;
   const char* Help;
   int (*Run)(int, char**);
+  /// The command prints its own, longer usage for --help.
+  bool OwnHelp = false;
 };
 
 const Command Commands[] = {
-  { "data", "data --out DIR: generate every mesh and scene, write DIR/manifest.json", hssCmdData },
+  { "data", "data --out DIR: generate every mesh and scene, write DIR/manifest.json", hssCmdData,
+    true },
   { "collide", "collide [--method M] [--cell-size H] [--self] [--repeat N] [--csv F] OBJ.vtu...",
-    hssCmdCollide },
-  { "simulate", "simulate [SCENE.json] --steps N [--dt S] [--set K=V]... [--out DIR] --json",
+    hssCmdCollide, true },
+  { "simulate",
+    "simulate [SCENE.json] --steps N [--dt S] [--set K=V]... [--data DIR] [--out DIR] [--json]",
     hssCmdSimulate },
-  { "devices", "devices --json: list supported HID devices", hssCmdDevices },
-  { "device-monitor", "device-monitor [--path P | --virtual T.csv] --seconds S --json",
+  { "devices", "devices [--json]: list supported HID devices", hssCmdDevices },
+  { "device-monitor",
+    "device-monitor [--path HIDPATH | --virtual TRAJ.csv] --seconds S [--rate HZ] [--json]",
     hssCmdDeviceMonitor },
-  { "haptic-server", "haptic-server: run devices and the haptic loop in their own process",
+  { "haptic-server",
+    "haptic-server [--name SHM] [--virtual TRAJ.csv | --path HIDPATH] [--rate HZ] [--seconds S]\n"
+    "      [--mode local|interpolate] [--max-force N] [--no-realtime] [--json]:\n"
+    "      run the device and the haptic loop in their own process",
     hssCmdHapticServer },
 };
 
 const Command Benches[] = {
-  { "collision", "bench collision [--data DIR] [--json OUT]", hssCmdBenchCollision },
-  { "response", "bench response [--data DIR] [--json OUT] [--png DIR] [--quick]", hssCmdBenchResponse },
-  { "haptic", "bench haptic --json", hssCmdBenchHaptic },
+  { "collision", "bench collision [--data DIR] [--json OUT] [--quick] [--scenes A,B,C,D]",
+    hssCmdBenchCollision },
+  { "response", "bench response [--data DIR] [--json OUT] [--png DIR] [--quick]",
+    hssCmdBenchResponse },
+  { "haptic", "bench haptic [--seconds S] [--rate HZ] [--json] [--out F]", hssCmdBenchHaptic },
 };
+
+bool AsksHelp(int argc, char** argv)
+{
+  for (int i = 0; i < argc; ++i)
+  {
+    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h"))
+    {
+      return true;
+    }
+  }
+  return false;
+}
 
 int Usage(FILE* out)
 {
@@ -72,6 +94,11 @@ int Dispatch(const Command (&table)[N], const char* name, int argc, char** argv)
   {
     if (std::strcmp(c.Name, name) == 0 && c.Run)
     {
+      if (!c.OwnHelp && AsksHelp(argc, argv))
+      {
+        std::printf("usage: hss %s\n", c.Help);
+        return 0;
+      }
       return c.Run(argc, argv);
     }
   }
