@@ -649,6 +649,15 @@ struct ObjectTable
   std::vector<std::uint32_t> ClusterTetStart; // offsets into ClusterTet
   std::vector<std::uint32_t> ClusterPoint;    // point ids, cluster by cluster
   std::vector<std::uint32_t> ClusterPointStart;
+  // The queried points [PointOrderBegin, PointOrderEnd) in Morton order of
+  // where they were when the topology was first seen, so that consecutive
+  // queries of a changed object touch nearby buckets. Kept with the clusters.
+  std::vector<std::uint32_t> PointOrder;
+  std::int64_t PointOrderBegin = 0;
+  std::int64_t PointOrderEnd = -1;
+  std::uint64_t PointOrderTopology = 0;
+  const std::int64_t* PointOrderTets = nullptr;
+  std::int64_t PointOrderNumberOfPoints = -1;
   std::vector<std::uint8_t> ClusterLive; // scratch: the cluster reaches the region
   std::vector<std::uint32_t> Considered; // scratch: the slots of live clusters
 
@@ -976,6 +985,8 @@ public:
   static Status Validate(const Object& obj, size_t o, ObjectTable& table);
   static void EnsureSorted(const Object& a, ObjectTable& ta);
   static bool EnsureClusters(const Object& obj, ObjectTable& tab);
+  static bool EnsurePointOrder(
+    const Object& obj, ObjectTable& tab, std::int64_t begin, std::int64_t end);
   template<typename F>
   static void ForVerticesIn(
     const Object& a, ObjectTable& ta, bool indexIt, const Box& region, F&& fn);
@@ -1143,6 +1154,32 @@ std::uint32_t Spread3(std::uint32_t x)
   return x;
 }
 
+/// 30-bit Morton codes of points over a box (10 bits per axis, clamped).
+struct MortonGrid
+{
+  Box Bounds;
+  double Scale[3];
+  explicit MortonGrid(const Box& b)
+    : Bounds(b)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      const double e = b.Hi[k] - b.Lo[k];
+      this->Scale[k] = e > 0 ? 1023.0 / e : 0.0;
+    }
+  }
+  std::uint32_t Code(const double p[3]) const
+  {
+    std::uint32_t code = 0;
+    for (int k = 0; k < 3; ++k)
+    {
+      const double x = std::clamp((p[k] - this->Bounds.Lo[k]) * this->Scale[k], 0.0, 1023.0);
+      code |= Spread3(static_cast<std::uint32_t>(x)) << k;
+    }
+    return code;
+  }
+};
+
 /// Makes the tet clusters of an object whose topology is known (checked by
 /// Validate under a non-zero TopologyVersion) unless they are there; false
 /// when the topology is unknown, so that none can be kept.
@@ -1158,29 +1195,20 @@ bool DetectorImpl::EnsureClusters(const Object& obj, ObjectTable& tab)
     return true;
   }
   constexpr std::int64_t clusterSize = 32;
-  const Box& vb = tab.VertexBounds;
-  double scale[3];
-  for (int k = 0; k < 3; ++k)
-  {
-    const double e = vb.Hi[k] - vb.Lo[k];
-    scale[k] = e > 0 ? 1023.0 / e : 0.0;
-  }
+  const MortonGrid morton(tab.VertexBounds);
   std::vector<std::uint64_t> keys(static_cast<size_t>(obj.NumberOfTets));
   for (std::int64_t t = 0; t < obj.NumberOfTets; ++t)
   {
-    std::uint32_t code = 0;
-    for (int k = 0; k < 3; ++k)
+    double c[3] = { 0, 0, 0 };
+    for (int i = 0; i < 4; ++i)
     {
-      double c = 0;
-      for (int i = 0; i < 4; ++i)
+      for (int k = 0; k < 3; ++k)
       {
-        c += obj.Points[3 * obj.Tets[4 * t + i] + k];
+        c[k] += 0.25 * obj.Points[3 * obj.Tets[4 * t + i] + k];
       }
-      const double x = std::clamp((0.25 * c - vb.Lo[k]) * scale[k], 0.0, 1023.0);
-      code |= Spread3(static_cast<std::uint32_t>(x)) << k;
     }
     keys[static_cast<size_t>(t)] =
-      (static_cast<std::uint64_t>(code) << 32) | static_cast<std::uint32_t>(t);
+      (static_cast<std::uint64_t>(morton.Code(c)) << 32) | static_cast<std::uint32_t>(t);
   }
   std::sort(keys.begin(), keys.end());
   tab.ClusterTet.resize(keys.size());
@@ -1216,6 +1244,44 @@ bool DetectorImpl::EnsureClusters(const Object& obj, ObjectTable& tab)
   tab.ClusterTets = obj.Tets;
   tab.ClusterNumberOfTets = obj.NumberOfTets;
   tab.ClusterNumberOfPoints = obj.NumberOfPoints;
+  return true;
+}
+
+/// Makes the Morton order of the queried points [begin, end) of an object
+/// whose topology is known, unless it is there; false when the topology is
+/// unknown.
+bool DetectorImpl::EnsurePointOrder(
+  const Object& obj, ObjectTable& tab, std::int64_t begin, std::int64_t end)
+{
+  if (tab.CheckedTopology == 0 || tab.CheckedTets != obj.Tets)
+  {
+    return false;
+  }
+  if (tab.PointOrderTopology == tab.CheckedTopology && tab.PointOrderBegin == begin &&
+    tab.PointOrderEnd == end && tab.PointOrderTets == obj.Tets &&
+    tab.PointOrderNumberOfPoints == obj.NumberOfPoints)
+  {
+    return true;
+  }
+  const MortonGrid morton(tab.VertexBounds);
+  std::vector<std::uint64_t> keys(static_cast<size_t>(end - begin));
+  for (std::int64_t v = begin; v < end; ++v)
+  {
+    keys[static_cast<size_t>(v - begin)] =
+      (static_cast<std::uint64_t>(morton.Code(obj.Points + 3 * v)) << 32) |
+      static_cast<std::uint32_t>(v);
+  }
+  std::sort(keys.begin(), keys.end());
+  tab.PointOrder.resize(keys.size());
+  for (size_t i = 0; i < keys.size(); ++i)
+  {
+    tab.PointOrder[i] = static_cast<std::uint32_t>(keys[i]);
+  }
+  tab.PointOrderTopology = tab.CheckedTopology;
+  tab.PointOrderBegin = begin;
+  tab.PointOrderEnd = end;
+  tab.PointOrderTets = obj.Tets;
+  tab.PointOrderNumberOfPoints = obj.NumberOfPoints;
   return true;
 }
 
@@ -1759,8 +1825,16 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
       continue;
     }
     owner.push_back(a);
-    first.push_back(begin);
-    list.push_back(nullptr);
+    if (EnsurePointOrder(oa, ta, begin, end))
+    {
+      first.push_back(0);
+      list.push_back(ta.PointOrder.data());
+    }
+    else
+    {
+      first.push_back(begin);
+      list.push_back(nullptr);
+    }
     start.push_back(start.back() + (end - begin));
   }
   const bool brute = this->Config.Algorithm == Method::BruteForce;

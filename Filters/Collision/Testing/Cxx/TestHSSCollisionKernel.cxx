@@ -491,6 +491,39 @@ void SurfaceOnlyMisses()
   }
   std::sort(joined.begin(), joined.end());
   Compare(full, joined, "three vertex pieces joined");
+  // The same with a known topology through one detector: each piece's range
+  // replaces the previous one's query order.
+  Detector d;
+  joined.clear();
+  for (int round = 0; round < 2; ++round)
+  {
+    for (int piece = 0; piece < 3; ++piece)
+    {
+      auto o = objects;
+      for (auto& x : o)
+      {
+        x.QueryBegin = x.NumberOfPoints * piece / 3;
+        x.QueryEnd = x.NumberOfPoints * (piece + 1) / 3;
+        x.TopologyVersion = 3;
+      }
+      std::vector<Contact> c;
+      HSS_CHECK(d.Detect(o, c).Ok, "detect a piece");
+      for (const auto& x : c)
+      {
+        joined.emplace_back(x.VertexObject, x.VertexId, x.TetObject, x.TetId);
+      }
+    }
+  }
+  std::sort(joined.begin(), joined.end());
+  std::vector<Key> twice;
+  for (const Key& k : full)
+  {
+    twice.push_back(k);
+    twice.push_back(k);
+  }
+  HSS_CHECK(joined == twice,
+    "pieces through one detector, known topology, twice: " << joined.size() << " contacts against "
+                                                           << twice.size());
 }
 
 void BadInput()
