@@ -615,7 +615,6 @@ struct ObjectTable
   // that the vertices inside another object's bounds are found quickly.
   std::vector<double> SortedX;
   std::vector<std::uint32_t> SortedIds;
-  bool SortedValid = false;
   std::int64_t SortedBegin = 0;
   std::int64_t SortedEnd = 0;
 
@@ -631,10 +630,8 @@ struct ObjectTable
   std::int64_t NumberOfPoints = -1;
   std::int64_t NumberOfTets = -1;
   std::uint64_t Version = 0;
-  int BuiltMethod = -1;
   double BuiltCellSize = 0;
   std::uint64_t BuiltTableSize = 0;
-  bool Valid = false;
 
   // Clusters of spatially close tets (Morton order of their centroids when
   // the topology was first seen), with the points each cluster uses: a
@@ -676,18 +673,23 @@ struct ObjectTable
   std::vector<Bucket> Buckets;
   EntryArrays Entries;
   Occupancy Near;                         // the coarse cells some hashed tet's AABB covers
-  bool SortedBuckets = false;             // each bucket's entries ascend in Lo.x
   std::vector<std::uint32_t> Hashed;      // the tets with entries
   std::vector<std::uint32_t> HashedStart; // their entry offsets (prefix sums)
-  std::uint32_t Stamp = 0;
   FastMod Mod;
   std::vector<LevelInfo> Levels;
-  Box Bounds; // union of the hashed tets' AABBs
-  bool RoiUsed = false;
+  Box Bounds;        // union of the hashed tets' AABBs
   Occupancy Reached; // the cells the table was restricted to, when RoiUsed
   Box VertexBounds;  // bounds of all points
   std::int64_t Degenerate = 0;
   double UniformSize = 0;
+
+  // The small fields together (no padding between the large ones).
+  std::uint32_t Stamp = 0; // of this table's current build
+  int BuiltMethod = -1;
+  bool SortedValid = false;   // SortedX / SortedIds hold the queried range
+  bool Valid = false;         // the table matches the identity above
+  bool SortedBuckets = false; // each bucket's entries ascend in Lo.x
+  bool RoiUsed = false;       // hashed only where partners could reach
 };
 
 double Orient(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& p)
