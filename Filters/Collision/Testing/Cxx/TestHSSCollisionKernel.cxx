@@ -35,6 +35,17 @@ std::vector<Object> Views(const std::vector<Mesh>& meshes)
   return v;
 }
 
+std::vector<Key> KeysOf(const std::vector<Contact>& contacts)
+{
+  std::vector<Key> keys;
+  keys.reserve(contacts.size());
+  for (const auto& x : contacts)
+  {
+    keys.emplace_back(x.VertexObject, x.VertexId, x.TetObject, x.TetId);
+  }
+  return keys;
+}
+
 std::vector<Key> Run(const std::vector<Object>& objects, Settings s, Statistics* stats = nullptr)
 {
   Detector d;
@@ -50,10 +61,8 @@ std::vector<Key> Run(const std::vector<Object>& objects, Settings s, Statistics*
   {
     *stats = d.GetStatistics();
   }
-  std::vector<Key> keys;
   for (const auto& x : c)
   {
-    keys.emplace_back(x.VertexObject, x.VertexId, x.TetObject, x.TetId);
     const double sum = x.Barycentric[0] + x.Barycentric[1] + x.Barycentric[2] + x.Barycentric[3];
     if (std::abs(sum - 1.0) > 1e-9 || *std::min_element(x.Barycentric, x.Barycentric + 4) < -1e-12)
     {
@@ -61,7 +70,7 @@ std::vector<Key> Run(const std::vector<Object>& objects, Settings s, Statistics*
       ++hss::test::Failures();
     }
   }
-  return keys;
+  return KeysOf(c);
 }
 
 /// Compares a method's contacts with brute force: missed, extra, duplicates.
@@ -101,14 +110,15 @@ void CheckAllMethods(
   for (bool threaded : { false, true })
   {
     s.Threaded = threaded;
-    const std::string t = threaded ? " threaded" : " serial";
+    const auto label = [&](const char* method)
+    { return std::string(what).append(method).append(threaded ? " threaded" : " serial"); };
     s.Algorithm = Method::Hierarchical;
-    Compare(ref, Run(objects, s), what + ": hierarchical" + t);
-    Compare(ref, Run(known, s), what + ": hierarchical, known topology" + t);
+    Compare(ref, Run(objects, s), label(": hierarchical"));
+    Compare(ref, Run(known, s), label(": hierarchical, known topology"));
     s.Algorithm = Method::Uniform;
     s.CellSize = 0;
-    Compare(ref, Run(objects, s), what + ": uniform" + t);
-    Compare(ref, Run(known, s), what + ": uniform, known topology" + t);
+    Compare(ref, Run(objects, s), label(": uniform"));
+    Compare(ref, Run(known, s), label(": uniform, known topology"));
   }
   // Uniform at several cell sizes, hierarchical with a tiny table (forces
   // many hash collisions).
@@ -334,11 +344,7 @@ void StaticOrganMovingTool()
     std::vector<Contact> c;
     HSS_CHECK(d.Detect(objects, c).Ok, "detect");
     organHashes += d.GetStatistics().RehashedObjects - 1;
-    std::vector<Key> got;
-    for (const auto& x : c)
-    {
-      got.emplace_back(x.VertexObject, x.VertexId, x.TetObject, x.TetId);
-    }
+    const std::vector<Key> got = KeysOf(c);
     Compare(Run(objects, bs), got, "moving tool, step " + std::to_string(step));
   }
   HSS_CHECK(organHashes <= 2, "static organ re-hashed " << organHashes << " times");
@@ -392,11 +398,7 @@ void DeformingKnownTopology()
       }
       std::vector<Contact> c;
       HSS_CHECK(d.Detect(objects, c).Ok, "detect");
-      std::vector<Key> got;
-      for (const auto& x : c)
-      {
-        got.emplace_back(x.VertexObject, x.VertexId, x.TetObject, x.TetId);
-      }
+      const std::vector<Key> got = KeysOf(c);
       const auto ref = Run(objects, bs);
       total += static_cast<std::int64_t>(ref.size());
       Compare(ref, got,
@@ -442,11 +444,7 @@ void ChangingMaskOnUnchangedObjects()
     }
     std::vector<Contact> c;
     HSS_CHECK(d.Detect(objects, c).Ok, "detect");
-    std::vector<Key> got;
-    for (const auto& x : c)
-    {
-      got.emplace_back(x.VertexObject, x.VertexId, x.TetObject, x.TetId);
-    }
+    const std::vector<Key> got = KeysOf(c);
     Compare(Run(objects, bs), got, "changing mask, step " + std::to_string(step));
   }
 }
@@ -508,10 +506,8 @@ void SurfaceOnlyMisses()
       }
       std::vector<Contact> c;
       HSS_CHECK(d.Detect(o, c).Ok, "detect a piece");
-      for (const auto& x : c)
-      {
-        joined.emplace_back(x.VertexObject, x.VertexId, x.TetObject, x.TetId);
-      }
+      const std::vector<Key> part = KeysOf(c);
+      joined.insert(joined.end(), part.begin(), part.end());
     }
   }
   std::sort(joined.begin(), joined.end());
