@@ -1,24 +1,25 @@
 // Collision detection kernel: see hssCollisionKernel.h.
 //
 // Data layout per object (rebuilt only when the object changed):
-//  - per tet: its AABB, its hierarchy level (or the uniform level), a flag
-//    for degenerate tets, and the float copy of its AABB (rounded outwards)
-//    that its entries carry;
+//  - per tet (by slot: its id, or its position in cluster order): its AABB,
+//    its hierarchy level (or the uniform level), a flag for degenerate tets;
 //  - a hash table of `Bucket`s (time stamp, first entry, count) over the
 //    entries, filled by a counting sort and stored one array per field
 //    (EntryArrays). A bucket whose stamp is not the current one is empty, so
 //    the table is never cleared between steps;
-//  - an entry is (float AABB, level, tet) for one cell of the tet. A vertex
-//    accepts an entry of its own level whose box holds it; a tet's entries
-//    in one bucket are adjacent (written tet by tet, and in Lo.x order for
-//    sorted buckets), so a repeat of the tet just accepted is skipped and
-//    hash collisions or the several cells of one tet never report a
-//    (vertex, tet) pair twice. The narrow phase is exact, so the float boxes
-//    only need to be conservative;
+//  - an entry is (the tet's AABB clipped to the cell and quantised to 1/256
+//    of it in bytes, level, tet) for one cell of the tet: 12 bytes. A vertex
+//    quantised in the cell it looks up accepts an entry of its own level
+//    whose box holds it; quantisation is monotone, so that box holds it
+//    whenever the tet's AABB does. A tet's entries in one bucket are
+//    adjacent (written tet by tet) or, in sorted buckets, merged into one,
+//    so a repeat of the tet just accepted is skipped and hash collisions or
+//    the several cells of one tet never report a (vertex, tet) pair twice.
+//    The narrow phase is exact, so the boxes only need to be conservative;
 //  - for a changed object, only the tets its partners' vertices can reach
-//    are hashed (per-point outcodes, then an occupancy grid of those
-//    vertices); a coarse grid of the cells the hashed AABBs cover lets a
-//    vertex elsewhere skip every lookup.
+//    are hashed (clusters of tets, or per-point outcodes, then an occupancy
+//    grid of those vertices); a coarse grid of the cells the hashed AABBs
+//    cover lets a vertex elsewhere skip every lookup.
 
 // Narrow phase, the face rule: each face's plane test is evaluated with the
 // face's three point ids in ascending order, d = n . (p - a) with
@@ -252,28 +253,44 @@ struct Bucket
   std::uint32_t Stamp = 0;
   std::uint32_t Begin = 0;
   std::uint32_t Count = 0;
-  /// In a sorted bucket: no entry is wider in x (Hi.x - Lo.x, rounded up).
-  float Width = 0;
+  /// In a sorted bucket: no entry is wider in x (Hi.x - Lo.x, in 1/256 cells).
+  std::uint32_t Width = 255;
 };
 
-/// What a tet puts into each of its cells: its level and a float copy of its
-/// AABB rounded outwards (stored field by field in EntryArrays).
+/// Where x lies in cell `cell` of a grid, in 1/256 of the cell, clamped to
+/// 0..255, from x's scaled coordinate (Grid::Scaled). Monotone in x, and the
+/// build and the query compute it alike, so x <= y implies Quant(x) <= Quant(y).
+inline std::uint8_t Quant(double scaled, std::int64_t cell)
+{
+  const double f = (scaled - static_cast<double>(cell)) * 256.0;
+  if (!(f > 0))
+  {
+    return 0;
+  }
+  return f >= 255 ? 255 : static_cast<std::uint8_t>(f);
+}
+
+/// One (tet, cell) entry: the tet's AABB clipped to the cell, quantised to
+/// 1/256 of the cell (rounded outwards by construction: Quant is monotone),
+/// its level and its id. For a vertex in that cell, Lo <= Quant(p) <= Hi
+/// holds whenever the AABB holds p; for entries of other cells sharing the
+/// bucket the test may pass falsely, and the exact narrow phase rejects them.
 struct Entry
 {
-  float Lo[3];
-  std::int32_t Level;
-  float Hi[3];
+  std::uint8_t Lo[3];
+  std::uint8_t Hi[3];
+  std::int16_t Level;
   std::uint32_t Tet;
 };
 
 /// The entries of a table in bucket order, one array per field, so that a
-/// bucket scan tests four entries with a few SSE2 instructions. Each array
-/// has 3 readable elements of padding past the end.
+/// bucket scan tests sixteen entries with a few SSE2 instructions. Each
+/// array has 15 readable elements of padding past the end.
 struct EntryArrays
 {
-  std::vector<float> Lo[3];
-  std::vector<float> Hi[3];
-  std::vector<std::int32_t> Level;
+  std::vector<std::uint8_t> Lo[3];
+  std::vector<std::uint8_t> Hi[3];
+  std::vector<std::int16_t> Level;
   std::vector<std::uint32_t> Tet;
   size_t Size = 0;
 
@@ -282,11 +299,11 @@ struct EntryArrays
     this->Size = n;
     for (int k = 0; k < 3; ++k)
     {
-      this->Lo[k].resize(n + 3, std::numeric_limits<float>::infinity());
-      this->Hi[k].resize(n + 3, -std::numeric_limits<float>::infinity());
+      this->Lo[k].resize(n + 15, 255);
+      this->Hi[k].resize(n + 15, 0);
     }
-    this->Level.resize(n + 3, 0);
-    this->Tet.resize(n + 3, 0);
+    this->Level.resize(n + 15, 0);
+    this->Tet.resize(n + 15, 0);
   }
   void Set(size_t i, const Entry& e)
   {
@@ -334,92 +351,50 @@ std::uint32_t CellCount(const Box& b, const Grid& g, std::string* why)
   return cells;
 }
 
-/// x rounded to a float no greater (Down) or no smaller (Up) than x. The
-/// float nearest x is within half an ulp; stepping one ulp (2^-23 relative,
-/// plus the smallest normal for values near zero) makes it conservative.
-inline float Down(double x)
-{
-  const float f = static_cast<float>(x);
-  if (static_cast<double>(f) <= x)
-  {
-    return f;
-  }
-  if (f == std::numeric_limits<float>::infinity())
-  {
-    return std::numeric_limits<float>::max(); // x beyond float range
-  }
-  return f - (std::abs(f) * 1.2e-7f + std::numeric_limits<float>::min());
-}
-
-inline float Up(double x)
-{
-  const float f = static_cast<float>(x);
-  if (static_cast<double>(f) >= x)
-  {
-    return f;
-  }
-  if (f == -std::numeric_limits<float>::infinity())
-  {
-    return -std::numeric_limits<float>::max(); // x beyond float range
-  }
-  return f + (std::abs(f) * 1.2e-7f + std::numeric_limits<float>::min());
-}
-
-/// A query point in float, for the entry boxes. Rounding to nearest is
-/// monotone, so a point inside a double box is inside its outward-rounded
-/// float box too: the float test can only accept more, never fewer.
-struct FloatPoint
-{
-  float V[3];
-  explicit FloatPoint(const double* p)
-    : V{ static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]) }
-  {
-  }
-};
-
 /// Calls accept(tet) for each entry in [begin, begin + count) of level
-/// `level` whose box holds q, skipping a repeat of the tet accepted just
-/// before (a tet's entries in one bucket are adjacent). Branch-free over
-/// the entries, four at a time with SSE2: most of a bucket's entries miss,
-/// in no predictable pattern. With `sorted` (the bucket's entries ascend in
-/// Lo.x), the scan stops at the first block starting beyond q.x.
+/// `level` whose quantised box holds q (Quant of the vertex in the cell
+/// looked up), skipping a repeat of the tet accepted just before (a tet's
+/// entries in one bucket are adjacent, or merged in a sorted bucket).
+/// Branch-free over the entries, sixteen at a time with SSE2: most of a
+/// bucket's entries miss, in no predictable pattern. With `sorted` (the
+/// bucket's entries ascend in Lo.x and none is wider than `width`), the scan
+/// starts at the first entry with Lo.x >= q.x - width and stops at the first
+/// block starting beyond q.x.
 template<typename F>
 inline void ScanBucket(const EntryArrays& en, std::uint32_t begin, std::uint32_t count, int level,
-  const FloatPoint& q, bool sorted, float width, F&& accept)
+  const std::uint8_t q[3], bool sorted, std::uint32_t width, F&& accept)
 {
   std::uint32_t prev = std::numeric_limits<std::uint32_t>::max();
   const std::uint32_t end = begin + count;
-  if (sorted && count > 8)
+  if (sorted && count > 16 && q[0] > width)
   {
-    // Entries ascend in Lo.x and none is wider than `width`: one with
-    // Lo.x < q.x - width has Hi.x < q.x. Exact in double, so the skipped
-    // entries are exactly ones the float test below rejects.
-    const double from = static_cast<double>(q.V[0]) - static_cast<double>(width);
-    const float* lo = en.Lo[0].data();
-    begin =
-      static_cast<std::uint32_t>(std::lower_bound(lo + begin, lo + end, from,
-                                   [](float x, double t) { return static_cast<double>(x) < t; }) -
-        lo);
+    // An entry with Lo.x < q.x - width has Hi.x < q.x.
+    const std::uint8_t* lo = en.Lo[0].data();
+    const auto from = static_cast<std::uint8_t>(q[0] - width);
+    begin = static_cast<std::uint32_t>(std::lower_bound(lo + begin, lo + end, from) - lo);
   }
 #if HSS_COLLISION_SSE2
-  const __m128 px = _mm_set1_ps(q.V[0]);
-  const __m128 py = _mm_set1_ps(q.V[1]);
-  const __m128 pz = _mm_set1_ps(q.V[2]);
-  const __m128i lv = _mm_set1_epi32(level);
+  const __m128i qx = _mm_set1_epi8(static_cast<char>(q[0]));
+  const __m128i qy = _mm_set1_epi8(static_cast<char>(q[1]));
+  const __m128i qz = _mm_set1_epi8(static_cast<char>(q[2]));
+  const __m128i lv = _mm_set1_epi16(static_cast<std::int16_t>(level));
+  const auto load = [](const void* p)
+  { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
+  // lo <= q <= hi, unsigned bytes: max(lo, q) == q and max(q, hi) == hi.
+  const auto within = [&load](const std::uint8_t* lo, const std::uint8_t* hi, __m128i v)
+  {
+    return _mm_and_si128(_mm_cmpeq_epi8(_mm_max_epu8(load(lo), v), v),
+      _mm_cmpeq_epi8(_mm_max_epu8(v, load(hi)), load(hi)));
+  };
   const auto block = [&](std::uint32_t i, unsigned lanes)
   {
-    __m128 in = _mm_and_ps(
-      _mm_cmple_ps(_mm_loadu_ps(&en.Lo[0][i]), px), _mm_cmple_ps(px, _mm_loadu_ps(&en.Hi[0][i])));
-    in = _mm_and_ps(in,
-      _mm_and_ps(_mm_cmple_ps(_mm_loadu_ps(&en.Lo[1][i]), py),
-        _mm_cmple_ps(py, _mm_loadu_ps(&en.Hi[1][i]))));
-    in = _mm_and_ps(in,
-      _mm_and_ps(_mm_cmple_ps(_mm_loadu_ps(&en.Lo[2][i]), pz),
-        _mm_cmple_ps(pz, _mm_loadu_ps(&en.Hi[2][i]))));
-    in = _mm_and_ps(in,
-      _mm_castsi128_ps(
-        _mm_cmpeq_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&en.Level[i])), lv)));
-    unsigned bits = static_cast<unsigned>(_mm_movemask_ps(in)) & lanes;
+    __m128i in = _mm_and_si128(within(&en.Lo[0][i], &en.Hi[0][i], qx),
+      _mm_and_si128(
+        within(&en.Lo[1][i], &en.Hi[1][i], qy), within(&en.Lo[2][i], &en.Hi[2][i], qz)));
+    const __m128i levels = _mm_packs_epi16(
+      _mm_cmpeq_epi16(load(&en.Level[i]), lv), _mm_cmpeq_epi16(load(&en.Level[i + 8]), lv));
+    in = _mm_and_si128(in, levels);
+    unsigned bits = static_cast<unsigned>(_mm_movemask_epi8(in)) & lanes;
     while (bits)
     {
       const std::uint32_t t = en.Tet[i + static_cast<std::uint32_t>(__builtin_ctz(bits))];
@@ -432,10 +407,10 @@ inline void ScanBucket(const EntryArrays& en, std::uint32_t begin, std::uint32_t
     }
   };
   std::uint32_t i = begin;
-  for (; i + 4 <= end; i += 4)
+  for (; i + 16 <= end; i += 16)
   {
-    block(i, 15U);
-    if (sorted && en.Lo[0][i + 3] > q.V[0])
+    block(i, 0xffffU);
+    if (sorted && en.Lo[0][i + 15] > q[0])
     {
       return;
     }
@@ -447,14 +422,14 @@ inline void ScanBucket(const EntryArrays& en, std::uint32_t begin, std::uint32_t
 #else
   for (std::uint32_t i = begin; i < end; ++i)
   {
-    if (sorted && en.Lo[0][i] > q.V[0])
+    if (sorted && en.Lo[0][i] > q[0])
     {
       return;
     }
-    const int in = static_cast<int>(q.V[0] >= en.Lo[0][i]) &
-      static_cast<int>(q.V[0] <= en.Hi[0][i]) & static_cast<int>(q.V[1] >= en.Lo[1][i]) &
-      static_cast<int>(q.V[1] <= en.Hi[1][i]) & static_cast<int>(q.V[2] >= en.Lo[2][i]) &
-      static_cast<int>(q.V[2] <= en.Hi[2][i]) & static_cast<int>(en.Level[i] == level);
+    const int in = static_cast<int>(q[0] >= en.Lo[0][i]) & static_cast<int>(q[0] <= en.Hi[0][i]) &
+      static_cast<int>(q[1] >= en.Lo[1][i]) & static_cast<int>(q[1] <= en.Hi[1][i]) &
+      static_cast<int>(q[2] >= en.Lo[2][i]) & static_cast<int>(q[2] <= en.Hi[2][i]) &
+      static_cast<int>(en.Level[i] == level);
     if (in && en.Tet[i] != prev)
     {
       prev = en.Tet[i];
@@ -668,7 +643,7 @@ struct ObjectTable
   std::vector<const double*> PartnerPoints; // scratch: partner vertices in VertexBounds
   std::vector<std::uint32_t> TetCells;      // per tet, its number of cells (0: not hashed)
   std::vector<std::uint32_t> EntryBucket;
-  std::vector<Entry> TetEntry; // per tet: what it puts into each of its cells
+  std::vector<Entry> EntryOf; // per entry, in Hashed order: what it puts into its cell
   std::vector<std::uint32_t> Touched;
   std::vector<Bucket> Buckets;
   EntryArrays Entries;
@@ -1320,7 +1295,6 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   tab.TetLevel.resize(nts);
   tab.TetDegenerate.resize(nts);
   tab.TetCells.resize(nts);
-  tab.TetEntry.resize(brute ? 0 : nts);
   tab.UniformSize = uniformSize;
   if (roi && roi->Lo[0] > roi->Hi[0])
   {
@@ -1508,14 +1482,6 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             {
             }
           }
-          Entry& te = tab.TetEntry[ts];
-          for (int k = 0; k < 3; ++k)
-          {
-            te.Lo[k] = Down(box.Lo[k]);
-            te.Hi[k] = Up(box.Hi[k]);
-          }
-          te.Tet = static_cast<std::uint32_t>(t);
-          te.Level = level;
         }
         tab.TetCells[ts] = cells;
       }
@@ -1643,8 +1609,10 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   }
   tab.BuiltTableSize = tableSize;
 
-  // Pass 2 (parallel): the bucket of every (tet, cell) entry.
+  // Pass 2 (parallel): the bucket and the quantised box of every (tet,
+  // cell) entry.
   tab.EntryBucket.resize(total);
+  tab.EntryOf.resize(total);
   const auto nh = static_cast<std::int64_t>(tab.Hashed.size());
   ForRange(this->Config.Threaded, nh, 512,
     [&](std::int64_t b, std::int64_t e)
@@ -1658,17 +1626,31 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         const Box& box = tab.TetBoxes[ts];
         std::int64_t lo[3];
         std::int64_t hi[3];
+        double slo[3];
+        double shi[3];
         for (int k = 0; k < 3; ++k)
         {
-          lo[k] = g.Cell(box.Lo[k]);
-          hi[k] = g.Cell(box.Hi[k]);
+          slo[k] = g.Scaled(box.Lo[k]);
+          shi[k] = g.Scaled(box.Hi[k]);
+          lo[k] = Grid::FloorToInt(slo[k]);
+          hi[k] = Grid::FloorToInt(shi[k]);
         }
+        Entry en;
+        en.Level = static_cast<std::int16_t>(level);
+        en.Tet = clustered ? tab.ClusterTet[ts] : ts;
         for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
         {
+          en.Lo[2] = Quant(slo[2], z);
+          en.Hi[2] = Quant(shi[2], z);
           for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
           {
+            en.Lo[1] = Quant(slo[1], y);
+            en.Hi[1] = Quant(shi[1], y);
             for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
             {
+              en.Lo[0] = Quant(slo[0], x);
+              en.Hi[0] = Quant(shi[0], x);
+              tab.EntryOf[out] = en;
               tab.EntryBucket[out++] =
                 static_cast<std::uint32_t>(tab.Mod(CellHash(x, y, z, level)));
             }
@@ -1707,42 +1689,61 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   tab.SortedBuckets = roi == nullptr;
   if (!tab.SortedBuckets)
   {
-    for (size_t h = 0; h < tab.Hashed.size(); ++h)
+    for (std::uint64_t i = 0; i < total; ++i)
     {
-      const Entry& te = tab.TetEntry[tab.Hashed[h]];
-      for (std::uint32_t i = tab.HashedStart[h]; i < tab.HashedStart[h + 1]; ++i)
-      {
-        Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
-        tab.Entries.Set(bk.Begin + bk.Count++, te);
-      }
+      Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
+      tab.Entries.Set(bk.Begin + bk.Count++, tab.EntryOf[i]);
     }
     return {};
   }
+  // A table hashed in full (its object did not change, so it is kept for
+  // many steps): in each bucket a tet's entries (from cells whose hashes
+  // collide) are merged into one with the union of their boxes (it holds
+  // whatever one of them holds), then the bucket is sorted by Lo.x.
   std::vector<Entry> ordered(total);
-  for (size_t h = 0; h < tab.Hashed.size(); ++h)
+  for (std::uint64_t i = 0; i < total; ++i)
   {
-    const Entry& te = tab.TetEntry[tab.Hashed[h]];
-    for (std::uint32_t i = tab.HashedStart[h]; i < tab.HashedStart[h + 1]; ++i)
-    {
-      Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
-      ordered[bk.Begin + bk.Count++] = te;
-    }
+    Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
+    ordered[bk.Begin + bk.Count++] = tab.EntryOf[i];
   }
+  std::uint32_t kept = 0;
   for (std::uint32_t b : tab.Touched)
   {
     Bucket& bk = tab.Buckets[b];
-    std::sort(ordered.begin() + bk.Begin, ordered.begin() + bk.Begin + bk.Count,
+    const auto first = ordered.begin() + bk.Begin;
+    const auto last = first + bk.Count;
+    std::sort(first, last, [](const Entry& x, const Entry& y) { return x.Tet < y.Tet; });
+    auto out = first;
+    for (auto it = first; it != last; ++it)
+    {
+      if (out != first && (out - 1)->Tet == it->Tet)
+      {
+        for (int k = 0; k < 3; ++k)
+        {
+          (out - 1)->Lo[k] = std::min((out - 1)->Lo[k], it->Lo[k]);
+          (out - 1)->Hi[k] = std::max((out - 1)->Hi[k], it->Hi[k]);
+        }
+        continue;
+      }
+      *out++ = *it;
+    }
+    std::sort(first, out,
       [](const Entry& x, const Entry& y)
       { return x.Lo[0] != y.Lo[0] ? x.Lo[0] < y.Lo[0] : x.Tet < y.Tet; });
-    double width = 0;
-    for (std::uint32_t i = bk.Begin; i < bk.Begin + bk.Count; ++i)
+    std::uint32_t width = 0;
+    for (auto it = first; it != out; ++it)
     {
-      width = std::max(
-        width, static_cast<double>(ordered[i].Hi[0]) - static_cast<double>(ordered[i].Lo[0]));
+      width = std::max<std::uint32_t>(width, it->Hi[0] - it->Lo[0]);
     }
-    bk.Width = Up(width);
+    // Compact: the buckets are visited in Begin order, so moving left is safe.
+    std::copy(first, out, ordered.begin() + kept);
+    bk.Begin = kept;
+    bk.Count = static_cast<std::uint32_t>(out - first);
+    bk.Width = width;
+    kept += bk.Count;
   }
-  for (std::uint64_t i = 0; i < total; ++i)
+  tab.Entries.Resize(kept);
+  for (std::uint32_t i = 0; i < kept; ++i)
   {
     tab.Entries.Set(i, ordered[i]);
   }
@@ -1859,7 +1860,6 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
         continue;
       }
       const double* p = oa.Points + 3 * v;
-      const FloatPoint fp(p);
       for (int b : partners[static_cast<size_t>(a)])
       {
         const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
@@ -1903,22 +1903,26 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
             continue;
           }
           const Grid grid = LevelGrid(li.Level, tb.UniformSize);
-          const std::int64_t cx = grid.Cell(p[0]);
-          const std::int64_t cy = grid.Cell(p[1]);
-          const std::int64_t cz = grid.Cell(p[2]);
+          const double sx = grid.Scaled(p[0]);
+          const double sy = grid.Scaled(p[1]);
+          const double sz = grid.Scaled(p[2]);
+          const std::int64_t cx = Grid::FloorToInt(sx);
+          const std::int64_t cy = Grid::FloorToInt(sy);
+          const std::int64_t cz = Grid::FloorToInt(sz);
           const Bucket& bk = tb.Buckets[tb.Mod(CellHash(cx, cy, cz, li.Level))];
           if (bk.Stamp != tb.Stamp)
           {
             continue;
           }
-          // A tet's entries in one bucket are adjacent (filled tet by tet), so
-          // skipping a repeat of the previous tet removes every duplicate that
-          // hash collisions between its own cells could cause. Entries of
-          // other levels or whose box misses the vertex are filtered out; the
-          // narrow phase is exact, so the float boxes (rounded outwards) only
-          // need to be conservative.
+          // A tet's entries in one bucket are adjacent (filled tet by tet) or
+          // merged (sorted buckets), so skipping a repeat of the previous tet
+          // removes every duplicate that hash collisions between its own
+          // cells could cause. Entries of other levels or whose quantised box
+          // misses the vertex are filtered out; the narrow phase is exact, so
+          // the boxes only need to be conservative.
+          const std::uint8_t q[3] = { Quant(sx, cx), Quant(sy, cy), Quant(sz, cz) };
           ScanBucket(
-            tb.Entries, bk.Begin, bk.Count, li.Level, fp, tb.SortedBuckets, bk.Width, accept);
+            tb.Entries, bk.Begin, bk.Count, li.Level, q, tb.SortedBuckets, bk.Width, accept);
         }
       }
     }

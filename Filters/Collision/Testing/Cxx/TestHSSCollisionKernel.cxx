@@ -315,16 +315,39 @@ void PairMaskAndRehash()
 }
 
 /// A static organ and a tool moving through it: the organ is hashed once
-/// (or once more in full when the tool leaves the first region), the tool
-/// every step, and every step equals brute force.
-void StaticOrganMovingTool()
+/// (or once more in full when the tool leaves the first region; that table
+/// is kept, with sorted buckets), the tool every step, and every step equals
+/// brute force. With a tiny table most cells share buckets, a tet's own
+/// cells among them; a cell size below the tets' makes those entries hold
+/// every vertex.
+void StaticOrganMovingTool(Method method, double cellSize, std::uint64_t tableSize)
 {
   Mesh organ = hss::test::CubeMesh(8, 1.0);
+  if (tableSize)
+  {
+    // Turned about its centre, so that tets are not aligned with the cells.
+    const double c = std::cos(0.3);
+    const double sn = std::sin(0.3);
+    for (size_t k = 0; k < organ.Points.size(); k += 3)
+    {
+      const double x = organ.Points[k] - 0.5;
+      const double y = organ.Points[k + 1] - 0.5;
+      organ.Points[k] = 0.5 + c * x - sn * y;
+      organ.Points[k + 1] = 0.5 + sn * x + c * y;
+    }
+  }
   Mesh tool0 = hss::test::CubeMesh(3, 0.2);
   Detector d;
+  Settings ds;
+  ds.Algorithm = method;
+  ds.CellSize = cellSize;
+  ds.TableSize = tableSize;
+  d.SetSettings(ds);
   Settings bs;
   bs.Algorithm = Method::BruteForce;
   std::int64_t organHashes = 0;
+  const std::string table = std::string(" (") + MethodName(method) + ", cell size " +
+    std::to_string(cellSize) + ", table size " + std::to_string(tableSize) + ")";
   for (int step = 0; step < 40; ++step)
   {
     Mesh tool = tool0;
@@ -345,9 +368,9 @@ void StaticOrganMovingTool()
     HSS_CHECK(d.Detect(objects, c).Ok, "detect");
     organHashes += d.GetStatistics().RehashedObjects - 1;
     const std::vector<Key> got = KeysOf(c);
-    Compare(Run(objects, bs), got, "moving tool, step " + std::to_string(step));
+    Compare(Run(objects, bs), got, "moving tool, step " + std::to_string(step) + table);
   }
-  HSS_CHECK(organHashes <= 2, "static organ re-hashed " << organHashes << " times");
+  HSS_CHECK(organHashes <= 2, "static organ re-hashed " << organHashes << " times" << table);
 }
 
 /// Objects whose topology stays while their points move far from where the
@@ -590,7 +613,11 @@ int TestHSSCollisionKernel(int, char*[])
   ManySmallAgainstOneBig();
   FaceTies();
   PairMaskAndRehash();
-  StaticOrganMovingTool();
+  StaticOrganMovingTool(Method::Hierarchical, 0, 0);
+  StaticOrganMovingTool(Method::Hierarchical, 0, 2);
+  // Cells smaller than the tets: a tet covers whole cells, whose entries
+  // pass for any vertex when their hashes collide with the vertex's cell.
+  StaticOrganMovingTool(Method::Uniform, 0.04, 2);
   DeformingKnownTopology();
   ChangingMaskOnUnchangedObjects();
   SurfaceOnlyMisses();
