@@ -51,13 +51,14 @@ add_test(NAME hss.app.no_device
           "$<TARGET_FILE:hss-app>" "${HSS_TEST_DATA_DIR}" "${hss_app_out}/no-device-force.csv")
 list(APPEND hss_app_tests hss.app.no_device)
 
-# Without DISPLAY the app runs itself again under xvfb-run.
+# Without DISPLAY the app runs itself again under xvfb-run (its own X server:
+# see hss_own_xserver in Testing/ParaView).
 add_test(NAME hss.app.no_display
   COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=HSS_APP_XVFB
           $<TARGET_FILE:hss-app> --headless --frames 3 --data "${HSS_TEST_DATA_DIR}"
           --screenshot "${hss_app_out}/no-display.png")
 set_tests_properties(hss.app.no_display PROPERTIES
-  PASS_REGULAR_EXPRESSION "screenshot .*no-display.png")
+  PASS_REGULAR_EXPRESSION "screenshot .*no-display.png" RESOURCE_LOCK hss_own_xserver)
 list(APPEND hss_app_tests hss.app.no_display)
 
 # The window itself: starts, loads the default scene, runs its timer with the
