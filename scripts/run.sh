@@ -12,7 +12,7 @@ if [ -x "$bin/hss-app" ]; then
   fi
   echo "run: no display; running the training scene headless"
   mkdir -p out
-  exec xvfb-run -a -s '-screen 0 1280x1024x24' "$bin/hss-app" --headless \
+  exec xvfb-run -a -s '-screen 0 1280x1024x24 -noreset' "$bin/hss-app" --headless \
     --screenshot out/training.png --force-log out/force.csv "$@"
 fi
 # Until the app exists: build the default scene's meshes and show what was made.

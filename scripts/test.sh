@@ -7,7 +7,7 @@ cd "$here"
 bash scripts/setup-deps.sh
 jobs="$(nproc)"
 bash scripts/build.sh build
-(cd build && xvfb-run -a -s '-screen 0 1280x1024x24' ctest --output-on-failure -j "$jobs" --timeout 600)
+(cd build && xvfb-run -a -s '-screen 0 1280x1024x24 -noreset' ctest --output-on-failure -j "$jobs" --timeout 600)
 # The sanitizer pass builds only what its tests use: no Python, no Qt app, no
 # rendering module.
 bash scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHSS_SANITIZE=ON \

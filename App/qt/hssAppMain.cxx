@@ -28,7 +28,7 @@ int ReexecUnderXvfb(int argc, char** argv)
   setenv("HSS_APP_XVFB", "1", 1);
   const std::string self = hss::app::ExecutableDir() + "/hss-app";
   std::vector<char*> args;
-  std::string xvfb = "xvfb-run", a = "-a", s = "-s", screen = "-screen 0 1280x1024x24";
+  std::string xvfb = "xvfb-run", a = "-a", s = "-s", screen = "-screen 0 1280x1024x24 -noreset";
   args.push_back(xvfb.data());
   args.push_back(a.data());
   args.push_back(s.data());

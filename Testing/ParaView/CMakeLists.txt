@@ -43,7 +43,7 @@ if(HSS_RENDERING_TESTS)
   # Tests that start their own X server hold hss_own_xserver: xvfb-run -a
   # picks the first free display, and two starting at once can pick the same.
   add_test(NAME hss.paraview.example.screenshot
-    COMMAND xvfb-run -a -s "-screen 0 1280x1024x24" ${hss_pv_driver} screenshot ${hss_pv_common}
+    COMMAND xvfb-run -a -s "-screen 0 1280x1024x24 -noreset" ${hss_pv_driver} screenshot ${hss_pv_common}
     --scene D --baseline "${CMAKE_CURRENT_SOURCE_DIR}/Baseline/hss_collide_D.png")
   set_tests_properties(hss.paraview.example.screenshot PROPERTIES
     FIXTURES_REQUIRED "HSSData;HSSParaView" RESOURCE_LOCK "hss_mpi;hss_own_xserver"
