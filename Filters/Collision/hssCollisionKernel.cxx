@@ -248,6 +248,24 @@ void Grow(Box& b, const Box& o)
   }
 }
 
+/// The AABB of points a, b, c, d.
+Box TetBox(const double* a, const double* b, const double* c, const double* d)
+{
+  Box box;
+  for (int k = 0; k < 3; ++k)
+  {
+    box.Lo[k] = std::min({ a[k], b[k], c[k], d[k] });
+    box.Hi[k] = std::max({ a[k], b[k], c[k], d[k] });
+  }
+  return box;
+}
+
+/// The longest side of a box.
+inline double LongestSide(const Box& b)
+{
+  return std::max({ b.Hi[0] - b.Lo[0], b.Hi[1] - b.Lo[1], b.Hi[2] - b.Lo[2] });
+}
+
 struct Bucket
 {
   std::uint32_t Stamp = 0;
@@ -443,6 +461,7 @@ struct LevelInfo
 {
   int Level;
   Box Bounds; // union of the AABBs of the tets at this level
+  Grid Cells; // the level's grid (LevelGrid), made once per build
 };
 
 /// Which cells of a grid (at most 32^3) over a region hold queried
@@ -498,12 +517,15 @@ struct Occupancy
     return (this->Rows[this->Row(p)] >> this->Cell(0, p[0])) & 1U;
   }
   void Mark(const double* p) { this->Rows[this->Row(p)] |= 1U << this->Cell(0, p[0]); }
+  /// The bits of cells x0..x1 of a row.
+  static std::uint32_t RowMask(int x0, int x1)
+  {
+    return (x1 == Max - 1 ? ~0U : (1U << (x1 + 1)) - 1U) & ~((1U << x0) - 1U);
+  }
   /// Marks the cells a box covers.
   void MarkBox(const Box& b)
   {
-    const int x0 = this->Cell(0, b.Lo[0]);
-    const int x1 = this->Cell(0, b.Hi[0]);
-    const std::uint32_t mask = (x1 == Max - 1 ? ~0U : (1U << (x1 + 1)) - 1U) & ~((1U << x0) - 1U);
+    const std::uint32_t mask = RowMask(this->Cell(0, b.Lo[0]), this->Cell(0, b.Hi[0]));
     const int y0 = this->Cell(1, b.Lo[1]);
     const int y1 = this->Cell(1, b.Hi[1]);
     const int z1 = this->Cell(2, b.Hi[2]);
@@ -548,9 +570,7 @@ struct Occupancy
   }
   bool AnyIn(const int lo[3], const int hi[3]) const
   {
-    const int x0 = lo[0];
-    const int x1 = hi[0];
-    const std::uint32_t mask = (x1 == Max - 1 ? ~0U : (1U << (x1 + 1)) - 1U) & ~((1U << x0) - 1U);
+    const std::uint32_t mask = RowMask(lo[0], hi[0]);
     const int y0 = lo[1];
     const int y1 = hi[1];
     const int z1 = hi[2];
@@ -593,8 +613,11 @@ struct ObjectTable
   std::int64_t SortedBegin = 0;
   std::int64_t SortedEnd = 0;
 
-  // The topology whose point ids were last checked.
+  // The topology whose point ids were last checked (0: not known to stay),
+  // and a count of the checks: what is derived from the topology (clusters,
+  // point order) is kept while the count is the one it was made for.
   std::uint64_t CheckedTopology = 0;
+  std::uint64_t TopologyChecks = 0;
   const std::int64_t* CheckedTets = nullptr;
   std::int64_t CheckedNumberOfTets = -1;
   std::int64_t CheckedNumberOfPoints = -1;
@@ -612,10 +635,7 @@ struct ObjectTable
   // the topology was first seen), with the points each cluster uses: a
   // cluster whose points' box misses the region of interest is skipped
   // without looking at its tets. Kept while the topology is.
-  std::uint64_t ClusterTopology = 0;
-  const std::int64_t* ClusterTets = nullptr;
-  std::int64_t ClusterNumberOfTets = -1;
-  std::int64_t ClusterNumberOfPoints = -1;
+  std::uint64_t ClusterCheck = 0;             // TopologyChecks when made
   std::vector<std::uint32_t> ClusterTet;      // tet ids, cluster by cluster
   std::vector<std::uint32_t> ClusterConn;     // their 4 point ids each, in that order
   std::vector<std::uint32_t> ClusterTetStart; // offsets into ClusterTet
@@ -627,9 +647,7 @@ struct ObjectTable
   std::vector<std::uint32_t> PointOrder;
   std::int64_t PointOrderBegin = 0;
   std::int64_t PointOrderEnd = -1;
-  std::uint64_t PointOrderTopology = 0;
-  const std::int64_t* PointOrderTets = nullptr;
-  std::int64_t PointOrderNumberOfPoints = -1;
+  std::uint64_t PointOrderCheck = 0;     // TopologyChecks when made
   std::vector<std::uint8_t> ClusterLive; // scratch: the cluster reaches the region
   std::vector<std::uint32_t> Considered; // scratch: the slots of live clusters
 
@@ -656,7 +674,6 @@ struct ObjectTable
   Occupancy Reached; // the cells the table was restricted to, when RoiUsed
   Box VertexBounds;  // bounds of all points
   std::int64_t Degenerate = 0;
-  double UniformSize = 0;
 
   // The small fields together (no padding between the large ones).
   std::uint32_t Stamp = 0; // of this table's current build
@@ -841,14 +858,7 @@ inline bool Degenerate(double vol6, double s)
 
 bool IsDegenerateTet(const double* a, const double* b, const double* c, const double* d)
 {
-  double s = 0;
-  for (int k = 0; k < 3; ++k)
-  {
-    const double lo = std::min({ a[k], b[k], c[k], d[k] });
-    const double hi = std::max({ a[k], b[k], c[k], d[k] });
-    s = std::max(s, hi - lo);
-  }
-  return Degenerate(TetVolume6(a, b, c, d), s);
+  return Degenerate(TetVolume6(a, b, c, d), LongestSide(TetBox(a, b, c, d)));
 }
 
 std::vector<std::uint8_t> SurfaceVertexMask(
@@ -894,6 +904,7 @@ class DetectorImpl
 {
 public:
   Settings Config;
+  std::uint64_t FixedTableSize = 0; // Config.TableSize as a prime (0: chosen per table)
   std::unordered_map<std::uint64_t, bool> PairMask; // key a * 2^32 + b
   std::vector<ObjectTable> Tables;
   Statistics Stats;
@@ -1112,6 +1123,7 @@ Status DetectorImpl::Validate(const Object& obj, size_t o, ObjectTable& table)
         }
       }
       table.CheckedTopology = obj.TopologyVersion;
+      ++table.TopologyChecks;
       table.CheckedTets = obj.Tets;
       table.CheckedNumberOfTets = obj.NumberOfTets;
       table.CheckedNumberOfPoints = obj.NumberOfPoints;
@@ -1162,12 +1174,11 @@ struct MortonGrid
 /// when the topology is unknown, so that none can be kept.
 bool DetectorImpl::EnsureClusters(const Object& obj, ObjectTable& tab)
 {
-  if (tab.CheckedTopology == 0 || tab.CheckedTets != obj.Tets)
+  if (tab.CheckedTopology == 0)
   {
     return false;
   }
-  if (tab.ClusterTopology == tab.CheckedTopology && tab.ClusterTets == obj.Tets &&
-    tab.ClusterNumberOfTets == obj.NumberOfTets && tab.ClusterNumberOfPoints == obj.NumberOfPoints)
+  if (tab.ClusterCheck == tab.TopologyChecks)
   {
     return true;
   }
@@ -1217,10 +1228,7 @@ bool DetectorImpl::EnsureClusters(const Object& obj, ObjectTable& tab)
     }
   }
   tab.ClusterTetStart.push_back(static_cast<std::uint32_t>(keys.size()));
-  tab.ClusterTopology = tab.CheckedTopology;
-  tab.ClusterTets = obj.Tets;
-  tab.ClusterNumberOfTets = obj.NumberOfTets;
-  tab.ClusterNumberOfPoints = obj.NumberOfPoints;
+  tab.ClusterCheck = tab.TopologyChecks;
   return true;
 }
 
@@ -1230,13 +1238,12 @@ bool DetectorImpl::EnsureClusters(const Object& obj, ObjectTable& tab)
 bool DetectorImpl::EnsurePointOrder(
   const Object& obj, ObjectTable& tab, std::int64_t begin, std::int64_t end)
 {
-  if (tab.CheckedTopology == 0 || tab.CheckedTets != obj.Tets)
+  if (tab.CheckedTopology == 0)
   {
     return false;
   }
-  if (tab.PointOrderTopology == tab.CheckedTopology && tab.PointOrderBegin == begin &&
-    tab.PointOrderEnd == end && tab.PointOrderTets == obj.Tets &&
-    tab.PointOrderNumberOfPoints == obj.NumberOfPoints)
+  if (tab.PointOrderCheck == tab.TopologyChecks && tab.PointOrderBegin == begin &&
+    tab.PointOrderEnd == end)
   {
     return true;
   }
@@ -1254,11 +1261,9 @@ bool DetectorImpl::EnsurePointOrder(
   {
     tab.PointOrder[i] = static_cast<std::uint32_t>(keys[i]);
   }
-  tab.PointOrderTopology = tab.CheckedTopology;
   tab.PointOrderBegin = begin;
   tab.PointOrderEnd = end;
-  tab.PointOrderTets = obj.Tets;
-  tab.PointOrderNumberOfPoints = obj.NumberOfPoints;
+  tab.PointOrderCheck = tab.TopologyChecks;
   return true;
 }
 
@@ -1295,7 +1300,6 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   tab.TetLevel.resize(nts);
   tab.TetDegenerate.resize(nts);
   tab.TetCells.resize(nts);
-  tab.UniformSize = uniformSize;
   if (roi && roi->Lo[0] > roi->Hi[0])
   {
     // No vertex can reach this object: nothing to hash.
@@ -1435,38 +1439,25 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         if (outside)
         {
           // Outside the region other objects' vertices can reach: neither
-          // hashed nor checked, it cannot contain any queried vertex.
-          tab.TetLevel[ts] = 0;
+          // hashed nor checked, it cannot contain any queried vertex. (Of a
+          // tet that is not hashed, only these two flags are read.)
           tab.TetDegenerate[ts] = 0;
           tab.TetCells[ts] = 0;
           continue;
         }
-        Box& box = tab.TetBoxes[ts];
-        for (int k = 0; k < 3; ++k)
-        {
-          box.Lo[k] = box.Hi[k] = obj.Points[3 * tet[0] + k];
-        }
-        for (int i = 1; i < 4; ++i)
-        {
-          for (int k = 0; k < 3; ++k)
-          {
-            const double x = obj.Points[3 * tet[i] + k];
-            box.Lo[k] = std::min(box.Lo[k], x);
-            box.Hi[k] = std::max(box.Hi[k], x);
-          }
-        }
-        tab.TetLevel[ts] = 0;
+        const double* pa = obj.Points + 3 * tet[0];
+        const double* pb = obj.Points + 3 * tet[1];
+        const double* pc = obj.Points + 3 * tet[2];
+        const double* pd = obj.Points + 3 * tet[3];
+        const Box& box = tab.TetBoxes[ts] = TetBox(pa, pb, pc, pd);
         tab.TetCells[ts] = 0;
         if (clustered && !(Overlap(box, *roi) && (!occupied || occupied->AnyBox(box))))
         {
           tab.TetDegenerate[ts] = 0; // as above, tested by its AABB
           continue;
         }
-        const double side =
-          std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
-        const bool degenerate = Degenerate(Volume6(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
-                                             obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]),
-          side);
+        const double side = LongestSide(box);
+        const bool degenerate = Degenerate(Volume6(pa, pb, pc, pd), side);
         tab.TetDegenerate[ts] = degenerate ? 1 : 0;
         std::uint32_t cells = 0;
         if (!degenerate && !brute)
@@ -1489,20 +1480,10 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   if (const std::int64_t t = firstBad.load(); t < nt)
   {
     // The smallest failing tet id, whatever the thread count: its message.
-    Box box;
-    EmptyBox(box);
-    for (int i = 0; i < 4; ++i)
-    {
-      const double* p = obj.Points + 3 * obj.Tets[4 * t + i];
-      for (int k = 0; k < 3; ++k)
-      {
-        box.Lo[k] = std::min(box.Lo[k], p[k]);
-        box.Hi[k] = std::max(box.Hi[k], p[k]);
-      }
-    }
-    const double side =
-      std::max({ box.Hi[0] - box.Lo[0], box.Hi[1] - box.Lo[1], box.Hi[2] - box.Lo[2] });
-    const Grid g = uniform ? ugrid : LevelGrid(LevelOf(side), 0);
+    const std::int64_t* tet = obj.Tets + 4 * t;
+    const Box box = TetBox(obj.Points + 3 * tet[0], obj.Points + 3 * tet[1],
+      obj.Points + 3 * tet[2], obj.Points + 3 * tet[3]);
+    const Grid g = uniform ? ugrid : LevelGrid(LevelOf(LongestSide(box)), 0);
     std::string why;
     CellCount(box, g, &why);
     return { false, "tet " + std::to_string(t) + why };
@@ -1553,7 +1534,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         [level](const LevelInfo& li) { return li.Level == level; });
       if (it == tab.Levels.end())
       {
-        tab.Levels.push_back(LevelInfo{ level, box });
+        tab.Levels.push_back(LevelInfo{ level, box, LevelGrid(level, uniformSize) });
         continue;
       }
       // Keep the level just used at the back: meshes come in runs of a level.
@@ -1583,9 +1564,9 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // whose size is within a factor of two of that is kept, so that a
   // deforming object's table is not reallocated every step.
   std::uint64_t tableSize = tab.Buckets.size();
-  if (this->Config.TableSize)
+  if (this->FixedTableSize)
   {
-    tableSize = NextPrime(std::min<std::uint64_t>(this->Config.TableSize, 1ULL << 31));
+    tableSize = this->FixedTableSize;
   }
   else
   {
@@ -1902,10 +1883,9 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
           {
             continue;
           }
-          const Grid grid = LevelGrid(li.Level, tb.UniformSize);
-          const double sx = grid.Scaled(p[0]);
-          const double sy = grid.Scaled(p[1]);
-          const double sz = grid.Scaled(p[2]);
+          const double sx = li.Cells.Scaled(p[0]);
+          const double sy = li.Cells.Scaled(p[1]);
+          const double sz = li.Cells.Scaled(p[2]);
           const std::int64_t cx = Grid::FloorToInt(sx);
           const std::int64_t cy = Grid::FloorToInt(sy);
           const std::int64_t cz = Grid::FloorToInt(sz);
@@ -1957,6 +1937,8 @@ Detector::~Detector() = default;
 void Detector::SetSettings(const Settings& s)
 {
   this->Impl->Config = s;
+  this->Impl->FixedTableSize =
+    s.TableSize ? NextPrime(std::min<std::uint64_t>(s.TableSize, 1ULL << 31)) : 0;
 }
 
 const Settings& Detector::GetSettings() const
@@ -2042,22 +2024,27 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
   double uniformSize = 0;
   if (cfg.Algorithm == Method::Uniform)
   {
-    std::vector<std::int64_t> sizes;
-    for (const auto& o : objects)
-    {
-      sizes.push_back(o.NumberOfPoints);
-      sizes.push_back(o.NumberOfTets);
-    }
     if (cfg.CellSize > 0)
     {
       uniformSize = cfg.CellSize;
     }
     else
     {
-      if (sizes != d.FrozenSizes || d.FrozenUniformSize <= 0)
+      bool sameSizes = d.FrozenSizes.size() == 2 * objects.size();
+      for (size_t i = 0; sameSizes && i < objects.size(); ++i)
+      {
+        sameSizes = d.FrozenSizes[2 * i] == objects[i].NumberOfPoints &&
+          d.FrozenSizes[2 * i + 1] == objects[i].NumberOfTets;
+      }
+      if (!sameSizes || d.FrozenUniformSize <= 0)
       {
         d.FrozenUniformSize = d.AverageEdge(objects);
-        d.FrozenSizes = sizes;
+        d.FrozenSizes.clear();
+        for (const auto& o : objects)
+        {
+          d.FrozenSizes.push_back(o.NumberOfPoints);
+          d.FrozenSizes.push_back(o.NumberOfTets);
+        }
       }
       uniformSize = d.FrozenUniformSize;
     }
@@ -2127,7 +2114,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     }
     const bool sameSettings = tab.BuiltMethod == static_cast<int>(cfg.Algorithm) &&
       tab.BuiltCellSize == uniformSize &&
-      (cfg.TableSize == 0 || NextPrime(cfg.TableSize) == tab.BuiltTableSize);
+      (d.FixedTableSize == 0 || d.FixedTableSize == tab.BuiltTableSize);
     const bool nothingToQuery = roi.Lo[0] > roi.Hi[0];
     // A table restricted to where the partners' vertices were still serves
     // an unchanged object when every vertex now queried lies in a cell it
