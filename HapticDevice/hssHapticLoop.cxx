@@ -197,6 +197,38 @@ void HapticLoop::ComputeModelForce(
   }
 }
 
+void HapticLoop::PullSimulationState(double t)
+{
+  // A write that stays in flight (its writer was preempted, or died in shared
+  // memory) never blocks the tick: the loop keeps the state it has, and the
+  // watchdog takes over if that goes on. Most ticks see no new state (the
+  // simulation runs far slower) and copy nothing.
+  if (this->SimInPtr->Unchanged(this->SimVersion))
+  {
+    return;
+  }
+  uint64_t version = this->SimVersion;
+  SimulationState s;
+  if (!this->SimInPtr->TryReadFor(s, &version, 256))
+  {
+    this->StatStalledReads.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  if (version == this->SimVersion)
+  {
+    return;
+  }
+  this->SimVersion = version;
+  if (this->HaveSim)
+  {
+    std::memcpy(this->PrevSimForce, this->Sim.Force, sizeof(this->PrevSimForce));
+    this->PrevSimArrival = this->SimArrival;
+  }
+  this->Sim = s;
+  this->SimArrival = t;
+  this->HaveSim = true;
+}
+
 void HapticLoop::Tick(double t)
 {
   if (this->TickCount == 0)
@@ -207,32 +239,7 @@ void HapticLoop::Tick(double t)
   this->LastT = t;
   ++this->TickCount;
 
-  // Newest simulation state. A write that stays in flight (its writer was
-  // preempted, or died in shared memory) never blocks the tick: the loop keeps
-  // the state it has, and the watchdog takes over if that goes on. Most ticks
-  // see no new state (the simulation runs far slower) and copy nothing.
-  if (!this->SimInPtr->Unchanged(this->SimVersion))
-  {
-    uint64_t version = this->SimVersion;
-    SimulationState s;
-    if (!this->SimInPtr->TryReadFor(s, &version, 256))
-    {
-      this->StatStalledReads.fetch_add(1, std::memory_order_relaxed);
-      version = this->SimVersion;
-    }
-    if (version != this->SimVersion)
-    {
-      this->SimVersion = version;
-      if (this->HaveSim)
-      {
-        std::memcpy(this->PrevSimForce, this->Sim.Force, sizeof(this->PrevSimForce));
-        this->PrevSimArrival = this->SimArrival;
-      }
-      this->Sim = s;
-      this->SimArrival = t;
-      this->HaveSim = true;
-    }
-  }
+  this->PullSimulationState(t);
 
   LoopState out;
   out.Time = t;

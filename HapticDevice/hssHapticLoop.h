@@ -203,6 +203,8 @@ public:
 private:
   void Run();
   void ComputeModelForce(double t, const DevicePose& pose, const SimulationState& s, double f[3]);
+  /// Takes the newest simulation state, if a new one was published.
+  void PullSimulationState(double t);
   void RecordPeriod(double seconds);
 
   Device* Device_;
