@@ -48,7 +48,10 @@ const Command Commands[] = {
 };
 
 const Command Benches[] = {
-  { "collision", "bench collision [--data DIR] [--json OUT] [--quick] [--scenes A,B,C,D]",
+  { "collision",
+    "bench collision [--data DIR] [--json OUT] [--quick] [--scenes A,B,C,D,mixed]\n"
+    "      the paper's scenes A-D and 'mixed' (very different tet sizes), every method,\n"
+    "      error against time, and the speed targets met or missed",
     hssCmdBenchCollision },
   { "response", "bench response [--data DIR] [--json OUT] [--png DIR] [--quick]",
     hssCmdBenchResponse },

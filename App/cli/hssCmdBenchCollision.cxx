@@ -1,6 +1,7 @@
-// hss bench collision: the paper's Table 1 scenes with every method, error
-// against run time, single- and all-thread, the VTK-native locator way, and
-// the tool-against-kidney step of the haptic loop.
+// hss bench collision: the paper's Table 1 scenes (and "mixed", a scene of
+// very different tet sizes) with every method, error against run time,
+// single- and all-thread, the VTK-native locator way, the tool-against-kidney
+// step of the haptic loop, and the speed targets met or missed.
 #include "hssCliUtil.h"
 #include "hssCollisionKernel.h"
 #include "hssCollisionVTK.h"
@@ -39,6 +40,7 @@ struct Scene
   std::vector<Object> Objects;
   std::int64_t Points = 0;
   std::int64_t Tets = 0;
+  double Side[3] = { 0, 0, 0 }; // 5th, 50th, 95th percentile of the tets' longest AABB side
 };
 
 std::string DefaultDataDir()
@@ -91,7 +93,53 @@ bool LoadScene(const std::string& dir, const Json::Value& manifest, const std::s
     scene.Points += scene.Data[i].View.NumberOfPoints;
     scene.Tets += scene.Data[i].View.NumberOfTets;
   }
+  // How different the tet sizes are: percentiles of the longest AABB side.
+  std::vector<double> sides;
+  for (const auto& o : scene.Objects)
+  {
+    for (std::int64_t t = 0; t < o.NumberOfTets; ++t)
+    {
+      double lo[3] = { 1e300, 1e300, 1e300 };
+      double hi[3] = { -1e300, -1e300, -1e300 };
+      for (int v = 0; v < 4; ++v)
+      {
+        const double* p = o.Points + 3 * o.Tets[4 * t + v];
+        for (int k = 0; k < 3; ++k)
+        {
+          lo[k] = std::min(lo[k], p[k]);
+          hi[k] = std::max(hi[k], p[k]);
+        }
+      }
+      sides.push_back(std::max({ hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] }));
+    }
+  }
+  std::sort(sides.begin(), sides.end());
+  const double q[3] = { 0.05, 0.5, 0.95 };
+  for (int i = 0; i < 3; ++i)
+  {
+    scene.Side[i] = sides.empty() ? 0 : sides[static_cast<size_t>(q[i] * double(sides.size() - 1))];
+  }
   return true;
+}
+
+/// One speed target of the issue, met or missed, in the JSON and on the terminal.
+struct Target
+{
+  std::string What;
+  double Value;
+  double Limit;
+  bool AtMost; // met when Value <= Limit (else when Value >= Limit)
+};
+
+Json::Value TargetJson(const Target& t)
+{
+  Json::Value j;
+  j["target"] = t.What;
+  j["value"] = t.Value;
+  j["limit"] = t.Limit;
+  j["relation"] = t.AtMost ? "<=" : ">=";
+  j["met"] = t.AtMost ? t.Value <= t.Limit : t.Value >= t.Limit;
+  return j;
 }
 
 std::vector<Key> Keys(const std::vector<Contact>& c)
@@ -242,7 +290,7 @@ int hssCmdBenchCollision(int argc, char** argv)
   const std::string dir = args.Value("data", DefaultDataDir());
   const std::string jsonOut = args.Value("json");
   const bool quick = args.Flag("quick");
-  const std::string only = args.Value("scenes", "A,B,C,D");
+  const std::string only = args.Value("scenes", "A,B,C,D,mixed");
   if (!args.UnknownOption().empty())
   {
     std::cerr << "hss bench collision: " << args.UnknownOption() << "\n";
@@ -384,6 +432,20 @@ int hssCmdBenchCollision(int argc, char** argv)
     t["vertices"] = static_cast<Json::Int64>(scene.Points);
     t["contacts"] = static_cast<Json::UInt64>(ref.size());
     t["average_edge_m"] = avgEdge;
+    Json::Value side(Json::arrayValue);
+    for (double x : scene.Side)
+    {
+      side.append(x);
+    }
+    t["tet_side_p5_p50_p95_m"] = side;
+    {
+      Detector d;
+      Settings h;
+      d.SetSettings(h);
+      std::vector<Contact> c;
+      d.Detect(scene.Objects, c);
+      t["hierarchy_levels"] = d.GetStatistics().Levels;
+    }
     for (int th = 0; th < 2; ++th)
     {
       Json::Value x;
@@ -485,6 +547,53 @@ int hssCmdBenchCollision(int argc, char** argv)
   }
   result["runs"] = jr;
 
+  // The issue's speed targets, from this run's medians (a shared machine:
+  // read a miss by a few per cent as noise, a ratio as within one run).
+  std::vector<Target> targets;
+  for (const auto& t : table1)
+  {
+    const std::string sc = t["scene"].asString();
+    for (const char* th : { "single_thread", "all_threads" })
+    {
+      const Json::Value& x = t[th];
+      const std::string thr = th[0] == 's' ? " (1 thread)" : " (all threads)";
+      if (sc == "A")
+      {
+        targets.push_back({ "scene A hierarchical ms" + thr, x["hierarchical_ms"].asDouble(),
+          th[0] == 's' ? 3.0 : 1.5, true });
+      }
+      targets.push_back({ "scene " + sc + " vtkStaticCellLocator / hierarchical" + thr,
+        x["locator_over_hierarchical"].asDouble(), 4.0, false });
+      targets.push_back({ "scene " + sc + " hierarchical / best uniform" + thr,
+        x["hierarchical_over_best_uniform"].asDouble(), 1.10, true });
+      if (sc == "mixed")
+      {
+        // The scene of very different tet sizes: faster than the default grid.
+        targets.push_back({ "scene mixed hierarchical / uniform at its default size" + thr,
+          x["hierarchical_ms"].asDouble() / x["uniform_ms"].asDouble(), 1.0, true });
+      }
+    }
+  }
+  if (result.isMember("tool_vs_kidney"))
+  {
+    targets.push_back({ "tool vs unchanged kidney us (1 thread)",
+      result["tool_vs_kidney"]["median_us"].asDouble(), 20.0, true });
+  }
+  std::int64_t inexact = 0;
+  for (const auto& r : rows)
+  {
+    const bool exact =
+      r.Method == "hierarchical" ? r.Setting.empty() : r.Method != "vtkStaticCellLocator";
+    inexact += exact ? r.Missed + r.Extra : 0;
+  }
+  targets.push_back({ "exact methods: contacts missed + extra", double(inexact), 0.0, true });
+  Json::Value jt(Json::arrayValue);
+  for (const auto& t : targets)
+  {
+    jt.append(TargetJson(t));
+  }
+  result["targets"] = jt;
+
   // The terminal table, like the paper's Table 1, then error against time.
   std::printf("\nscene objects   tets  verts contacts | threads  hier ms  unif ms  best-unif  "
               "locator   gain P\n");
@@ -518,6 +627,13 @@ int hssCmdBenchCollision(int argc, char** argv)
                 "%lld contacts\n",
       result["tool_vs_kidney"]["median_us"].asDouble(),
       static_cast<long long>(result["tool_vs_kidney"]["max_contacts"].asInt64()));
+  }
+  std::printf("\ntargets\n");
+  for (const auto& t : jt)
+  {
+    std::printf("  %-6s %-62s %9.3f  (target %s %g)\n", t["met"].asBool() ? "met" : "MISSED",
+      t["target"].asCString(), t["value"].asDouble(), t["relation"].asCString(),
+      t["limit"].asDouble());
   }
   Json::StreamWriterBuilder w;
   w["indentation"] = "  ";

@@ -164,7 +164,14 @@ Catalog DefaultCatalog(bool clinical)
   tool["gap_m"] = 0.005;
   c.Meshes.push_back(Recipe("tool", kind::Ellipsoid, tool, { "kidney", "tumour" }, 54, 164, 0.10));
 
+  // Scene "mixed": very different tet sizes in one scene. The liver meshed
+  // from a coarse surface (1200 points: its inner tets reach several cm)
+  // against kidney_fine (tets of 0.3 to 14 mm): a uniform cell that suits
+  // the many small tets makes each large one cover hundreds of cells.
+  c.Meshes.push_back(
+    Recipe("liver_coarse", kind::Organ, OrganSettings(255, 1200, 2, 30, 100, 0.2), {}, 0, 0, 0.0));
   c.Scenes["A"] = { "liver", "kidney_fine" };
+  c.Scenes["mixed"] = { "liver_coarse", "kidney_fine" };
   c.Scenes["training"] = { "kidney", "tumour", "tool" };
   return c;
 }

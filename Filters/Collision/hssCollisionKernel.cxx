@@ -128,13 +128,11 @@ struct FastMod
     {
       return 0;
     }
+    // x M / 2^64 > x / N - 1, so q >= floor(x / N) - 1 and r < 2 N: one
+    // correction, without a branch (bucket ids are unpredictable).
     const auto q = static_cast<std::uint64_t>((static_cast<unsigned __int128>(x) * this->M) >> 64);
-    std::uint64_t r = x - q * this->N;
-    while (r >= this->N)
-    {
-      r -= this->N;
-    }
-    return r;
+    const std::uint64_t r = x - q * this->N;
+    return r - (this->N & (std::uint64_t{ 0 } - static_cast<std::uint64_t>(r >= this->N)));
   }
 };
 
@@ -280,12 +278,11 @@ struct Bucket
 /// build and the query compute it alike, so x <= y implies Quant(x) <= Quant(y).
 inline std::uint8_t Quant(double scaled, std::int64_t cell)
 {
+  // Clamped without branches (min/max; a NaN becomes 0): where a box edge
+  // falls in its cell is unpredictable.
   const double f = (scaled - static_cast<double>(cell)) * 256.0;
-  if (!(f > 0))
-  {
-    return 0;
-  }
-  return f >= 255 ? 255 : static_cast<std::uint8_t>(f);
+  const double c = std::min(std::max(0.0, f), 255.0);
+  return static_cast<std::uint8_t>(c);
 }
 
 /// One (tet, cell) entry: the tet's AABB clipped to the cell, quantised to
@@ -1619,6 +1616,47 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         Entry en;
         en.Level = static_cast<std::int16_t>(level);
         en.Tet = clustered ? tab.ClusterTet[ts] : ts;
+        if (hi[0] - lo[0] <= 1 && hi[1] - lo[1] <= 1 && hi[2] - lo[2] <= 1)
+        {
+          // At most two cells per axis (every tet of the hierarchy, s <= k):
+          // one loop over the cells, the axis indices decoded from its
+          // counter by shifts, so a tet costs one loop exit to predict
+          // instead of three nested ones of one or two turns.
+          std::uint8_t qlo[3][2];
+          std::uint8_t qhi[3][2];
+          std::uint64_t part[3][2];
+          unsigned shift[3];
+          const std::uint64_t prime[3] = { P1, P2, P3 };
+          for (int k = 0; k < 3; ++k)
+          {
+            shift[k] = static_cast<unsigned>(hi[k] - lo[k]);
+            for (int i = 0; i < 2; ++i)
+            {
+              const std::int64_t c = lo[k] + i;
+              qlo[k][i] = Quant(slo[k], c);
+              qhi[k][i] = Quant(shi[k], c);
+              part[k][i] = static_cast<std::uint64_t>(c) * prime[k];
+            }
+          }
+          const std::uint64_t lpart = static_cast<std::uint64_t>(level) * P4;
+          const unsigned cells = 1U << (shift[0] + shift[1] + shift[2]);
+          for (unsigned c = 0; c < cells; ++c)
+          {
+            const unsigned ix = c & shift[0];
+            const unsigned iy = (c >> shift[0]) & shift[1];
+            const unsigned iz = c >> (shift[0] + shift[1]);
+            en.Lo[0] = qlo[0][ix];
+            en.Hi[0] = qhi[0][ix];
+            en.Lo[1] = qlo[1][iy];
+            en.Hi[1] = qhi[1][iy];
+            en.Lo[2] = qlo[2][iz];
+            en.Hi[2] = qhi[2][iz];
+            tab.EntryOf[out] = en;
+            tab.EntryBucket[out++] =
+              static_cast<std::uint32_t>(tab.Mod(part[0][ix] ^ part[1][iy] ^ part[2][iz] ^ lpart));
+          }
+          continue;
+        }
         for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
         {
           en.Lo[2] = Quant(slo[2], z);

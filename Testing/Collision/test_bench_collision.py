@@ -24,7 +24,7 @@ def main():
     r = json.load(open(a.out))
     failures = 0
     scenes = {t["scene"] for t in r["table1"]}
-    if scenes != {"A", "B", "C", "D"}:
+    if scenes != {"A", "B", "C", "D", "mixed"}:
         print("FAILED: scenes", scenes)
         failures += 1
     for run in r["runs"]:
@@ -41,6 +41,28 @@ def main():
             if (m, t) not in methods:
                 print("FAILED: missing", m, t)
                 failures += 1
+    # The scene built for very different tet sizes has them, and every
+    # target is reported with a verdict that agrees with its numbers.
+    mixed = [t for t in r["table1"] if t["scene"] == "mixed"]
+    if mixed:
+        p5, p50, p95 = mixed[0]["tet_side_p5_p50_p95_m"]
+        if not (p95 > 5 * p5 and mixed[0]["hierarchy_levels"] >= 4):
+            print("FAILED: scene mixed has no very different tet sizes:", p5, p95, mixed[0]["hierarchy_levels"])
+            failures += 1
+    names = [t["target"] for t in r.get("targets", [])]
+    for want in ("scene A hierarchical ms (1 thread)", "scene mixed hierarchical / uniform at its default size (1 thread)",
+                 "tool vs unchanged kidney us (1 thread)", "exact methods: contacts missed + extra"):
+        if want not in names:
+            print("FAILED: no target", want)
+            failures += 1
+    for t in r.get("targets", []):
+        met = t["value"] <= t["limit"] if t["relation"] == "<=" else t["value"] >= t["limit"]
+        if met != t["met"]:
+            print("FAILED: verdict disagrees with its numbers:", t)
+            failures += 1
+        if t["target"].startswith("exact") and not t["met"]:
+            print("FAILED: an exact method missed or added contacts")
+            failures += 1
     if "tool_vs_kidney" not in r or r["tool_vs_kidney"]["median_us"] <= 0:
         print("FAILED: no tool-vs-kidney figure")
         failures += 1

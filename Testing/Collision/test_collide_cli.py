@@ -22,7 +22,7 @@ def main():
     os.makedirs(a.work, exist_ok=True)
     manifest = json.load(open(os.path.join(a.data, "manifest.json")))
     failures = 0
-    for scene in ("D", "C", "B", "A", "training"):
+    for scene in ("D", "C", "B", "A", "mixed", "training"):
         names = manifest["scenes"].get(scene)
         if not names:
             print(f"FAILED: manifest has no scene {scene}")
@@ -32,7 +32,7 @@ def main():
         results = {}
         for method in ("brute", "hierarchical", "uniform"):
             for threads in ("1", "all"):
-                if method == "brute" and threads == "1" and scene == "A":
+                if method == "brute" and threads == "1" and scene in ("A", "mixed"):
                     continue  # the reference once is enough on the big scene
                 csv = os.path.join(a.work, f"{scene}-{method}-{threads}.csv")
                 rc, out, err = run([a.hss, "collide", "--method", method, "--threads", threads,
@@ -55,7 +55,7 @@ def main():
         ref = results.get(("brute", "all"))
         if ref is None:
             continue
-        if scene in ("A", "B", "C", "D") and not ref:
+        if scene in ("A", "B", "C", "D", "mixed") and not ref:
             print(f"FAILED: scene {scene} has no contacts: its objects must overlap")
             failures += 1
         for k, keys in results.items():

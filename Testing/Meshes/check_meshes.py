@@ -106,6 +106,16 @@ def points_inside(a, b):
     return sum(loc.FindCell(a.GetPoint(i), 0.0, cell, pcoords, weights) >= 0 for i in range(a.GetNumberOfPoints()))
 
 
+def median_side(grid):
+    """The median over the tets of the longest side of their AABB."""
+    sides = []
+    for i in range(grid.GetNumberOfCells()):
+        b = grid.GetCell(i).GetBounds()
+        sides.append(max(b[1] - b[0], b[3] - b[2], b[5] - b[4]))
+    sides.sort()
+    return sides[len(sides) // 2]
+
+
 def surface_points(tets):
     count = {}
     for t in tets:
@@ -148,6 +158,12 @@ def main():
     liver, kidney_fine = grids["liver"], grids["kidney_fine"]
     check(set(scenes["A"]) == {"liver", "kidney_fine"}, "scene A: %s" % scenes["A"])
     check(points_inside(kidney_fine, liver) > 0, "scene A: no kidney point inside the liver")
+    # Scene "mixed": the coarse liver against kidney_fine, tets of very
+    # different sizes (median longest AABB side at least 2.5 times).
+    check(scenes.get("mixed") == ["liver_coarse", "kidney_fine"], "scene mixed: %s" % scenes.get("mixed"))
+    coarse = grids["liver_coarse"]
+    check(points_inside(kidney_fine, coarse) > 0, "scene mixed: no kidney point inside the coarse liver")
+    check(median_side(coarse) > 2.5 * median_side(kidney_fine), "scene mixed: tet sizes %g and %g m are alike" % (median_side(coarse), median_side(kidney_fine)))
     kidney, tumour, tool = grids["kidney"], grids["tumour"], grids["tool"]
     embedded = points_inside(tumour, kidney)
     check(0 < embedded < tumour.GetNumberOfPoints() // 2, "tumour: %d points inside the kidney" % embedded)
