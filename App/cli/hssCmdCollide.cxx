@@ -120,6 +120,7 @@ int hssCmdCollide(int argc, char** argv)
 
   // Timing: full steps, every object re-hashed (version 0 = unknown).
   std::vector<double> times;
+  std::vector<double> phases[3]; // build, query, narrow
   if (repeat > 0)
   {
     std::vector<Object> fresh = objects;
@@ -134,6 +135,10 @@ int hssCmdCollide(int argc, char** argv)
       st = det.Detect(fresh, again);
       times.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      const Statistics& ps = det.GetStatistics();
+      phases[0].push_back(ps.BuildMs);
+      phases[1].push_back(ps.QueryMs);
+      phases[2].push_back(ps.NarrowMs);
       if (!st.Ok || again.size() != contacts.size())
       {
         return Fail("repeated detection disagreed with the first run");
@@ -187,6 +192,11 @@ int hssCmdCollide(int argc, char** argv)
   {
     j["repeat"] = repeat;
     j["median_ms"] = hss::cli::Median(times);
+    Json::Value ph;
+    ph["build"] = hss::cli::Median(phases[0]);
+    ph["query"] = hss::cli::Median(phases[1]);
+    ph["narrow"] = hss::cli::Median(phases[2]);
+    j["median_phases_ms"] = ph;
   }
   Json::StreamWriterBuilder w;
   w["indentation"] = "";

@@ -660,6 +660,7 @@ struct ObjectTable
   std::vector<std::uint32_t> EntryBucket;
   std::vector<Entry> EntryOf; // per entry, in Hashed order: what it puts into its cell
   std::vector<std::uint32_t> Touched;
+  std::vector<std::uint32_t> ChunkCount; // parallel counting sort: per chunk, per bucket
   std::vector<Bucket> Buckets;
   EntryArrays Entries;
   Occupancy Near;                         // the coarse cells some hashed tet's AABB covers
@@ -902,6 +903,7 @@ class DetectorImpl
 public:
   Settings Config;
   std::uint64_t FixedTableSize = 0; // Config.TableSize as a prime (0: chosen per table)
+  int Chunks = 0; // chunks of the parallel counting sort: the thread count, asked once
   std::unordered_map<std::uint64_t, bool> PairMask; // key a * 2^32 + b
   std::vector<ObjectTable> Tables;
   Statistics Stats;
@@ -1488,56 +1490,84 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
 
   // The tets that have entries (the rest lie outside the region of
   // interest or are degenerate), their entry offsets, the degenerate count.
-  tab.Degenerate = 0;
-  tab.Hashed.clear();
-  tab.HashedStart.assign(1, 0);
+  // Without branches: which considered tets are hashed follows no pattern.
+  tab.Hashed.resize(static_cast<size_t>(nc));
+  tab.HashedStart.resize(static_cast<size_t>(nc) + 1);
+  tab.HashedStart[0] = 0;
   std::uint64_t total = 0;
+  size_t hashedCount = 0;
+  std::int64_t degenerateCount = 0;
   for (std::int64_t j = 0; j < nc; ++j)
   {
     const auto ts = static_cast<size_t>(considered ? considered[j] : j);
-    if (tab.TetDegenerate[ts])
-    {
-      ++tab.Degenerate;
-      continue;
-    }
+    const std::uint32_t degenerate = tab.TetDegenerate[ts];
     const std::uint32_t cells = tab.TetCells[ts];
-    if (cells == 0 && !brute)
-    {
-      continue;
-    }
-    total += cells;
-    if (total > std::numeric_limits<std::uint32_t>::max() / 2)
-    {
-      return { false, "more than 2^31 hash entries: choose a larger cell size" };
-    }
-    tab.Hashed.push_back(static_cast<std::uint32_t>(ts));
-    tab.HashedStart.push_back(static_cast<std::uint32_t>(total));
+    const bool keep = !degenerate && (cells != 0 || brute);
+    degenerateCount += degenerate;
+    tab.Hashed[hashedCount] = static_cast<std::uint32_t>(ts);
+    total += keep ? cells : 0;
+    hashedCount += keep ? 1 : 0;
+    tab.HashedStart[hashedCount] =
+      static_cast<std::uint32_t>(std::min<std::uint64_t>(total, UINT32_MAX));
+  }
+  tab.Degenerate = degenerateCount;
+  tab.Hashed.resize(hashedCount);
+  tab.HashedStart.resize(hashedCount + 1);
+  if (total > std::numeric_limits<std::uint32_t>::max() / 2)
+  {
+    return { false, "more than 2^31 hash entries: choose a larger cell size" };
   }
   // Bounds of the hashed tets, levels and their bounds.
   EmptyBox(tab.Bounds);
   tab.Levels.clear();
+  int minLevel = std::numeric_limits<int>::max();
+  int maxLevel = std::numeric_limits<int>::min();
   for (std::uint32_t t : tab.Hashed)
   {
-    const Box& box = tab.TetBoxes[t];
-    Grow(tab.Bounds, box);
-    if (brute)
+    Grow(tab.Bounds, tab.TetBoxes[t]);
+    minLevel = std::min<int>(minLevel, tab.TetLevel[t]);
+    maxLevel = std::max<int>(maxLevel, tab.TetLevel[t]);
+  }
+  if (!brute && maxLevel - minLevel < 64)
+  {
+    // A box per level of the range, indexed by level: no search per tet.
+    std::array<Box, 64> boxes;
+    const auto range = static_cast<size_t>(maxLevel - minLevel + 1);
+    std::for_each(boxes.begin(), boxes.begin() + static_cast<std::ptrdiff_t>(range), EmptyBox);
+    for (std::uint32_t t : tab.Hashed)
     {
-      continue;
+      Grow(boxes[static_cast<size_t>(tab.TetLevel[t] - minLevel)], tab.TetBoxes[t]);
     }
-    const int level = tab.TetLevel[t];
-    if (tab.Levels.empty() || tab.Levels.back().Level != level)
+    for (size_t i = 0; i < range; ++i)
     {
-      auto it = std::find_if(tab.Levels.begin(), tab.Levels.end(),
-        [level](const LevelInfo& li) { return li.Level == level; });
-      if (it == tab.Levels.end())
+      if (boxes[i].Lo[0] <= boxes[i].Hi[0])
       {
-        tab.Levels.push_back(LevelInfo{ level, box, LevelGrid(level, uniformSize) });
-        continue;
+        const int level = minLevel + static_cast<int>(i);
+        tab.Levels.push_back(LevelInfo{ level, boxes[i], LevelGrid(level, uniformSize) });
       }
-      // Keep the level just used at the back: meshes come in runs of a level.
-      std::iter_swap(it, tab.Levels.end() - 1);
     }
-    Grow(tab.Levels.back().Bounds, box);
+  }
+  else if (!brute)
+  {
+    // Levels far apart (parts of very different scales): found by search,
+    // the level just used kept at the back (meshes come in runs of a level).
+    for (std::uint32_t t : tab.Hashed)
+    {
+      const Box& box = tab.TetBoxes[t];
+      const int level = tab.TetLevel[t];
+      if (tab.Levels.empty() || tab.Levels.back().Level != level)
+      {
+        auto it = std::find_if(tab.Levels.begin(), tab.Levels.end(),
+          [level](const LevelInfo& li) { return li.Level == level; });
+        if (it == tab.Levels.end())
+        {
+          tab.Levels.push_back(LevelInfo{ level, box, LevelGrid(level, uniformSize) });
+          continue;
+        }
+        std::iter_swap(it, tab.Levels.end() - 1);
+      }
+      Grow(tab.Levels.back().Bounds, box);
+    }
   }
   std::sort(tab.Levels.begin(), tab.Levels.end(),
     [](const LevelInfo& a, const LevelInfo& b) { return a.Level < b.Level; });
@@ -1678,9 +1708,76 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
       }
     });
 
-  // Pass 3 (serial): counting sort into buckets, time-stamped; entries are
-  // filled tet by tet, so one tet's entries in a bucket are adjacent.
+  // Pass 3: counting sort into buckets, time-stamped; entries are filled
+  // tet by tet, so one tet's entries in a bucket are adjacent.
   const std::uint32_t stamp = tab.Stamp;
+  tab.SortedBuckets = roi == nullptr;
+  if (!tab.SortedBuckets && this->Config.Threaded && total >= 8192 && tableSize <= 2 * total)
+  {
+    // In parallel, over chunks of whole tets: each chunk counts its entries
+    // per bucket, one serial sweep over the table turns the counts into
+    // offsets (chunk by chunk inside a bucket), and each chunk scatters its
+    // entries. A bucket holds its entries in the serial order, so the result
+    // is the same for any thread count.
+    if (this->Chunks == 0)
+    {
+      this->Chunks = std::clamp(vtkSMPTools::GetEstimatedNumberOfThreads(), 1, 8);
+    }
+    const int chunks = this->Chunks;
+    auto& count = tab.ChunkCount;
+    count.assign(static_cast<size_t>(chunks) * tableSize, 0);
+    const auto entryOfChunk = [&](int c)
+    { return tab.HashedStart[static_cast<size_t>(nh * c / chunks)]; };
+    const auto forChunks = [&](auto&& f)
+    {
+      ForRange(true, chunks, 0,
+        [&](std::int64_t b, std::int64_t e)
+        {
+          for (auto c = static_cast<int>(b); c < static_cast<int>(e); ++c)
+          {
+            f(c, count.data() + static_cast<size_t>(c) * tableSize, entryOfChunk(c),
+              entryOfChunk(c + 1));
+          }
+        });
+    };
+    forChunks(
+      [&](int, std::uint32_t* cnt, std::uint32_t b, std::uint32_t e)
+      {
+        for (std::uint32_t i = b; i < e; ++i)
+        {
+          ++cnt[tab.EntryBucket[i]];
+        }
+      });
+    std::uint32_t running = 0;
+    for (std::uint64_t b = 0; b < tableSize; ++b)
+    {
+      const std::uint32_t begin = running;
+      for (int c = 0; c < chunks; ++c)
+      {
+        std::uint32_t& n = count[static_cast<size_t>(c) * tableSize + b];
+        const std::uint32_t here = n;
+        n = running;
+        running += here;
+      }
+      if (running != begin)
+      {
+        Bucket& bk = tab.Buckets[b];
+        bk.Stamp = stamp;
+        bk.Begin = begin;
+        bk.Count = running - begin;
+      }
+    }
+    tab.Entries.Resize(total);
+    forChunks(
+      [&](int, std::uint32_t* next, std::uint32_t b, std::uint32_t e)
+      {
+        for (std::uint32_t i = b; i < e; ++i)
+        {
+          tab.Entries.Set(next[tab.EntryBucket[i]]++, tab.EntryOf[i]);
+        }
+      });
+    return {};
+  }
   tab.Touched.clear();
   for (std::uint64_t i = 0; i < total; ++i)
   {
@@ -1705,7 +1802,6 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // A table hashed in full (its object did not change, so it is kept for
   // many steps) has each bucket sorted by (Lo.x, tet): a query stops early,
   // and a tet's entries in a bucket stay adjacent (they share Lo.x).
-  tab.SortedBuckets = roi == nullptr;
   if (!tab.SortedBuckets)
   {
     for (std::uint64_t i = 0; i < total; ++i)
