@@ -184,6 +184,22 @@ void ManySmallAgainstOneBig()
   CheckAllMethods(meshes, false, "many small objects in one big one", 100);
 }
 
+/// Two large overlapping objects: tens of thousands of entries per table,
+/// enough for the threaded build's parallel counting sort.
+void LargeTables()
+{
+  std::vector<Mesh> meshes;
+  meshes.push_back(hss::test::CubeMesh(14, 1.0));
+  Mesh moved = hss::test::CubeMesh(13, 1.0);
+  const double shift[3] = { 0.31, 0.23, 0.17 };
+  for (size_t k = 0; k < moved.Points.size(); ++k)
+  {
+    moved.Points[k] += shift[k % 3];
+  }
+  meshes.push_back(std::move(moved));
+  CheckAllMethods(meshes, false, "large tables", 1000);
+}
+
 /// Points exactly on the shared faces, edges and vertices of a cube mesh
 /// (dyadic coordinates: the plane tests are exact zeros) are inside exactly
 /// one tet.
@@ -611,6 +627,7 @@ int TestHSSCollisionKernel(int, char*[])
   vtkSMPTools::Initialize(2);
   RandomScenes();
   ManySmallAgainstOneBig();
+  LargeTables();
   FaceTies();
   PairMaskAndRehash();
   StaticOrganMovingTool(Method::Hierarchical, 0, 0);
