@@ -2011,6 +2011,34 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
         {
           continue;
         }
+        // Two passes over the levels: the first finds each level's bucket
+        // and asks for its cache line, the second reads and scans them, so
+        // the lookups of a vertex at several levels wait for memory together
+        // instead of one after another.
+        struct Probe
+        {
+          const LevelInfo* Info;
+          const Bucket* Slot;
+          std::uint8_t Q[3];
+        };
+        std::array<Probe, 16> probes;
+        size_t np = 0;
+        const auto scan = [&](const Probe& pr)
+        {
+          const Bucket& bk = *pr.Slot;
+          if (bk.Stamp != tb.Stamp)
+          {
+            return;
+          }
+          // A tet's entries in one bucket are adjacent (filled tet by tet)
+          // or merged (sorted buckets), so skipping a repeat of the previous
+          // tet removes every duplicate that hash collisions between its own
+          // cells could cause. Entries of other levels or whose quantised
+          // box misses the vertex are filtered out; the narrow phase is
+          // exact, so the boxes only need to be conservative.
+          ScanBucket(tb.Entries, bk.Begin, bk.Count, pr.Info->Level, pr.Q, tb.SortedBuckets,
+            bk.Width, accept);
+        };
         for (const LevelInfo& li : tb.Levels)
         {
           if (!Contains(li.Bounds, p))
@@ -2023,21 +2051,20 @@ void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candida
           const std::int64_t cx = Grid::FloorToInt(sx);
           const std::int64_t cy = Grid::FloorToInt(sy);
           const std::int64_t cz = Grid::FloorToInt(sz);
-          const Bucket& bk = tb.Buckets[tb.Mod(CellHash(cx, cy, cz, li.Level))];
-          if (bk.Stamp != tb.Stamp)
+          Probe& pr = probes[np++];
+          pr.Info = &li;
+          pr.Slot = &tb.Buckets[tb.Mod(CellHash(cx, cy, cz, li.Level))];
+          pr.Q[0] = Quant(sx, cx);
+          pr.Q[1] = Quant(sy, cy);
+          pr.Q[2] = Quant(sz, cz);
+          __builtin_prefetch(pr.Slot);
+          if (np == probes.size())
           {
-            continue;
+            std::for_each(probes.begin(), probes.end(), scan);
+            np = 0;
           }
-          // A tet's entries in one bucket are adjacent (filled tet by tet) or
-          // merged (sorted buckets), so skipping a repeat of the previous tet
-          // removes every duplicate that hash collisions between its own
-          // cells could cause. Entries of other levels or whose quantised box
-          // misses the vertex are filtered out; the narrow phase is exact, so
-          // the boxes only need to be conservative.
-          const std::uint8_t q[3] = { Quant(sx, cx), Quant(sy, cy), Quant(sz, cz) };
-          ScanBucket(
-            tb.Entries, bk.Begin, bk.Count, li.Level, q, tb.SortedBuckets, bk.Width, accept);
         }
+        std::for_each(probes.begin(), probes.begin() + static_cast<std::ptrdiff_t>(np), scan);
       }
     }
   };
