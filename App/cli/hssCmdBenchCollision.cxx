@@ -562,9 +562,15 @@ int hssCmdBenchCollision(int argc, char** argv)
         targets.push_back({ "scene A hierarchical ms" + thr, x["hierarchical_ms"].asDouble(),
           th[0] == 's' ? 3.0 : 1.5, true });
       }
-      targets.push_back({ "scene " + sc + " vtkStaticCellLocator / hierarchical" + thr,
+      const auto name = [&](const char* what)
+      {
+        std::string n = "scene ";
+        n.append(sc).append(" ").append(what).append(thr);
+        return n;
+      };
+      targets.push_back({ name("vtkStaticCellLocator / hierarchical"),
         x["locator_over_hierarchical"].asDouble(), 4.0, false });
-      targets.push_back({ "scene " + sc + " hierarchical / best uniform" + thr,
+      targets.push_back({ name("hierarchical / best uniform"),
         x["hierarchical_over_best_uniform"].asDouble(), 1.10, true });
       if (sc == "mixed")
       {

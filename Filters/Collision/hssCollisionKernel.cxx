@@ -1532,7 +1532,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   {
     // A box per level of the range, indexed by level: no search per tet.
     std::array<Box, 64> boxes;
-    const auto range = static_cast<size_t>(maxLevel - minLevel + 1);
+    const size_t range = static_cast<size_t>(maxLevel - minLevel) + 1;
     std::for_each(boxes.begin(), boxes.begin() + static_cast<std::ptrdiff_t>(range), EmptyBox);
     for (std::uint32_t t : tab.Hashed)
     {
