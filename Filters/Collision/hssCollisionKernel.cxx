@@ -1528,11 +1528,13 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     minLevel = std::min<int>(minLevel, tab.TetLevel[t]);
     maxLevel = std::max<int>(maxLevel, tab.TetLevel[t]);
   }
-  if (!brute && maxLevel - minLevel < 64)
+  // (No hashed tet leaves minLevel > maxLevel: no levels.)
+  const std::int64_t levelRange = static_cast<std::int64_t>(maxLevel) - minLevel;
+  if (!brute && !tab.Hashed.empty() && levelRange < 64)
   {
     // A box per level of the range, indexed by level: no search per tet.
     std::array<Box, 64> boxes;
-    const size_t range = static_cast<size_t>(maxLevel - minLevel) + 1;
+    const size_t range = static_cast<size_t>(levelRange) + 1;
     std::for_each(boxes.begin(), boxes.begin() + static_cast<std::ptrdiff_t>(range), EmptyBox);
     for (std::uint32_t t : tab.Hashed)
     {
@@ -1547,7 +1549,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
       }
     }
   }
-  else if (!brute)
+  else if (!brute && !tab.Hashed.empty())
   {
     // Levels far apart (parts of very different scales): found by search,
     // the level just used kept at the back (meshes come in runs of a level).
@@ -1712,7 +1714,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // tet by tet, so one tet's entries in a bucket are adjacent.
   const std::uint32_t stamp = tab.Stamp;
   tab.SortedBuckets = roi == nullptr;
-  if (!tab.SortedBuckets && this->Config.Threaded && total >= 8192 && tableSize <= 2 * total)
+  if (!tab.SortedBuckets && this->Config.Threaded && total >= 8192 && tableSize <= total)
   {
     // In parallel, over chunks of whole tets: each chunk counts its entries
     // per bucket, one serial sweep over the table turns the counts into
