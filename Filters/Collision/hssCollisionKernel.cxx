@@ -278,11 +278,17 @@ struct Bucket
 /// build and the query compute it alike, so x <= y implies Quant(x) <= Quant(y).
 inline std::uint8_t Quant(double scaled, std::int64_t cell)
 {
-  // Clamped without branches (min/max; a NaN becomes 0): where a box edge
-  // falls in its cell is unpredictable.
+  // Clamped without branches (where a box edge falls in its cell is
+  // unpredictable); a NaN becomes 0.
   const double f = (scaled - static_cast<double>(cell)) * 256.0;
+#if HSS_COLLISION_SSE2
+  // maxsd returns its second operand when either is NaN.
+  const __m128d c = _mm_min_sd(_mm_max_sd(_mm_set_sd(f), _mm_setzero_pd()), _mm_set_sd(255.0));
+  return static_cast<std::uint8_t>(_mm_cvttsd_si32(c));
+#else
   const double c = std::min(std::max(0.0, f), 255.0);
   return static_cast<std::uint8_t>(c);
+#endif
 }
 
 /// One (tet, cell) entry: the tet's AABB clipped to the cell, quantised to
