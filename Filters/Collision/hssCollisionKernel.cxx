@@ -500,13 +500,24 @@ struct Occupancy
   int Cell(int k, double x) const
   {
     const double c = (x - this->Lo[k]) * this->Inv[k];
+#if HSS_COLLISION_SSE2
+    // Clamped to 0..N-1 without branches; a NaN becomes 0 (maxsd returns
+    // its second operand then).
+    const __m128d v = _mm_min_sd(
+      _mm_max_sd(_mm_set_sd(c), _mm_setzero_pd()), _mm_set_sd(static_cast<double>(this->N[k] - 1)));
+    return _mm_cvttsd_si32(v);
+#else
     if (!(c > 0))
     {
       return 0;
     }
     return c >= this->N[k] ? this->N[k] - 1 : static_cast<int>(c);
+#endif
   }
-  int Row(const double* p) const { return this->Cell(1, p[1]) + this->N[1] * this->Cell(2, p[2]); }
+  int Row(const double* p) const
+  {
+    return this->Cell(1, p[1]) + this->N[1] * this->Cell(2, p[2]);
+  }
   /// The region and its marked cells: p inside the region, in a marked cell.
   bool Covers(const double* p) const
   {
@@ -519,7 +530,10 @@ struct Occupancy
     }
     return (this->Rows[this->Row(p)] >> this->Cell(0, p[0])) & 1U;
   }
-  void Mark(const double* p) { this->Rows[this->Row(p)] |= 1U << this->Cell(0, p[0]); }
+  void Mark(const double* p)
+  {
+    this->Rows[this->Row(p)] |= 1U << this->Cell(0, p[0]);
+  }
   /// The bits of cells x0..x1 of a row.
   static std::uint32_t RowMask(int x0, int x1)
   {
@@ -577,6 +591,14 @@ struct Occupancy
     const int y0 = lo[1];
     const int y1 = hi[1];
     const int z1 = hi[2];
+    if (y1 - y0 <= 1 && z1 - lo[2] <= 1)
+    {
+      // At most 2 x 2 rows (boxes about a cell across): read all four,
+      // a repeated row when the range is one wide; one branch.
+      const std::uint32_t* r0 = this->Rows + this->N[1] * lo[2];
+      const std::uint32_t* r1 = this->Rows + this->N[1] * z1;
+      return ((r0[y0] | r0[y1] | r1[y0] | r1[y1]) & mask) != 0;
+    }
     for (int z = lo[2]; z <= z1; ++z)
     {
       const std::uint32_t* row = this->Rows + this->N[1] * z;
