@@ -545,8 +545,20 @@ struct Occupancy
     const std::uint32_t mask = RowMask(this->Cell(0, b.Lo[0]), this->Cell(0, b.Hi[0]));
     const int y0 = this->Cell(1, b.Lo[1]);
     const int y1 = this->Cell(1, b.Hi[1]);
+    const int z0 = this->Cell(2, b.Lo[2]);
     const int z1 = this->Cell(2, b.Hi[2]);
-    for (int z = this->Cell(2, b.Lo[2]); z <= z1; ++z)
+    if (y1 - y0 <= 1 && z1 - z0 <= 1)
+    {
+      // At most 2 x 2 rows: mark all four (a row twice when one wide).
+      std::uint32_t* r0 = this->Rows + this->N[1] * z0;
+      std::uint32_t* r1 = this->Rows + this->N[1] * z1;
+      r0[y0] |= mask;
+      r0[y1] |= mask;
+      r1[y0] |= mask;
+      r1[y1] |= mask;
+      return;
+    }
+    for (int z = z0; z <= z1; ++z)
     {
       std::uint32_t* row = this->Rows + this->N[1] * z;
       for (int y = y0; y <= y1; ++y)
