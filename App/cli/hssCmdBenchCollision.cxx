@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <set>
 #include <tuple>
 #include <unistd.h>
@@ -374,48 +375,97 @@ int hssCmdBenchCollision(int argc, char** argv)
     for (int th = 0; th < 2; ++th)
     {
       const bool threaded = th == 1;
-      auto run = [&](const Settings& cfg, const std::string& method, const std::string& setting,
-                   const std::vector<std::uint8_t>* mask)
+      // Every hashing configuration of this scene and thread count, timed
+      // in rounds, so that they all see the same load of the shared machine
+      // and their ratios hold: each round runs each configuration for a
+      // batch of steps and times all but the first (which finds its tables
+      // out of the cache after the other configurations ran).
+      struct Config
       {
-        Detector d;
-        d.SetSettings(cfg);
-        std::vector<Object> objs = scene.Objects;
-        std::vector<std::vector<std::uint8_t>> masks;
-        if (mask)
+        std::string Method, Setting;
+        double Factor = 0; // uniform: cell size over the average edge
+        std::unique_ptr<Detector> Det;
+        std::vector<Object> Objects;
+        std::vector<std::vector<std::uint8_t>> Masks;
+        std::vector<Contact> Contacts;
+        std::vector<double> Ms;
+      };
+      std::vector<Config> configs;
+      const auto add = [&](const Settings& cfg, const std::string& method,
+                         const std::string& setting, bool surfaceOnly, double factor)
+      {
+        Config c;
+        c.Method = method;
+        c.Setting = setting;
+        c.Factor = factor;
+        c.Det = std::make_unique<Detector>();
+        c.Det->SetSettings(cfg);
+        c.Objects = scene.Objects;
+        if (surfaceOnly)
         {
-          for (auto& o : objs)
+          for (auto& o : c.Objects)
           {
-            masks.push_back(SurfaceVertexMask(o.Tets, o.NumberOfTets, o.NumberOfPoints));
+            c.Masks.push_back(SurfaceVertexMask(o.Tets, o.NumberOfTets, o.NumberOfPoints));
           }
-          for (size_t i = 0; i < objs.size(); ++i)
+          for (size_t i = 0; i < c.Objects.size(); ++i)
           {
-            objs[i].QueryMask = masks[i].data();
+            c.Objects[i].QueryMask = c.Masks[i].data();
           }
         }
-        std::vector<Contact> c;
-        const double ms = MedianMs([&] { d.Detect(objs, c); }, minRepeats, budget);
-        Row r{ name, method, setting, threaded, ms, static_cast<std::int64_t>(c.size()), 0, 0 };
-        MissedExtra(ref, Keys(c), r.Missed, r.Extra);
-        rows.push_back(r);
-        return ms;
+        configs.push_back(std::move(c));
       };
       Settings cfg;
       cfg.Threaded = threaded;
       cfg.Algorithm = Method::Hierarchical;
-      hierMs[th] = run(cfg, "hierarchical", "", nullptr);
-      const std::vector<std::uint8_t> dummy;
-      run(cfg, "hierarchical", "surface-only", &dummy);
+      add(cfg, "hierarchical", "", false, 0);
+      add(cfg, "hierarchical", "surface-only", true, 0);
       cfg.Algorithm = Method::Uniform;
       for (double f : { 0.25, 0.5, 1.0, 2.0, 4.0 })
       {
         cfg.CellSize = f * avgEdge;
         char setting[64];
         std::snprintf(setting, sizeof setting, "cell %.2gx avg edge", f);
-        const double ms = run(cfg, "uniform", setting, nullptr);
-        bestUniformMs[th] = std::min(bestUniformMs[th], ms);
-        if (f == 1.0)
+        add(cfg, "uniform", setting, false, f);
+      }
+      const auto start = Clock::now();
+      for (int round = 0; round < 10000; ++round)
+      {
+        constexpr int batch = 5;
+        for (auto& c : configs)
         {
-          uniformMs[th] = ms;
+          for (int k = 0; k < batch; ++k)
+          {
+            const auto t0 = Clock::now();
+            c.Det->Detect(c.Objects, c.Contacts);
+            const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+            if (k > 0)
+            {
+              c.Ms.push_back(ms);
+            }
+          }
+        }
+        const double spent =
+          std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+        if (round + 1 >= minRepeats && spent > budget * static_cast<double>(configs.size()))
+        {
+          break;
+        }
+      }
+      for (const auto& c : configs)
+      {
+        const double ms = hss::cli::Median(c.Ms);
+        Row r{ name, c.Method, c.Setting, threaded, ms,
+          static_cast<std::int64_t>(c.Contacts.size()), 0, 0 };
+        MissedExtra(ref, Keys(c.Contacts), r.Missed, r.Extra);
+        rows.push_back(r);
+        if (c.Method == "hierarchical" && c.Setting.empty())
+        {
+          hierMs[th] = ms;
+        }
+        if (c.Method == "uniform")
+        {
+          bestUniformMs[th] = std::min(bestUniformMs[th], ms);
+          uniformMs[th] = c.Factor == 1.0 ? ms : uniformMs[th];
         }
       }
       std::vector<Key> lk;
