@@ -250,11 +250,24 @@ void Grow(Box& b, const Box& o)
 Box TetBox(const double* a, const double* b, const double* c, const double* d)
 {
   Box box;
+#if HSS_COLLISION_SSE2
+  // minpd/maxpd over x, y and then z (the compiler keeps std::min of a list
+  // as compare-and-branch, unpredictable here).
+  const auto lo2 = [](const double* p) { return _mm_loadu_pd(p); };
+  const __m128d xy0 = _mm_min_pd(_mm_min_pd(lo2(a), lo2(b)), _mm_min_pd(lo2(c), lo2(d)));
+  const __m128d xy1 = _mm_max_pd(_mm_max_pd(lo2(a), lo2(b)), _mm_max_pd(lo2(c), lo2(d)));
+  _mm_storeu_pd(box.Lo, xy0);
+  _mm_storeu_pd(box.Hi, xy1);
+  const auto z = [](const double* p) { return _mm_load_sd(p + 2); };
+  _mm_store_sd(box.Lo + 2, _mm_min_sd(_mm_min_sd(z(a), z(b)), _mm_min_sd(z(c), z(d))));
+  _mm_store_sd(box.Hi + 2, _mm_max_sd(_mm_max_sd(z(a), z(b)), _mm_max_sd(z(c), z(d))));
+#else
   for (int k = 0; k < 3; ++k)
   {
     box.Lo[k] = std::min({ a[k], b[k], c[k], d[k] });
     box.Hi[k] = std::max({ a[k], b[k], c[k], d[k] });
   }
+#endif
   return box;
 }
 
