@@ -237,13 +237,37 @@ void EmptyBox(Box& b)
   }
 }
 
-void Grow(Box& b, const Box& o)
+// Box unions with minpd/maxpd where SSE2 is there: the compiler keeps
+// std::min/max of doubles as compare-and-branch, which points and boxes in
+// no particular order mispredict.
+#if HSS_COLLISION_SSE2
+inline void GrowLoHi(Box& b, const double* lo, const double* hi)
+{
+  _mm_storeu_pd(b.Lo, _mm_min_pd(_mm_loadu_pd(b.Lo), _mm_loadu_pd(lo)));
+  _mm_storeu_pd(b.Hi, _mm_max_pd(_mm_loadu_pd(b.Hi), _mm_loadu_pd(hi)));
+  _mm_store_sd(b.Lo + 2, _mm_min_sd(_mm_load_sd(b.Lo + 2), _mm_load_sd(lo + 2)));
+  _mm_store_sd(b.Hi + 2, _mm_max_sd(_mm_load_sd(b.Hi + 2), _mm_load_sd(hi + 2)));
+}
+#else
+inline void GrowLoHi(Box& b, const double* lo, const double* hi)
 {
   for (int k = 0; k < 3; ++k)
   {
-    b.Lo[k] = std::min(b.Lo[k], o.Lo[k]);
-    b.Hi[k] = std::max(b.Hi[k], o.Hi[k]);
+    b.Lo[k] = std::min(b.Lo[k], lo[k]);
+    b.Hi[k] = std::max(b.Hi[k], hi[k]);
   }
+}
+#endif
+
+void Grow(Box& b, const Box& o)
+{
+  GrowLoHi(b, o.Lo, o.Hi);
+}
+
+/// Grows b to hold point p (finite coordinates).
+inline void GrowPoint(Box& b, const double* p)
+{
+  GrowLoHi(b, p, p);
 }
 
 /// The AABB of points a, b, c, d.
@@ -1394,12 +1418,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
           const auto cs = static_cast<size_t>(c);
           for (std::uint32_t i = tab.ClusterPointStart[cs]; i < tab.ClusterPointStart[cs + 1]; ++i)
           {
-            const double* p = obj.Points + 3 * static_cast<std::int64_t>(tab.ClusterPoint[i]);
-            for (int k = 0; k < 3; ++k)
-            {
-              cb.Lo[k] = std::min(cb.Lo[k], p[k]);
-              cb.Hi[k] = std::max(cb.Hi[k], p[k]);
-            }
+            GrowPoint(cb, obj.Points + 3 * static_cast<std::int64_t>(tab.ClusterPoint[i]));
           }
           tab.ClusterLive[cs] = Overlap(cb, r) && (!occupied || occupied->AnyBox(cb)) ? 1 : 0;
         }
@@ -2321,11 +2340,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
         [&](const double* p)
         {
           near.push_back(p);
-          for (int k = 0; k < 3; ++k)
-          {
-            roi.Lo[k] = std::min(roi.Lo[k], p[k]);
-            roi.Hi[k] = std::max(roi.Hi[k], p[k]);
-          }
+          GrowPoint(roi, p);
         });
     }
     const bool sameSettings = tab.BuiltMethod == static_cast<int>(cfg.Algorithm) &&
