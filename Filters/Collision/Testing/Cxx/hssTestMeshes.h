@@ -24,6 +24,7 @@ inline int& Failures()
   {                                                                                                \
     if (!(cond))                                                                                   \
     {                                                                                              \
+      /* NOLINTNEXTLINE(bugprone-macro-parentheses): `what` is a chain of << operands */           \
       std::cerr << "FAILED: " << what << " (" #cond ") at line " << __LINE__ << "\n";              \
       ++hss::test::Failures();                                                                     \
     }                                                                                              \
@@ -43,7 +44,8 @@ inline Mesh CubeMesh(int n, double size)
 {
   Mesh m;
   const double h = size / (n - 1);
-  auto id = [n](int i, int j, int k) { return static_cast<std::int64_t>(i + n * (j + n * k)); };
+  auto id = [n](int i, int j, int k)
+  { return i + std::int64_t{ n } * (j + std::int64_t{ n } * k); };
   for (int k = 0; k < n; ++k)
   {
     for (int j = 0; j < n; ++j)
