@@ -576,33 +576,36 @@ struct Occupancy
   {
     return (x1 == Max - 1 ? ~0U : (1U << (x1 + 1)) - 1U) & ~((1U << x0) - 1U);
   }
-  /// Marks the cells a box covers.
-  void MarkBox(const Box& b)
+  /// Calls f on the row words of rows y0..y1 of layers z0..z1. A range of
+  /// at most 2 x 2 rows (boxes about a cell across) is visited without loops,
+  /// a row twice when the range is one wide, so f must be idempotent.
+  template<typename Word, typename F>
+  static void ForRows(Word* rows, int n1, int y0, int y1, int z0, int z1, F&& f)
   {
-    const std::uint32_t mask = RowMask(this->Cell(0, b.Lo[0]), this->Cell(0, b.Hi[0]));
-    const int y0 = this->Cell(1, b.Lo[1]);
-    const int y1 = this->Cell(1, b.Hi[1]);
-    const int z0 = this->Cell(2, b.Lo[2]);
-    const int z1 = this->Cell(2, b.Hi[2]);
     if (y1 - y0 <= 1 && z1 - z0 <= 1)
     {
-      // At most 2 x 2 rows: mark all four (a row twice when one wide).
-      std::uint32_t* r0 = this->Rows + this->N[1] * z0;
-      std::uint32_t* r1 = this->Rows + this->N[1] * z1;
-      r0[y0] |= mask;
-      r0[y1] |= mask;
-      r1[y0] |= mask;
-      r1[y1] |= mask;
+      Word* r0 = rows + n1 * z0;
+      Word* r1 = rows + n1 * z1;
+      f(r0[y0]);
+      f(r0[y1]);
+      f(r1[y0]);
+      f(r1[y1]);
       return;
     }
     for (int z = z0; z <= z1; ++z)
     {
-      std::uint32_t* row = this->Rows + this->N[1] * z;
       for (int y = y0; y <= y1; ++y)
       {
-        row[y] |= mask;
+        f(rows[n1 * z + y]);
       }
     }
+  }
+  /// Marks the cells a box covers.
+  void MarkBox(const Box& b)
+  {
+    const std::uint32_t mask = RowMask(this->Cell(0, b.Lo[0]), this->Cell(0, b.Hi[0]));
+    ForRows(this->Rows, this->N[1], this->Cell(1, b.Lo[1]), this->Cell(1, b.Hi[1]),
+      this->Cell(2, b.Lo[2]), this->Cell(2, b.Hi[2]), [mask](std::uint32_t& row) { row |= mask; });
   }
   /// The cells of p packed as x | y << 5 | z << 10 (Max is 32).
   std::uint32_t Packed(const double* p) const
@@ -636,30 +639,10 @@ struct Occupancy
   }
   bool AnyIn(const int lo[3], const int hi[3]) const
   {
-    const std::uint32_t mask = RowMask(lo[0], hi[0]);
-    const int y0 = lo[1];
-    const int y1 = hi[1];
-    const int z1 = hi[2];
-    if (y1 - y0 <= 1 && z1 - lo[2] <= 1)
-    {
-      // At most 2 x 2 rows (boxes about a cell across): read all four,
-      // a repeated row when the range is one wide; one branch.
-      const std::uint32_t* r0 = this->Rows + this->N[1] * lo[2];
-      const std::uint32_t* r1 = this->Rows + this->N[1] * z1;
-      return ((r0[y0] | r0[y1] | r1[y0] | r1[y1]) & mask) != 0;
-    }
-    for (int z = lo[2]; z <= z1; ++z)
-    {
-      const std::uint32_t* row = this->Rows + this->N[1] * z;
-      for (int y = y0; y <= y1; ++y)
-      {
-        if (row[y] & mask)
-        {
-          return true;
-        }
-      }
-    }
-    return false;
+    std::uint32_t any = 0;
+    ForRows(this->Rows, this->N[1], lo[1], hi[1], lo[2], hi[2],
+      [&any](std::uint32_t row) { any |= row; });
+    return (any & RowMask(lo[0], hi[0])) != 0;
   }
 };
 
@@ -737,7 +720,6 @@ struct ObjectTable
   std::vector<std::uint32_t> EntryBucket;
   std::vector<Entry> EntryOf; // per entry, in Hashed order: what it puts into its cell
   std::vector<std::uint32_t> Touched;
-  std::vector<std::uint32_t> ChunkCount; // parallel counting sort: per chunk, per bucket
   std::vector<Bucket> Buckets;
   EntryArrays Entries;
   Occupancy Near;                         // the coarse cells some hashed tet's AABB covers
@@ -980,7 +962,6 @@ class DetectorImpl
 public:
   Settings Config;
   std::uint64_t FixedTableSize = 0; // Config.TableSize as a prime (0: chosen per table)
-  int Chunks = 0; // chunks of the parallel counting sort: the thread count, asked once
   std::unordered_map<std::uint64_t, bool> PairMask; // key a * 2^32 + b
   std::vector<ObjectTable> Tables;
   Statistics Stats;
@@ -1597,8 +1578,14 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   for (std::uint32_t t : tab.Hashed)
   {
     Grow(tab.Bounds, tab.TetBoxes[t]);
-    minLevel = std::min<int>(minLevel, tab.TetLevel[t]);
-    maxLevel = std::max<int>(maxLevel, tab.TetLevel[t]);
+  }
+  if (!brute) // brute force has no levels (TetLevel is not set)
+  {
+    for (std::uint32_t t : tab.Hashed)
+    {
+      minLevel = std::min<int>(minLevel, tab.TetLevel[t]);
+      maxLevel = std::max<int>(maxLevel, tab.TetLevel[t]);
+    }
   }
   // (No hashed tet leaves minLevel > maxLevel: no levels.)
   const std::int64_t levelRange = static_cast<std::int64_t>(maxLevel) - minLevel;
@@ -1782,76 +1769,10 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
       }
     });
 
-  // Pass 3: counting sort into buckets, time-stamped; entries are filled
-  // tet by tet, so one tet's entries in a bucket are adjacent.
+  // Pass 3 (serial): counting sort into buckets, time-stamped; entries are
+  // filled tet by tet, so one tet's entries in a bucket are adjacent.
   const std::uint32_t stamp = tab.Stamp;
   tab.SortedBuckets = roi == nullptr;
-  if (!tab.SortedBuckets && this->Config.Threaded && total >= 8192 && tableSize <= total)
-  {
-    // In parallel, over chunks of whole tets: each chunk counts its entries
-    // per bucket, one serial sweep over the table turns the counts into
-    // offsets (chunk by chunk inside a bucket), and each chunk scatters its
-    // entries. A bucket holds its entries in the serial order, so the result
-    // is the same for any thread count.
-    if (this->Chunks == 0)
-    {
-      this->Chunks = std::clamp(vtkSMPTools::GetEstimatedNumberOfThreads(), 1, 8);
-    }
-    const int chunks = this->Chunks;
-    auto& count = tab.ChunkCount;
-    count.assign(static_cast<size_t>(chunks) * tableSize, 0);
-    const auto entryOfChunk = [&](int c)
-    { return tab.HashedStart[static_cast<size_t>(nh * c / chunks)]; };
-    const auto forChunks = [&](auto&& f)
-    {
-      ForRange(true, chunks, 0,
-        [&](std::int64_t b, std::int64_t e)
-        {
-          for (auto c = static_cast<int>(b); c < static_cast<int>(e); ++c)
-          {
-            f(c, count.data() + static_cast<size_t>(c) * tableSize, entryOfChunk(c),
-              entryOfChunk(c + 1));
-          }
-        });
-    };
-    forChunks(
-      [&](int, std::uint32_t* cnt, std::uint32_t b, std::uint32_t e)
-      {
-        for (std::uint32_t i = b; i < e; ++i)
-        {
-          ++cnt[tab.EntryBucket[i]];
-        }
-      });
-    std::uint32_t running = 0;
-    for (std::uint64_t b = 0; b < tableSize; ++b)
-    {
-      const std::uint32_t begin = running;
-      for (int c = 0; c < chunks; ++c)
-      {
-        std::uint32_t& n = count[static_cast<size_t>(c) * tableSize + b];
-        const std::uint32_t here = n;
-        n = running;
-        running += here;
-      }
-      if (running != begin)
-      {
-        Bucket& bk = tab.Buckets[b];
-        bk.Stamp = stamp;
-        bk.Begin = begin;
-        bk.Count = running - begin;
-      }
-    }
-    tab.Entries.Resize(total);
-    forChunks(
-      [&](int, std::uint32_t* next, std::uint32_t b, std::uint32_t e)
-      {
-        for (std::uint32_t i = b; i < e; ++i)
-        {
-          tab.Entries.Set(next[tab.EntryBucket[i]]++, tab.EntryOf[i]);
-        }
-      });
-    return {};
-  }
   tab.Touched.clear();
   for (std::uint64_t i = 0; i < total; ++i)
   {

@@ -200,6 +200,27 @@ void LargeTables()
   CheckAllMethods(meshes, false, "large tables", 1000);
 }
 
+/// One object whose tets are 1e-10 m and 1e10 m across: their levels lie
+/// more than 64 apart, so the build finds its levels by search.
+void LevelsFarApart()
+{
+  const auto twoTets = [](double shift)
+  {
+    Mesh m;
+    for (double size : { 1e-10, 1e10 })
+    {
+      const double o = (size > 1 ? 3e10 : 0.0) + shift * size;
+      const auto base = static_cast<std::int64_t>(m.Points.size() / 3);
+      m.Points.insert(m.Points.end(), { o, o, o, o + size, o, o, o, o + size, o, o, o, o + size });
+      m.Tets.insert(m.Tets.end(), { base, base + 1, base + 2, base + 3 });
+    }
+    return m;
+  };
+  // The second object's first point sits inside each tet of the first.
+  std::vector<Mesh> meshes{ twoTets(0.0), twoTets(0.1) };
+  CheckAllMethods(meshes, false, "levels far apart", 2);
+}
+
 /// Points exactly on the shared faces, edges and vertices of a cube mesh
 /// (dyadic coordinates: the plane tests are exact zeros) are inside exactly
 /// one tet.
@@ -628,6 +649,7 @@ int TestHSSCollisionKernel(int, char*[])
   RandomScenes();
   ManySmallAgainstOneBig();
   LargeTables();
+  LevelsFarApart();
   FaceTies();
   PairMaskAndRehash();
   StaticOrganMovingTool(Method::Hierarchical, 0, 0);
