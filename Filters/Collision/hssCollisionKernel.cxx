@@ -716,7 +716,9 @@ struct ObjectTable
   std::vector<std::int16_t> TetLevel;
   std::vector<std::uint8_t> TetDegenerate;
   std::vector<const double*> PartnerPoints; // scratch: partner vertices in VertexBounds
-  std::vector<std::uint32_t> TetCells;      // per tet, its number of cells (0: not hashed)
+  // scratch: (partner object, end of its run in PartnerPoints), in order
+  std::vector<std::pair<int, size_t>> PartnerRuns;
+  std::vector<std::uint32_t> TetCells; // per tet, its number of cells (0: not hashed)
   std::vector<std::uint32_t> EntryBucket;
   std::vector<Entry> EntryOf; // per entry, in Hashed order: what it puts into its cell
   std::vector<std::uint32_t> Touched;
@@ -967,7 +969,6 @@ public:
   Statistics Stats;
   double FrozenUniformSize = 0;
   std::vector<Candidate> CandidateBuffer;
-  std::vector<std::vector<std::uint32_t>> VertexLists;
   std::vector<Contact> ContactBuffer;
   std::vector<std::uint8_t> HitBuffer;
   std::vector<std::int64_t> FrozenSizes;
@@ -1001,11 +1002,7 @@ public:
     }
   }
   std::vector<std::vector<size_t>> Reaching; // scratch: per object, who can reach it
-  std::vector<std::vector<int>> Partners;    // scratch: per object, whom it queries
-  std::vector<std::int64_t> QueryStart;      // scratch: the global vertex index
-  std::vector<int> QueryOwner;
-  std::vector<std::int64_t> QueryFirst;
-  std::vector<const std::uint32_t*> QueryList;
+  std::vector<double> PhaseMs;               // scratch: per object, hashing and lookup ms
   /// Per-thread candidates of a threaded query, kept between steps: making a
   /// vtkSMPThreadLocal reads the system's CPU count from a file.
   vtkSMPThreadLocal<std::vector<Candidate>> LocalCandidates;
@@ -1038,7 +1035,13 @@ public:
   double AverageEdge(const std::vector<Object>& objects) const;
   Status Build(const Object& obj, ObjectTable& table, double uniformSize, const Box* roi,
     const Occupancy* occupied);
-  void Query(const std::vector<Object>& objects, std::vector<Candidate>& candidates);
+  /// Looks vertex v of object a, at p, up in object b's table; appends the
+  /// (vertex, tet) pairs whose boxes may hold it to `out`.
+  void Probe(const std::vector<Object>& objects, int a, std::int64_t v, const double* p, int b,
+    std::vector<Candidate>& out) const;
+  /// Looks up, in object b's table, the partner vertices gathered for it;
+  /// appends to `serial`, or with threads to the thread-local candidates.
+  void QueryTable(const std::vector<Object>& objects, int b, std::vector<Candidate>* serial);
 };
 
 /// Calls fn(p) for each queried vertex p of object `a` that lies in
@@ -1074,6 +1077,20 @@ void DetectorImpl::ForVerticesIn(
          i < ta.SortedX.size() && ta.SortedX[i] <= region.Hi[0]; ++i)
     {
       const std::uint32_t v = ta.SortedIds[i];
+      if (!a.QueryMask || a.QueryMask[v])
+      {
+        visit(v);
+      }
+    }
+    return;
+  }
+  if (ta.CheckedTopology != 0 && ta.PointOrderCheck == ta.TopologyChecks &&
+    ta.PointOrderBegin == begin && ta.PointOrderEnd == end)
+  {
+    // In Morton order (see EnsurePointOrder): consecutive lookups of the
+    // gathered points touch nearby buckets.
+    for (const std::uint32_t v : ta.PointOrder)
+    {
       if (!a.QueryMask || a.QueryMask[v])
       {
         visit(v);
@@ -1683,6 +1700,12 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   tab.EntryBucket.resize(total);
   tab.EntryOf.resize(total);
   const auto nh = static_cast<std::int64_t>(tab.Hashed.size());
+  // Raw pointers and a copy of the modulus in locals: the entries' byte
+  // stores may alias anything in memory, so members would be reloaded
+  // after each.
+  Entry* const entryOf = tab.EntryOf.data();
+  std::uint32_t* const entryBucket = tab.EntryBucket.data();
+  const FastMod mod = tab.Mod;
   ForRange(this->Config.Threaded, nh, 512,
     [&](std::int64_t b, std::int64_t e)
     {
@@ -1742,9 +1765,9 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             en.Hi[1] = qhi[1][iy];
             en.Lo[2] = qlo[2][iz];
             en.Hi[2] = qhi[2][iz];
-            tab.EntryOf[out] = en;
-            tab.EntryBucket[out++] =
-              static_cast<std::uint32_t>(tab.Mod(part[0][ix] ^ part[1][iy] ^ part[2][iz] ^ lpart));
+            entryOf[out] = en;
+            entryBucket[out++] =
+              static_cast<std::uint32_t>(mod(part[0][ix] ^ part[1][iy] ^ part[2][iz] ^ lpart));
           }
           continue;
         }
@@ -1760,9 +1783,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             {
               en.Lo[0] = Quant(slo[0], x);
               en.Hi[0] = Quant(shi[0], x);
-              tab.EntryOf[out] = en;
-              tab.EntryBucket[out++] =
-                static_cast<std::uint32_t>(tab.Mod(CellHash(x, y, z, level)));
+              entryOf[out] = en;
+              entryBucket[out++] = static_cast<std::uint32_t>(mod(CellHash(x, y, z, level)));
             }
           }
         }
@@ -1799,10 +1821,24 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // and a tet's entries in a bucket stay adjacent (they share Lo.x).
   if (!tab.SortedBuckets)
   {
+    EntryArrays& ea = tab.Entries;
+    std::uint8_t* const lo[3] = { ea.Lo[0].data(), ea.Lo[1].data(), ea.Lo[2].data() };
+    std::uint8_t* const hi[3] = { ea.Hi[0].data(), ea.Hi[1].data(), ea.Hi[2].data() };
+    std::int16_t* const lev = ea.Level.data();
+    std::uint32_t* const tet = ea.Tet.data();
+    Bucket* const buckets = tab.Buckets.data();
     for (std::uint64_t i = 0; i < total; ++i)
     {
-      Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
-      tab.Entries.Set(bk.Begin + bk.Count++, tab.EntryOf[i]);
+      Bucket& bk = buckets[entryBucket[i]];
+      const std::uint32_t at = bk.Begin + bk.Count++;
+      const Entry& en = entryOf[i];
+      for (int k = 0; k < 3; ++k)
+      {
+        lo[k][at] = en.Lo[k];
+        hi[k][at] = en.Hi[k];
+      }
+      lev[at] = en.Level;
+      tet[at] = en.Tet;
     }
     return {};
   }
@@ -1860,226 +1896,136 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   return {};
 }
 
-void DetectorImpl::Query(const std::vector<Object>& objects, std::vector<Candidate>& candidates)
+void DetectorImpl::Probe(const std::vector<Object>& objects, int a, std::int64_t v, const double* p,
+  int b, std::vector<Candidate>& out) const
 {
-  const int n = static_cast<int>(objects.size());
-  // Partners of each object: the objects its vertices can reach (enabled
-  // pairs, see Detect) whose hashed tets' bounds overlap its vertex bounds.
-  auto& partners = this->Partners;
-  partners.resize(static_cast<size_t>(n));
-  for (auto& p : partners)
+  const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
+  if (!Contains(tb.Bounds, p))
   {
-    p.clear();
+    return;
   }
-  for (int b = 0; b < n; ++b)
+  const Object& ob = objects[static_cast<size_t>(b)];
+  const auto accept = [&](std::uint32_t t)
   {
-    const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
-    for (size_t a : this->Reaching[static_cast<size_t>(b)])
+    if (a == b)
     {
-      if (Overlap(this->Tables[a].VertexBounds, tb.Bounds))
+      const std::int64_t* tet = ob.Tets + 4 * static_cast<std::int64_t>(t);
+      if (tet[0] == v || tet[1] == v || tet[2] == v || tet[3] == v)
       {
-        partners[a].push_back(b);
+        return;
       }
     }
+    out.push_back(Candidate{ a, b, v, static_cast<std::int64_t>(t) });
+  };
+  if (this->Config.Algorithm == Method::BruteForce)
+  {
+    for (std::int64_t t = 0; t < ob.NumberOfTets; ++t)
+    {
+      if (!tb.TetDegenerate[static_cast<size_t>(t)] &&
+        Contains(tb.TetBoxes[static_cast<size_t>(t)], p))
+      {
+        accept(static_cast<std::uint32_t>(t));
+      }
+    }
+    return;
   }
-  // One global index over the queried vertices of objects that have
-  // partners: a range of ids, or, for an object with a sorted-by-x index (it
-  // did not change), the ids in the x-range of its partners' bounds.
-  auto& start = this->QueryStart;
-  auto& owner = this->QueryOwner;
-  auto& first = this->QueryFirst;
-  auto& list = this->QueryList;
-  start.assign(1, 0);
-  owner.clear();
-  first.clear();
-  list.clear();
-  this->VertexLists.resize(static_cast<size_t>(n));
-  for (int a = 0; a < n; ++a)
+  if (!tb.Near.Covers(p))
+  {
+    return;
+  }
+  // Two passes over the levels: the first finds each level's bucket and
+  // asks for its cache line, the second reads and scans them, so the
+  // lookups of a vertex at several levels wait for memory together instead
+  // of one after another.
+  struct Lookup
+  {
+    const LevelInfo* Info;
+    const Bucket* Slot;
+    std::uint8_t Q[3];
+  };
+  std::array<Lookup, 16> lookups;
+  size_t np = 0;
+  const auto scan = [&](const Lookup& pr)
+  {
+    const Bucket& bk = *pr.Slot;
+    if (bk.Stamp != tb.Stamp)
+    {
+      return;
+    }
+    // A tet's entries in one bucket are adjacent (filled tet by tet) or
+    // merged (sorted buckets), so skipping a repeat of the previous tet
+    // removes every duplicate that hash collisions between its own cells
+    // could cause. Entries of other levels or whose quantised box misses the
+    // vertex are filtered out; the narrow phase is exact, so the boxes only
+    // need to be conservative.
+    ScanBucket(
+      tb.Entries, bk.Begin, bk.Count, pr.Info->Level, pr.Q, tb.SortedBuckets, bk.Width, accept);
+  };
+  for (const LevelInfo& li : tb.Levels)
+  {
+    if (!Contains(li.Bounds, p))
+    {
+      continue;
+    }
+    const double sx = li.Cells.Scaled(p[0]);
+    const double sy = li.Cells.Scaled(p[1]);
+    const double sz = li.Cells.Scaled(p[2]);
+    const std::int64_t cx = Grid::FloorToInt(sx);
+    const std::int64_t cy = Grid::FloorToInt(sy);
+    const std::int64_t cz = Grid::FloorToInt(sz);
+    Lookup& pr = lookups[np++];
+    pr.Info = &li;
+    pr.Slot = &tb.Buckets[tb.Mod(CellHash(cx, cy, cz, li.Level))];
+    pr.Q[0] = Quant(sx, cx);
+    pr.Q[1] = Quant(sy, cy);
+    pr.Q[2] = Quant(sz, cz);
+    __builtin_prefetch(pr.Slot);
+    if (np == lookups.size())
+    {
+      std::for_each(lookups.begin(), lookups.end(), scan);
+      np = 0;
+    }
+  }
+  std::for_each(lookups.begin(), lookups.begin() + static_cast<std::ptrdiff_t>(np), scan);
+}
+
+void DetectorImpl::QueryTable(
+  const std::vector<Object>& objects, int b, std::vector<Candidate>* serial)
+{
+  const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
+  if (tb.Bounds.Lo[0] > tb.Bounds.Hi[0])
+  {
+    return; // nothing hashed
+  }
+  const std::vector<const double*>& near = tb.PartnerPoints;
+  size_t runBegin = 0;
+  for (const auto& [a, runEnd] : tb.PartnerRuns)
   {
     const Object& oa = objects[static_cast<size_t>(a)];
-    const std::int64_t end =
-      oa.QueryEnd < 0 ? oa.NumberOfPoints : std::min(oa.QueryEnd, oa.NumberOfPoints);
-    const std::int64_t begin = std::clamp<std::int64_t>(oa.QueryBegin, 0, end);
-    if (partners[static_cast<size_t>(a)].empty() || end <= begin)
+    const std::int64_t n = static_cast<std::int64_t>(runEnd - runBegin);
+    const size_t base = runBegin;
+    runBegin = runEnd;
+    if (n == 0 || !Overlap(this->Tables[static_cast<size_t>(a)].VertexBounds, tb.Bounds))
     {
       continue;
     }
-    ObjectTable& ta = this->Tables[static_cast<size_t>(a)];
-    if (ta.SortedValid && ta.SortedBegin == begin && ta.SortedEnd == end)
+    const auto work = [&](std::int64_t i0, std::int64_t i1)
     {
-      Box u;
-      EmptyBox(u);
-      for (int b : partners[static_cast<size_t>(a)])
+      std::vector<Candidate>& out = serial ? *serial : this->LocalCandidates.Local();
+      for (std::int64_t i = i0; i < i1; ++i)
       {
-        Grow(u, this->Tables[static_cast<size_t>(b)].Bounds);
+        const double* p = near[base + static_cast<size_t>(i)];
+        this->Probe(objects, a, (p - oa.Points) / 3, p, b, out);
       }
-      auto& ids = this->VertexLists[static_cast<size_t>(a)];
-      ids.clear();
-      auto it = std::lower_bound(ta.SortedX.begin(), ta.SortedX.end(), u.Lo[0]);
-      for (size_t i = static_cast<size_t>(it - ta.SortedX.begin());
-           i < ta.SortedX.size() && ta.SortedX[i] <= u.Hi[0]; ++i)
-      {
-        const std::uint32_t v = ta.SortedIds[i];
-        if ((!oa.QueryMask || oa.QueryMask[v]) &&
-          Contains(u, oa.Points + 3 * static_cast<std::int64_t>(v)))
-        {
-          ids.push_back(v);
-        }
-      }
-      std::sort(ids.begin(), ids.end());
-      if (ids.empty())
-      {
-        continue;
-      }
-      owner.push_back(a);
-      first.push_back(0);
-      list.push_back(ids.data());
-      start.push_back(start.back() + static_cast<std::int64_t>(ids.size()));
-      continue;
-    }
-    owner.push_back(a);
-    if (EnsurePointOrder(oa, ta, begin, end))
+    };
+    if (serial || n <= 64)
     {
-      first.push_back(0);
-      list.push_back(ta.PointOrder.data());
+      work(0, n);
     }
     else
     {
-      first.push_back(begin);
-      list.push_back(nullptr);
+      vtkSMPTools::For(0, n, 64, work);
     }
-    start.push_back(start.back() + (end - begin));
-  }
-  const bool brute = this->Config.Algorithm == Method::BruteForce;
-  const auto work = [&](std::int64_t gb, std::int64_t ge, std::vector<Candidate>& out)
-  {
-    size_t k =
-      static_cast<size_t>(std::upper_bound(start.begin(), start.end(), gb) - start.begin()) - 1;
-    for (std::int64_t g = gb; g < ge; ++g)
-    {
-      while (g >= start[k + 1])
-      {
-        ++k;
-      }
-      const int a = owner[k];
-      const Object& oa = objects[static_cast<size_t>(a)];
-      const std::int64_t v =
-        list[k] ? static_cast<std::int64_t>(list[k][g - start[k]]) : first[k] + (g - start[k]);
-      if (oa.QueryMask && !oa.QueryMask[v])
-      {
-        continue;
-      }
-      const double* p = oa.Points + 3 * v;
-      for (int b : partners[static_cast<size_t>(a)])
-      {
-        const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
-        if (!Contains(tb.Bounds, p))
-        {
-          continue;
-        }
-        const Object& ob = objects[static_cast<size_t>(b)];
-        const auto accept = [&](std::uint32_t t)
-        {
-          if (a == b)
-          {
-            const std::int64_t* tet = ob.Tets + 4 * static_cast<std::int64_t>(t);
-            if (tet[0] == v || tet[1] == v || tet[2] == v || tet[3] == v)
-            {
-              return;
-            }
-          }
-          out.push_back(Candidate{ a, b, v, static_cast<std::int64_t>(t) });
-        };
-        if (brute)
-        {
-          for (std::int64_t t = 0; t < ob.NumberOfTets; ++t)
-          {
-            if (!tb.TetDegenerate[static_cast<size_t>(t)] &&
-              Contains(tb.TetBoxes[static_cast<size_t>(t)], p))
-            {
-              accept(static_cast<std::uint32_t>(t));
-            }
-          }
-          continue;
-        }
-        if (!tb.Near.Covers(p))
-        {
-          continue;
-        }
-        // Two passes over the levels: the first finds each level's bucket
-        // and asks for its cache line, the second reads and scans them, so
-        // the lookups of a vertex at several levels wait for memory together
-        // instead of one after another.
-        struct Probe
-        {
-          const LevelInfo* Info;
-          const Bucket* Slot;
-          std::uint8_t Q[3];
-        };
-        std::array<Probe, 16> probes;
-        size_t np = 0;
-        const auto scan = [&](const Probe& pr)
-        {
-          const Bucket& bk = *pr.Slot;
-          if (bk.Stamp != tb.Stamp)
-          {
-            return;
-          }
-          // A tet's entries in one bucket are adjacent (filled tet by tet)
-          // or merged (sorted buckets), so skipping a repeat of the previous
-          // tet removes every duplicate that hash collisions between its own
-          // cells could cause. Entries of other levels or whose quantised
-          // box misses the vertex are filtered out; the narrow phase is
-          // exact, so the boxes only need to be conservative.
-          ScanBucket(tb.Entries, bk.Begin, bk.Count, pr.Info->Level, pr.Q, tb.SortedBuckets,
-            bk.Width, accept);
-        };
-        for (const LevelInfo& li : tb.Levels)
-        {
-          if (!Contains(li.Bounds, p))
-          {
-            continue;
-          }
-          const double sx = li.Cells.Scaled(p[0]);
-          const double sy = li.Cells.Scaled(p[1]);
-          const double sz = li.Cells.Scaled(p[2]);
-          const std::int64_t cx = Grid::FloorToInt(sx);
-          const std::int64_t cy = Grid::FloorToInt(sy);
-          const std::int64_t cz = Grid::FloorToInt(sz);
-          Probe& pr = probes[np++];
-          pr.Info = &li;
-          pr.Slot = &tb.Buckets[tb.Mod(CellHash(cx, cy, cz, li.Level))];
-          pr.Q[0] = Quant(sx, cx);
-          pr.Q[1] = Quant(sy, cy);
-          pr.Q[2] = Quant(sz, cz);
-          __builtin_prefetch(pr.Slot);
-          if (np == probes.size())
-          {
-            std::for_each(probes.begin(), probes.end(), scan);
-            np = 0;
-          }
-        }
-        std::for_each(probes.begin(), probes.begin() + static_cast<std::ptrdiff_t>(np), scan);
-      }
-    }
-  };
-  candidates.clear();
-  constexpr std::int64_t grain = 64;
-  if (!this->Config.Threaded || start.back() <= grain)
-  {
-    work(0, start.back(), candidates);
-    return;
-  }
-  auto& local = this->LocalCandidates;
-  for (auto& l : local)
-  {
-    l.clear();
-  }
-  vtkSMPTools::For(
-    0, start.back(), grain, [&](std::int64_t gb, std::int64_t ge) { work(gb, ge, local.Local()); });
-  for (auto& l : local)
-  {
-    candidates.insert(candidates.end(), l.begin(), l.end());
   }
 }
 
@@ -2231,6 +2177,8 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
 
   // The sorted indexes of unchanged objects that others query, made before
   // the objects are processed in parallel (which then only read them).
+  // Changed objects that others query get their points' Morton order (made
+  // once per topology).
   for (size_t o = 0; o < no; ++o)
   {
     for (size_t a : reaching[o])
@@ -2239,12 +2187,20 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
       {
         DetectorImpl::EnsureSorted(objects[a], d.Tables[a]);
       }
+      else
+      {
+        const Object& oa = objects[a];
+        const std::int64_t end =
+          oa.QueryEnd < 0 ? oa.NumberOfPoints : std::min(oa.QueryEnd, oa.NumberOfPoints);
+        DetectorImpl::EnsurePointOrder(
+          oa, d.Tables[a], std::clamp<std::int64_t>(oa.QueryBegin, 0, end), end);
+      }
     }
   }
 
   std::vector<char>& rehashed = d.Rehashed;
   rehashed.assign(no, 0);
-  const auto process = [&](size_t o)
+  const auto hashOne = [&](size_t o)
   {
     const Object& obj = objects[o];
     ObjectTable& tab = d.Tables[o];
@@ -2255,6 +2211,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     EmptyBox(roi);
     std::vector<const double*>& near = tab.PartnerPoints;
     near.clear();
+    tab.PartnerRuns.clear();
     for (size_t a : reaching[o])
     {
       DetectorImpl::ForVerticesIn(objects[a], d.Tables[a], unchanged[a] != 0, tab.VertexBounds,
@@ -2263,6 +2220,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
           near.push_back(p);
           GrowPoint(roi, p);
         });
+      tab.PartnerRuns.emplace_back(static_cast<int>(a), near.size());
     }
     const bool sameSettings = tab.BuiltMethod == static_cast<int>(cfg.Algorithm) &&
       tab.BuiltCellSize == uniformSize &&
@@ -2315,6 +2273,34 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     tab.Valid = true;
     rehashed[o] = 1;
   };
+  // Each object's table is hashed, then looked up by the partner vertices
+  // gathered for it, in one task: with threads, the lookups into a small
+  // object's table overlap the hashing of a large one.
+  std::vector<Candidate>& candidates = d.CandidateBuffer;
+  candidates.clear();
+  std::vector<Candidate>* serial = cfg.Threaded ? nullptr : &candidates;
+  if (cfg.Threaded)
+  {
+    for (auto& l : d.LocalCandidates)
+    {
+      l.clear();
+    }
+  }
+  std::vector<double>& phaseMs = d.PhaseMs;
+  phaseMs.assign(2 * no, 0.0);
+  const auto tStage = Clock::now();
+  const auto process = [&](size_t o)
+  {
+    const auto h0 = Clock::now();
+    hashOne(o);
+    const auto h1 = Clock::now();
+    if (status[o].Ok)
+    {
+      d.QueryTable(objects, static_cast<int>(o), serial);
+    }
+    phaseMs[2 * o] = std::chrono::duration<double, std::milli>(h1 - h0).count();
+    phaseMs[2 * o + 1] = MsSince(h1);
+  };
   d.ForObjects(byObject, no, process);
   for (size_t o = 0; o < no; ++o)
   {
@@ -2338,13 +2324,30 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     std::sort(levels.begin(), levels.end());
     d.Stats.Levels = static_cast<int>(std::unique(levels.begin(), levels.end()) - levels.begin());
   }
-  const auto t1 = Clock::now();
-  d.Stats.BuildMs = std::chrono::duration<double, std::milli>(t1 - t0).count();
-
-  std::vector<Candidate>& candidates = d.CandidateBuffer;
-  d.Query(objects, candidates);
+  if (cfg.Threaded)
+  {
+    for (auto& l : d.LocalCandidates)
+    {
+      candidates.insert(candidates.end(), l.begin(), l.end());
+    }
+  }
   const auto t2 = Clock::now();
-  d.Stats.QueryMs = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  {
+    // Hashing and lookups interleave (and overlap, with threads): the
+    // stage's wall time is split between them as their summed times are.
+    double hashing = 0;
+    double lookups = 0;
+    for (size_t o = 0; o < no; ++o)
+    {
+      hashing += phaseMs[2 * o];
+      lookups += phaseMs[2 * o + 1];
+    }
+    const double stage = std::chrono::duration<double, std::milli>(t2 - tStage).count();
+    const double share = hashing + lookups > 0 ? hashing / (hashing + lookups) : 1.0;
+    d.Stats.BuildMs =
+      std::chrono::duration<double, std::milli>(tStage - t0).count() + stage * share;
+    d.Stats.QueryMs = stage * (1.0 - share);
+  }
   d.Stats.Candidates = static_cast<std::int64_t>(candidates.size());
 
   // Narrow phase (parallel over candidates), then a deterministic sort.

@@ -73,10 +73,13 @@ struct Settings
   bool Threaded = true;
 };
 
-/// Phase times (ms) and counts of the last Detect().
+/// Phase times (ms) and counts of the last Detect(). Each object's table
+/// is looked up as soon as it is built (with threads, while other objects
+/// are still being hashed), so the two phases interleave: their common wall
+/// time is split between BuildMs and QueryMs as the time spent in each.
 struct Statistics
 {
-  double BuildMs = 0;  ///< AABBs, levels and hash tables
+  double BuildMs = 0;  ///< validation, AABBs, levels and hash tables
   double QueryMs = 0;  ///< hash lookups (broad phase)
   double NarrowMs = 0; ///< barycentric tests, merge and sort
   double TotalMs = 0;
