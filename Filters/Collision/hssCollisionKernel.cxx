@@ -968,9 +968,6 @@ public:
   std::vector<ObjectTable> Tables;
   Statistics Stats;
   double FrozenUniformSize = 0;
-  std::vector<Candidate> CandidateBuffer;
-  std::vector<Contact> ContactBuffer;
-  std::vector<std::uint8_t> HitBuffer;
   std::vector<std::int64_t> FrozenSizes;
   std::vector<Status> ObjectStatus; // scratch: per object, of this step
   std::vector<char> Rehashed;       // scratch: per object, hashed this step
@@ -1002,10 +999,28 @@ public:
     }
   }
   std::vector<std::vector<size_t>> Reaching; // scratch: per object, who can reach it
-  std::vector<double> PhaseMs;               // scratch: per object, hashing and lookup ms
-  /// Per-thread candidates of a threaded query, kept between steps: making a
-  /// vtkSMPThreadLocal reads the system's CPU count from a file.
-  vtkSMPThreadLocal<std::vector<Candidate>> LocalCandidates;
+  std::vector<double> PhaseMs;               // scratch: per object, hashing ms
+  /// What one thread (or the serial path) found: the candidates of its
+  /// current chunk of vertices, the contacts among them, counts and times.
+  struct Worker
+  {
+    std::vector<Candidate> Candidates;
+    std::vector<Contact> Contacts;
+    std::int64_t Found = 0; // candidates, all chunks
+    double LookupMs = 0;
+    double NarrowMs = 0;
+    void Reset()
+    {
+      this->Contacts.clear();
+      this->Found = 0;
+      this->LookupMs = 0;
+      this->NarrowMs = 0;
+    }
+  };
+  Worker Serial;
+  /// Per-thread workers, kept between steps: making a vtkSMPThreadLocal
+  /// reads the system's CPU count from a file.
+  vtkSMPThreadLocal<Worker> Workers;
 
   static std::uint64_t Key(int a, int b)
   {
@@ -1039,9 +1054,11 @@ public:
   /// (vertex, tet) pairs whose boxes may hold it to `out`.
   void Probe(const std::vector<Object>& objects, int a, std::int64_t v, const double* p, int b,
     std::vector<Candidate>& out) const;
-  /// Looks up, in object b's table, the partner vertices gathered for it;
-  /// appends to `serial`, or with threads to the thread-local candidates.
-  void QueryTable(const std::vector<Object>& objects, int b, std::vector<Candidate>* serial);
+  /// Looks up, in object b's table, the partner vertices gathered for it,
+  /// chunk by chunk, and tests each chunk's candidates at once (narrow
+  /// phase) while its tets are fresh; with threads, into the thread-local
+  /// workers.
+  void QueryTable(const std::vector<Object>& objects, int b);
 };
 
 /// Calls fn(p) for each queried vertex p of object `a` that lies in
@@ -1989,8 +2006,7 @@ void DetectorImpl::Probe(const std::vector<Object>& objects, int a, std::int64_t
   std::for_each(lookups.begin(), lookups.begin() + static_cast<std::ptrdiff_t>(np), scan);
 }
 
-void DetectorImpl::QueryTable(
-  const std::vector<Object>& objects, int b, std::vector<Candidate>* serial)
+void DetectorImpl::QueryTable(const std::vector<Object>& objects, int b)
 {
   const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
   if (tb.Bounds.Lo[0] > tb.Bounds.Hi[0])
@@ -2009,16 +2025,36 @@ void DetectorImpl::QueryTable(
     {
       continue;
     }
+    const Object& ob = objects[static_cast<size_t>(b)];
     const auto work = [&](std::int64_t i0, std::int64_t i1)
     {
-      std::vector<Candidate>& out = serial ? *serial : this->LocalCandidates.Local();
+      Worker& w = this->Config.Threaded ? this->Workers.Local() : this->Serial;
+      const auto c0 = Clock::now();
+      w.Candidates.clear();
       for (std::int64_t i = i0; i < i1; ++i)
       {
         const double* p = near[base + static_cast<size_t>(i)];
-        this->Probe(objects, a, (p - oa.Points) / 3, p, b, out);
+        this->Probe(objects, a, (p - oa.Points) / 3, p, b, w.Candidates);
       }
+      const auto c1 = Clock::now();
+      for (const Candidate& c : w.Candidates)
+      {
+        Contact out;
+        if (InsideTet(
+              ob.Points, ob.Tets + 4 * c.TetId, oa.Points + 3 * c.VertexId, out.Barycentric))
+        {
+          out.VertexObject = a;
+          out.VertexId = c.VertexId;
+          out.TetObject = b;
+          out.TetId = c.TetId;
+          w.Contacts.push_back(out);
+        }
+      }
+      w.Found += static_cast<std::int64_t>(w.Candidates.size());
+      w.LookupMs += std::chrono::duration<double, std::milli>(c1 - c0).count();
+      w.NarrowMs += MsSince(c1);
     };
-    if (serial || n <= 64)
+    if (!this->Config.Threaded || n <= 64)
     {
       work(0, n);
     }
@@ -2274,32 +2310,26 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     rehashed[o] = 1;
   };
   // Each object's table is hashed, then looked up by the partner vertices
-  // gathered for it, in one task: with threads, the lookups into a small
-  // object's table overlap the hashing of a large one.
-  std::vector<Candidate>& candidates = d.CandidateBuffer;
-  candidates.clear();
-  std::vector<Candidate>* serial = cfg.Threaded ? nullptr : &candidates;
-  if (cfg.Threaded)
+  // gathered for it and the candidates tested, in one task: with threads,
+  // the lookups into a small object's table overlap the hashing of a large
+  // one.
+  d.Serial.Reset();
+  for (auto& w : d.Workers)
   {
-    for (auto& l : d.LocalCandidates)
-    {
-      l.clear();
-    }
+    w.Reset();
   }
   std::vector<double>& phaseMs = d.PhaseMs;
-  phaseMs.assign(2 * no, 0.0);
+  phaseMs.assign(no, 0.0);
   const auto tStage = Clock::now();
   const auto process = [&](size_t o)
   {
     const auto h0 = Clock::now();
     hashOne(o);
-    const auto h1 = Clock::now();
+    phaseMs[o] = MsSince(h0);
     if (status[o].Ok)
     {
-      d.QueryTable(objects, static_cast<int>(o), serial);
+      d.QueryTable(objects, static_cast<int>(o));
     }
-    phaseMs[2 * o] = std::chrono::duration<double, std::milli>(h1 - h0).count();
-    phaseMs[2 * o + 1] = MsSince(h1);
   };
   d.ForObjects(byObject, no, process);
   for (size_t o = 0; o < no; ++o)
@@ -2324,67 +2354,42 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     std::sort(levels.begin(), levels.end());
     d.Stats.Levels = static_cast<int>(std::unique(levels.begin(), levels.end()) - levels.begin());
   }
-  if (cfg.Threaded)
+  // Hashing, lookups and narrow-phase tests interleave (and overlap, with
+  // threads): the stage's wall time is split between them as the time
+  // spent in each. The merge and sort that follow count as narrow phase.
+  double hashing = 0;
+  for (const double ms : phaseMs)
   {
-    for (auto& l : d.LocalCandidates)
-    {
-      candidates.insert(candidates.end(), l.begin(), l.end());
-    }
+    hashing += ms;
+  }
+  double lookups = d.Serial.LookupMs;
+  double narrow = d.Serial.NarrowMs;
+  std::int64_t found = d.Serial.Found;
+  size_t contactCount = d.Serial.Contacts.size();
+  for (const auto& w : d.Workers)
+  {
+    lookups += w.LookupMs;
+    narrow += w.NarrowMs;
+    found += w.Found;
+    contactCount += w.Contacts.size();
   }
   const auto t2 = Clock::now();
-  {
-    // Hashing and lookups interleave (and overlap, with threads): the
-    // stage's wall time is split between them as their summed times are.
-    double hashing = 0;
-    double lookups = 0;
-    for (size_t o = 0; o < no; ++o)
-    {
-      hashing += phaseMs[2 * o];
-      lookups += phaseMs[2 * o + 1];
-    }
-    const double stage = std::chrono::duration<double, std::milli>(t2 - tStage).count();
-    const double share = hashing + lookups > 0 ? hashing / (hashing + lookups) : 1.0;
-    d.Stats.BuildMs =
-      std::chrono::duration<double, std::milli>(tStage - t0).count() + stage * share;
-    d.Stats.QueryMs = stage * (1.0 - share);
-  }
-  d.Stats.Candidates = static_cast<std::int64_t>(candidates.size());
+  const double stage = std::chrono::duration<double, std::milli>(t2 - tStage).count();
+  const double spent = hashing + lookups + narrow;
+  const double part = spent > 0 ? stage / spent : 0.0;
+  d.Stats.BuildMs = std::chrono::duration<double, std::milli>(tStage - t0).count() + hashing * part;
+  d.Stats.QueryMs = lookups * part;
+  d.Stats.Candidates = found;
 
-  // Narrow phase (parallel over candidates), then a deterministic sort.
-  std::vector<Contact>& all = d.ContactBuffer;
-  all.resize(candidates.size());
-  std::vector<std::uint8_t>& hit = d.HitBuffer;
-  hit.assign(candidates.size(), 0);
-  ForRange(cfg.Threaded, static_cast<std::int64_t>(candidates.size()), 2048,
-    [&](std::int64_t b, std::int64_t e)
-    {
-      for (std::int64_t i = b; i < e; ++i)
-      {
-        const Candidate& c = candidates[static_cast<size_t>(i)];
-        const Object& ov = objects[static_cast<size_t>(c.VertexObject)];
-        const Object& ot = objects[static_cast<size_t>(c.TetObject)];
-        Contact& out = all[static_cast<size_t>(i)];
-        if (InsideTet(
-              ot.Points, ot.Tets + 4 * c.TetId, ov.Points + 3 * c.VertexId, out.Barycentric))
-        {
-          out.VertexObject = c.VertexObject;
-          out.VertexId = c.VertexId;
-          out.TetObject = c.TetObject;
-          out.TetId = c.TetId;
-          hit[static_cast<size_t>(i)] = 1;
-        }
-      }
-    });
-  contacts.reserve(candidates.size() / 4 + 16);
-  for (size_t i = 0; i < all.size(); ++i)
+  // Merge, then a deterministic sort.
+  contacts.reserve(contactCount);
+  contacts.insert(contacts.end(), d.Serial.Contacts.begin(), d.Serial.Contacts.end());
+  for (const auto& w : d.Workers)
   {
-    if (hit[i])
-    {
-      contacts.push_back(all[i]);
-    }
+    contacts.insert(contacts.end(), w.Contacts.begin(), w.Contacts.end());
   }
   std::sort(contacts.begin(), contacts.end(), ContactLess);
-  d.Stats.NarrowMs = MsSince(t2);
+  d.Stats.NarrowMs = narrow * part + MsSince(t2);
   d.Stats.Contacts = static_cast<std::int64_t>(contacts.size());
   d.Stats.TotalMs = MsSince(t0);
   return {};
