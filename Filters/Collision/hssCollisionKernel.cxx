@@ -54,6 +54,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -116,20 +117,17 @@ std::uint64_t NextPrime(std::uint64_t n)
 struct FastMod
 {
   std::uint64_t N = 1;
-  std::uint64_t M = 0; // floor(2^64 / N) (UINT64_MAX / N for N > 1)
+  std::uint64_t M = std::numeric_limits<std::uint64_t>::max(); // floor((2^64 - 1) / N)
   void Set(std::uint64_t n)
   {
-    this->N = n;
-    this->M = n > 1 ? std::numeric_limits<std::uint64_t>::max() / n : 0;
+    this->N = std::max<std::uint64_t>(n, 1);
+    this->M = std::numeric_limits<std::uint64_t>::max() / this->N;
   }
   std::uint64_t operator()(std::uint64_t x) const
   {
-    if (this->N <= 1)
-    {
-      return 0;
-    }
     // x M / 2^64 > x / N - 1, so q >= floor(x / N) - 1 and r < 2 N: one
-    // correction, without a branch (bucket ids are unpredictable).
+    // correction, without a branch (bucket ids are unpredictable). Holds
+    // for N = 1 too (M = 2^64 - 1 gives q = x - 1 or 0).
     const auto q = static_cast<std::uint64_t>((static_cast<unsigned __int128>(x) * this->M) >> 64);
     const std::uint64_t r = x - q * this->N;
     return r - (this->N & (std::uint64_t{ 0 } - static_cast<std::uint64_t>(r >= this->N)));
@@ -340,6 +338,12 @@ struct Entry
   std::int16_t Level;
   std::uint32_t Tet;
 };
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+#error "the collision kernel packs entries as little-endian words"
+#endif
+static_assert(offsetof(Entry, Hi) == 3 && offsetof(Entry, Level) == 6 &&
+    offsetof(Entry, Tet) == 8 && sizeof(Entry) == 12,
+  "pass 2 writes an entry's Lo, Hi and Level as one little-endian word");
 
 /// The entries of a table in bucket order, one array per field, so that a
 /// bucket scan tests sixteen entries with a few SSE2 instructions. Each
@@ -1753,22 +1757,28 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
           // one loop over the cells, the axis indices decoded from its
           // counter by shifts, so a tet costs one loop exit to predict
           // instead of three nested ones of one or two turns.
-          std::uint8_t qlo[3][2];
-          std::uint8_t qhi[3][2];
+          // Per axis and cell index, the entry's Lo and Hi bytes of that
+          // axis at their places in the entry's first eight bytes (Lo[3],
+          // Hi[3], Level): an entry is three ORs, stored as one word. Of two
+          // cells on an axis, the box runs to the first's end and from the
+          // second's start, so only two Quant per axis are needed.
+          std::uint64_t word[3][2];
           std::uint64_t part[3][2];
           unsigned shift[3];
           const std::uint64_t prime[3] = { P1, P2, P3 };
           for (int k = 0; k < 3; ++k)
           {
             shift[k] = static_cast<unsigned>(hi[k] - lo[k]);
-            for (int i = 0; i < 2; ++i)
-            {
-              const std::int64_t c = lo[k] + i;
-              qlo[k][i] = Quant(slo[k], c);
-              qhi[k][i] = Quant(shi[k], c);
-              part[k][i] = static_cast<std::uint64_t>(c) * prime[k];
-            }
+            const std::uint64_t first = Quant(slo[k], lo[k]);
+            const std::uint64_t last = Quant(shi[k], hi[k]);
+            const unsigned at = 8 * static_cast<unsigned>(k);
+            word[k][0] = (first << at) | ((last | (255U * shift[k])) << (at + 24));
+            word[k][1] = last << (at + 24);
+            part[k][0] = static_cast<std::uint64_t>(lo[k]) * prime[k];
+            part[k][1] = static_cast<std::uint64_t>(lo[k] + 1) * prime[k];
           }
+          const std::uint64_t levelWord =
+            static_cast<std::uint64_t>(static_cast<std::uint16_t>(level)) << 48;
           const std::uint64_t lpart = static_cast<std::uint64_t>(level) * P4;
           const unsigned cells = 1U << (shift[0] + shift[1] + shift[2]);
           for (unsigned c = 0; c < cells; ++c)
@@ -1776,13 +1786,9 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             const unsigned ix = c & shift[0];
             const unsigned iy = (c >> shift[0]) & shift[1];
             const unsigned iz = c >> (shift[0] + shift[1]);
-            en.Lo[0] = qlo[0][ix];
-            en.Hi[0] = qhi[0][ix];
-            en.Lo[1] = qlo[1][iy];
-            en.Hi[1] = qhi[1][iy];
-            en.Lo[2] = qlo[2][iz];
-            en.Hi[2] = qhi[2][iz];
-            entryOf[out] = en;
+            const std::uint64_t bits = word[0][ix] | word[1][iy] | word[2][iz] | levelWord;
+            std::memcpy(&entryOf[out], &bits, sizeof bits);
+            entryOf[out].Tet = en.Tet;
             entryBucket[out++] =
               static_cast<std::uint32_t>(mod(part[0][ix] ^ part[1][iy] ^ part[2][iz] ^ lpart));
           }
