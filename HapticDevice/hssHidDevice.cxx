@@ -590,6 +590,8 @@ ForceFeedbackDevice::~ForceFeedbackDevice()
 void ForceFeedbackDevice::OnConnected()
 {
   this->HaveReport = false;
+  std::lock_guard<std::mutex> lock(this->SendMutex);
+  this->Closing = false;
   uint8_t en[hssff::EnableReportSize];
   hssff::EncodeEnableReport(true, 50, en);
   this->Write(en, sizeof(en));
@@ -597,6 +599,8 @@ void ForceFeedbackDevice::OnConnected()
 
 void ForceFeedbackDevice::OnClosing()
 {
+  std::lock_guard<std::mutex> lock(this->SendMutex);
+  this->Closing = true; // the writer sends nothing after the disable report
   uint8_t f[hssff::ForceReportSize];
   const double zero[3] = { 0, 0, 0 };
   hssff::EncodeForceReport(zero, this->Sequence, false, f);
@@ -681,6 +685,11 @@ void ForceFeedbackDevice::WriterMain()
       continue;
     }
     sent = version;
+    std::lock_guard<std::mutex> lock(this->SendMutex);
+    if (this->Closing)
+    {
+      continue;
+    }
     uint8_t rep[hssff::ForceReportSize];
     hssff::EncodeForceReport(c.F, this->Sequence++, true, rep);
     this->Write(rep, sizeof(rep));

@@ -177,7 +177,12 @@ private:
   std::atomic<bool> WriterStop{ false };
   std::mutex WriterMutex;
   std::condition_variable WriterWake;
-  uint8_t Sequence = 0; // writer thread only
+  // Force, enable and disable reports go out under SendMutex, so that the
+  // writer thread cannot send a force report after the disable report of
+  // OnClosing(); Closing is set there and cleared by OnConnected().
+  std::mutex SendMutex;
+  bool Closing = false;
+  uint8_t Sequence = 0;
 };
 
 /// Opens `path` with the driver its vendor/product ids call for.

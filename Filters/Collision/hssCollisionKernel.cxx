@@ -1780,17 +1780,22 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
           const std::uint64_t levelWord =
             static_cast<std::uint64_t>(static_cast<std::uint16_t>(level)) << 48;
           const std::uint64_t lpart = static_cast<std::uint64_t>(level) * P4;
+          for (int i = 0; i < 2; ++i) // the level goes with the x parts
+          {
+            word[0][i] |= levelWord;
+            part[0][i] ^= lpart;
+          }
           const unsigned cells = 1U << (shift[0] + shift[1] + shift[2]);
           for (unsigned c = 0; c < cells; ++c)
           {
             const unsigned ix = c & shift[0];
             const unsigned iy = (c >> shift[0]) & shift[1];
             const unsigned iz = c >> (shift[0] + shift[1]);
-            const std::uint64_t bits = word[0][ix] | word[1][iy] | word[2][iz] | levelWord;
+            const std::uint64_t bits = word[0][ix] | word[1][iy] | word[2][iz];
             std::memcpy(&entryOf[out], &bits, sizeof bits);
             entryOf[out].Tet = en.Tet;
             entryBucket[out++] =
-              static_cast<std::uint32_t>(mod(part[0][ix] ^ part[1][iy] ^ part[2][iz] ^ lpart));
+              static_cast<std::uint32_t>(mod(part[0][ix] ^ part[1][iy] ^ part[2][iz]));
           }
           continue;
         }
