@@ -2026,8 +2026,11 @@ void DetectorImpl::QueryTable(const std::vector<Object>& objects, int b)
   }
   const std::vector<const double*>& near = tb.PartnerPoints;
   size_t runBegin = 0;
-  for (const auto& [a, runEnd] : tb.PartnerRuns)
+  for (const auto& run : tb.PartnerRuns)
   {
+    // (Not a structured binding: lambdas may not capture those in C++17.)
+    const int a = run.first;
+    const size_t runEnd = run.second;
     const Object& oa = objects[static_cast<size_t>(a)];
     const std::int64_t n = static_cast<std::int64_t>(runEnd - runBegin);
     const size_t base = runBegin;
