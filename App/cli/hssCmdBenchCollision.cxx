@@ -372,6 +372,7 @@ int hssCmdBenchCollision(int argc, char** argv)
     double uniformMs[2] = { 0, 0 };
     double bestUniformMs[2] = { 1e300, 1e300 };
     double locatorMs[2] = { 0, 0 };
+    int levels = 0; // of the hierarchy, from its timed steps
     for (int th = 0; th < 2; ++th)
     {
       const bool threaded = th == 1;
@@ -461,6 +462,7 @@ int hssCmdBenchCollision(int argc, char** argv)
         if (c.Method == "hierarchical" && c.Setting.empty())
         {
           hierMs[th] = ms;
+          levels = c.Det->GetStatistics().Levels;
         }
         if (c.Method == "uniform")
         {
@@ -488,14 +490,7 @@ int hssCmdBenchCollision(int argc, char** argv)
       side.append(x);
     }
     t["tet_side_p5_p50_p95_m"] = side;
-    {
-      Detector d;
-      Settings h;
-      d.SetSettings(h);
-      std::vector<Contact> c;
-      d.Detect(scene.Objects, c);
-      t["hierarchy_levels"] = d.GetStatistics().Levels;
-    }
+    t["hierarchy_levels"] = levels;
     for (int th = 0; th < 2; ++th)
     {
       Json::Value x;

@@ -1065,6 +1065,17 @@ public:
   void QueryTable(const std::vector<Object>& objects, int b);
 };
 
+/// The ids [begin, end) of an object's queried vertices (Object::QueryBegin
+/// and QueryEnd clamped to its points).
+namespace
+{
+void QueriedRange(const Object& a, std::int64_t& begin, std::int64_t& end)
+{
+  end = a.QueryEnd < 0 ? a.NumberOfPoints : std::min(a.QueryEnd, a.NumberOfPoints);
+  begin = std::clamp<std::int64_t>(a.QueryBegin, 0, end);
+}
+} // namespace
+
 /// Calls fn(p) for each queried vertex p of object `a` that lies in
 /// `region`. With `indexIt` (the object did not change), a sorted-by-x index
 /// is built once and then searched instead of scanning every vertex.
@@ -1072,9 +1083,9 @@ template<typename F>
 void DetectorImpl::ForVerticesIn(
   const Object& a, ObjectTable& ta, bool indexIt, const Box& region, F&& fn)
 {
-  const std::int64_t end =
-    a.QueryEnd < 0 ? a.NumberOfPoints : std::min(a.QueryEnd, a.NumberOfPoints);
-  const std::int64_t begin = std::clamp<std::int64_t>(a.QueryBegin, 0, end);
+  std::int64_t begin = 0;
+  std::int64_t end = 0;
+  QueriedRange(a, begin, end);
   if (region.Lo[0] > region.Hi[0] || end <= begin)
   {
     return;
@@ -1132,9 +1143,9 @@ void DetectorImpl::ForVerticesIn(
 /// unless it is there already.
 void DetectorImpl::EnsureSorted(const Object& a, ObjectTable& ta)
 {
-  const std::int64_t end =
-    a.QueryEnd < 0 ? a.NumberOfPoints : std::min(a.QueryEnd, a.NumberOfPoints);
-  const std::int64_t begin = std::clamp<std::int64_t>(a.QueryBegin, 0, end);
+  std::int64_t begin = 0;
+  std::int64_t end = 0;
+  QueriedRange(a, begin, end);
   if (!ta.SortedValid || ta.SortedBegin != begin || ta.SortedEnd != end)
   {
     // All vertices of the range; the query mask is applied when it is used
@@ -2024,6 +2035,7 @@ void DetectorImpl::QueryTable(const std::vector<Object>& objects, int b)
   {
     return; // nothing hashed
   }
+  const Object& ob = objects[static_cast<size_t>(b)];
   const std::vector<const double*>& near = tb.PartnerPoints;
   size_t runBegin = 0;
   for (const auto& run : tb.PartnerRuns)
@@ -2039,7 +2051,6 @@ void DetectorImpl::QueryTable(const std::vector<Object>& objects, int b)
     {
       continue;
     }
-    const Object& ob = objects[static_cast<size_t>(b)];
     const auto work = [&](std::int64_t i0, std::int64_t i1)
     {
       Worker& w = this->Config.Threaded ? this->Workers.Local() : this->Serial;
@@ -2225,26 +2236,30 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     }
   }
 
-  // The sorted indexes of unchanged objects that others query, made before
-  // the objects are processed in parallel (which then only read them).
-  // Changed objects that others query get their points' Morton order (made
-  // once per topology).
+  // Of each object that others query, made before the objects are
+  // processed in parallel (which then only read them): the sorted index of
+  // an unchanged one, the Morton order of a changed one's points (made once
+  // per topology).
+  std::vector<char> queried(no, 0);
   for (size_t o = 0; o < no; ++o)
   {
     for (size_t a : reaching[o])
     {
-      if (unchanged[a])
-      {
-        DetectorImpl::EnsureSorted(objects[a], d.Tables[a]);
-      }
-      else
-      {
-        const Object& oa = objects[a];
-        const std::int64_t end =
-          oa.QueryEnd < 0 ? oa.NumberOfPoints : std::min(oa.QueryEnd, oa.NumberOfPoints);
-        DetectorImpl::EnsurePointOrder(
-          oa, d.Tables[a], std::clamp<std::int64_t>(oa.QueryBegin, 0, end), end);
-      }
+      queried[a] = 1;
+    }
+  }
+  for (size_t a = 0; a < no; ++a)
+  {
+    if (queried[a] && unchanged[a])
+    {
+      DetectorImpl::EnsureSorted(objects[a], d.Tables[a]);
+    }
+    else if (queried[a])
+    {
+      std::int64_t begin = 0;
+      std::int64_t end = 0;
+      QueriedRange(objects[a], begin, end);
+      DetectorImpl::EnsurePointOrder(objects[a], d.Tables[a], begin, end);
     }
   }
 
