@@ -45,6 +45,13 @@
 #else
 #define HSS_COLLISION_SSE2 0
 #endif
+// For the per-vertex lookup, called once from the query loop: kept inline
+// there whatever its size.
+#if defined(__GNUC__)
+#define HSS_COLLISION_INLINE inline __attribute__((always_inline))
+#else
+#define HSS_COLLISION_INLINE inline
+#endif
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
@@ -309,21 +316,38 @@ struct Bucket
 };
 
 /// Where x lies in cell `cell` of a grid, in 1/256 of the cell, clamped to
-/// 0..255, from x's scaled coordinate (Grid::Scaled). Monotone in x, and the
-/// build and the query compute it alike, so x <= y implies Quant(x) <= Quant(y).
+/// 0..255, from x's scaled coordinate (Grid::Scaled): floor(256 scaled) -
+/// 256 cell, exactly (scaling by 256 is exact). Monotone in x, and the build
+/// and the query compute it alike, so x <= y implies Quant(x) <= Quant(y). On
+/// a power-of-two grid it is the low byte of floor(x 2^(8 - l)), which the
+/// hierarchy's query derives for all levels from one fixed-point coordinate
+/// (ObjectTable::FixedQuery). For |scaled| >= 2^52 scaled is an integer;
+/// a NaN gives 0.
 inline std::uint8_t Quant(double scaled, std::int64_t cell)
 {
-  // Clamped without branches (where a box edge falls in its cell is
-  // unpredictable); a NaN becomes 0.
-  const double f = (scaled - static_cast<double>(cell)) * 256.0;
-#if HSS_COLLISION_SSE2
-  // maxsd returns its second operand when either is NaN.
-  const __m128d c = _mm_min_sd(_mm_max_sd(_mm_set_sd(f), _mm_setzero_pd()), _mm_set_sd(255.0));
-  return static_cast<std::uint8_t>(_mm_cvttsd_si32(c));
-#else
-  const double c = std::min(std::max(0.0, f), 255.0);
-  return static_cast<std::uint8_t>(c);
-#endif
+  if (std::abs(scaled) < 0x1p52)
+  {
+    // Clamped without branches (where a box edge falls in its cell is
+    // unpredictable).
+    const std::int64_t f = Grid::FloorToInt(scaled * 256.0) - cell * 256;
+    return static_cast<std::uint8_t>(std::min<std::int64_t>(std::max<std::int64_t>(f, 0), 255));
+  }
+  return scaled > static_cast<double>(cell) ? 255 : 0;
+}
+
+/// floor(scaled) and Quant(scaled, floor(scaled)) from one floor of
+/// 256 scaled.
+inline std::int64_t CellAndQuant(double scaled, std::uint8_t& q)
+{
+  if (std::abs(scaled) < 0x1p52)
+  {
+    const std::int64_t f = Grid::FloorToInt(scaled * 256.0);
+    q = static_cast<std::uint8_t>(f & 255);
+    return f >> 8; // floor(floor(256 s) / 256) = floor(s)
+  }
+  const std::int64_t cell = Grid::FloorToInt(scaled);
+  q = Quant(scaled, cell);
+  return cell;
 }
 
 /// One (tet, cell) entry: the tet's AABB clipped to the cell, quantised to
@@ -733,6 +757,19 @@ struct ObjectTable
   std::vector<std::uint32_t> HashedStart; // their entry offsets (prefix sums)
   FastMod Mod;
   std::vector<LevelInfo> Levels;
+  // The hierarchy's query of a vertex p at all levels from one fixed-point
+  // coordinate F = floor(p 2^(8 - FixedBase)), FixedBase the finest level:
+  // at level l = FixedBase + d, the cell is F >> (d + 8) and Quant is
+  // (F >> d) & 255, as floor(floor(y) / 2^d) = floor(y / 2^d). Exact, so
+  // equal to what the build computes from p 2^-l, when p 2^-l is neither
+  // subnormal nor beyond 2^44 at any level: FixedTiny <= |p| < FixedMax, or
+  // p = 0. FixedQuery: the levels allow it (normal powers of two, at most
+  // 40 levels apart).
+  bool FixedQuery = false;
+  int FixedBase = 0;
+  double FixedScale = 1.0;
+  double FixedMax = 0.0;
+  double FixedTiny = 0.0;
   Box Bounds;        // union of the hashed tets' AABBs
   Occupancy Reached; // the cells the table was restricted to, when RoiUsed
   Box VertexBounds;  // bounds of all points
@@ -1681,6 +1718,17 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   }
   std::sort(tab.Levels.begin(), tab.Levels.end(),
     [](const LevelInfo& a, const LevelInfo& b) { return a.Level < b.Level; });
+  tab.FixedQuery = false;
+  if (!uniform && !tab.Levels.empty())
+  {
+    const int l0 = tab.Levels.front().Level;
+    const int l1 = tab.Levels.back().Level;
+    tab.FixedQuery = l0 >= -900 && l1 <= 900 && l1 - l0 <= 40;
+    tab.FixedBase = l0;
+    tab.FixedScale = Pow2(8 - l0);
+    tab.FixedMax = Pow2(44 + l0);
+    tab.FixedTiny = std::ldexp(1.0, l1 - 1000);
+  }
   if (brute)
   {
     tab.Entries.Resize(0);
@@ -1739,8 +1787,10 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   std::uint32_t* const entryBucket = tab.EntryBucket.data();
   const FastMod mod = tab.Mod;
   ForRange(this->Config.Threaded, nh, 512,
-    [&](std::int64_t b, std::int64_t e)
+    [&, eo = entryOf, eb = entryBucket, md = mod](std::int64_t b, std::int64_t e)
     {
+      // (Copies: through references, each would be reread after every
+      // store.)
       for (std::int64_t h = b; h < e; ++h)
       {
         const std::uint32_t ts = tab.Hashed[static_cast<size_t>(h)];
@@ -1752,12 +1802,14 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         std::int64_t hi[3];
         double slo[3];
         double shi[3];
+        std::uint8_t qlo[3]; // Quant of the box's ends in their own cells
+        std::uint8_t qhi[3];
         for (int k = 0; k < 3; ++k)
         {
           slo[k] = g.Scaled(box.Lo[k]);
           shi[k] = g.Scaled(box.Hi[k]);
-          lo[k] = Grid::FloorToInt(slo[k]);
-          hi[k] = Grid::FloorToInt(shi[k]);
+          lo[k] = CellAndQuant(slo[k], qlo[k]);
+          hi[k] = CellAndQuant(shi[k], qhi[k]);
         }
         Entry en;
         en.Level = static_cast<std::int16_t>(level);
@@ -1780,8 +1832,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
           for (int k = 0; k < 3; ++k)
           {
             shift[k] = static_cast<unsigned>(hi[k] - lo[k]);
-            const std::uint64_t first = Quant(slo[k], lo[k]);
-            const std::uint64_t last = Quant(shi[k], hi[k]);
+            const std::uint64_t first = qlo[k];
+            const std::uint64_t last = qhi[k];
             const unsigned at = 8 * static_cast<unsigned>(k);
             word[k][0] = (first << at) | ((last | (255U * shift[k])) << (at + 24));
             word[k][1] = last << (at + 24);
@@ -1803,10 +1855,9 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             const unsigned iy = (c >> shift[0]) & shift[1];
             const unsigned iz = c >> (shift[0] + shift[1]);
             const std::uint64_t bits = word[0][ix] | word[1][iy] | word[2][iz];
-            std::memcpy(&entryOf[out], &bits, sizeof bits);
-            entryOf[out].Tet = en.Tet;
-            entryBucket[out++] =
-              static_cast<std::uint32_t>(mod(part[0][ix] ^ part[1][iy] ^ part[2][iz]));
+            std::memcpy(&eo[out], &bits, sizeof bits);
+            eo[out].Tet = en.Tet;
+            eb[out++] = static_cast<std::uint32_t>(md(part[0][ix] ^ part[1][iy] ^ part[2][iz]));
           }
           continue;
         }
@@ -1822,8 +1873,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             {
               en.Lo[0] = Quant(slo[0], x);
               en.Hi[0] = Quant(shi[0], x);
-              entryOf[out] = en;
-              entryBucket[out++] = static_cast<std::uint32_t>(mod(CellHash(x, y, z, level)));
+              eo[out] = en;
+              eb[out++] = static_cast<std::uint32_t>(md(CellHash(x, y, z, level)));
             }
           }
         }
@@ -1935,8 +1986,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   return {};
 }
 
-void DetectorImpl::Probe(const std::vector<Object>& objects, int a, std::int64_t v, const double* p,
-  int b, std::vector<Candidate>& out) const
+HSS_COLLISION_INLINE void DetectorImpl::Probe(const std::vector<Object>& objects, int a,
+  std::int64_t v, const double* p, int b, std::vector<Candidate>& out) const
 {
   const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
   if (!Contains(tb.Bounds, p))
@@ -2000,24 +2051,48 @@ void DetectorImpl::Probe(const std::vector<Object>& objects, int a, std::int64_t
     ScanBucket(
       tb.Entries, bk.Begin, bk.Count, pr.Info->Level, pr.Q, tb.SortedBuckets, bk.Width, accept);
   };
+  // Whether this vertex can take the fixed-point way (ObjectTable::FixedQuery).
+  bool fixed = tb.FixedQuery;
+  for (int k = 0; k < 3; ++k)
+  {
+    const double m = std::abs(p[k]);
+    fixed = fixed && m < tb.FixedMax && (m >= tb.FixedTiny || m == 0);
+  }
+  std::int64_t f[3] = { 0, 0, 0 };
+  if (fixed)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      f[k] = Grid::FloorToInt(p[k] * tb.FixedScale);
+    }
+  }
   for (const LevelInfo& li : tb.Levels)
   {
     if (!Contains(li.Bounds, p))
     {
       continue;
     }
-    const double sx = li.Cells.Scaled(p[0]);
-    const double sy = li.Cells.Scaled(p[1]);
-    const double sz = li.Cells.Scaled(p[2]);
-    const std::int64_t cx = Grid::FloorToInt(sx);
-    const std::int64_t cy = Grid::FloorToInt(sy);
-    const std::int64_t cz = Grid::FloorToInt(sz);
+    std::int64_t c[3];
     Lookup& pr = lookups[np++];
+    if (fixed)
+    {
+      const int d = li.Level - tb.FixedBase;
+      for (int k = 0; k < 3; ++k)
+      {
+        const std::int64_t g = f[k] >> d;
+        c[k] = g >> 8;
+        pr.Q[k] = static_cast<std::uint8_t>(g & 255);
+      }
+    }
+    else
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        c[k] = CellAndQuant(li.Cells.Scaled(p[k]), pr.Q[k]);
+      }
+    }
     pr.Info = &li;
-    pr.Slot = &tb.Buckets[tb.Mod(CellHash(cx, cy, cz, li.Level))];
-    pr.Q[0] = Quant(sx, cx);
-    pr.Q[1] = Quant(sy, cy);
-    pr.Q[2] = Quant(sz, cz);
+    pr.Slot = &tb.Buckets[tb.Mod(CellHash(c[0], c[1], c[2], li.Level))];
     __builtin_prefetch(pr.Slot);
     if (np == lookups.size())
     {

@@ -221,6 +221,125 @@ void LevelsFarApart()
   CheckAllMethods(meshes, false, "levels far apart", 2);
 }
 
+/// Gives a points-only probe object one tet far from everything, so that it
+/// is a valid object; returns the tet's first point id (the probe points
+/// are the ids below it).
+std::int64_t AddFarTet(Mesh& probe)
+{
+  const std::int64_t base = probe.NumberOfPoints();
+  probe.Points.insert(
+    probe.Points.end(), { 100, 100, 100, 101, 100, 100, 100, 101, 100, 100, 100, 101 });
+  probe.Tets = { base, base + 1, base + 2, base + 3 };
+  return base;
+}
+
+/// One object with tets at several levels around the origin, probed at
+/// dyadic points: on cell and quantisation boundaries of every level, at
+/// zero and negative zero, and just below zero (where a cell's fraction
+/// rounds), with subnormal coordinates among them. The hierarchy's query
+/// takes most levels' cells and quantised positions from one fixed-point
+/// coordinate, and must agree with the build's exactly.
+void DyadicPointsAcrossLevels()
+{
+  Mesh levels;
+  for (double size : { 4.0, 0.5, 1.0 / 32 })
+  {
+    Mesh c = hss::test::CubeMesh(5, size);
+    for (auto& x : c.Points)
+    {
+      x -= size / 2;
+    }
+    const auto base = levels.NumberOfPoints();
+    levels.Points.insert(levels.Points.end(), c.Points.begin(), c.Points.end());
+    for (auto id : c.Tets)
+    {
+      levels.Tets.push_back(id + base);
+    }
+  }
+  Mesh probe;
+  std::mt19937_64 rng(2024);
+  std::uniform_int_distribution<int> q(-4 * 512, 4 * 512); // 1/1024 steps in [-2, 2]
+  const double special[] = { 0.0, -0.0, -0x1p-60, 0x1p-60, -1e-310, 1e-310, -1.0 / 256,
+    -1.0 / 256 - 0x1p-60, -0x1p-13, -0x1p-13 - 0x1p-70, 1.0 / 64, -1.0 / 64 };
+  for (int i = 0; i < 4000; ++i)
+  {
+    double p[3];
+    for (double& x : p)
+    {
+      x = q(rng) / 1024.0;
+    }
+    if (i % 3 == 0)
+    {
+      p[i % 2] = special[static_cast<size_t>(i / 3) % std::size(special)];
+    }
+    if (i % 7 == 0)
+    {
+      p[2] = special[static_cast<size_t>(i / 7) % std::size(special)];
+      p[0] = p[2];
+    }
+    probe.Points.insert(probe.Points.end(), p, p + 3);
+  }
+  AddFarTet(probe);
+  CheckAllMethods({ levels, probe }, false, "dyadic points across levels", 3000);
+  Mesh inv = levels;
+  hss::test::Invert(inv);
+  CheckAllMethods({ inv, probe }, false, "dyadic points across levels, inverted", 3000);
+}
+
+/// Two tets sharing an axis-aligned face at x_k = -2^-16 - 2^-64, probed
+/// on that face: in cell units of the tets' level that coordinate lies just
+/// below a 1/256 step of the cell below zero, where subtracting the cell in
+/// floating point would round up to the step. A face point belongs to one
+/// of the two tets (whose AABB starts or ends at the face); both vertex
+/// labellings are tried, so that each tet gets the face once.
+void RoundingTiesBelowZero()
+{
+  const double c0 = -0x1p-16 - 0x1p-64;
+  const double h = 0x1p-9;
+  Mesh pairs;
+  Mesh probe;
+  for (int k = 0; k < 3; ++k)
+  {
+    const int j1 = (k + 1) % 3;
+    const int j2 = (k + 2) % 3;
+    for (int labelling = 0; labelling < 2; ++labelling)
+    {
+      double a[3];
+      a[j1] = 0.25 * (1 + labelling);
+      a[j2] = 0.5 * (1 + k);
+      a[k] = c0;
+      const auto at = [&](int axis, double d)
+      {
+        double p[3] = { a[0], a[1], a[2] };
+        p[axis] += d;
+        return std::vector<double>(p, p + 3);
+      };
+      const auto base = pairs.NumberOfPoints();
+      std::vector<std::vector<double>> pts = { at(k, 0), at(j1, h), at(j2, h), at(k, h),
+        at(k, -h) };
+      if (labelling == 1)
+      {
+        std::swap(pts[1], pts[2]);
+      }
+      for (const auto& p : pts)
+      {
+        pairs.Points.insert(pairs.Points.end(), p.begin(), p.end());
+      }
+      pairs.Tets.insert(pairs.Tets.end(), { base, base + 1, base + 2, base + 3 });
+      pairs.Tets.insert(pairs.Tets.end(), { base, base + 2, base + 1, base + 4 });
+      for (const double u : { 0.25, 0.125, 0.5 })
+      {
+        double p[3] = { a[0], a[1], a[2] };
+        p[j1] += u * h;
+        p[j2] += 0.25 * h;
+        probe.Points.insert(probe.Points.end(), p, p + 3);
+      }
+    }
+  }
+  AddFarTet(probe);
+  CheckAllMethods({ pairs, probe }, false, "rounding ties below zero", 18);
+}
+
 /// Points exactly on the shared faces, edges and vertices of a cube mesh
 /// (dyadic coordinates: the plane tests are exact zeros) are inside exactly
 /// one tet.
@@ -259,11 +378,7 @@ void FaceTies()
     }
     probe.Points.insert(probe.Points.end(), p, p + 3);
   }
-  // The probe object has points only; give it one far-away tet so it is valid.
-  probe.Points.insert(
-    probe.Points.end(), { 100, 100, 100, 101, 100, 100, 100, 101, 100, 100, 100, 101 });
-  const std::int64_t base = probe.NumberOfPoints() - 4;
-  probe.Tets = { base, base + 1, base + 2, base + 3 };
+  const std::int64_t base = AddFarTet(probe);
   const std::vector<Mesh> meshes = { big, probe };
   const auto objects = Views(meshes);
   for (Method m : { Method::BruteForce, Method::Hierarchical, Method::Uniform })
@@ -651,6 +766,8 @@ int TestHSSCollisionKernel(int, char*[])
   LargeTables();
   LevelsFarApart();
   FaceTies();
+  DyadicPointsAcrossLevels();
+  RoundingTiesBelowZero();
   PairMaskAndRehash();
   StaticOrganMovingTool(Method::Hierarchical, 0, 0);
   StaticOrganMovingTool(Method::Hierarchical, 0, 2);
