@@ -137,7 +137,7 @@ struct FastMod
     // for N = 1 too (M = 2^64 - 1 gives q = x - 1 or 0).
     const auto q = static_cast<std::uint64_t>((static_cast<unsigned __int128>(x) * this->M) >> 64);
     const std::uint64_t r = x - q * this->N;
-    return r - (this->N & (std::uint64_t{ 0 } - static_cast<std::uint64_t>(r >= this->N)));
+    return std::min(r, r - this->N); // r - N wraps around when r < N
   }
 };
 
@@ -181,7 +181,7 @@ inline double Pow2(int e)
   return std::ldexp(1.0, e);
 }
 
-Grid LevelGrid(int level, double uniformSize)
+inline Grid LevelGrid(int level, double uniformSize)
 {
   Grid g;
   if (level == UniformLevel)
@@ -405,7 +405,7 @@ struct EntryArrays
 
 /// The number of cells of grid `g` that box `b` overlaps, or 0 when they
 /// cannot be counted (then `why`, if given, says why after the tet's id).
-std::uint32_t CellCount(const Box& b, const Grid& g, std::string* why)
+HSS_COLLISION_INLINE std::uint32_t CellCount(const Box& b, const Grid& g, std::string* why)
 {
   std::uint32_t cells = 1;
   for (int k = 0; k < 3; ++k)
@@ -1776,7 +1776,17 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   tab.BuiltTableSize = tableSize;
 
   // Pass 2 (parallel): the bucket and the quantised box of every (tet,
-  // cell) entry.
+  // cell) entry. The grid of a tet's level is read from a table by level
+  // when the levels lie within 64 of each other.
+  std::array<Grid, 64> gridOf;
+  const bool gridByLevel = !uniform && !tab.Levels.empty() && levelRange < 64;
+  if (gridByLevel)
+  {
+    for (const LevelInfo& li : tab.Levels)
+    {
+      gridOf[static_cast<size_t>(li.Level - minLevel)] = li.Cells;
+    }
+  }
   tab.EntryBucket.resize(total);
   tab.EntryOf.resize(total);
   const auto nh = static_cast<std::int64_t>(tab.Hashed.size());
@@ -1796,7 +1806,9 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         const std::uint32_t ts = tab.Hashed[static_cast<size_t>(h)];
         std::uint32_t out = tab.HashedStart[static_cast<size_t>(h)];
         const int level = tab.TetLevel[ts];
-        const Grid g = uniform ? ugrid : LevelGrid(level, 0);
+        const Grid g = uniform ? ugrid
+          : gridByLevel        ? gridOf[static_cast<size_t>(level - minLevel)]
+                               : LevelGrid(level, 0);
         const Box& box = tab.TetBoxes[ts];
         std::int64_t lo[3];
         std::int64_t hi[3];
