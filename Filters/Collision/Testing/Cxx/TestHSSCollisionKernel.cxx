@@ -185,7 +185,7 @@ void ManySmallAgainstOneBig()
 }
 
 /// Two large overlapping objects: tens of thousands of entries per table,
-/// enough for the threaded build's parallel counting sort.
+/// split over many chunks of the threaded passes.
 void LargeTables()
 {
   std::vector<Mesh> meshes;
