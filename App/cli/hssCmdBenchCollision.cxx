@@ -338,6 +338,88 @@ int hssCmdBenchCollision(int argc, char** argv)
       }
     }
   }
+  // Tool against kidney only, kidney unchanged: the haptic-rate query. One
+  // sweep of the tool through the kidney after each scene (and one when no
+  // scene ran), so that the sweeps sample the shared machine's load across
+  // the whole run; the figure is the median of the sweeps' medians.
+  Scene tr;
+  int tool = -1;
+  int kidney = -1;
+  if (manifest["scenes"].isMember("training"))
+  {
+    std::string error;
+    if (LoadScene(dir, manifest, "training", tr, error))
+    {
+      for (size_t i = 0; i < tr.Meshes.size(); ++i)
+      {
+        tool = tr.Meshes[i] == "tool" ? static_cast<int>(i) : tool;
+        kidney = tr.Meshes[i] == "kidney" ? static_cast<int>(i) : kidney;
+      }
+    }
+  }
+  const int toolSteps = quick ? 400 : 4000; // per sweep
+  std::vector<double> sweepUs;
+  std::int64_t maxContacts = 0;
+  std::int64_t rehashKidney = 0; // in the first sweep
+  const auto toolSweep = [&]()
+  {
+    if (tool < 0 || kidney < 0)
+    {
+      return;
+    }
+    Detector d;
+    Settings cfg;
+    cfg.Threaded = false;
+    d.SetSettings(cfg);
+    const int n = static_cast<int>(tr.Objects.size());
+    for (int a = 0; a < n; ++a)
+    {
+      for (int b = a; b < n; ++b)
+      {
+        d.SetPairEnabled(a, b, (a == tool && b == kidney) || (a == kidney && b == tool));
+      }
+    }
+    std::vector<Object> objs = tr.Objects;
+    for (size_t i = 0; i < objs.size(); ++i)
+    {
+      objs[i].Version = 1; // unchanged
+    }
+    // Move the tool through the kidney's bounds along a line.
+    std::vector<double> base(tr.Data[static_cast<size_t>(tool)].View.Points,
+      tr.Data[static_cast<size_t>(tool)].View.Points +
+        3 * objs[static_cast<size_t>(tool)].NumberOfPoints);
+    std::vector<double> moved = base;
+    objs[static_cast<size_t>(tool)].Points = moved.data();
+    double kb[6];
+    tr.Grids[static_cast<size_t>(kidney)]->GetBounds(kb);
+    double tb[6];
+    tr.Grids[static_cast<size_t>(tool)]->GetBounds(tb);
+    const double from[3] = { (tb[0] + tb[1]) / 2, (tb[2] + tb[3]) / 2, (tb[4] + tb[5]) / 2 };
+    const double to[3] = { (kb[0] + kb[1]) / 2, (kb[2] + kb[3]) / 2, (kb[4] + kb[5]) / 2 };
+    std::vector<double> us;
+    std::vector<Contact> c;
+    std::int64_t rehash = 0;
+    for (int step = 0; step < toolSteps; ++step)
+    {
+      const double f = 1.2 * step / toolSteps; // the tool ends inside the kidney
+      for (size_t k = 0; k < moved.size(); ++k)
+      {
+        moved[k] = base[k] + f * (to[k % 3] - from[k % 3]);
+      }
+      objs[static_cast<size_t>(tool)].Version = 10 + static_cast<std::uint64_t>(step);
+      const auto t1 = Clock::now();
+      d.Detect(objs, c);
+      us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t1).count());
+      maxContacts = std::max<std::int64_t>(maxContacts, static_cast<std::int64_t>(c.size()));
+      // The kidney is hashed at step 0 (only where the tool's vertices are, maybe
+      // nowhere) and once in full when the tool first reaches beyond that;
+      // never again while it does not change.
+      rehash += d.GetStatistics().RehashedObjects > 1 ? 1 : 0;
+    }
+    sweepUs.push_back(hss::cli::Median(us));
+    rehashKidney = sweepUs.size() == 1 ? rehash : rehashKidney;
+  };
+
   for (const auto& name : names)
   {
     Scene scene;
@@ -504,85 +586,29 @@ int hssCmdBenchCollision(int argc, char** argv)
       t[th ? "all_threads" : "single_thread"] = x;
     }
     table1.append(t);
+    toolSweep();
   }
   result["table1"] = table1;
-
-  // Tool against kidney only, kidney unchanged: the haptic-rate query.
-  if (manifest["scenes"].isMember("training"))
+  if (names.empty())
   {
-    Scene tr;
-    std::string error;
-    if (LoadScene(dir, manifest, "training", tr, error))
+    toolSweep();
+  }
+  if (!sweepUs.empty())
+  {
+    Json::Value h;
+    h["steps"] = toolSteps;
+    h["sweeps"] = static_cast<Json::UInt64>(sweepUs.size());
+    Json::Value each(Json::arrayValue);
+    for (double us : sweepUs)
     {
-      int tool = -1;
-      int kidney = -1;
-      for (size_t i = 0; i < tr.Meshes.size(); ++i)
-      {
-        tool = tr.Meshes[i] == "tool" ? static_cast<int>(i) : tool;
-        kidney = tr.Meshes[i] == "kidney" ? static_cast<int>(i) : kidney;
-      }
-      if (tool >= 0 && kidney >= 0)
-      {
-        Detector d;
-        Settings cfg;
-        cfg.Threaded = false;
-        d.SetSettings(cfg);
-        const int n = static_cast<int>(tr.Objects.size());
-        for (int a = 0; a < n; ++a)
-        {
-          for (int b = a; b < n; ++b)
-          {
-            d.SetPairEnabled(a, b, (a == tool && b == kidney) || (a == kidney && b == tool));
-          }
-        }
-        std::vector<Object> objs = tr.Objects;
-        for (size_t i = 0; i < objs.size(); ++i)
-        {
-          objs[i].Version = 1; // unchanged
-        }
-        // Move the tool through the kidney's bounds along a line.
-        std::vector<double> base(tr.Data[static_cast<size_t>(tool)].View.Points,
-          tr.Data[static_cast<size_t>(tool)].View.Points +
-            3 * objs[static_cast<size_t>(tool)].NumberOfPoints);
-        std::vector<double> moved = base;
-        objs[static_cast<size_t>(tool)].Points = moved.data();
-        double kb[6];
-        tr.Grids[static_cast<size_t>(kidney)]->GetBounds(kb);
-        double tb[6];
-        tr.Grids[static_cast<size_t>(tool)]->GetBounds(tb);
-        const double from[3] = { (tb[0] + tb[1]) / 2, (tb[2] + tb[3]) / 2, (tb[4] + tb[5]) / 2 };
-        const double to[3] = { (kb[0] + kb[1]) / 2, (kb[2] + kb[3]) / 2, (kb[4] + kb[5]) / 2 };
-        std::vector<double> us;
-        std::vector<Contact> c;
-        std::int64_t maxContacts = 0;
-        std::int64_t rehashKidney = 0;
-        const int steps = quick ? 400 : 4000;
-        for (int step = 0; step < steps; ++step)
-        {
-          const double f = 1.2 * step / steps; // the tool ends inside the kidney
-          for (size_t k = 0; k < moved.size(); ++k)
-          {
-            moved[k] = base[k] + f * (to[k % 3] - from[k % 3]);
-          }
-          objs[static_cast<size_t>(tool)].Version = 10 + static_cast<std::uint64_t>(step);
-          const auto t1 = Clock::now();
-          d.Detect(objs, c);
-          us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t1).count());
-          maxContacts = std::max<std::int64_t>(maxContacts, static_cast<std::int64_t>(c.size()));
-          // The kidney is hashed at step 0 (only where the tool's vertices are, maybe
-          // nowhere) and once in full when the tool first reaches beyond that;
-          // never again while it does not change.
-          rehashKidney += d.GetStatistics().RehashedObjects > 1 ? 1 : 0;
-        }
-        Json::Value h;
-        h["steps"] = steps;
-        h["median_us"] = hss::cli::Median(us);
-        h["max_contacts"] = static_cast<Json::Int64>(maxContacts);
-        h["kidney_hash_builds"] = static_cast<Json::Int64>(rehashKidney);
-        h["threads"] = "1";
-        result["tool_vs_kidney"] = h;
-      }
+      each.append(us);
     }
+    h["sweep_median_us"] = each;
+    h["median_us"] = hss::cli::Median(sweepUs);
+    h["max_contacts"] = static_cast<Json::Int64>(maxContacts);
+    h["kidney_hash_builds"] = static_cast<Json::Int64>(rehashKidney);
+    h["threads"] = "1";
+    result["tool_vs_kidney"] = h;
   }
 
   Json::Value jr(Json::arrayValue);
@@ -674,10 +700,15 @@ int hssCmdBenchCollision(int argc, char** argv)
   }
   if (result.isMember("tool_vs_kidney"))
   {
-    std::printf("\ntool vs kidney (kidney unchanged, 1 thread): median %.2f us per step, up to "
-                "%lld contacts\n",
-      result["tool_vs_kidney"]["median_us"].asDouble(),
-      static_cast<long long>(result["tool_vs_kidney"]["max_contacts"].asInt64()));
+    const Json::Value& h = result["tool_vs_kidney"];
+    std::printf("\ntool vs kidney (kidney unchanged, 1 thread): median %.2f us per step (median "
+                "of %u sweeps, one after each scene:",
+      h["median_us"].asDouble(), h["sweeps"].asUInt());
+    for (const auto& us : h["sweep_median_us"])
+    {
+      std::printf(" %.1f", us.asDouble());
+    }
+    std::printf("), up to %lld contacts\n", static_cast<long long>(h["max_contacts"].asInt64()));
   }
   std::printf("\ntargets\n");
   for (const auto& t : jt)

@@ -66,9 +66,17 @@ def main():
     if "tool_vs_kidney" not in r or r["tool_vs_kidney"]["median_us"] <= 0:
         print("FAILED: no tool-vs-kidney figure")
         failures += 1
-    elif r["tool_vs_kidney"]["kidney_hash_builds"] > 2:
-        print("FAILED: the unchanged kidney was re-hashed", r["tool_vs_kidney"]["kidney_hash_builds"], "times")
-        failures += 1
+    else:
+        tool = r["tool_vs_kidney"]
+        if tool["kidney_hash_builds"] > 2:
+            print("FAILED: the unchanged kidney was re-hashed", tool["kidney_hash_builds"], "times")
+            failures += 1
+        # One sweep after each scene; the figure is the median of theirs.
+        sweeps = sorted(tool["sweep_median_us"])
+        middle = (sweeps[(len(sweeps) - 1) // 2] + sweeps[len(sweeps) // 2]) / 2 if sweeps else -1
+        if tool["sweeps"] != len(scenes) or len(sweeps) != tool["sweeps"] or abs(middle - tool["median_us"]) > 1e-9:
+            print("FAILED: tool sweeps", tool["sweeps"], sweeps, "median", tool["median_us"], "for", len(scenes), "scenes")
+            failures += 1
     return 1 if failures else 0
 
 
