@@ -391,15 +391,30 @@ struct EntryArrays
     this->Level.resize(n + 15, 0);
     this->Tet.resize(n + 15, 0);
   }
-  void Set(size_t i, const Entry& e)
+  /// Raw pointers to the arrays, for filling them: the byte stores may
+  /// alias anything, so through the vectors each store would reload them.
+  struct Writer
   {
-    for (int k = 0; k < 3; ++k)
+    std::uint8_t* Lo[3];
+    std::uint8_t* Hi[3];
+    std::int16_t* Level;
+    std::uint32_t* Tet;
+    void Set(size_t i, const Entry& e) const
     {
-      this->Lo[k][i] = e.Lo[k];
-      this->Hi[k][i] = e.Hi[k];
+      for (int k = 0; k < 3; ++k)
+      {
+        this->Lo[k][i] = e.Lo[k];
+        this->Hi[k][i] = e.Hi[k];
+      }
+      this->Level[i] = e.Level;
+      this->Tet[i] = e.Tet;
     }
-    this->Level[i] = e.Level;
-    this->Tet[i] = e.Tet;
+  };
+  Writer Write()
+  {
+    return { { this->Lo[0].data(), this->Lo[1].data(), this->Lo[2].data() },
+      { this->Hi[0].data(), this->Hi[1].data(), this->Hi[2].data() }, this->Level.data(),
+      this->Tet.data() };
   }
 };
 
@@ -1727,7 +1742,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     tab.FixedBase = l0;
     tab.FixedScale = Pow2(8 - l0);
     tab.FixedMax = Pow2(44 + l0);
-    tab.FixedTiny = std::ldexp(1.0, l1 - 1000);
+    tab.FixedTiny = Pow2(l1 - 1000);
   }
   if (brute)
   {
@@ -1776,39 +1791,25 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   tab.BuiltTableSize = tableSize;
 
   // Pass 2 (parallel): the bucket and the quantised box of every (tet,
-  // cell) entry. The grid of a tet's level is read from a table by level
-  // when the levels lie within 64 of each other.
-  std::array<Grid, 64> gridOf;
-  const bool gridByLevel = !uniform && !tab.Levels.empty() && levelRange < 64;
-  if (gridByLevel)
-  {
-    for (const LevelInfo& li : tab.Levels)
-    {
-      gridOf[static_cast<size_t>(li.Level - minLevel)] = li.Cells;
-    }
-  }
+  // cell) entry.
   tab.EntryBucket.resize(total);
   tab.EntryOf.resize(total);
   const auto nh = static_cast<std::int64_t>(tab.Hashed.size());
-  // Raw pointers and a copy of the modulus in locals: the entries' byte
-  // stores may alias anything in memory, so members would be reloaded
-  // after each.
+  // Raw pointers and the modulus, captured by value below: the entries'
+  // byte stores may alias anything in memory, so members (or references
+  // through the closure) would be reloaded after each.
   Entry* const entryOf = tab.EntryOf.data();
   std::uint32_t* const entryBucket = tab.EntryBucket.data();
   const FastMod mod = tab.Mod;
   ForRange(this->Config.Threaded, nh, 512,
     [&, eo = entryOf, eb = entryBucket, md = mod](std::int64_t b, std::int64_t e)
     {
-      // (Copies: through references, each would be reread after every
-      // store.)
       for (std::int64_t h = b; h < e; ++h)
       {
         const std::uint32_t ts = tab.Hashed[static_cast<size_t>(h)];
         std::uint32_t out = tab.HashedStart[static_cast<size_t>(h)];
         const int level = tab.TetLevel[ts];
-        const Grid g = uniform ? ugrid
-          : gridByLevel        ? gridOf[static_cast<size_t>(level - minLevel)]
-                               : LevelGrid(level, 0);
+        const Grid g = uniform ? ugrid : LevelGrid(level, 0);
         const Box& box = tab.TetBoxes[ts];
         std::int64_t lo[3];
         std::int64_t hi[3];
@@ -1923,24 +1924,12 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // and a tet's entries in a bucket stay adjacent (they share Lo.x).
   if (!tab.SortedBuckets)
   {
-    EntryArrays& ea = tab.Entries;
-    std::uint8_t* const lo[3] = { ea.Lo[0].data(), ea.Lo[1].data(), ea.Lo[2].data() };
-    std::uint8_t* const hi[3] = { ea.Hi[0].data(), ea.Hi[1].data(), ea.Hi[2].data() };
-    std::int16_t* const lev = ea.Level.data();
-    std::uint32_t* const tet = ea.Tet.data();
+    const EntryArrays::Writer out = tab.Entries.Write();
     Bucket* const buckets = tab.Buckets.data();
     for (std::uint64_t i = 0; i < total; ++i)
     {
       Bucket& bk = buckets[entryBucket[i]];
-      const std::uint32_t at = bk.Begin + bk.Count++;
-      const Entry& en = entryOf[i];
-      for (int k = 0; k < 3; ++k)
-      {
-        lo[k][at] = en.Lo[k];
-        hi[k][at] = en.Hi[k];
-      }
-      lev[at] = en.Level;
-      tet[at] = en.Tet;
+      out.Set(bk.Begin + bk.Count++, entryOf[i]);
     }
     return {};
   }
@@ -1991,9 +1980,10 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     kept += bk.Count;
   }
   tab.Entries.Resize(kept);
+  const EntryArrays::Writer out = tab.Entries.Write();
   for (std::uint32_t i = 0; i < kept; ++i)
   {
-    tab.Entries.Set(i, ordered[i]);
+    out.Set(i, ordered[i]);
   }
   return {};
 }
@@ -2337,11 +2327,15 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
   }
   for (size_t a = 0; a < no; ++a)
   {
-    if (queried[a] && unchanged[a])
+    if (!queried[a])
+    {
+      continue;
+    }
+    if (unchanged[a])
     {
       DetectorImpl::EnsureSorted(objects[a], d.Tables[a]);
     }
-    else if (queried[a])
+    else
     {
       std::int64_t begin = 0;
       std::int64_t end = 0;
