@@ -418,6 +418,57 @@ struct EntryArrays
   }
 };
 
+/// Writes the entries of one tet spanning at most two cells per axis (SX,
+/// SY, SZ: whether it spans two on x, y, z), from each axis's entry words
+/// and hash parts per cell index (see Build's pass 2), at `out` onwards.
+struct EntrySink
+{
+  Entry* Entries;
+  std::uint32_t* Buckets;
+  FastMod Mod;
+  std::uint32_t Tet;
+  /// One straight-line body per pattern (bit k: axis k spans two cells):
+  /// a tet costs one indirect jump, not a loop of 1-8 turns with its cell
+  /// indices decoded from the counter.
+  HSS_COLLISION_INLINE void Write(unsigned pattern, const std::uint64_t (&word)[3][2],
+    const std::uint64_t (&part)[3][2], std::uint32_t out) const
+  {
+    // clang-format off
+    switch (pattern)
+    {
+      case 0: this->Cells<0, 0, 0>(word, part, out); break;
+      case 1: this->Cells<1, 0, 0>(word, part, out); break;
+      case 2: this->Cells<0, 1, 0>(word, part, out); break;
+      case 3: this->Cells<1, 1, 0>(word, part, out); break;
+      case 4: this->Cells<0, 0, 1>(word, part, out); break;
+      case 5: this->Cells<1, 0, 1>(word, part, out); break;
+      case 6: this->Cells<0, 1, 1>(word, part, out); break;
+      default: this->Cells<1, 1, 1>(word, part, out); break;
+    }
+    // clang-format on
+  }
+  template<unsigned SX, unsigned SY, unsigned SZ>
+  HSS_COLLISION_INLINE void Cells(
+    const std::uint64_t (&word)[3][2], const std::uint64_t (&part)[3][2], std::uint32_t out) const
+  {
+    for (unsigned iz = 0; iz <= SZ; ++iz)
+    {
+      for (unsigned iy = 0; iy <= SY; ++iy)
+      {
+        const std::uint64_t wyz = word[1][iy] | word[2][iz];
+        const std::uint64_t pyz = part[1][iy] ^ part[2][iz];
+        for (unsigned ix = 0; ix <= SX; ++ix)
+        {
+          const std::uint64_t bits = word[0][ix] | wyz;
+          std::memcpy(&this->Entries[out], &bits, sizeof bits);
+          this->Entries[out].Tet = this->Tet;
+          this->Buckets[out++] = static_cast<std::uint32_t>(this->Mod(part[0][ix] ^ pyz));
+        }
+      }
+    }
+  }
+};
+
 /// The number of cells of grid `g` that box `b` overlaps, or 0 when they
 /// cannot be counted (then `why`, if given, says why after the tet's id).
 HSS_COLLISION_INLINE std::uint32_t CellCount(const Box& b, const Grid& g, std::string* why)
@@ -1830,10 +1881,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         if (hi[0] - lo[0] <= 1 && hi[1] - lo[1] <= 1 && hi[2] - lo[2] <= 1)
         {
           // At most two cells per axis (every tet of the hierarchy, s <= k):
-          // one loop over the cells, the axis indices decoded from its
-          // counter by shifts, so a tet costs one loop exit to predict
-          // instead of three nested ones of one or two turns.
-          // Per axis and cell index, the entry's Lo and Hi bytes of that
+          // the entries are written by one of eight straight-line bodies
+          // (EntrySink). Per axis and cell index, the entry's Lo and Hi bytes of that
           // axis at their places in the entry's first eight bytes (Lo[3],
           // Hi[3], Level): an entry is three ORs, stored as one word. Of two
           // cells on an axis, the box runs to the first's end and from the
@@ -1861,17 +1910,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
             word[0][i] |= levelWord;
             part[0][i] ^= lpart;
           }
-          const unsigned cells = 1U << (shift[0] + shift[1] + shift[2]);
-          for (unsigned c = 0; c < cells; ++c)
-          {
-            const unsigned ix = c & shift[0];
-            const unsigned iy = (c >> shift[0]) & shift[1];
-            const unsigned iz = c >> (shift[0] + shift[1]);
-            const std::uint64_t bits = word[0][ix] | word[1][iy] | word[2][iz];
-            std::memcpy(&eo[out], &bits, sizeof bits);
-            eo[out].Tet = en.Tet;
-            eb[out++] = static_cast<std::uint32_t>(md(part[0][ix] ^ part[1][iy] ^ part[2][iz]));
-          }
+          EntrySink{ eo, eb, md, en.Tet }.Write(
+            shift[0] | (shift[1] << 1) | (shift[2] << 2), word, part, out);
           continue;
         }
         for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
