@@ -2,7 +2,7 @@
 # only reached through another one's link interface fails at generate time).
 set(hss_vtk_components
   CommonCore CommonDataModel CommonExecutionModel CommonMath CommonMisc
-  CommonSystem CommonTransforms
+  CommonSystem CommonTransforms ParallelCore
   FiltersCore FiltersGeneral FiltersGeometry FiltersModeling FiltersSources
   FiltersExtraction FiltersVerdict
   ImagingCore ImagingGeneral ImagingMorphological

@@ -12,6 +12,7 @@
 #include <vtkInformationVector.h>
 #include <vtkIntArray.h>
 #include <vtkMultiBlockDataSet.h>
+#include <vtkMultiProcessController.h>
 #include <vtkObjectFactory.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -322,9 +323,26 @@ int vtkHSSCollisionDetection::RequestData(
   }
   std::vector<hss::collision::Contact> contacts;
   const hss::collision::Status st = det.Detect(objects, contacts);
+  // In a distributed run the ranks reduce output 1's flags below, so they
+  // first agree on whether every rank got that far (each rank hashes what
+  // its own slab reaches, so one may fail where another does not).
+  vtkMultiProcessController* controller = vtkMultiProcessController::GetGlobalController();
+  const bool reduce = pieces > 1 && controller && controller->GetNumberOfProcesses() == pieces &&
+    controller->GetLocalProcessId() == piece;
+  int allOk = st.Ok ? 1 : 0;
+  if (reduce)
+  {
+    const int mine = allOk;
+    controller->AllReduce(&mine, &allOk, 1, vtkCommunicator::MIN_OP);
+  }
   if (!st.Ok)
   {
     vtkErrorMacro("Collision detection failed: " << st.Message);
+    return 0;
+  }
+  if (!allOk)
+  {
+    vtkErrorMacro("Collision detection failed on another rank: no contacts computed.");
     return 0;
   }
   const hss::collision::Statistics& stats = det.GetStatistics();
@@ -393,33 +411,73 @@ int vtkHSSCollisionDetection::RequestData(
   AddField(fd, "CellSize", stats.CellSize);
   this->NumberOfContacts = nContacts;
 
-  // Output 1: the inputs with colliding flags.
-  objectsOut->SetNumberOfBlocks(static_cast<unsigned int>(n));
-  std::vector<vtkSmartPointer<vtkUnsignedCharArray>> pflag(static_cast<size_t>(n));
-  std::vector<vtkSmartPointer<vtkUnsignedCharArray>> cflag(static_cast<size_t>(n));
+  // Output 1: the inputs with colliding flags. Every rank holds all of each
+  // input, so in a distributed run piece 0 alone outputs them (the other
+  // pieces give empty meshes, with the same blocks and arrays), with the
+  // flags of every piece's contacts: reduced over the ranks, or, when the
+  // pieces are not one per rank, from a detection over all vertices.
+  const bool full = piece == 0;
+  std::vector<hss::collision::Contact> all;
+  if (pieces > 1 && !reduce && full)
+  {
+    for (int i = 0; i < n; ++i)
+    {
+      objects[static_cast<size_t>(i)].QueryMask =
+        this->SurfaceOnly ? grids[static_cast<size_t>(i)].Surface.data() : nullptr;
+    }
+    const hss::collision::Status fs = det.Detect(objects, all);
+    if (!fs.Ok)
+    {
+      vtkErrorMacro("Collision detection failed: " << fs.Message);
+      return 0;
+    }
+  }
+  const std::vector<hss::collision::Contact>& flagged = pieces > 1 && !reduce ? all : contacts;
+  std::vector<vtkIdType> pointStart(static_cast<size_t>(n) + 1, 0);
+  std::vector<vtkIdType> cellStart(static_cast<size_t>(n) + 1, 0);
   for (int i = 0; i < n; ++i)
   {
-    pflag[i] = NamedArray<vtkUnsignedCharArray>("Colliding", 1, inputs[i]->GetNumberOfPoints());
-    pflag[i]->FillValue(0);
-    cflag[i] = NamedArray<vtkUnsignedCharArray>("CollidingTet", 1, inputs[i]->GetNumberOfCells());
-    cflag[i]->FillValue(0);
+    pointStart[i + 1] = pointStart[i] + inputs[i]->GetNumberOfPoints();
+    cellStart[i + 1] = cellStart[i] + inputs[i]->GetNumberOfCells();
   }
-  for (const auto& c : contacts)
+  // All flags in one buffer, points of every object then cells of every
+  // object, so that a distributed run reduces them in one call.
+  std::vector<unsigned char> flags(static_cast<size_t>(pointStart[n] + cellStart[n]), 0);
+  for (const auto& c : flagged)
   {
-    pflag[static_cast<size_t>(c.VertexObject)]->SetValue(c.VertexId, 1);
-    cflag[static_cast<size_t>(c.TetObject)]->SetValue(c.TetId, 1);
+    flags[static_cast<size_t>(pointStart[c.VertexObject] + c.VertexId)] = 1;
+    flags[static_cast<size_t>(pointStart[n] + cellStart[c.TetObject] + c.TetId)] = 1;
     const std::int64_t* tet = objects[static_cast<size_t>(c.TetObject)].Tets + 4 * c.TetId;
     for (int k = 0; k < 4; ++k)
     {
-      pflag[static_cast<size_t>(c.TetObject)]->SetValue(tet[k], 1);
+      flags[static_cast<size_t>(pointStart[c.TetObject] + tet[k])] = 1;
     }
   }
+  if (reduce && !flags.empty())
+  {
+    std::vector<unsigned char> mine(flags);
+    controller->Reduce(
+      mine.data(), flags.data(), static_cast<vtkIdType>(flags.size()), vtkCommunicator::MAX_OP, 0);
+  }
+  objectsOut->SetNumberOfBlocks(static_cast<unsigned int>(n));
   for (int i = 0; i < n; ++i)
   {
+    const vtkIdType np = full ? inputs[i]->GetNumberOfPoints() : 0;
+    const vtkIdType nc = full ? inputs[i]->GetNumberOfCells() : 0;
+    auto pflag = NamedArray<vtkUnsignedCharArray>("Colliding", 1, np);
+    auto cflag = NamedArray<vtkUnsignedCharArray>("CollidingTet", 1, nc);
+    if (full)
+    {
+      std::copy_n(flags.data() + pointStart[i], np, pflag->GetPointer(0));
+      std::copy_n(flags.data() + pointStart[n] + cellStart[i], nc, cflag->GetPointer(0));
+    }
     auto copy = vtkSmartPointer<vtkUnstructuredGrid>::New();
-    copy->ShallowCopy(inputs[i]);
-    copy->GetPointData()->AddArray(pflag[i]);
-    copy->GetCellData()->AddArray(cflag[i]);
+    if (full)
+    {
+      copy->ShallowCopy(inputs[i]);
+    }
+    copy->GetPointData()->AddArray(pflag);
+    copy->GetCellData()->AddArray(cflag);
     objectsOut->SetBlock(static_cast<unsigned int>(i), copy);
   }
   this->UpdateProgress(1.0);

@@ -86,14 +86,22 @@ def cmd_collide(a):
         fail("contacts counted twice or lost between ranks: %s" % got)
     if read_tuples(pv_csv) != read_tuples(ref_csv):
         fail("the (vertex, tet) pairs differ from hss collide's")
+    # Output 1: every object once over all ranks, flagged by all contacts.
+    if got["object_copies"] != [1] * got["objects"]:
+        fail("output 1 holds the objects %s times over the ranks, not once each"
+             % got["object_copies"])
+    if not got["flags_match"] or got["colliding_points"] <= 0:
+        fail("output 1's Colliding / CollidingTet flags are not those of the contacts "
+             "of all ranks (%d colliding points)" % got["colliding_points"])
     # The filter splits the vertices into x slabs, one per rank: on scene B
     # (a 10 x 10 layout) every rank finds contacts; on scene A the contacts
     # may all lie in one slab, so only B checks that the work was shared.
     if a.ranks > 1 and a.scene == "B" and not 0 < got["rank0_contacts"] < got["contacts"]:
         fail("rank 0 found %d of %d contacts: the vertices were not split between ranks"
              % (got["rank0_contacts"], got["contacts"]))
-    print("scene %s, %d ranks: %d contacts, the same pairs as hss collide (rank 0: %d)"
-          % (a.scene, a.ranks, got["contacts"], got["rank0_contacts"]))
+    print("scene %s, %d ranks: %d contacts, the same pairs as hss collide (rank 0: %d); "
+          "output 1: each object once, %d colliding points, flags as the contacts'"
+          % (a.scene, a.ranks, got["contacts"], got["rank0_contacts"], got["colliding_points"]))
 
 
 def cmd_screenshot(a):

@@ -31,6 +31,48 @@ cd.UpdatePipeline()
 total = cd.GetDataInformation().GetNumberOfPoints()  # summed over ranks
 tuples = hss_paraview.contact_tuples(cd)
 
+
+def leaves(data):
+    """The leaf datasets of a (nested) multiblock, depth first, in order."""
+    if data.IsA("vtkMultiBlockDataSet"):
+        out = []
+        for i in range(data.GetNumberOfBlocks()):
+            out.extend(leaves(data.GetBlock(i)))
+        return out
+    return [data]
+
+
+# Output 1, gathered from every rank: each object must come once (from rank
+# 0; the other ranks give empty meshes), its Colliding / CollidingTet flags
+# those of all ranks' contacts (the contact's vertex, its tet and the tet's
+# four points).
+from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
+from paraview import servermanager  # noqa: E402
+
+objs = leaves(servermanager.Fetch(cd, idx=1))
+copies = [0] * len(readers)
+meshes = [None] * len(readers)
+for k, leaf in enumerate(objs):
+    if leaf is not None and leaf.GetNumberOfPoints() > 0:
+        copies[k % len(readers)] += 1
+        meshes[k % len(readers)] = leaf
+flags_match = all(c == 1 for c in copies)
+colliding_points = 0
+if flags_match:
+    want_p = [[0] * m.GetNumberOfPoints() for m in meshes]
+    want_c = [[0] * m.GetNumberOfCells() for m in meshes]
+    for vo, vid, to, tid in tuples:
+        want_p[vo][vid] = 1
+        want_c[to][tid] = 1
+        ids = meshes[to].GetCell(tid).GetPointIds()
+        for j in range(ids.GetNumberOfIds()):
+            want_p[to][ids.GetId(j)] = 1
+    for i, m in enumerate(meshes):
+        got_p = vtk_to_numpy(m.GetPointData().GetArray("Colliding")).tolist()
+        got_c = vtk_to_numpy(m.GetCellData().GetArray("CollidingTet")).tolist()
+        flags_match = flags_match and got_p == want_p[i] and got_c == want_c[i]
+        colliding_points += sum(got_p)
+
 with open(a.csv, "w") as f:
     f.write("vertex_object,vertex_id,tet_object,tet_id\n")
     for t in tuples:
@@ -43,6 +85,9 @@ summary = {
     "contacts": total,
     "gathered": len(tuples),
     "distinct": len(set(tuples)),
+    "object_copies": copies,
+    "flags_match": flags_match,
+    "colliding_points": colliding_points,
     # this process's (rank 0's) share: below "contacts" when the work is split
     "rank0_contacts": cd.GetClientSideObject().GetOutputDataObject(0).GetNumberOfPoints(),
 }

@@ -19,9 +19,11 @@
 #include <vtkTrivialProducer.h>
 #include <vtkUnstructuredGrid.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <vector>
 
 namespace
 {
@@ -51,6 +53,25 @@ vtkIdType RunCount(vtkHSSCollisionDetection* f)
   f->Modified();
   f->Update();
   return f->GetOutput()->GetNumberOfPoints();
+}
+
+/// Every block's Colliding then CollidingTet values, one after another.
+std::vector<unsigned char> Flags(vtkMultiBlockDataSet* objs)
+{
+  std::vector<unsigned char> out;
+  for (unsigned int i = 0; i < objs->GetNumberOfBlocks(); ++i)
+  {
+    auto* ug = vtkUnstructuredGrid::SafeDownCast(objs->GetBlock(i));
+    for (vtkDataArray* a :
+      { ug->GetPointData()->GetArray("Colliding"), ug->GetCellData()->GetArray("CollidingTet") })
+    {
+      for (vtkIdType k = 0; k < a->GetNumberOfTuples(); ++k)
+      {
+        out.push_back(static_cast<unsigned char>(a->GetTuple1(k)));
+      }
+    }
+  }
+  return out;
 }
 } // namespace
 
@@ -147,12 +168,68 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   HSS_CHECK(only01 < hier, "masking pairs removes contacts");
   f->EnableAllPairs();
 
-  // Pieces: the union over 3 pieces is the whole.
+  // Pieces: the union over 3 pieces is the whole. Output 1 comes from piece
+  // 0 alone (every piece holds all of each input), with the flags of all
+  // pieces' contacts; the other pieces give empty meshes with the arrays.
+  f->Update();
+  const std::vector<unsigned char> wholeFlags = Flags(f->GetCollidingObjects());
+  {
+    // The flags from the contacts: each contact's vertex, tet and the tet's
+    // four points.
+    std::vector<std::vector<unsigned char>> pts(3);
+    std::vector<std::vector<unsigned char>> tets(3);
+    for (int i = 0; i < 3; ++i)
+    {
+      pts[i].assign(static_cast<size_t>(grids[i]->GetNumberOfPoints()), 0);
+      tets[i].assign(static_cast<size_t>(grids[i]->GetNumberOfCells()), 0);
+    }
+    vtkPointData* cpd = f->GetOutput()->GetPointData();
+    for (vtkIdType k = 0; k < f->GetOutput()->GetNumberOfPoints(); ++k)
+    {
+      const auto o = static_cast<int>(cpd->GetArray("VertexObject")->GetTuple1(k));
+      const auto t = static_cast<int>(cpd->GetArray("TetObject")->GetTuple1(k));
+      const auto tet = static_cast<vtkIdType>(cpd->GetArray("TetId")->GetTuple1(k));
+      pts[o][static_cast<size_t>(cpd->GetArray("VertexId")->GetTuple1(k))] = 1;
+      tets[t][static_cast<size_t>(tet)] = 1;
+      vtkIdType npts = 0;
+      const vtkIdType* ids = nullptr;
+      grids[t]->GetCellPoints(tet, npts, ids);
+      for (vtkIdType j = 0; j < npts; ++j)
+      {
+        pts[t][static_cast<size_t>(ids[j])] = 1;
+      }
+    }
+    std::vector<unsigned char> expected;
+    for (int i = 0; i < 3; ++i)
+    {
+      expected.insert(expected.end(), pts[i].begin(), pts[i].end());
+      expected.insert(expected.end(), tets[i].begin(), tets[i].end());
+    }
+    HSS_CHECK(wholeFlags == expected, "Colliding and CollidingTet are those of the contacts");
+  }
+  const size_t flagged = static_cast<size_t>(std::count(wholeFlags.begin(), wholeFlags.end(), 1));
+  HSS_CHECK(flagged > 0 && flagged < wholeFlags.size(), "some flags set: " << flagged);
   vtkIdType sum = 0;
   for (int piece = 0; piece < 3; ++piece)
   {
     f->UpdatePiece(piece, 3, 0);
-    sum += f->GetOutput()->GetNumberOfPoints();
+    const vtkIdType part = f->GetOutput()->GetNumberOfPoints();
+    HSS_CHECK(part < hier, "piece " << piece << " finds part of the contacts: " << part);
+    sum += part;
+    vtkMultiBlockDataSet* po = f->GetCollidingObjects();
+    HSS_CHECK(po->GetNumberOfBlocks() == 3, "piece " << piece << ": three blocks");
+    if (piece == 0)
+    {
+      HSS_CHECK(Flags(po) == wholeFlags, "piece 0's flags are those of the whole");
+      continue;
+    }
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      auto* ug = vtkUnstructuredGrid::SafeDownCast(po->GetBlock(i));
+      HSS_CHECK(ug && ug->GetNumberOfPoints() == 0 && ug->GetNumberOfCells() == 0 &&
+          ug->GetPointData()->GetArray("Colliding") && ug->GetCellData()->GetArray("CollidingTet"),
+        "piece " << piece << ", block " << i << ": an empty mesh with the arrays");
+    }
   }
   HSS_CHECK(sum == hier, "three pieces sum to the whole: " << sum << " vs " << hier);
   f->UpdatePiece(0, 1, 0);
