@@ -454,6 +454,8 @@ int hssCmdBenchCollision(int argc, char** argv)
     double uniformMs[2] = { 0, 0 };
     double bestUniformMs[2] = { 1e300, 1e300 };
     double locatorMs[2] = { 0, 0 };
+    double pairMs[2][2] = { { 0, 0 }, { 0, 0 } }; // [threads][hierarchical, best uniform]
+    double pairFactor[2] = { 0, 0 };
     int levels = 0; // of the hierarchy, from its timed steps
     for (int th = 0; th < 2; ++th)
     {
@@ -510,30 +512,39 @@ int hssCmdBenchCollision(int argc, char** argv)
         std::snprintf(setting, sizeof setting, "cell %.2gx avg edge", f);
         add(cfg, "uniform", setting, false, f);
       }
-      const auto start = Clock::now();
-      for (int round = 0; round < 10000; ++round)
+      // Rounds over a set of configurations until they have taken about
+      // `budget` ms each (and at least minRepeats rounds).
+      const auto timeRounds = [&](const std::vector<Config*>& set)
       {
-        constexpr int batch = 5;
-        for (auto& c : configs)
+        const auto start = Clock::now();
+        for (int round = 0; round < 10000; ++round)
         {
-          for (int k = 0; k < batch; ++k)
+          constexpr int batch = 5;
+          for (Config* c : set)
           {
-            const auto t0 = Clock::now();
-            c.Det->Detect(c.Objects, c.Contacts);
-            const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-            if (k > 0)
+            for (int k = 0; k < batch; ++k)
             {
-              c.Ms.push_back(ms);
+              const auto t0 = Clock::now();
+              c->Det->Detect(c->Objects, c->Contacts);
+              const double ms =
+                std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+              if (k > 0)
+              {
+                c->Ms.push_back(ms);
+              }
             }
           }
+          const double spent =
+            std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+          if (round + 1 >= minRepeats && spent > budget * static_cast<double>(set.size()))
+          {
+            break;
+          }
         }
-        const double spent =
-          std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-        if (round + 1 >= minRepeats && spent > budget * static_cast<double>(configs.size()))
-        {
-          break;
-        }
-      }
+      };
+      std::vector<Config*> all(configs.size());
+      std::transform(configs.begin(), configs.end(), all.begin(), [](Config& c) { return &c; });
+      timeRounds(all);
       for (const auto& c : configs)
       {
         const double ms = hss::cli::Median(c.Ms);
@@ -551,6 +562,28 @@ int hssCmdBenchCollision(int argc, char** argv)
           bestUniformMs[th] = std::min(bestUniformMs[th], ms);
           uniformMs[th] = c.Factor == 1.0 ? ms : uniformMs[th];
         }
+      }
+      // The hierarchy against the best uniform size of the sweep, the two
+      // alone in their rounds: in the sweep's rounds six other
+      // configurations' tables pass through the caches between their
+      // batches, as they never do in a simulation that runs one method.
+      {
+        Config* hier = &configs[0];
+        Config* best = nullptr;
+        for (auto& c : configs)
+        {
+          if (c.Method == "uniform" &&
+            (!best || hss::cli::Median(c.Ms) < hss::cli::Median(best->Ms)))
+          {
+            best = &c;
+          }
+        }
+        hier->Ms.clear();
+        best->Ms.clear();
+        timeRounds({ hier, best });
+        pairMs[th][0] = hss::cli::Median(hier->Ms);
+        pairMs[th][1] = hss::cli::Median(best->Ms);
+        pairFactor[th] = best->Factor;
       }
       std::vector<Key> lk;
       locatorMs[th] = MedianMs([&] { lk = LocatorStep(scene, threaded); }, quick ? 2 : 5, budget);
@@ -581,7 +614,11 @@ int hssCmdBenchCollision(int argc, char** argv)
       x["best_uniform_ms"] = bestUniformMs[th];
       x["locator_ms"] = locatorMs[th];
       x["gain_P"] = uniformMs[th] > 0 ? (uniformMs[th] - hierMs[th]) / uniformMs[th] : 0.0;
-      x["hierarchical_over_best_uniform"] = hierMs[th] / bestUniformMs[th];
+      x["hierarchical_over_best_uniform_in_sweep"] = hierMs[th] / bestUniformMs[th];
+      x["head_to_head_hierarchical_ms"] = pairMs[th][0];
+      x["head_to_head_best_uniform_ms"] = pairMs[th][1];
+      x["head_to_head_best_uniform_factor"] = pairFactor[th];
+      x["hierarchical_over_best_uniform"] = pairMs[th][0] / pairMs[th][1];
       x["locator_over_hierarchical"] = locatorMs[th] / hierMs[th];
       t[th ? "all_threads" : "single_thread"] = x;
     }
@@ -641,7 +678,7 @@ int hssCmdBenchCollision(int argc, char** argv)
       };
       targets.push_back({ name("vtkStaticCellLocator / hierarchical"),
         x["locator_over_hierarchical"].asDouble(), 4.0, false });
-      targets.push_back({ name("hierarchical / best uniform"),
+      targets.push_back({ name("hierarchical / best uniform, head to head"),
         x["hierarchical_over_best_uniform"].asDouble(), 1.10, true });
       if (sc == "mixed")
       {
@@ -673,19 +710,22 @@ int hssCmdBenchCollision(int argc, char** argv)
 
   // The terminal table, like the paper's Table 1, then error against time.
   std::printf("\nscene objects   tets  verts contacts | threads  hier ms  unif ms  best-unif  "
-              "locator   gain P\n");
+              "locator   gain P | head to head: hier  best-unif  ratio (in sweep)\n");
   for (const auto& t : table1)
   {
     for (const char* th : { "single_thread", "all_threads" })
     {
       const Json::Value& x = t[th];
-      std::printf("%-5s %7d %6lld %6lld %8lld | %-7s %8.3f %8.3f %10.3f %8.2f %7.1f%%\n",
+      std::printf("%-5s %7d %6lld %6lld %8lld | %-7s %8.3f %8.3f %10.3f %8.2f %7.1f%% | %18.3f "
+                  "%10.3f %6.3f (%.3f)\n",
         t["scene"].asCString(), t["objects"].asInt(), static_cast<long long>(t["tets"].asInt64()),
         static_cast<long long>(t["vertices"].asInt64()),
         static_cast<long long>(t["contacts"].asInt64()), th[0] == 's' ? "1" : "all",
         x["hierarchical_ms"].asDouble(), x["uniform_ms"].asDouble(),
-        x["best_uniform_ms"].asDouble(), x["locator_ms"].asDouble(),
-        100.0 * x["gain_P"].asDouble());
+        x["best_uniform_ms"].asDouble(), x["locator_ms"].asDouble(), 100.0 * x["gain_P"].asDouble(),
+        x["head_to_head_hierarchical_ms"].asDouble(), x["head_to_head_best_uniform_ms"].asDouble(),
+        x["hierarchical_over_best_uniform"].asDouble(),
+        x["hierarchical_over_best_uniform_in_sweep"].asDouble());
     }
   }
   std::printf("\nerror against run time (missed / extra against brute force)\n");

@@ -49,8 +49,26 @@ def main():
         if not (p95 > 5 * p5 and mixed[0]["hierarchy_levels"] >= 4):
             print("FAILED: scene mixed has no very different tet sizes:", p5, p95, mixed[0]["hierarchy_levels"])
             failures += 1
+    # Hierarchical against the best uniform size of the sweep, head to head:
+    # that size is the fastest uniform row of the sweep, and the ratio is of
+    # the head-to-head times.
+    for t in r["table1"]:
+        for th, thr in (("single_thread", "1"), ("all_threads", "all")):
+            x = t[th]
+            unif = [u for u in r["runs"] if u["scene"] == t["scene"] and u["threads"] == thr
+                    and u["method"] == "uniform"]
+            fastest = min(unif, key=lambda u: u["median_ms"]) if unif else None
+            want = "cell %sx avg edge" % ("%g" % x.get("head_to_head_best_uniform_factor", -1))
+            h, u = x.get("head_to_head_hierarchical_ms", 0), x.get("head_to_head_best_uniform_ms", 0)
+            if (fastest is None or fastest["setting"] != want or h <= 0 or u <= 0
+                    or abs(x["hierarchical_over_best_uniform"] - h / u) > 1e-9
+                    or abs(x["hierarchical_over_best_uniform_in_sweep"]
+                           - x["hierarchical_ms"] / x["best_uniform_ms"]) > 1e-9):
+                print("FAILED: head to head of scene", t["scene"], th, x, "fastest uniform", fastest)
+                failures += 1
     names = [t["target"] for t in r.get("targets", [])]
     for want in ("scene A hierarchical ms (1 thread)", "scene mixed hierarchical / uniform at its default size (1 thread)",
+                 "scene A hierarchical / best uniform, head to head (all threads)",
                  "tool vs unchanged kidney us (1 thread)", "exact methods: contacts missed + extra"):
         if want not in names:
             print("FAILED: no target", want)
