@@ -545,7 +545,9 @@ int hssCmdBenchCollision(int argc, char** argv)
       std::vector<Config*> all(configs.size());
       std::transform(configs.begin(), configs.end(), all.begin(), [](Config& c) { return &c; });
       timeRounds(all);
-      for (const auto& c : configs)
+      Config* hier = nullptr; // the exact hierarchy, and the fastest uniform size
+      Config* best = nullptr;
+      for (auto& c : configs)
       {
         const double ms = hss::cli::Median(c.Ms);
         Row r{ name, c.Method, c.Setting, threaded, ms,
@@ -556,9 +558,11 @@ int hssCmdBenchCollision(int argc, char** argv)
         {
           hierMs[th] = ms;
           levels = c.Det->GetStatistics().Levels;
+          hier = &c;
         }
         if (c.Method == "uniform")
         {
+          best = ms < bestUniformMs[th] ? &c : best;
           bestUniformMs[th] = std::min(bestUniformMs[th], ms);
           uniformMs[th] = c.Factor == 1.0 ? ms : uniformMs[th];
         }
@@ -567,24 +571,12 @@ int hssCmdBenchCollision(int argc, char** argv)
       // alone in their rounds: in the sweep's rounds six other
       // configurations' tables pass through the caches between their
       // batches, as they never do in a simulation that runs one method.
-      {
-        Config* hier = &configs[0];
-        Config* best = nullptr;
-        for (auto& c : configs)
-        {
-          if (c.Method == "uniform" &&
-            (!best || hss::cli::Median(c.Ms) < hss::cli::Median(best->Ms)))
-          {
-            best = &c;
-          }
-        }
-        hier->Ms.clear();
-        best->Ms.clear();
-        timeRounds({ hier, best });
-        pairMs[th][0] = hss::cli::Median(hier->Ms);
-        pairMs[th][1] = hss::cli::Median(best->Ms);
-        pairFactor[th] = best->Factor;
-      }
+      hier->Ms.clear();
+      best->Ms.clear();
+      timeRounds({ hier, best });
+      pairMs[th][0] = hss::cli::Median(hier->Ms);
+      pairMs[th][1] = hss::cli::Median(best->Ms);
+      pairFactor[th] = best->Factor;
       std::vector<Key> lk;
       locatorMs[th] = MedianMs([&] { lk = LocatorStep(scene, threaded); }, quick ? 2 : 5, budget);
       Row r{ name, "vtkStaticCellLocator", "FindCell per vertex", threaded, locatorMs[th],

@@ -1882,11 +1882,12 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         {
           // At most two cells per axis (every tet of the hierarchy, s <= k):
           // the entries are written by one of eight straight-line bodies
-          // (EntrySink). Per axis and cell index, the entry's Lo and Hi bytes of that
-          // axis at their places in the entry's first eight bytes (Lo[3],
-          // Hi[3], Level): an entry is three ORs, stored as one word. Of two
-          // cells on an axis, the box runs to the first's end and from the
-          // second's start, so only two Quant per axis are needed.
+          // (EntrySink). Per axis and cell index, the entry's Lo and Hi
+          // bytes of that axis at their places in the entry's first eight
+          // bytes (Lo[3], Hi[3], Level): an entry is three ORs, stored as
+          // one word. Of two cells on an axis, the box runs to the first's
+          // end and from the second's start, so only two Quant per axis are
+          // needed.
           std::uint64_t word[3][2];
           std::uint64_t part[3][2];
           unsigned shift[3];

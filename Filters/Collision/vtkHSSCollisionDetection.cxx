@@ -22,6 +22,7 @@
 #include <vtkUnstructuredGrid.h>
 
 #include <algorithm>
+#include <iterator>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -246,6 +247,13 @@ int vtkHSSCollisionDetection::RequestData(
   // by (x, object, id), piece p queries positions [N p / P, N (p + 1) / P).
   // Every vertex belongs to exactly one piece, and a piece's vertices fill
   // one slab, so each rank hashes only the tets its slab can reach.
+  // Output 1 (below) carries the flags of every piece's contacts: reduced
+  // over the ranks when the pieces are the ranks; otherwise piece 0 queries
+  // all vertices and keeps its own share for output 0.
+  vtkMultiProcessController* controller = vtkMultiProcessController::GetGlobalController();
+  const bool reduce = pieces > 1 && controller && controller->GetNumberOfProcesses() == pieces &&
+    controller->GetLocalProcessId() == piece;
+  const bool queryAll = pieces > 1 && !reduce && piece == 0;
   std::vector<std::vector<std::uint8_t>> pieceMasks(static_cast<size_t>(n));
   if (pieces > 1)
   {
@@ -280,7 +288,7 @@ int vtkHSSCollisionDetection::RequestData(
     {
       pieceMasks[all[k].Object][all[k].Id] = 1;
     }
-    for (int i = 0; i < n; ++i)
+    for (int i = 0; i < n && !queryAll; ++i)
     {
       grids[i].View.QueryMask = pieceMasks[i].data();
     }
@@ -323,12 +331,9 @@ int vtkHSSCollisionDetection::RequestData(
   }
   std::vector<hss::collision::Contact> contacts;
   const hss::collision::Status st = det.Detect(objects, contacts);
-  // In a distributed run the ranks reduce output 1's flags below, so they
-  // first agree on whether every rank got that far (each rank hashes what
-  // its own slab reaches, so one may fail where another does not).
-  vtkMultiProcessController* controller = vtkMultiProcessController::GetGlobalController();
-  const bool reduce = pieces > 1 && controller && controller->GetNumberOfProcesses() == pieces &&
-    controller->GetLocalProcessId() == piece;
+  // The ranks reduce output 1's flags below, so they first agree on whether
+  // every rank got that far (each rank hashes what its own slab reaches, so
+  // one may fail where another does not).
   int allOk = st.Ok ? 1 : 0;
   if (reduce)
   {
@@ -368,7 +373,17 @@ int vtkHSSCollisionDetection::RequestData(
   this->UpdateProgress(0.8);
 
   // Output 0: the contacts.
-  const auto nContacts = static_cast<vtkIdType>(contacts.size());
+  // This piece's contacts: all of them, or, when this piece queried every
+  // vertex for output 1, those of its own vertices.
+  std::vector<hss::collision::Contact> share;
+  if (queryAll)
+  {
+    std::copy_if(contacts.begin(), contacts.end(), std::back_inserter(share),
+      [&pieceMasks](const hss::collision::Contact& c)
+      { return pieceMasks[static_cast<size_t>(c.VertexObject)][c.VertexId] != 0; });
+  }
+  const std::vector<hss::collision::Contact>& own = queryAll ? share : contacts;
+  const auto nContacts = static_cast<vtkIdType>(own.size());
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
   points->SetNumberOfPoints(nContacts);
@@ -381,7 +396,7 @@ int vtkHSSCollisionDetection::RequestData(
   verts->AllocateExact(nContacts, nContacts);
   for (vtkIdType i = 0; i < nContacts; ++i)
   {
-    const auto& c = contacts[static_cast<size_t>(i)];
+    const auto& c = own[static_cast<size_t>(i)];
     const double* p = objects[static_cast<size_t>(c.VertexObject)].Points + 3 * c.VertexId;
     points->SetPoint(i, p);
     vo->SetValue(i, c.VertexObject);
@@ -404,7 +419,7 @@ int vtkHSSCollisionDetection::RequestData(
   AddField(fd, "NarrowMs", stats.NarrowMs);
   AddField(fd, "TotalMs", stats.TotalMs);
   AddField(fd, "Candidates", static_cast<double>(stats.Candidates));
-  AddField(fd, "Contacts", static_cast<double>(stats.Contacts));
+  AddField(fd, "Contacts", static_cast<double>(nContacts));
   AddField(fd, "DegenerateTets", static_cast<double>(degenerate));
   AddField(fd, "RehashedObjects", static_cast<double>(stats.RehashedObjects));
   AddField(fd, "Levels", stats.Levels);
@@ -413,26 +428,9 @@ int vtkHSSCollisionDetection::RequestData(
 
   // Output 1: the inputs with colliding flags. Every rank holds all of each
   // input, so in a distributed run piece 0 alone outputs them (the other
-  // pieces give empty meshes, with the same blocks and arrays), with the
-  // flags of every piece's contacts: reduced over the ranks, or, when the
-  // pieces are not one per rank, from a detection over all vertices.
+  // pieces give empty meshes, with the same blocks and arrays), flagged by
+  // every piece's contacts (`reduce`, `queryAll` above).
   const bool full = piece == 0;
-  std::vector<hss::collision::Contact> all;
-  if (pieces > 1 && !reduce && full)
-  {
-    for (int i = 0; i < n; ++i)
-    {
-      objects[static_cast<size_t>(i)].QueryMask =
-        this->SurfaceOnly ? grids[static_cast<size_t>(i)].Surface.data() : nullptr;
-    }
-    const hss::collision::Status fs = det.Detect(objects, all);
-    if (!fs.Ok)
-    {
-      vtkErrorMacro("Collision detection failed: " << fs.Message);
-      return 0;
-    }
-  }
-  const std::vector<hss::collision::Contact>& flagged = pieces > 1 && !reduce ? all : contacts;
   std::vector<vtkIdType> pointStart(static_cast<size_t>(n) + 1, 0);
   std::vector<vtkIdType> cellStart(static_cast<size_t>(n) + 1, 0);
   for (int i = 0; i < n; ++i)
@@ -443,7 +441,7 @@ int vtkHSSCollisionDetection::RequestData(
   // All flags in one buffer, points of every object then cells of every
   // object, so that a distributed run reduces them in one call.
   std::vector<unsigned char> flags(static_cast<size_t>(pointStart[n] + cellStart[n]), 0);
-  for (const auto& c : flagged)
+  for (const auto& c : contacts)
   {
     flags[static_cast<size_t>(pointStart[c.VertexObject] + c.VertexId)] = 1;
     flags[static_cast<size_t>(pointStart[n] + cellStart[c.TetObject] + c.TetId)] = 1;
