@@ -598,20 +598,22 @@ struct LevelInfo
   Grid Cells; // the level's grid (LevelGrid), made once per build
 };
 
-/// Which cells of a grid (at most 32^3) over a region hold queried
+/// Which cells of a grid (at most 64^3) over a region hold queried
 /// vertices. A tet whose AABB covers no occupied cell cannot contain a
 /// queried vertex. The cell of x is floor((x - lo) * n / extent), clamped:
 /// monotone in x, so a vertex inside a box has its cell inside the box's
-/// cell range. Cells are about as large as the hashed object's tets, so a
-/// tet's AABB covers a few cells and the test stays cheap.
+/// cell range. For the region of interest, cells are a fraction of the
+/// hashed object's tets (ReachedCellShare): the finer they are, the fewer
+/// tets are hashed that no vertex can be in, while a tet's AABB still
+/// spans at most four cells per axis, which the test reads without loops.
 struct Occupancy
 {
-  static constexpr int Max = 32;
+  static constexpr int Max = 64;
   double Lo[3] = { 0, 0, 0 };
   double Inv[3] = { 0, 0, 0 };
   int N[3] = { 1, 1, 1 };
   Box Region = { { 0, 0, 0 }, { -1, -1, -1 } };
-  std::uint32_t Rows[Max * Max] = {}; // bit x of row y + N[1] z
+  std::uint64_t Rows[Max * Max] = {}; // bit x of row y + N[1] z
 
   /// `cell`: the wanted cell size (<= 0: the finest grid).
   void Reset(const Box& region, double cell)
@@ -663,27 +665,34 @@ struct Occupancy
   }
   void Mark(const double* p)
   {
-    this->Rows[this->Row(p)] |= 1U << this->Cell(0, p[0]);
+    this->Rows[this->Row(p)] |= std::uint64_t(1) << this->Cell(0, p[0]);
   }
-  /// The bits of cells x0..x1 of a row.
-  static std::uint32_t RowMask(int x0, int x1)
+  /// The bits of cells x0..x1 (0 <= x0 <= x1 < 64) of a row.
+  static std::uint64_t RowMask(int x0, int x1)
   {
-    return (x1 == Max - 1 ? ~0U : (1U << (x1 + 1)) - 1U) & ~((1U << x0) - 1U);
+    // 2 << 63 wraps to 0, so x1 = 63 gives every bit from x0 up.
+    return ((std::uint64_t(2) << x1) - 1U) & ~((std::uint64_t(1) << x0) - 1U);
   }
   /// Calls f on the row words of rows y0..y1 of layers z0..z1. A range of
-  /// at most 2 x 2 rows (boxes about a cell across) is visited without loops,
-  /// a row twice when the range is one wide, so f must be idempotent.
+  /// at most 4 x 4 rows (a tet's AABB) is visited without loops or
+  /// branches, the rows of a narrower range more than once, so f must be
+  /// idempotent.
   template<typename Word, typename F>
   static void ForRows(Word* rows, int n1, int y0, int y1, int z0, int z1, F&& f)
   {
-    if (y1 - y0 <= 1 && z1 - z0 <= 1)
+    if (y1 - y0 <= 3 && z1 - z0 <= 3)
     {
-      Word* r0 = rows + n1 * z0;
-      Word* r1 = rows + n1 * z1;
-      f(r0[y0]);
-      f(r0[y1]);
-      f(r1[y0]);
-      f(r1[y1]);
+      const int ya = std::min(y0 + 1, y1);
+      const int yb = std::min(y0 + 2, y1);
+      Word* r[4] = { rows + n1 * z0, rows + n1 * std::min(z0 + 1, z1),
+        rows + n1 * std::min(z0 + 2, z1), rows + n1 * z1 };
+      for (Word* row : r)
+      {
+        f(row[y0]);
+        f(row[ya]);
+        f(row[yb]);
+        f(row[y1]);
+      }
       return;
     }
     for (int z = z0; z <= z1; ++z)
@@ -697,15 +706,15 @@ struct Occupancy
   /// Marks the cells a box covers.
   void MarkBox(const Box& b)
   {
-    const std::uint32_t mask = RowMask(this->Cell(0, b.Lo[0]), this->Cell(0, b.Hi[0]));
+    const std::uint64_t mask = RowMask(this->Cell(0, b.Lo[0]), this->Cell(0, b.Hi[0]));
     ForRows(this->Rows, this->N[1], this->Cell(1, b.Lo[1]), this->Cell(1, b.Hi[1]),
-      this->Cell(2, b.Lo[2]), this->Cell(2, b.Hi[2]), [mask](std::uint32_t& row) { row |= mask; });
+      this->Cell(2, b.Lo[2]), this->Cell(2, b.Hi[2]), [mask](std::uint64_t& row) { row |= mask; });
   }
-  /// The cells of p packed as x | y << 5 | z << 10 (Max is 32).
+  /// The cells of p packed as x | y << 6 | z << 12 (Max is 64).
   std::uint32_t Packed(const double* p) const
   {
     return static_cast<std::uint32_t>(
-      this->Cell(0, p[0]) | (this->Cell(1, p[1]) << 5) | (this->Cell(2, p[2]) << 10));
+      this->Cell(0, p[0]) | (this->Cell(1, p[1]) << 6) | (this->Cell(2, p[2]) << 12));
   }
   /// Whether a marked cell lies in the cell range spanned by four packed
   /// cells (the cell range of the four points' AABB, cells being monotone).
@@ -715,10 +724,10 @@ struct Occupancy
     int hi[3];
     for (int k = 0; k < 3; ++k)
     {
-      const int a = static_cast<int>((c[0] >> (5 * k)) & 31U);
-      const int b = static_cast<int>((c[1] >> (5 * k)) & 31U);
-      const int d = static_cast<int>((c[2] >> (5 * k)) & 31U);
-      const int e = static_cast<int>((c[3] >> (5 * k)) & 31U);
+      const int a = static_cast<int>((c[0] >> (6 * k)) & 63U);
+      const int b = static_cast<int>((c[1] >> (6 * k)) & 63U);
+      const int d = static_cast<int>((c[2] >> (6 * k)) & 63U);
+      const int e = static_cast<int>((c[3] >> (6 * k)) & 63U);
       lo[k] = std::min(std::min(a, b), std::min(d, e));
       hi[k] = std::max(std::max(a, b), std::max(d, e));
     }
@@ -733,12 +742,19 @@ struct Occupancy
   }
   bool AnyIn(const int lo[3], const int hi[3]) const
   {
-    std::uint32_t any = 0;
+    std::uint64_t any = 0;
     ForRows(this->Rows, this->N[1], lo[1], hi[1], lo[2], hi[2],
-      [&any](std::uint32_t row) { any |= row; });
+      [&any](std::uint64_t row) { any |= row; });
     return (any & RowMask(lo[0], hi[0])) != 0;
   }
 };
+
+/// The cell size of the grid over the region of interest (Occupancy), as
+/// a share of the typical tet side. On scene A, 1088 tets have a partner
+/// vertex in their AABB; a share of 1 hashes 3899 tets, 0.4 hashes 2388
+/// (the hierarchy's entries drop from 14.9k to 9.2k). Much finer, a tet's
+/// AABB spans more than four cells per axis and the test loops.
+constexpr double ReachedCellShare = 0.4;
 
 /// A typical tet AABB side of an object: 1.5 (box volume / tets)^(1/3).
 double TypicalTetSide(const Box& b, std::int64_t tets)
@@ -1528,7 +1544,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // (below / above the region on each axis). A tet's AABB misses the region
   // exactly when its four points share a bit, so those tets are rejected
   // with four byte loads, before their AABB is computed.
-  // With an occupancy grid, the point's packed cells follow in bits 8-22.
+  // With an occupancy grid, the point's packed cells follow in bits 8-25.
   // With clusters (a known topology), whole clusters that miss the region
   // are skipped first and the tets of the others tested by their AABB; the
   // outcodes serve an object whose topology is not known to stay.
@@ -1810,8 +1826,10 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     tab.Near.MarkBox(tab.TetBoxes[t]);
   }
 
-  // Table size: a prime near a quarter of the entries unless set (a cell
-  // holds several entries, so this keeps the load factor near one). A table
+  // Table size: a prime near the number of entries unless set. A
+  // hierarchy's cell holds few entries, and its levels share the table, so
+  // a smaller table makes a vertex's lookups at levels with nothing near it
+  // land on buckets filled by other levels (scanned in vain). A table
   // whose size is within a factor of two of that is kept, so that a
   // deforming object's table is not reallocated every step.
   std::uint64_t tableSize = tab.Buckets.size();
@@ -1822,7 +1840,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   else
   {
     const std::uint64_t want =
-      std::min<std::uint64_t>(std::max<std::uint64_t>(total / 4, 17), 1ULL << 31);
+      std::min<std::uint64_t>(std::max<std::uint64_t>(total, 17), 1ULL << 31);
     if (tableSize < want / 2 || tableSize > 2 * want || tab.BuiltTableSize != tableSize)
     {
       tableSize = NextPrime(want);
@@ -2434,7 +2452,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     if (useRoi)
     {
       // An empty region covers nothing.
-      tab.Reached.Reset(roi, TypicalTetSide(tab.VertexBounds, obj.NumberOfTets));
+      tab.Reached.Reset(roi, ReachedCellShare * TypicalTetSide(tab.VertexBounds, obj.NumberOfTets));
       for (const double* p : near)
       {
         tab.Reached.Mark(p);

@@ -63,9 +63,9 @@ struct Settings
   Method Algorithm = Method::Hierarchical;
   /// Uniform grid cell size; <= 0 means the average edge length of all tets.
   double CellSize = 0.0;
-  /// Hash table size per object; 0 picks a prime near a quarter of the
-  /// entries (a cell holds several) and keeps it while the entry count stays
-  /// within a factor of two. Any other value is rounded up to the next prime.
+  /// Hash table size per object; 0 picks a prime near the number of
+  /// entries and keeps it while the entry count stays within a factor of
+  /// two. Any other value is rounded up to the next prime.
   std::uint64_t TableSize = 0;
   /// Test an object's vertices against its own tets too.
   bool SelfCollision = false;
