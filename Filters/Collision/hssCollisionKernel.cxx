@@ -18,8 +18,8 @@
 //    The narrow phase is exact, so the boxes only need to be conservative;
 //  - for a changed object, only the tets its partners' vertices can reach
 //    are hashed (clusters of tets, or per-point outcodes, then an occupancy
-//    grid of those vertices); a coarse grid of the cells the hashed AABBs
-//    cover lets a vertex elsewhere skip every lookup.
+//    grid of those vertices); a grid of the cells the hashed AABBs cover
+//    lets a vertex elsewhere skip every lookup.
 
 // Narrow phase, the face rule: each face's plane test is evaluated with the
 // face's three point ids in ascending order, d = n . (p - a) with
@@ -189,6 +189,14 @@ inline Grid LevelGrid(int level, double uniformSize)
     g.Size = uniformSize;
     g.Inverse = 1.0 / uniformSize;
     g.PowerOfTwo = false;
+  }
+  else if (level >= -1022 && level <= 1022)
+  {
+    // Both powers are normal: their bits directly, one range test.
+    const std::uint64_t size = static_cast<std::uint64_t>(level + 1023) << 52;
+    const std::uint64_t inverse = static_cast<std::uint64_t>(1023 - level) << 52;
+    std::memcpy(&g.Size, &size, sizeof size);
+    std::memcpy(&g.Inverse, &inverse, sizeof inverse);
   }
   else
   {
@@ -755,6 +763,10 @@ struct Occupancy
 /// (the hierarchy's entries drop from 14.9k to 9.2k). Much finer, a tet's
 /// AABB spans more than four cells per axis and the test loops.
 constexpr double ReachedCellShare = 0.4;
+/// The same for the grid of the cells the hashed tets' AABBs cover, which
+/// lets a vertex elsewhere skip every lookup: at 0.5 against 1, scene A's
+/// step runs 1.4 % fewer instructions for either method.
+constexpr double NearCellShare = 0.5;
 
 /// A typical tet AABB side of an object: 1.5 (box volume / tets)^(1/3).
 double TypicalTetSide(const Box& b, std::int64_t tets)
@@ -1817,10 +1829,10 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     return {};
   }
 
-  // The cells of a coarse grid over the hashed tets that some tet AABB
-  // covers: a vertex in another cell looks nothing up.
-  tab.Near.Reset(
-    tab.Bounds, TypicalTetSide(tab.Bounds, static_cast<std::int64_t>(tab.Hashed.size())));
+  // The cells of a grid over the hashed tets (NearCellShare) that some tet
+  // AABB covers: a vertex in another cell looks nothing up.
+  tab.Near.Reset(tab.Bounds,
+    NearCellShare * TypicalTetSide(tab.Bounds, static_cast<std::int64_t>(tab.Hashed.size())));
   for (std::uint32_t t : tab.Hashed)
   {
     tab.Near.MarkBox(tab.TetBoxes[t]);
@@ -1859,6 +1871,19 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   }
   tab.BuiltTableSize = tableSize;
 
+  // The hierarchy's grids by level, when the levels span at most 64 (a
+  // mesh's tets, whatever their sizes, do): no powers computed per tet.
+  std::array<Grid, 64> gridsByLevel;
+  const Grid* levelGrids = nullptr;
+  if (!uniform && !tab.Levels.empty() && tab.Levels.back().Level - tab.Levels.front().Level < 64)
+  {
+    for (const LevelInfo& li : tab.Levels)
+    {
+      gridsByLevel[static_cast<size_t>(li.Level - tab.Levels.front().Level)] = li.Cells;
+    }
+    levelGrids = gridsByLevel.data();
+  }
+
   // Pass 2 (parallel): the bucket and the quantised box of every (tet,
   // cell) entry.
   tab.EntryBucket.resize(total);
@@ -1878,7 +1903,9 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         const std::uint32_t ts = tab.Hashed[static_cast<size_t>(h)];
         std::uint32_t out = tab.HashedStart[static_cast<size_t>(h)];
         const int level = tab.TetLevel[ts];
-        const Grid g = uniform ? ugrid : LevelGrid(level, 0);
+        const Grid g = uniform ? ugrid
+          : levelGrids         ? levelGrids[level - tab.Levels.front().Level]
+                               : LevelGrid(level, 0);
         const Box& box = tab.TetBoxes[ts];
         std::int64_t lo[3];
         std::int64_t hi[3];
