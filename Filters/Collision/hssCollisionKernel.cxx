@@ -1542,7 +1542,9 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     // No vertex can reach this object: nothing to hash.
     std::fill(tab.TetCells.begin(), tab.TetCells.end(), 0);
     tab.Entries.Resize(0);
-    tab.Near.Reset(tab.Bounds, 0); // an empty region covers nothing
+    Box none;
+    EmptyBox(none);
+    tab.Near.Reset(none, 1.0); // an empty region covers nothing (one row to clear)
     tab.Hashed.clear();
     tab.HashedStart.assign(1, 0);
     tab.Levels.clear();
