@@ -200,6 +200,64 @@ void LargeTables()
   CheckAllMethods(meshes, false, "large tables", 1000);
 }
 
+/// Two parallel bars sixteen times longer than wide, overlapping along
+/// their length, for each axis: the grid over the region the partners'
+/// vertices reach has its full 64 cells along the bars (cell indices past
+/// 32 on that axis), for the outcode path (unknown topology) and the
+/// clusters alike.
+void LongBars()
+{
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    std::vector<Mesh> meshes;
+    for (int i = 0; i < 2; ++i)
+    {
+      Mesh m = hss::test::CubeMesh(8, 1.0);
+      const double shift[3] = { 0.37, 0.21, 0.13 };
+      for (size_t k = 0; k < m.Points.size(); ++k)
+      {
+        const auto c = static_cast<int>(k % 3);
+        m.Points[k] = (c == axis ? 16.0 : 1.0) * m.Points[k] + (i == 1 ? shift[c] : 0.0);
+      }
+      meshes.push_back(std::move(m));
+    }
+    CheckAllMethods(meshes, false, "long bars along axis " + std::to_string(axis), 300);
+  }
+}
+
+/// A long bar probed by two small cubes at its two ends, for each axis:
+/// the grid over the reached region has 64 cells along the bar, and only
+/// those at its two ends hold vertices. A tet at the far end whose cells
+/// were read wrongly (say, modulo 32) would be tested against empty cells
+/// and not hashed, and its contacts missed.
+void BarProbedAtItsEnds()
+{
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    Mesh bar = hss::test::CubeMesh(8, 1.0);
+    for (size_t k = 0; k < bar.Points.size(); ++k)
+    {
+      bar.Points[k] *= static_cast<int>(k % 3) == axis ? 16.0 : 1.0;
+    }
+    Mesh probes;
+    for (double at : { 0.3, 15.2 })
+    {
+      const Mesh cube = hss::test::CubeMesh(3, 0.5);
+      const auto base = probes.NumberOfPoints();
+      for (size_t k = 0; k < cube.Points.size(); ++k)
+      {
+        probes.Points.push_back(cube.Points[k] + (static_cast<int>(k % 3) == axis ? at : 0.2));
+      }
+      for (const std::int64_t id : cube.Tets)
+      {
+        probes.Tets.push_back(base + id);
+      }
+    }
+    std::vector<Mesh> meshes{ std::move(bar), std::move(probes) };
+    CheckAllMethods(meshes, false, "bar probed at its ends, axis " + std::to_string(axis), 40);
+  }
+}
+
 /// One object whose tets are 1e-10 m and 1e10 m across: their levels lie
 /// more than 64 apart, so the build finds its levels by search.
 void LevelsFarApart()
@@ -764,6 +822,8 @@ int TestHSSCollisionKernel(int, char*[])
   RandomScenes();
   ManySmallAgainstOneBig();
   LargeTables();
+  LongBars();
+  BarProbedAtItsEnds();
   LevelsFarApart();
   FaceTies();
   DyadicPointsAcrossLevels();
