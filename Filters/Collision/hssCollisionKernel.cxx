@@ -623,14 +623,17 @@ struct Occupancy
   Box Region = { { 0, 0, 0 }, { -1, -1, -1 } };
   std::uint64_t Rows[Max * Max] = {}; // bit x of row y + N[1] z
 
-  /// `cell`: the wanted cell size (<= 0: the finest grid).
+  /// `cell`: the wanted cell size (<= 0: the finest grid). An empty region
+  /// gets one cell, which covers nothing (so it costs one row to clear).
   void Reset(const Box& region, double cell)
   {
     this->Region = region;
+    const bool empty = !(
+      region.Lo[0] <= region.Hi[0] && region.Lo[1] <= region.Hi[1] && region.Lo[2] <= region.Hi[2]);
     for (int k = 0; k < 3; ++k)
     {
       const double extent = region.Hi[k] - region.Lo[k];
-      const double want = cell > 0 ? std::ceil(extent / cell) : Max;
+      const double want = empty ? 1.0 : (cell > 0 ? std::ceil(extent / cell) : Max);
       this->N[k] = want >= Max ? Max : (want >= 1 ? static_cast<int>(want) : 1);
       this->Lo[k] = region.Lo[k];
       const double inv = this->N[k] / extent;
@@ -1542,13 +1545,11 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     // No vertex can reach this object: nothing to hash.
     std::fill(tab.TetCells.begin(), tab.TetCells.end(), 0);
     tab.Entries.Resize(0);
-    Box none;
-    EmptyBox(none);
-    tab.Near.Reset(none, 1.0); // an empty region covers nothing (one row to clear)
+    EmptyBox(tab.Bounds);
+    tab.Near.Reset(tab.Bounds, 0); // an empty region covers nothing
     tab.Hashed.clear();
     tab.HashedStart.assign(1, 0);
     tab.Levels.clear();
-    EmptyBox(tab.Bounds);
     tab.Degenerate = 0;
     return {};
   }
@@ -1873,19 +1874,6 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   }
   tab.BuiltTableSize = tableSize;
 
-  // The hierarchy's grids by level, when the levels span at most 64 (a
-  // mesh's tets, whatever their sizes, do): no powers computed per tet.
-  std::array<Grid, 64> gridsByLevel;
-  const Grid* levelGrids = nullptr;
-  if (!uniform && !tab.Levels.empty() && tab.Levels.back().Level - tab.Levels.front().Level < 64)
-  {
-    for (const LevelInfo& li : tab.Levels)
-    {
-      gridsByLevel[static_cast<size_t>(li.Level - tab.Levels.front().Level)] = li.Cells;
-    }
-    levelGrids = gridsByLevel.data();
-  }
-
   // Pass 2 (parallel): the bucket and the quantised box of every (tet,
   // cell) entry.
   tab.EntryBucket.resize(total);
@@ -1905,9 +1893,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         const std::uint32_t ts = tab.Hashed[static_cast<size_t>(h)];
         std::uint32_t out = tab.HashedStart[static_cast<size_t>(h)];
         const int level = tab.TetLevel[ts];
-        const Grid g = uniform ? ugrid
-          : levelGrids         ? levelGrids[level - tab.Levels.front().Level]
-                               : LevelGrid(level, 0);
+        const Grid g = uniform ? ugrid : LevelGrid(level, 0);
         const Box& box = tab.TetBoxes[ts];
         std::int64_t lo[3];
         std::int64_t hi[3];

@@ -439,10 +439,14 @@ int vtkHSSCollisionDetection::RequestData(
     cellStart[i + 1] = cellStart[i] + inputs[i]->GetNumberOfCells();
   }
   // All flags in one buffer, points of every object then cells of every
-  // object, so that a distributed run reduces them in one call.
-  std::vector<unsigned char> flags(static_cast<size_t>(pointStart[n] + cellStart[n]), 0);
-  for (const auto& c : contacts)
+  // object, so that a distributed run reduces them in one call. A piece
+  // that outputs empty meshes and takes no part in a reduction needs none.
+  const bool needFlags = full || reduce;
+  std::vector<unsigned char> flags(
+    needFlags ? static_cast<size_t>(pointStart[n] + cellStart[n]) : 0, 0);
+  for (size_t i = 0; needFlags && i < contacts.size(); ++i)
   {
+    const auto& c = contacts[i];
     flags[static_cast<size_t>(pointStart[c.VertexObject] + c.VertexId)] = 1;
     flags[static_cast<size_t>(pointStart[n] + cellStart[c.TetObject] + c.TetId)] = 1;
     const std::int64_t* tet = objects[static_cast<size_t>(c.TetObject)].Tets + 4 * c.TetId;

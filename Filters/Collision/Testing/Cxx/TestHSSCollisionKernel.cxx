@@ -200,6 +200,19 @@ void LargeTables()
   CheckAllMethods(meshes, false, "large tables", 1000);
 }
 
+/// A unit cube mesh of 8^3 points stretched 16 times along `axis`, then
+/// moved by `shift`.
+Mesh Bar(int axis, const double shift[3])
+{
+  Mesh m = hss::test::CubeMesh(8, 1.0);
+  for (size_t k = 0; k < m.Points.size(); ++k)
+  {
+    const auto c = static_cast<int>(k % 3);
+    m.Points[k] = (c == axis ? 16.0 : 1.0) * m.Points[k] + shift[c];
+  }
+  return m;
+}
+
 /// Two parallel bars sixteen times longer than wide, overlapping along
 /// their length, for each axis: the grid over the region the partners'
 /// vertices reach has its full 64 cells along the bars (cell indices past
@@ -209,18 +222,9 @@ void LongBars()
 {
   for (int axis = 0; axis < 3; ++axis)
   {
-    std::vector<Mesh> meshes;
-    for (int i = 0; i < 2; ++i)
-    {
-      Mesh m = hss::test::CubeMesh(8, 1.0);
-      const double shift[3] = { 0.37, 0.21, 0.13 };
-      for (size_t k = 0; k < m.Points.size(); ++k)
-      {
-        const auto c = static_cast<int>(k % 3);
-        m.Points[k] = (c == axis ? 16.0 : 1.0) * m.Points[k] + (i == 1 ? shift[c] : 0.0);
-      }
-      meshes.push_back(std::move(m));
-    }
+    const double none[3] = { 0, 0, 0 };
+    const double shift[3] = { 0.37, 0.21, 0.13 };
+    std::vector<Mesh> meshes{ Bar(axis, none), Bar(axis, shift) };
     CheckAllMethods(meshes, false, "long bars along axis " + std::to_string(axis), 300);
   }
 }
@@ -234,11 +238,7 @@ void BarProbedAtItsEnds()
 {
   for (int axis = 0; axis < 3; ++axis)
   {
-    Mesh bar = hss::test::CubeMesh(8, 1.0);
-    for (size_t k = 0; k < bar.Points.size(); ++k)
-    {
-      bar.Points[k] *= static_cast<int>(k % 3) == axis ? 16.0 : 1.0;
-    }
+    const double none[3] = { 0, 0, 0 };
     Mesh probes;
     for (double at : { 0.3, 15.2 })
     {
@@ -253,7 +253,7 @@ void BarProbedAtItsEnds()
         probes.Tets.push_back(base + id);
       }
     }
-    std::vector<Mesh> meshes{ std::move(bar), std::move(probes) };
+    std::vector<Mesh> meshes{ Bar(axis, none), std::move(probes) };
     CheckAllMethods(meshes, false, "bar probed at its ends, axis " + std::to_string(axis), 40);
   }
 }
