@@ -13,7 +13,7 @@ bash scripts/build.sh build
 # rendering module.
 bash scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHSS_SANITIZE=ON \
   -DHSS_WRAP_PYTHON=OFF -DHSS_BUILD_APP=OFF -DHSS_RENDERING_TESTS=OFF \
-  -DHSS_ONLY="Meshing;Collision;Deformation;Response;HapticDevice;Data"
+  -DHSS_ONLY="Meshing;Collision;Deformation;Cutting;Response;HapticDevice;Data"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --output-on-failure -j "$jobs" -LE "rendering|python|benchmark|paraview" --timeout 900)
