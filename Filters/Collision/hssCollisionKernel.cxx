@@ -810,6 +810,7 @@ struct ObjectTable
   std::int64_t NumberOfPoints = -1;
   std::int64_t NumberOfTets = -1;
   std::uint64_t Version = 0;
+  std::uint64_t TopologyVersion = 0; // a table of tets that changed in place is stale
   double BuiltCellSize = 0;
   std::uint64_t BuiltTableSize = 0;
 
@@ -2305,8 +2306,9 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     const Object& obj = objects[o];
     const ObjectTable& tab = d.Tables[o];
     unchanged[o] = tab.Valid && obj.Version != 0 && tab.Version == obj.Version &&
-      tab.Points == obj.Points && tab.Tets == obj.Tets &&
-      tab.NumberOfPoints == obj.NumberOfPoints && tab.NumberOfTets == obj.NumberOfTets;
+      tab.TopologyVersion == obj.TopologyVersion && tab.Points == obj.Points &&
+      tab.Tets == obj.Tets && tab.NumberOfPoints == obj.NumberOfPoints &&
+      tab.NumberOfTets == obj.NumberOfTets;
     changed += unchanged[o] ? 0 : 1;
   }
   // Objects are independent here and below: with several changed objects,
@@ -2488,6 +2490,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     tab.NumberOfPoints = obj.NumberOfPoints;
     tab.NumberOfTets = obj.NumberOfTets;
     tab.Version = obj.Version;
+    tab.TopologyVersion = obj.TopologyVersion;
     tab.BuiltMethod = static_cast<int>(cfg.Algorithm);
     tab.BuiltCellSize = uniformSize;
     tab.Valid = true;

@@ -32,10 +32,11 @@ struct Object
   const std::int64_t* Tets = nullptr; ///< 4 * NumberOfTets point ids
   std::int64_t NumberOfTets = 0;
   /// Changes whenever Points change (e.g. the points' MTime). Objects whose
-  /// version and size are unchanged since the last Detect() are not re-hashed.
-  /// 0 means "unknown": always re-hash.
+  /// version, topology version and sizes are unchanged since the last
+  /// Detect() are not re-hashed. 0 means "unknown": always re-hash.
   std::uint64_t Version = 0;
-  /// Changes whenever Tets change (e.g. the cells' MTime). While it, the tet
+  /// Changes whenever Tets change (e.g. the cells' MTime; a cutting module
+  /// that edits the tet array, even in place, bumps it). While it, the tet
   /// array and the counts stay as they were, the tets' point ids are not
   /// checked again; 0 means "unknown": always checked.
   std::uint64_t TopologyVersion = 0;

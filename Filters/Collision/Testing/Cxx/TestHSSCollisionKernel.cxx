@@ -642,6 +642,120 @@ void DeformingKnownTopology()
   }
 }
 
+/// A cutting module changes an object's tets between steps (removes some,
+/// adds others, or rewrites some in place with the same array and count)
+/// and bumps TopologyVersion; its points' Version may stay. Every step of
+/// every method equals brute force.
+void ChangingTopology()
+{
+  for (const Method method : { Method::Hierarchical, Method::Uniform })
+  {
+    for (bool threaded : { false, true })
+    {
+      for (bool self : { false, true })
+      {
+        std::mt19937_64 rng(99);
+        std::vector<Mesh> meshes = { hss::test::CubeMesh(6, 1.0), hss::test::CubeMesh(4, 0.7),
+          hss::test::CubeMesh(3, 0.4) };
+        hss::test::RandomRigid(meshes[1], rng, 1.0, 0.4);
+        hss::test::RandomRigid(meshes[2], rng, 1.0, 0.4);
+        for (auto& m : meshes)
+        {
+          m.Tets.reserve(2 * m.Tets.size()); // in-place edits keep the array
+        }
+        Detector d;
+        Settings s;
+        s.Algorithm = method;
+        s.Threaded = threaded;
+        s.SelfCollision = self;
+        s.CellSize = method == Method::Uniform ? 0.15 : 0.0;
+        d.SetSettings(s);
+        Settings bs = s;
+        bs.Algorithm = Method::BruteForce;
+        std::vector<std::uint64_t> topology = { 1, 1, 1 };
+        std::int64_t total = 0;
+        for (int step = 0; step < 24; ++step)
+        {
+          for (size_t i = 0; i < meshes.size(); ++i)
+          {
+            Mesh& m = meshes[i];
+            const auto nt = static_cast<std::int64_t>(m.Tets.size() / 4);
+            const auto np = static_cast<std::int64_t>(m.Points.size() / 3);
+            std::uniform_int_distribution<std::int64_t> tet(0, nt - 1);
+            std::uniform_int_distribution<std::int64_t> point(0, np - 1);
+            const int kind = (step + static_cast<int>(i)) % 4;
+            if (kind == 0 && nt > 8)
+            {
+              // Remove a few random tets (the last ones move into their places).
+              for (int r = 0; r < 5; ++r)
+              {
+                const auto t = static_cast<size_t>(tet(rng) % (nt - r));
+                const size_t last = m.Tets.size() / 4 - 1;
+                std::copy(m.Tets.begin() + static_cast<std::ptrdiff_t>(4 * last),
+                  m.Tets.begin() + static_cast<std::ptrdiff_t>(4 * last + 4),
+                  m.Tets.begin() + static_cast<std::ptrdiff_t>(4 * t));
+                m.Tets.resize(4 * last);
+              }
+            }
+            else if (kind == 1 && m.Tets.size() + 40 <= m.Tets.capacity())
+            {
+              // Add tets on random points of the mesh (any shape, inverted
+              // or flat ones included).
+              for (int r = 0; r < 10; ++r)
+              {
+                for (int k = 0; k < 4; ++k)
+                {
+                  m.Tets.push_back(point(rng));
+                }
+              }
+            }
+            else if (kind == 2)
+            {
+              // Same array, same count: some tets rewritten in place.
+              for (int r = 0; r < 6; ++r)
+              {
+                const auto t = static_cast<size_t>(tet(rng));
+                for (int k = 0; k < 4; ++k)
+                {
+                  m.Tets[4 * t + static_cast<size_t>(k)] = point(rng);
+                }
+              }
+            }
+            else
+            {
+              continue; // this object keeps its topology this step
+            }
+            ++topology[i];
+          }
+          if (step % 3 == 0)
+          {
+            // Object 2 moves; 0 and 1 keep their points (and Version).
+            meshes[2].Points = hss::test::CubeMesh(3, 0.4).Points;
+            hss::test::RandomRigid(meshes[2], rng, 1.0, 0.4);
+          }
+          auto objects = Views(meshes);
+          for (size_t i = 0; i < objects.size(); ++i)
+          {
+            objects[i].TopologyVersion = topology[i];
+            objects[i].Version = i < 2 ? 1 : 100 + static_cast<std::uint64_t>(step / 3);
+          }
+          std::vector<Contact> c;
+          const Status st = d.Detect(objects, c);
+          HSS_CHECK(st.Ok, "changing topology: " << st.Message);
+          const auto ref = Run(objects, bs);
+          total += static_cast<std::int64_t>(ref.size());
+          std::ostringstream what;
+          what << "changing topology, " << MethodName(method)
+               << (threaded ? " threaded" : " serial") << (self ? " self" : "") << ", step "
+               << step;
+          Compare(ref, KeysOf(c), what.str());
+        }
+        HSS_CHECK(total > 100, "changing-topology scenes have contacts: " << total);
+      }
+    }
+  }
+}
+
 /// Unchanged objects, a query mask whose contents change between steps (as
 /// distributed pieces do): every step equals brute force with the same mask.
 void ChangingMaskOnUnchangedObjects()
@@ -835,6 +949,7 @@ int TestHSSCollisionKernel(int, char*[])
   // pass for any vertex when their hashes collide with the vertex's cell.
   StaticOrganMovingTool(Method::Uniform, 0.04, 2);
   DeformingKnownTopology();
+  ChangingTopology();
   ChangingMaskOnUnchangedObjects();
   SurfaceOnlyMisses();
   BadInput();
