@@ -17,6 +17,8 @@ HSS_WEAK int hssCmdDeviceMonitor(int, char**);
 HSS_WEAK int hssCmdBenchHaptic(int, char**);
 HSS_WEAK int hssCmdHapticServer(int, char**);
 HSS_WEAK int hssCmdBenchRealtime(int, char**);
+HSS_WEAK int hssCmdCut(int, char**);
+HSS_WEAK int hssCmdBenchCutting(int, char**);
 
 namespace
 {
@@ -37,6 +39,10 @@ const Command Commands[] = {
   { "simulate",
     "simulate [SCENE.json] --steps N [--dt S] [--set K=V]... [--data DIR] [--out DIR] [--json]",
     hssCmdSimulate },
+  { "cut",
+    "cut MESH.vtu --blade BLADE.csv [--mode split|remove] [--out OUT.vtu] [--json]:\n"
+    "      cut a tet mesh along the blade's path",
+    hssCmdCut, true },
   { "devices", "devices [--json]: list supported HID devices", hssCmdDevices },
   { "device-monitor",
     "device-monitor [--path HIDPATH | --virtual TRAJ.csv] --seconds S [--rate HZ] [--json]",
@@ -58,6 +64,10 @@ const Command Benches[] = {
   { "response", "bench response [--data DIR] [--json OUT] [--png DIR] [--quick]",
     hssCmdBenchResponse },
   { "haptic", "bench haptic [--seconds S] [--rate HZ] [--json] [--out F]", hssCmdBenchHaptic },
+  { "cutting",
+    "bench cutting [--data DIR] [--json OUT] [--quick]: cut length against cost, split and\n"
+    "      remove, on the training kidney, kidney_fine and a fine block",
+    hssCmdBenchCutting },
   { "realtime",
     "bench realtime [--data DIR] [--seconds S] [--json OUT] [--quick] [--size WxH]\n"
     "      the app's threads on the training scene in contact: physics, render (against the\n"

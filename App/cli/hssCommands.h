@@ -14,5 +14,7 @@ int hssCmdDeviceMonitor(int argc, char** argv);
 int hssCmdBenchHaptic(int argc, char** argv);
 int hssCmdHapticServer(int argc, char** argv);
 int hssCmdBenchRealtime(int argc, char** argv);
+int hssCmdCut(int argc, char** argv);
+int hssCmdBenchCutting(int argc, char** argv);
 
 #endif

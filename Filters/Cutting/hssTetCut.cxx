@@ -435,18 +435,16 @@ StepResult TetCutter::Cut(
   StepResult r;
   r.FirstNewPoint = this->GetNumberOfPoints();
   r.NumberOfTetsBefore = this->GetNumberOfTets();
-  if (this->T.empty())
-  {
-    r.Ok = false;
-    r.Error = "the mesh is empty";
-    return r;
-  }
   std::string why;
   if (!this->Valid(from, why) || !this->Valid(to, why))
   {
     r.Ok = false;
     r.Error = why;
     return r;
+  }
+  if (this->T.empty())
+  {
+    return r; // everything has been cut away: nothing left to cut
   }
   if (++this->TouchStamp == 0)
   {
@@ -519,6 +517,8 @@ StepResult TetCutter::Cut(
     }
     std::sort(gone.rbegin(), gone.rend());
     std::vector<std::int64_t> near;
+    // Survivors around the removed tets: if a removal cut a piece off, it
+    // is the piece of one of them.
     for (std::int64_t t : gone)
     {
       const auto& v = this->T[t];
@@ -537,6 +537,12 @@ StepResult TetCutter::Cut(
       {
         this->Front.push_back(n);
       }
+    }
+    std::sort(this->Front.begin(), this->Front.end());
+    this->Front.erase(std::unique(this->Front.begin(), this->Front.end()), this->Front.end());
+    for (size_t i = 1; i < this->Front.size(); ++i)
+    {
+      this->SplitPairs.emplace_back(this->Front[0], this->Front[i]);
     }
     if (this->Front.empty())
     {
@@ -850,6 +856,13 @@ void TetCutter::SeparateNodes(StepResult& r)
       root[a] = find(a);
     }
     const int keep = root[0];
+    for (int a = 0; a < k; ++a)
+    {
+      if (root[a] != keep && root[a] == a)
+      {
+        this->SplitPairs.emplace_back(star[0], star[a]);
+      }
+    }
     std::vector<std::pair<int, std::int64_t>> copyOf; // root -> new node
     for (int a = 0; a < k; ++a)
     {
@@ -926,57 +939,168 @@ int TetCutter::Pieces(std::vector<int>* pieceOfTet) const
   return count;
 }
 
-void TetCutter::HandleFragments(StepResult& r)
+int TetCutter::Search(std::int64_t a, std::int64_t b, std::vector<std::int64_t>& closed)
 {
-  // Pieces are counted only after a separation, so this pass runs only in
-  // steps that may have cut something off.
-  std::vector<int> piece;
-  const int count = this->Pieces(&piece);
-  if (count <= 1)
+  // Two walks over tets sharing a node, from a and from b, the one that has
+  // seen fewer tets going first: they meet (connected: every tet seen is in
+  // one piece) or one runs out, and what it saw is a piece of its own. The
+  // cost is the smaller of the two pieces, or about the path between a and
+  // b around the cut, not the mesh.
+  if (++this->SearchStamp >= 0x7fffffffu)
   {
-    return;
+    std::fill(this->SideMark.begin(), this->SideMark.end(), 0);
+    this->SearchStamp = 1;
   }
-  // The main pieces: those with a fixed node, or (none fixed) the largest.
-  std::vector<std::int64_t> size(count, 0);
-  std::vector<std::uint8_t> anchored(count, 0);
-  for (std::int64_t t = 0; t < static_cast<std::int64_t>(piece.size()); ++t)
+  const std::uint32_t sa = 2 * this->SearchStamp, sb = sa + 1;
+  if (this->SideMark.size() < this->T.size())
   {
-    ++size[piece[t]];
+    this->SideMark.resize(this->T.size(), 0);
+  }
+  std::vector<std::int64_t> qa{ a }, qb{ b };
+  size_t ha = 0, hb = 0;
+  this->SideMark[a] = sa;
+  this->SideMark[b] = sb;
+  while (ha < qa.size() && hb < qb.size())
+  {
+    const bool fromA = qa.size() <= qb.size();
+    auto& q = fromA ? qa : qb;
+    size_t& h = fromA ? ha : hb;
+    const std::uint32_t mine = fromA ? sa : sb, theirs = fromA ? sb : sa;
+    const std::int64_t t = q[h++];
     for (std::int64_t v : this->T[t])
     {
-      if (!this->Fixed.empty() && this->Fixed[v])
+      for (std::int64_t n : this->Star[v])
       {
-        anchored[piece[t]] = 1;
+        if (this->SideMark[n] == theirs)
+        {
+          for (const auto* side : { &qa, &qb })
+          {
+            for (std::int64_t x : *side)
+            {
+              this->KnownMark[x] = this->KnownStamp;
+            }
+          }
+          return 0;
+        }
+        if (this->SideMark[n] != mine)
+        {
+          this->SideMark[n] = mine;
+          q.push_back(n);
+        }
       }
     }
   }
-  if (std::find(anchored.begin(), anchored.end(), 1) == anchored.end())
+  const bool aClosed = ha >= qa.size();
+  closed = aClosed ? qa : qb;
+  return aClosed ? 1 : 2;
+}
+
+void TetCutter::Component(std::int64_t seed, std::vector<std::int64_t>& piece)
+{
+  this->SideMark.resize(this->T.size(), 0);
+  if (++this->SearchStamp >= 0x7fffffffu)
   {
-    anchored[std::max_element(size.begin(), size.end()) - size.begin()] = 1;
+    std::fill(this->SideMark.begin(), this->SideMark.end(), 0);
+    this->SearchStamp = 1;
   }
-  int free = 0;
-  for (int p = 0; p < count; ++p)
+  const std::uint32_t s = 2 * this->SearchStamp;
+  piece.assign(1, seed);
+  this->SideMark[seed] = s;
+  for (size_t h = 0; h < piece.size(); ++h)
   {
-    free += anchored[p] ? 0 : 1;
+    for (std::int64_t v : this->T[piece[h]])
+    {
+      for (std::int64_t n : this->Star[v])
+      {
+        if (this->SideMark[n] != s)
+        {
+          this->SideMark[n] = s;
+          piece.push_back(n);
+        }
+      }
+    }
   }
-  r.Fragments = free;
-  if (!this->S.RemoveFragments || free == 0)
+}
+
+void TetCutter::HandleFragments(StepResult& r)
+{
+  // Only the places this step separated can have cut a piece off: for each
+  // (tet on one side, tet on the other) pair, are they still connected?
+  const auto nt = this->T.size();
+  this->KnownMark.resize(nt, 0);
+  this->FragmentMark.resize(nt, 0);
+  if (++this->KnownStamp == 0)
+  {
+    std::fill(this->KnownMark.begin(), this->KnownMark.end(), 0);
+    std::fill(this->FragmentMark.begin(), this->FragmentMark.end(), 0);
+    this->KnownStamp = 1;
+  }
+  auto anchored = [this](const std::vector<std::int64_t>& piece)
+  {
+    for (std::int64_t t : piece)
+    {
+      for (std::int64_t v : this->T[t])
+      {
+        if (!this->Fixed.empty() && this->Fixed[v])
+        {
+          return true;
+        }
+      }
+    }
+    return false;
+  };
+  std::vector<std::int64_t> gone, closed, other;
+  for (const auto& [a, b] : this->SplitPairs)
+  {
+    if (a >= static_cast<std::int64_t>(nt) || b >= static_cast<std::int64_t>(nt) ||
+      (this->KnownMark[a] == this->KnownStamp && this->KnownMark[b] == this->KnownStamp) ||
+      this->FragmentMark[a] == this->KnownStamp || this->FragmentMark[b] == this->KnownStamp)
+    {
+      continue;
+    }
+    const int side = this->Search(a, b, closed);
+    if (side == 0)
+    {
+      continue;
+    }
+    // Without fixed nodes the closed side (never the larger) is the
+    // fragment; with them, whichever side holds none.
+    const std::vector<std::int64_t>* fragment = nullptr;
+    if (this->Fixed.empty() || !anchored(closed))
+    {
+      fragment = &closed;
+    }
+    else
+    {
+      this->Component(side == 1 ? b : a, other);
+      fragment = anchored(other) ? nullptr : &other;
+    }
+    if (!fragment)
+    {
+      continue;
+    }
+    ++r.Fragments;
+    for (std::int64_t t : *fragment)
+    {
+      this->FragmentMark[t] = this->KnownStamp;
+      gone.push_back(t);
+    }
+  }
+  this->SplitPairs.clear();
+  if (!this->S.RemoveFragments || gone.empty())
   {
     return;
   }
-  for (std::int64_t t = static_cast<std::int64_t>(piece.size()) - 1; t >= 0; --t)
+  std::sort(gone.rbegin(), gone.rend());
+  gone.erase(std::unique(gone.begin(), gone.end()), gone.end());
+  for (std::int64_t t : gone)
   {
-    if (!anchored[piece[t]])
-    {
-      const auto& v = this->T[t];
-      r.VolumeRemoved +=
-        Volume6(this->X0[v[0]], this->X0[v[1]], this->X0[v[2]], this->X0[v[3]]) / 6.0;
-      this->RemoveTet(t, r);
-      ++r.FragmentTetsRemoved;
-      --r.TetsRemoved;
-    }
+    const auto& v = this->T[t];
+    r.VolumeRemoved +=
+      Volume6(this->X0[v[0]], this->X0[v[1]], this->X0[v[2]], this->X0[v[3]]) / 6.0;
+    this->RemoveTet(t, r);
+    ++r.FragmentTetsRemoved;
   }
-  r.TetsRemoved += r.FragmentTetsRemoved;
 }
 
 double TetCutter::RestVolume() const

@@ -169,6 +169,8 @@ private:
   void MarkCutFaces(StepResult& r);
   void SeparateNodes(StepResult& r);
   void HandleFragments(StepResult& r);
+  int Search(std::int64_t a, std::int64_t b, std::vector<std::int64_t>& closed);
+  void Component(std::int64_t seed, std::vector<std::int64_t>& piece);
   void RemoveTet(std::int64_t t, StepResult& r);
   std::int64_t AddTet(const std::array<std::int64_t, 4>& v, std::int64_t origin, StepResult& r);
   void SetTet(std::int64_t t, const std::array<std::int64_t, 4>& v, StepResult& r);
@@ -191,6 +193,10 @@ private:
   std::vector<std::int64_t> Cand, Touched;
   std::vector<std::uint32_t> TouchMark;
   std::uint32_t TouchStamp = 0;
+  /// (tet, tet) on the two sides of a separation made this step.
+  std::vector<std::pair<std::int64_t, std::int64_t>> SplitPairs;
+  std::vector<std::uint32_t> SideMark, KnownMark, FragmentMark;
+  std::uint32_t SearchStamp = 0, KnownStamp = 0;
 };
 } // namespace hss::cut
 

@@ -38,6 +38,7 @@ set(hss_plugin_table
   "Meshing|HSS::FiltersMeshing|hssMeshing.xml|vtkHSSTetGenMesher"
   "Collision|HSS::FiltersCollision|hssCollision.xml|vtkHSSCollisionDetection"
   "Deformation|HSS::FiltersDeformation|hssDeformation.xml|vtkHSSTissueModel"
+  "Cutting|HSS::FiltersCutting|hssCutting.xml|vtkHSSTissueCut"
   "Response|HSS::FiltersResponse|hssResponse.xml|vtkHSSCollisionResponse")
 set(HSS_PLUGIN_MODULES "")
 set(HSS_PLUGIN_MODULE_FILES "")

@@ -186,6 +186,7 @@ PROXIES = {
     "HSSLabelSurface": ["Input", "Label"],
     "HSSTetGenMesher": ["Input", "RadiusEdgeRatio"],
     "HSSCollisionDetection": ["Input", "Method", "NumberOfContacts"],
+    "HSSTissueCut": ["Input", "Blade", "Mode", "SnapFraction", "MinDihedralDeg", "RemoveFragments"],
     "HSSTissueModel": ["Input", "Density", "DistanceStiffness", "VolumeStiffness",
                        "AreaStiffness", "Damping", "Integrator", "Iterations", "TimeStep",
                        "NumberOfSteps"],

@@ -1,0 +1,287 @@
+// hss bench cutting: an incision (the blade plunges 6 mm into the tissue's
+// low-x side,
+// then drags 30 mm at 20 mm/s, 1 ms physics steps) on the training kidney,
+// kidney_fine and a fine block, in split and remove mode: cut length
+// against cost, with the volume and quality the cut keeps next to its time.
+// Anchor, timed in the same run: building the cutter from scratch on the
+// same mesh (what a step would cost if it rebuilt the object).
+#include "hssCliUtil.h"
+#include "hssCollisionVTK.h"
+#include "hssTetCut.h"
+
+#include <glm/geometric.hpp>
+#include <vtkNew.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridReader.h>
+#include <vtk_jsoncpp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+
+namespace
+{
+using Clock = std::chrono::steady_clock;
+
+struct Mesh
+{
+  std::string Name;
+  std::vector<double> Points;
+  std::vector<std::int64_t> Tets;
+  glm::dvec3 Lo{ 1e300 }, Hi{ -1e300 };
+};
+
+void Bounds(Mesh& m)
+{
+  for (size_t i = 0; i < m.Points.size(); i += 3)
+  {
+    const glm::dvec3 p(m.Points[i], m.Points[i + 1], m.Points[i + 2]);
+    m.Lo = glm::min(m.Lo, p);
+    m.Hi = glm::max(m.Hi, p);
+  }
+}
+
+// A cube of side L with n^3 cells of 6 tets (Kuhn), positively oriented.
+Mesh Block(int n, double L)
+{
+  Mesh m;
+  m.Name = "block" + std::to_string(n);
+  const double h = L / n;
+  auto id = [n](int i, int j, int k)
+  { return (static_cast<std::int64_t>(k) * (n + 1) + j) * (n + 1) + i; };
+  for (int k = 0; k <= n; ++k)
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i)
+      {
+        m.Points.insert(m.Points.end(), { i * h, j * h, k * h });
+      }
+  const int perms[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 }, { 2, 0, 1 },
+    { 2, 1, 0 } };
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        for (const auto& p : perms)
+        {
+          int c[3] = { i, j, k };
+          std::int64_t v[4] = { id(i, j, k), 0, 0, 0 };
+          for (int s = 0; s < 3; ++s)
+          {
+            c[p[s]] += 1;
+            v[s + 1] = id(c[0], c[1], c[2]);
+          }
+          auto P = [&m](std::int64_t q)
+          { return glm::dvec3(m.Points[3 * q], m.Points[3 * q + 1], m.Points[3 * q + 2]); };
+          if (glm::dot(glm::cross(P(v[1]) - P(v[0]), P(v[2]) - P(v[0])), P(v[3]) - P(v[0])) < 0)
+          {
+            std::swap(v[2], v[3]);
+          }
+          m.Tets.insert(m.Tets.end(), v, v + 4);
+        }
+  Bounds(m);
+  return m;
+}
+
+bool Load(const std::string& dir, const std::string& name, Mesh& m, std::string& error)
+{
+  vtkNew<vtkXMLUnstructuredGridReader> r;
+  const std::string file = dir + "/" + name + ".vtu";
+  if (!std::ifstream(file))
+  {
+    error = "cannot read " + file + " (run hss data --out " + dir + ")";
+    return false;
+  }
+  r->SetFileName(file.c_str());
+  r->Update();
+  m.Name = name;
+  if (!hss::collision::CopyGridTets(r->GetOutput(), m.Points, m.Tets, error))
+  {
+    error = file + ": " + error;
+    return false;
+  }
+  Bounds(m);
+  return true;
+}
+
+double Pct(std::vector<double> v, double q)
+{
+  if (v.empty())
+  {
+    return 0;
+  }
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
+}
+
+Json::Value Ms(const std::vector<double>& v)
+{
+  Json::Value j;
+  j["p50"] = Pct(v, 0.5);
+  j["p99"] = Pct(v, 0.99);
+  j["max"] = v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+  return j;
+}
+
+// The incision on mesh m: a 15 mm blade along z (a quarter of the mesh's
+// height at most), centred on the mesh's middle in y and z, plunging from
+// 1 mm outside the tissue's low-x side to 6 mm inside, then dragged along y
+// (30 mm, or 60 % of the mesh's width).
+Json::Value Incision(const Mesh& m, hss::cut::Mode mode, double& anchorMs)
+{
+  const auto np = static_cast<std::int64_t>(m.Points.size() / 3);
+  const auto nt = static_cast<std::int64_t>(m.Tets.size() / 4);
+  hss::cut::TetCutter cutter;
+  std::string error;
+  const auto b0 = Clock::now();
+  cutter.SetMesh(m.Points.data(), nullptr, np, m.Tets.data(), nt, &error);
+  anchorMs = std::chrono::duration<double, std::milli>(Clock::now() - b0).count();
+  hss::cut::Settings s;
+  s.CutMode = mode;
+  cutter.SetSettings(s);
+  const double v0 = cutter.RestVolume();
+  const glm::dvec3 c = 0.5 * (m.Lo + m.Hi);
+  const double half = 0.5 * std::min(0.015, 0.25 * (m.Hi.z - m.Lo.z));
+  const double speed = 0.02, dt = 1e-3, plunge = 0.007,
+               drag = std::min(0.03, 0.6 * (m.Hi.y - m.Lo.y));
+  std::vector<double> stepMs, tissueMs;
+  Json::Value progress(Json::arrayValue);
+  double total = 0, cutLength = 0;
+  int scans = 0, inTissue = 0;
+  const int plungeSteps = static_cast<int>(plunge / (speed * dt));
+  const int dragSteps = static_cast<int>(drag / (speed * dt));
+  // Where the blade meets the tissue: the lowest x of the points under it.
+  double entry = m.Hi.x;
+  for (size_t i = 0; i < m.Points.size(); i += 3)
+  {
+    if (std::abs(m.Points[i + 1] - (c.y - 0.5 * drag)) < 0.003 &&
+      std::abs(m.Points[i + 2] - c.z) < half)
+    {
+      entry = std::min(entry, m.Points[i]);
+    }
+  }
+  auto blade = [&](int k)
+  {
+    const double x = entry - 0.001 + speed * dt * std::min(k, plungeSteps);
+    const double y = c.y - 0.5 * drag + speed * dt * std::max(0, k - plungeSteps);
+    return hss::cut::Blade{ { x, y, c.z - half }, { x, y, c.z + half } };
+  };
+  for (int k = 0; k < plungeSteps + dragSteps; ++k)
+  {
+    const hss::cut::StepResult r = cutter.Cut(blade(k), blade(k + 1));
+    stepMs.push_back(r.Ms);
+    if (std::getenv("HSS_BENCH_CUT_DEBUG") && r.Ms > 0.5)
+    {
+      std::cerr << "  step " << k << " " << r.Ms << " ms visited " << r.Visited << " scan "
+                << r.Scanned << " split " << r.EdgesSplit << " dup " << r.NodesDuplicated
+                << " faces " << r.CutFaces << " frag " << r.Fragments << "\n";
+    }
+    total += r.Ms;
+    scans += r.Scanned ? 1 : 0;
+    const bool touched = r.EdgesSplit + r.NodesSnapped + r.TetsRemoved > 0 || !r.Scanned;
+    if (touched)
+    {
+      tissueMs.push_back(r.Ms);
+      ++inTissue;
+    }
+    if (k >= plungeSteps)
+    {
+      cutLength += speed * dt;
+    }
+    if (k + 1 == plungeSteps || (k >= plungeSteps && (k - plungeSteps + 1) % 250 == 0))
+    {
+      Json::Value p;
+      p["cut_length_m"] = cutLength;
+      p["time_ms"] = total;
+      p["tets"] = static_cast<Json::Int64>(cutter.GetNumberOfTets());
+      p["volume_rel_error"] = std::abs(cutter.RestVolume() - v0) / v0;
+      progress.append(p);
+    }
+  }
+  Json::Value j;
+  j["mesh"] = m.Name;
+  j["mode"] = hss::cut::ModeName(mode);
+  j["tets_before"] = static_cast<Json::Int64>(nt);
+  j["tets_after"] = static_cast<Json::Int64>(cutter.GetNumberOfTets());
+  j["points_before"] = static_cast<Json::Int64>(np);
+  j["points_after"] = static_cast<Json::Int64>(cutter.GetNumberOfPoints());
+  j["steps"] = static_cast<Json::Int64>(stepMs.size());
+  j["steps_in_tissue"] = inTissue;
+  j["scan_steps"] = scans;
+  j["cut_length_m"] = cutLength;
+  j["cut_step_ms"] = Ms(stepMs);
+  j["cut_step_in_tissue_ms"] = Ms(tissueMs);
+  j["total_ms"] = total;
+  j["volume_before_m3"] = v0;
+  j["volume_after_m3"] = cutter.RestVolume();
+  j["volume_rel_error"] = std::abs(cutter.RestVolume() - v0) / v0;
+  j["min_dihedral_deg"] = cutter.MinDihedralDeg();
+  j["pieces"] = cutter.Pieces(nullptr);
+  j["progress"] = progress;
+  j["rebuild_anchor_ms"] = anchorMs;
+  return j;
+}
+} // namespace
+
+int hssCmdBenchCutting(int argc, char** argv)
+{
+  hss::cli::Args args(argc, argv);
+  const std::string data = args.Value("data", "Data");
+  const std::string out = args.Value("json");
+  const bool quick = args.Flag("quick");
+  if (!args.UnknownOption().empty())
+  {
+    std::cerr << "hss bench cutting: " << args.UnknownOption() << "\n";
+    return 2;
+  }
+  std::vector<Mesh> meshes(2);
+  std::string error;
+  if (!Load(data, "kidney", meshes[0], error) || !Load(data, "kidney_fine", meshes[1], error))
+  {
+    std::cerr << "hss bench cutting: " << error << "\n";
+    return 1;
+  }
+  meshes.push_back(Block(quick ? 16 : 28, 0.05));
+  Json::Value cases(Json::arrayValue);
+  bool met = true;
+  Json::Value targets;
+  for (const Mesh& m : meshes)
+  {
+    for (auto mode : { hss::cut::Mode::Split, hss::cut::Mode::Remove })
+    {
+      double anchor = 0;
+      Json::Value c = Incision(m, mode, anchor);
+      const double p50 = c["cut_step_in_tissue_ms"]["p50"].asDouble();
+      const double p99 = c["cut_step_in_tissue_ms"]["p99"].asDouble();
+      c["step_p50_over_rebuild"] = anchor > 0 ? p50 / anchor : 0.0;
+      if (m.Name.rfind("kidney", 0) == 0 && mode == hss::cut::Mode::Split)
+      {
+        const bool ok = p50 <= 0.5 && p99 <= 1.0;
+        targets[m.Name + "_split"] = ok ? "met" : "missed";
+        met = met && ok;
+      }
+      std::cerr << m.Name << " " << hss::cut::ModeName(mode) << ": step p50 " << p50 << " ms, p99 "
+                << p99 << " ms, rebuild " << anchor << " ms, volume error "
+                << c["volume_rel_error"].asDouble() << ", min dihedral "
+                << c["min_dihedral_deg"].asDouble() << "\n";
+      cases.append(c);
+    }
+  }
+  Json::Value j;
+  j["benchmark"] = "cutting";
+  j["targets"] = targets;
+  j["targets_met"] = met;
+  j["cases"] = cases;
+  Json::StreamWriterBuilder w;
+  w["indentation"] = "  ";
+  const std::string text = Json::writeString(w, j);
+  if (out.empty())
+  {
+    std::cout << text << "\n";
+  }
+  else
+  {
+    std::ofstream(out) << text << "\n";
+  }
+  return 0;
+}

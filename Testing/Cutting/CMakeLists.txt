@@ -1,0 +1,20 @@
+# hss cut and hss bench cutting on the generated meshes.
+if(NOT TARGET hss OR NOT TARGET HSS::FiltersCutting)
+  return()
+endif()
+add_test(NAME hss.cut.cli
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_cut_cli.py"
+          --hss "$<TARGET_FILE:hss>" --data "${HSS_TEST_DATA_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/cut")
+set_tests_properties(hss.cut.cli PROPERTIES FIXTURES_REQUIRED HSSData TIMEOUT 300 LABELS "python")
+
+add_test(NAME hss.bench.cutting.quick
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_cut_cli.py" --bench
+          --hss "$<TARGET_FILE:hss>" --data "${HSS_TEST_DATA_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/bench")
+set_tests_properties(hss.bench.cutting.quick PROPERTIES FIXTURES_REQUIRED HSSData TIMEOUT 600
+  LABELS "benchmark;python")
+
+foreach(cmd "cut" "bench;cutting")
+  string(REPLACE ";" "." name "${cmd}")
+  add_test(NAME hss.cli.help.${name} COMMAND hss ${cmd} --help)
+  set_tests_properties(hss.cli.help.${name} PROPERTIES PASS_REGULAR_EXPRESSION "^usage: hss ")
+endforeach()
