@@ -1187,8 +1187,12 @@ public:
   static void ForVerticesIn(
     const Object& a, ObjectTable& ta, bool indexIt, const Box& region, F&& fn);
   double AverageEdge(const std::vector<Object>& objects) const;
+  /// Hashes an object: only the tets the region `roi` (and the marked
+  /// cells of `occupied`) can reach, or all of them without a region. A
+  /// table hashed in full for many steps has its buckets sorted
+  /// (`sortBuckets`); one remade every step does not.
   Status Build(const Object& obj, ObjectTable& table, double uniformSize, const Box* roi,
-    const Occupancy* occupied);
+    const Occupancy* occupied, bool sortBuckets);
   /// Looks vertex v of object a, at p, up in object b's table; appends the
   /// (vertex, tet) pairs whose boxes may hold it to `out`.
   void Probe(const std::vector<Object>& objects, int a, std::int64_t v, const double* p, int b,
@@ -1531,7 +1535,7 @@ double DetectorImpl::AverageEdge(const std::vector<Object>& objects) const
 }
 
 Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSize, const Box* roi,
-  const Occupancy* occupied)
+  const Occupancy* occupied, bool sortBuckets)
 {
   const std::int64_t nt = obj.NumberOfTets;
   const bool uniform = this->Config.Algorithm == Method::Uniform;
@@ -1972,7 +1976,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // Pass 3 (serial): counting sort into buckets, time-stamped; entries are
   // filled tet by tet, so one tet's entries in a bucket are adjacent.
   const std::uint32_t stamp = tab.Stamp;
-  tab.SortedBuckets = roi == nullptr;
+  tab.SortedBuckets = sortBuckets;
   tab.Touched.clear();
   for (std::uint64_t i = 0; i < total; ++i)
   {
@@ -2465,7 +2469,19 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     // cells of a grid over the region that hold partner vertices); one that
     // did not change but whose old region no longer suffices is hashed in
     // full, so that it can be kept while it stays still.
-    const bool useRoi = !unchanged[o] && cfg.Algorithm != Method::BruteForce;
+    const bool changedHashing = !unchanged[o] && cfg.Algorithm != Method::BruteForce;
+    // The dense case of self-collision: when all of an object's vertices
+    // query its own tets, every tet holds a queried vertex (its own) in its
+    // AABB, so the region passes cannot cull anything and are skipped: all
+    // tets are hashed, the table stays complete (kept while the object
+    // does not change) and unsorted (it is remade every step).
+    std::int64_t qb = 0;
+    std::int64_t qe = 0;
+    QueriedRange(obj, qb, qe);
+    const bool allReached = changedHashing && !obj.QueryMask && qb == 0 &&
+      qe == obj.NumberOfPoints &&
+      std::find(reaching[o].begin(), reaching[o].end(), o) != reaching[o].end();
+    const bool useRoi = changedHashing && !allReached;
     if (useRoi)
     {
       // An empty region covers nothing.
@@ -2478,7 +2494,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     tab.Valid = false;
     tab.RoiUsed = false;
     const Status bs = d.Build(obj, tab, uniformSize, useRoi ? &roi : nullptr,
-      useRoi && !nothingToQuery ? &tab.Reached : nullptr);
+      useRoi && !nothingToQuery ? &tab.Reached : nullptr, !changedHashing);
     if (!bs.Ok)
     {
       status[o] = { false, "object " + std::to_string(o) + ": " + bs.Message };
