@@ -3,19 +3,18 @@
 #ifndef hssHapticCli_h
 #define hssHapticCli_h
 
+#include "hssHapticDevice.h"
+
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 
 namespace hss::haptic::cli
 {
-/// The whole of `text` as a number in [lo, hi] (NaN never is). False, and v
-/// unspecified, otherwise.
+/// The whole of `text` as a finite number (hss::haptic::ParseFiniteNumber)
+/// in [lo, hi]. False, and v unspecified, otherwise.
 inline bool ParseNumber(const std::string& text, double lo, double hi, double& v)
 {
-  char* end = nullptr;
-  v = std::strtod(text.c_str(), &end);
-  return end && end != text.c_str() && !*end && v >= lo && v <= hi;
+  return ParseFiniteNumber(text, v) && v >= lo && v <= hi;
 }
 
 /// Prints "hss COMMAND: MSG" to stderr; returns the exit code 1.

@@ -1,6 +1,6 @@
 #include "hssHapticDevice.h"
 
-#include <cerrno>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -56,18 +56,21 @@ std::vector<std::string> SplitComma(const std::string& line)
   return out;
 }
 
-bool ToDouble(const std::string& s, double& v)
+} // namespace
+
+bool ParseFiniteNumber(const char* begin, const char* end, double& v)
 {
-  if (s.empty())
+  if (!begin || end <= begin || std::isspace(static_cast<unsigned char>(*begin)))
   {
     return false;
   }
-  char* end = nullptr;
-  errno = 0;
-  v = std::strtod(s.c_str(), &end);
-  return errno == 0 && end && *end == '\0' && std::isfinite(v);
+  // strtod needs a terminated string: a copy (numbers are short; a long
+  // run of digits is copied once and still parsed exactly).
+  const std::string text(begin, end);
+  char* stop = nullptr;
+  v = std::strtod(text.c_str(), &stop); // ERANGE on underflow is fine: see the header
+  return stop == text.c_str() + text.size() && std::isfinite(v);
 }
-} // namespace
 
 bool Trajectory::Parse(const std::string& text, std::string& error)
 {
@@ -106,7 +109,7 @@ bool Trajectory::Parse(const std::string& text, std::string& error)
     double v[4];
     for (int i = 0; i < 4; ++i)
     {
-      if (!ToDouble(cells[i], v[i]))
+      if (!ParseFiniteNumber(cells[i], v[i]))
       {
         error = "trajectory line " + std::to_string(lineNo) + ": '" + cells[i] +
           "' is not a finite number";

@@ -45,6 +45,18 @@ protected:
 /// Reads a whole file; false with "cannot open '<path>'" otherwise.
 bool ReadTextFile(const std::string& path, std::string& text, std::string& error);
 
+/// The number every reader of HapticDevice and the haptic CLI parses: the
+/// whole of [begin, end) as a finite decimal or hexadecimal floating-point
+/// number (strtod's syntax, C locale digits), nothing before or after it
+/// (no blank, no NUL). A value too small for a normal double reads as the
+/// subnormal or zero it rounds to (what the writers print reads back); one
+/// too large is not finite. False, and v unspecified, otherwise.
+bool ParseFiniteNumber(const char* begin, const char* end, double& v);
+inline bool ParseFiniteNumber(const std::string& text, double& v)
+{
+  return ParseFiniteNumber(text.data(), text.data() + text.size(), v);
+}
+
 /// A scripted trajectory: rows (t, x, y, z), linearly interpolated.
 class Trajectory
 {

@@ -1,8 +1,7 @@
 #include "hssSessionRecorder.h"
 
-#include <cerrno>
+#include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -84,20 +83,27 @@ bool ParseSessionCsv(const std::string& text, std::vector<SessionSample>& out, s
       header = true;
       continue;
     }
+    // 15 cells, each wholly a finite number; the buttons (12th) an integer
+    // of 32 bits (a bit mask: 1.5 or 2^32 are no buttons).
     double v[15];
-    const char* c = line.c_str();
+    const char* c = line.data();
+    const char* const lineEnd = line.data() + line.size();
     for (int i = 0; i < 15; ++i)
     {
-      char* end = nullptr;
-      errno = 0;
-      v[i] = std::strtod(c, &end);
-      if (end == c || errno != 0 || !std::isfinite(v[i]) || (i < 14 ? *end != ',' : *end != '\0'))
+      const char* comma = std::find(c, lineEnd, ',');
+      if (!ParseFiniteNumber(c, comma, v[i]) || (i < 14) != (comma != lineEnd))
       {
         error = "session line " + std::to_string(lineNo) + ": value " + std::to_string(i + 1) +
           " is missing or not a finite number (15 expected)";
         return false;
       }
-      c = end + 1;
+      c = comma + (comma != lineEnd ? 1 : 0);
+    }
+    if (!(v[11] >= 0 && v[11] <= 4294967295.0 && v[11] == std::floor(v[11])))
+    {
+      error = "session line " + std::to_string(lineNo) +
+        ": the buttons (value 12) are not an integer in 0..4294967295";
+      return false;
     }
     if (!out.empty() && !(v[0] > out.back().T))
     {

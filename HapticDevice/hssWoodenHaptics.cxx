@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <memory>
 #include <sstream>
 
@@ -128,7 +129,16 @@ bool ParseConfig(const std::string& json, Config& config, std::string& error)
   std::unique_ptr<Json::CharReader> reader(builder.newCharReader());
   Json::Value root;
   std::string why;
-  if (!reader->parse(json.data(), json.data() + json.size(), &root, &why))
+  bool parsed = false;
+  try
+  {
+    parsed = reader->parse(json.data(), json.data() + json.size(), &root, &why);
+  }
+  catch (const std::exception& e) // nesting deeper than the reader's stack limit (1000)
+  {
+    why = std::string("nested too deeply (") + e.what() + ")";
+  }
+  if (!parsed)
   {
     while (!why.empty() && (why.back() == '\n' || why.back() == ' '))
     {

@@ -1,3 +1,25 @@
+# Fuzz tests: the deterministic mutation fuzzer of Testing/Fuzz/hssFuzz.h on
+# every reader of outside bytes, 100k inputs each (also under ASan+UBSan).
+set(hss_haptic_fuzz_tests
+  HidReports:hssHidReportsFuzz
+  ReportDescriptor:hssReportDescriptorFuzz
+  WoodenHapticsConfig:hssWoodenHapticsConfigFuzz
+  Trajectory:hssTrajectoryFuzz
+  SessionCsv:hssSessionCsvFuzz)
+foreach(entry IN LISTS hss_haptic_fuzz_tests)
+  string(REPLACE ":" ";" entry "${entry}")
+  list(GET entry 0 name)
+  list(GET entry 1 t)
+  add_executable(${t} ${t}.cxx)
+  target_include_directories(${t} PRIVATE "${PROJECT_SOURCE_DIR}/Testing/Fuzz")
+  target_link_libraries(${t} PRIVATE hssHaptic)
+  target_compile_definitions(${t} PRIVATE
+    HSS_FF_REPORT_DESCRIPTOR="${HSS_FF_REPORT_DESCRIPTOR}"
+    HSS_UMOCKDEV_DIR="${CMAKE_CURRENT_SOURCE_DIR}/umockdev")
+  add_test(NAME hss.haptic.fuzz.${name} COMMAND ${t} --iterations 100000)
+  set_tests_properties(hss.haptic.fuzz.${name} PROPERTIES LABELS "haptic;fuzz" TIMEOUT 300)
+endforeach()
+
 if(NOT TARGET GTest::gtest_main)
   return()
 endif()

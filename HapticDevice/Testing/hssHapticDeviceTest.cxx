@@ -52,6 +52,24 @@ TEST(Trajectory, ClearErrors)
   EXPECT_NE(e.find("cannot open"), std::string::npos) << e;
 }
 
+// Found by hss.haptic.fuzz.Trajectory: 2.7813423231340017e-309 (what the
+// reader's own rows print as) was "not a finite number" because strtod sets
+// ERANGE on underflow, while 0x1p-1030, the same kind of number, was read.
+TEST(Trajectory, SubnormalNumbersReadInEverySpelling)
+{
+  Trajectory tr;
+  std::string e;
+  ASSERT_TRUE(tr.Parse("t,x,y,z\n0,2.7813423231340017e-309,0x1p-1074,1e-400\n", e)) << e;
+  EXPECT_EQ(tr.Rows()[0].X, 2.7813423231340017e-309);
+  EXPECT_EQ(tr.Rows()[0].Y, 4.9406564584124654e-324); // 2^-1074, the smallest double
+  EXPECT_EQ(tr.Rows()[0].Z, 0.0);                     // rounds to zero
+  EXPECT_FALSE(tr.Parse("t,x,y,z\n0,1e309,0,0\n", e));
+  EXPECT_NE(e.find("'1e309' is not a finite number"), std::string::npos) << e;
+  const char nul[] = "t,x,y,z\n0,1\0"
+                     "5,0,0\n";
+  EXPECT_FALSE(tr.Parse(std::string(nul, sizeof(nul) - 1), e)) << "a NUL ends no number";
+}
+
 TEST(VirtualDevice, FollowsATrajectoryOrASetPose)
 {
   VirtualDevice dev;
@@ -157,4 +175,41 @@ TEST(Session, BadFilesAreErrors)
     "\n1,0,0,0,1,0,0,0,0,0,0,0,0,0,0\n0.5,0,0,0,1,0,0,0,0,0,0,0,0,0,0\n";
   EXPECT_FALSE(ParseSessionCsv(text, s, e));
   EXPECT_NE(e.find("does not increase"), std::string::npos) << e;
+}
+
+// Found by hss.haptic.fuzz.SessionCsv: the buttons were a double cast to
+// uint32_t, so 1.5 read as 1 and 4294967296 (undefined behaviour) as 0.
+TEST(Session, ButtonsAreAnExactIntegerOf32Bits)
+{
+  const std::string h = std::string(SessionCsvHeader) + "\n0,0,0,0,1,0,0,0,0,0,0,";
+  std::vector<SessionSample> s;
+  std::string e;
+  ASSERT_TRUE(ParseSessionCsv(h + "4294967295,0,0,0\n", s, e)) << e;
+  EXPECT_EQ(s[0].Pose.Buttons, 4294967295u);
+  for (const char* bad : { "1.5", "-1", "4294967296", "1e10" })
+  {
+    EXPECT_FALSE(ParseSessionCsv(h + bad + ",0,0,0\n", s, e)) << bad;
+    EXPECT_NE(e.find("line 2: the buttons (value 12)"), std::string::npos) << bad << ": " << e;
+  }
+  EXPECT_FALSE(ParseSessionCsv(h + " 1,0,0,0\n", s, e)) << "a blank before a number";
+  EXPECT_NE(e.find("value 12"), std::string::npos) << e;
+}
+
+// Found by hss.haptic.fuzz.SessionCsv: a recorded subnormal force was
+// written by SessionRecorder and then refused by ParseSessionCsv (ERANGE).
+TEST(Session, WhatTheRecorderWritesReadsBack)
+{
+  SessionRecorder rec;
+  SessionSample a;
+  a.Force[0] = 4.9406564584124654e-324;
+  a.Pose.Position[2] = -2.2250738585072014e-309;
+  a.Pose.Buttons = 0x80000001u;
+  rec.Record(a);
+  std::vector<SessionSample> s;
+  std::string e;
+  ASSERT_TRUE(ParseSessionCsv(rec.ToCsv(), s, e)) << e;
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].Force[0], a.Force[0]);
+  EXPECT_EQ(s[0].Pose.Position[2], a.Pose.Position[2]);
+  EXPECT_EQ(s[0].Pose.Buttons, a.Pose.Buttons);
 }

@@ -127,6 +127,23 @@ TEST(WoodenHaptics, ConfigMissingKeysTakeDefaultsOthersAreNamedErrors)
   EXPECT_NE(error.find("/nonexistent/wh.json"), std::string::npos) << error;
 }
 
+// Found by hss.haptic.fuzz.WoodenHapticsConfig: JSON nested deeper than
+// jsoncpp's stack limit (1000) threw Json::RuntimeError out of ParseConfig.
+TEST(WoodenHaptics, DeeplyNestedConfigIsAnErrorNotAnException)
+{
+  wh::Config c = wh::DefaultConfig();
+  std::string error;
+  for (const std::string& deep : { std::string(1500, '[') + std::string(1500, ']'),
+         "{\"length_body_b\": " + std::string(1200, '[') })
+  {
+    bool ok = true;
+    EXPECT_NO_THROW(ok = wh::ParseConfig(deep, c, error));
+    EXPECT_FALSE(ok);
+    EXPECT_NE(error.find("not valid JSON: nested too deeply"), std::string::npos) << error;
+  }
+  EXPECT_EQ(c.LengthBody[1], wh::DefaultConfig().LengthBody[1]);
+}
+
 TEST(WoodenHaptics, ReportsAreLittleEndianWithoutIds)
 {
   const uint8_t in[8] = { 0x00, 0x20, 0xb8, 0x0b, 0x90, 0xe8, 0xff, 0xff };
