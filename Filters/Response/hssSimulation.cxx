@@ -53,11 +53,12 @@ std::string Lower(std::string s)
   return s;
 }
 
+/// The whole of v (a NUL inside is not its end) as a finite number.
 bool ToDouble(const std::string& v, double& out)
 {
   char* end = nullptr;
   out = std::strtod(v.c_str(), &end);
-  return end && *end == 0 && !v.empty() && std::isfinite(out);
+  return end == v.c_str() + v.size() && !v.empty() && std::isfinite(out);
 }
 
 bool ToBool(const std::string& v, bool& out)
@@ -189,6 +190,8 @@ bool SetKey(
   {
     if (!num(d, true))
       return false;
+    if (!std::isfinite(10 * d)) // the volume stiffness it sets
+      return fail("expected a finite number > 0, <= 1.79e307 (10x is the volume stiffness)");
     s.Tissue.DistanceStiffness = d;
     s.Tissue.VolumeStiffness = 10 * d;
     s.Tissue.AreaStiffness = d / 3;

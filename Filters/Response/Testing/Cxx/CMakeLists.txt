@@ -34,3 +34,13 @@ target_compile_definitions(hssSceneFileTest PRIVATE
   HSS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../../..")
 target_link_libraries(hssSceneFileTest PRIVATE HSS::FiltersResponse GTest::gtest_main)
 add_test(NAME hss.response.SceneFile COMMAND hssSceneFileTest)
+
+# Fuzz test of the scene file loader (Testing/Fuzz/hssFuzz.h), 100k scenes
+# (also under ASan+UBSan).
+add_executable(hssSceneFuzz TestSceneFuzz.cxx)
+target_include_directories(hssSceneFuzz PRIVATE "${PROJECT_SOURCE_DIR}/Testing/Fuzz")
+target_compile_definitions(hssSceneFuzz PRIVATE
+  HSS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../../..")
+target_link_libraries(hssSceneFuzz PRIVATE HSS::FiltersResponse VTK::jsoncpp)
+add_test(NAME hss.response.fuzz.Scene COMMAND hssSceneFuzz --iterations 100000)
+set_tests_properties(hss.response.fuzz.Scene PROPERTIES LABELS fuzz TIMEOUT 300)

@@ -238,3 +238,26 @@ TEST(SceneFile, BadDocumentsAreNamedErrors)
   ExpectRefused(
     "{\"a\": " + std::string(5000, '[') + std::string(5000, ']') + "}", { "not a JSON object" });
 }
+
+// Found by hss.response.fuzz.Scene: a string value with a NUL inside
+// ("0.5\u0000") read as the number before the NUL.
+TEST(SceneFile, ANulInsideANumberIsNoNumber)
+{
+  ExpectRefused(R"({"scene.scale": "0.5\u0000"})", { "scene.scale", "expected a finite number" });
+  ExpectRefused(R"({"force.threshold": "1\u00002"})", { "force.threshold", "expected a finite" });
+  Simulation sim;
+  std::string error;
+  ASSERT_TRUE(Load(sim, R"({"scene.scale": "0.5"})", error)) << error;
+  EXPECT_EQ(sim.Settings().Scale, 0.5);
+}
+
+// Found by hss.response.fuzz.Scene: tissue.stiffness 1e308 set the volume
+// stiffness (10x) to infinity.
+TEST(SceneFile, TissueStiffnessWhoseVolumeStiffnessOverflowsIsRefused)
+{
+  ExpectRefused(R"({"tissue": {"stiffness": 1e308}})", { "tissue.stiffness", "10x" });
+  Simulation sim;
+  std::string error;
+  ASSERT_TRUE(Load(sim, R"({"tissue": {"stiffness": 1e307}})", error)) << error;
+  EXPECT_EQ(sim.Settings().Tissue.VolumeStiffness, 10 * 1e307);
+}
