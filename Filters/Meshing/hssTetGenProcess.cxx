@@ -5,12 +5,15 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -41,24 +44,36 @@ void FillTetGenInput(const Surface& s, tetgenio& in)
   }
 }
 
-bool WriteAll(int fd, const void* data, size_t n)
+/// All n bytes through read() or write() (`io`), going on after partial
+/// transfers and EINTR; false at end of file or on an error.
+template<typename Byte, typename Io>
+bool Transfer(int fd, Byte* p, size_t n, Io io)
 {
-  const char* p = static_cast<const char*>(data);
   while (n > 0)
   {
-    const ssize_t w = ::write(fd, p, n);
-    if (w < 0 && errno == EINTR)
+    const ssize_t done = io(fd, p, n);
+    if (done < 0 && errno == EINTR)
     {
       continue;
     }
-    if (w <= 0)
+    if (done <= 0)
     {
       return false;
     }
-    p += w;
-    n -= static_cast<size_t>(w);
+    p += done;
+    n -= static_cast<size_t>(done);
   }
   return true;
+}
+
+bool WriteAll(int fd, const void* data, size_t n)
+{
+  return Transfer(fd, static_cast<const char*>(data), n, ::write);
+}
+
+bool ReadAll(int fd, void* data, size_t n)
+{
+  return Transfer(fd, static_cast<char*>(data), n, ::read);
 }
 
 void Serialize(const TetGenResult& r, int fd)
@@ -251,52 +266,197 @@ TetGenResult RunTetGen(const Surface& s, const TetGenRequest& request)
   return r;
 }
 
-/// Runs RunTetGen in a forked child; a crash, exit() or time-out becomes a
-/// message in `err` (empty on success).
+namespace
+{
+constexpr char kRequestMagic[8] = { 'H', 'S', 'S', 'T', 'G', 'R', 'Q', '1' };
+
+/// The request as the helper reads it: magic, sizes, bounds, switches,
+/// points, triangles (host byte order: parent and helper are one build).
+bool WriteRequest(int fd, const Surface& s, const TetGenRequest& q)
+{
+  const std::int64_t sizes[5] = { static_cast<std::int64_t>(s.Points.size()),
+    static_cast<std::int64_t>(s.Triangles.size()), static_cast<std::int64_t>(q.Switches.size()),
+    q.CheckIntersections ? 1 : 0, q.Mesh ? 1 : 0 };
+  const double bounds[3] = { q.MaxVolume, q.Ratio, q.MinDihedral };
+  return WriteAll(fd, kRequestMagic, sizeof(kRequestMagic)) && WriteAll(fd, sizes, sizeof(sizes)) &&
+    WriteAll(fd, bounds, sizeof(bounds)) && WriteAll(fd, q.Switches.data(), q.Switches.size()) &&
+    WriteAll(fd, s.Points.data(), s.Points.size() * sizeof(double)) &&
+    WriteAll(fd, s.Triangles.data(), s.Triangles.size() * sizeof(s.Triangles[0]));
+}
+
+bool ReadRequest(int fd, Surface& s, TetGenRequest& q, std::string& err)
+{
+  char magic[sizeof(kRequestMagic)];
+  std::int64_t sizes[5];
+  double bounds[3];
+  if (!ReadAll(fd, magic, sizeof(magic)) || std::memcmp(magic, kRequestMagic, sizeof(magic)) != 0 ||
+    !ReadAll(fd, sizes, sizeof(sizes)) || !ReadAll(fd, bounds, sizeof(bounds)))
+  {
+    err = "no TetGen request on standard input";
+    return false;
+  }
+  // Far more than any surface TetGen can mesh in memory: a corrupt request.
+  const std::int64_t limit = std::int64_t(1) << 32;
+  if (sizes[0] < 0 || sizes[1] < 0 || sizes[2] < 0 || sizes[0] > limit || sizes[1] > limit ||
+    sizes[2] > 4096 || sizes[0] % 3 != 0)
+  {
+    err = "a corrupt TetGen request (sizes out of range)";
+    return false;
+  }
+  q.Switches.resize(static_cast<size_t>(sizes[2]));
+  s.Points.resize(static_cast<size_t>(sizes[0]));
+  s.Triangles.resize(static_cast<size_t>(sizes[1]));
+  q.CheckIntersections = sizes[3] != 0;
+  q.Mesh = sizes[4] != 0;
+  q.MaxVolume = bounds[0];
+  q.Ratio = bounds[1];
+  q.MinDihedral = bounds[2];
+  if (!ReadAll(fd, q.Switches.data(), q.Switches.size()) ||
+    !ReadAll(fd, s.Points.data(), s.Points.size() * sizeof(double)) ||
+    !ReadAll(fd, s.Triangles.data(), s.Triangles.size() * sizeof(s.Triangles[0])))
+  {
+    err = "a truncated TetGen request";
+    return false;
+  }
+  return true;
+}
+
+bool Executable(const std::string& path)
+{
+  return !path.empty() && ::access(path.c_str(), X_OK) == 0;
+}
+} // namespace
+
+std::string FindTetGenHelper(std::string& searched)
+{
+  std::vector<std::string> candidates;
+  if (const char* env = std::getenv("HSS_TETGEN_HELPER"))
+  {
+    candidates.emplace_back(env);
+  }
+  // Next to this library: installed (lib/../libexec, lib/../bin) or in the
+  // build tree (lib/../bin).
+  Dl_info info{};
+  if (::dladdr(reinterpret_cast<void*>(&FindTetGenHelper), &info) && info.dli_fname)
+  {
+    std::string dir = info.dli_fname;
+    const size_t slash = dir.find_last_of('/');
+    dir = slash == std::string::npos ? std::string(".") : dir.substr(0, slash);
+    for (const char* rel : { "/../libexec/hss-tetgen", "/../bin/hss-tetgen", "/hss-tetgen" })
+    {
+      candidates.push_back(dir + rel);
+    }
+  }
+#ifdef HSS_TETGEN_HELPER_BUILD_PATH
+  candidates.emplace_back(HSS_TETGEN_HELPER_BUILD_PATH);
+#endif
+  searched.clear();
+  for (const std::string& c : candidates)
+  {
+    if (Executable(c))
+    {
+      return c;
+    }
+    searched += (searched.empty() ? "" : ", ") + c;
+  }
+  return std::string();
+}
+
+int RunTetGenHelper(int requestFd, int resultFd)
+{
+  Surface s;
+  TetGenRequest q;
+  std::string err;
+  if (!ReadRequest(requestFd, s, q, err))
+  {
+    std::fprintf(stderr, "hss-tetgen: %s\n", err.c_str());
+    return 2;
+  }
+  const TetGenResult r = RunTetGen(s, q);
+  Serialize(r, resultFd);
+  return ::close(resultFd) == 0 ? 0 : 3;
+}
+
+/// Runs the helper executable hss-tetgen (posix_spawn: nothing of this
+/// process but the request crosses into it, safe in threaded and MPI hosts);
+/// a crash, exit() or time-out becomes a message in `err` (empty on success).
 TetGenResult RunTetGenInChild(const Surface& s, const TetGenRequest& request, double timeLimit,
   const std::function<void(double)>& progress, std::string& err)
 {
   TetGenResult r;
-  int fds[2];
-  if (::pipe(fds) != 0)
+  std::string searched;
+  const std::string helper = FindTetGenHelper(searched);
+  if (helper.empty())
   {
-    err = std::string("cannot create a pipe for the TetGen process: ") + std::strerror(errno);
+    err = "the TetGen helper executable hss-tetgen was not found (looked for " + searched +
+      "); set HSS_TETGEN_HELPER to its path, or run TetGen in this process "
+      "(UseSubprocessOff)";
     return r;
   }
-  // TetGen's console output goes to an anonymous file, read after the run.
+  // The request goes through an anonymous file (no pipe to break if the
+  // helper dies early), TetGen's console output into another, the result
+  // back through a pipe on the helper's fd 3.
+  FILE* in = std::tmpfile();
   FILE* log = std::tmpfile();
-  std::fflush(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0)
+  int fds[2] = { -1, -1 };
+  auto cleanup = [&]
   {
-    err = std::string("cannot fork the TetGen process: ") + std::strerror(errno);
-    ::close(fds[0]);
-    ::close(fds[1]);
-    if (log)
+    for (FILE* f : { in, log })
     {
-      std::fclose(log);
+      if (f)
+      {
+        std::fclose(f);
+      }
     }
+    for (int fd : fds)
+    {
+      if (fd >= 0)
+      {
+        ::close(fd);
+      }
+    }
+  };
+  if (!in || !log || ::pipe2(fds, O_CLOEXEC) != 0 || !WriteRequest(fileno(in), s, request) ||
+    ::lseek(fileno(in), 0, SEEK_SET) != 0)
+  {
+    err = std::string("cannot prepare the TetGen process: ") + std::strerror(errno);
+    cleanup();
     return r;
   }
-  if (pid == 0)
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fileno(in), STDIN_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, fileno(log), STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, fileno(log), STDERR_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], 3);
+  // A crash must end the helper plainly, whatever this process ignores or blocks.
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none, deflt;
+  sigemptyset(&none);
+  sigemptyset(&deflt);
+  for (int sig : { SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGPIPE, SIGTERM })
   {
-    // A crash must end the child plainly (no handler of the parent's, such
-    // as vtkLogger's stack trace printer, runs).
-    for (int sig : { SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT })
-    {
-      ::signal(sig, SIG_DFL);
-    }
-    ::close(fds[0]);
-    const int logfd = log ? fileno(log) : ::open("/dev/null", O_WRONLY);
-    std::setvbuf(stdout, nullptr, _IONBF, 0);
-    ::dup2(logfd, STDOUT_FILENO);
-    ::dup2(logfd, STDERR_FILENO);
-    const TetGenResult cr = RunTetGen(s, request);
-    Serialize(cr, fds[1]);
-    ::close(fds[1]);
-    ::_exit(0);
+    sigaddset(&deflt, sig);
   }
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &deflt);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  std::vector<char> arg0(helper.begin(), helper.end());
+  arg0.push_back('\0');
+  char* argv[] = { arg0.data(), nullptr };
+  pid_t pid = -1;
+  const int spawned = ::posix_spawn(&pid, helper.c_str(), &actions, &attr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
   ::close(fds[1]);
+  fds[1] = -1;
+  if (spawned != 0)
+  {
+    err = "cannot start the TetGen helper " + helper + ": " + std::strerror(spawned);
+    cleanup();
+    return r;
+  }
   std::vector<char> buf;
   char chunk[1 << 16];
   const double start = Now();
@@ -318,7 +478,7 @@ TetGenResult RunTetGenInChild(const Surface& s, const TetGenRequest& request, do
       }
       if (n <= 0)
       {
-        break; // EOF: the child finished or died
+        break; // EOF: the helper finished or died
       }
       buf.insert(buf.end(), chunk, chunk + n);
     }
@@ -334,16 +494,12 @@ TetGenResult RunTetGenInChild(const Surface& s, const TetGenRequest& request, do
       progress(elapsed);
     }
   }
-  ::close(fds[0]);
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR)
   {
   }
-  const std::string last = log ? LastLine(fileno(log)) : std::string();
-  if (log)
-  {
-    std::fclose(log);
-  }
+  const std::string last = LastLine(fileno(log));
+  cleanup();
   const std::string said = last.empty() ? "" : " (TetGen's last message: \"" + last + "\")";
   if (timedOut)
   {

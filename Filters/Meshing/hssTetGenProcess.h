@@ -1,6 +1,7 @@
 // Internal to HSS::FiltersMeshing: TetGen runs, in this process or in a
-// forked child process whose crash, exit() or time-out becomes an error
-// message. Used by vtkHSSTetGenMesher and vtkHSSLabelSurface.
+// child process (the helper executable hss-tetgen) whose crash, exit() or
+// time-out becomes an error message. Used by vtkHSSTetGenMesher and
+// vtkHSSLabelSurface.
 #ifndef hssTetGenProcess_h
 #define hssTetGenProcess_h
 
@@ -53,11 +54,23 @@ const char* TetGenCodeText(int code);
 /// Runs TetGen here; TetGen's exceptions are caught, its crashes are not.
 TetGenResult RunTetGen(const Surface& s, const TetGenRequest& request);
 
-/// Runs TetGen in a forked child. On a crash, exit(), time-out (timeLimit >
-/// 0 seconds) or broken result, `err` names it; else `err` is empty.
+/// Runs TetGen in a child process: the helper executable hss-tetgen, started
+/// with posix_spawn (no fork of this process: safe in threaded and MPI
+/// hosts such as ParaView). On a crash, exit(), time-out (timeLimit > 0
+/// seconds) or broken result, `err` names it; else `err` is empty.
 /// `progress` (may be empty) is called about every 0.2 s with the elapsed time.
 TetGenResult RunTetGenInChild(const Surface& s, const TetGenRequest& request, double timeLimit,
   const std::function<void(double)>& progress, std::string& err);
+
+/// The helper's path: $HSS_TETGEN_HELPER, else hss-tetgen in ../libexec,
+/// ../bin or the directory of this library, else the build tree's. Empty if
+/// none is executable; `searched` lists the paths tried.
+std::string FindTetGenHelper(std::string& searched);
+
+/// The helper's whole work (hss-tetgen's main): reads a request from
+/// requestFd, runs RunTetGen, writes the result to resultFd. Returns the
+/// exit code (2: a bad request, named on stderr).
+int RunTetGenHelper(int requestFd, int resultFd);
 }
 
 #endif

@@ -15,6 +15,13 @@
 // size). The raw voxels follow, x fastest. The spacing is the file's VX, VY,
 // VZ as written (for CT label images: millimetres); the origin is 0.
 // Truncated files and malformed headers give an error naming the problem.
+//
+// From memory instead of a file (an uncompressed image, e.g. from a
+// network or an archive):
+//   reader->SetMemoryBuffer(bytes.data(), bytes.size());  // not copied
+//   reader->Update();
+// A buffer set wins over FileName; SetMemoryBuffer(nullptr, 0) goes back to
+// the file. The header alone: hss::meshing::ParseINRHeader (hssINRHeader.h).
 #ifndef vtkHSSINRReader_h
 #define vtkHSSINRReader_h
 
@@ -33,6 +40,12 @@ public:
   vtkSetStringMacro(FileName);
   vtkGetStringMacro(FileName);
 
+  /// Reads the `length` bytes at `buffer` (an uncompressed INRIA image,
+  /// not copied: it must outlive the updates) instead of FileName.
+  void SetMemoryBuffer(const void* buffer, vtkIdType length);
+  const void* GetMemoryBuffer() const { return this->MemoryBuffer; }
+  vtkIdType GetMemoryBufferLength() const { return this->MemoryBufferLength; }
+
   /// 1 if the file exists and starts with an INRIA header (gzip or not).
   static int CanReadFile(const char* fileName);
 
@@ -48,6 +61,8 @@ protected:
 
   char* FileName = nullptr;
   int HeaderSize = 0;
+  const void* MemoryBuffer = nullptr;
+  vtkIdType MemoryBufferLength = 0;
 
 private:
   vtkHSSINRReader(const vtkHSSINRReader&) = delete;

@@ -14,7 +14,8 @@
 // Before TetGen runs, the input is checked in plain C++: triangles only, no
 // NaN/inf coordinates, closed (no boundary edges) and manifold (no edge used
 // by more than two triangles). Self-intersections are then detected with
-// TetGen's "d" switch. The meshing itself runs in a forked child process, so
+// TetGen's "d" switch. The meshing itself runs in a child process (the helper
+// executable hss-tetgen, started with posix_spawn), so
 // a crash or exit() inside TetGen becomes an error message ("TetGen crashed
 // with signal 11 ...") instead of taking the caller down. Every failure is
 // reported with vtkErrorMacro and kept in GetErrorMessage(); the output is
@@ -72,8 +73,10 @@ public:
   vtkGetMacro(CheckSelfIntersections, bool);
   vtkBooleanMacro(CheckSelfIntersections, bool);
 
-  /// Run the meshing in a forked child process (crash containment). Default
-  /// on; off runs TetGen in this process (faster, but a TetGen crash is fatal).
+  /// Run the meshing in a child process, the helper executable hss-tetgen
+  /// started with posix_spawn (crash containment, safe in threaded and MPI
+  /// hosts; HSS_TETGEN_HELPER overrides where it is looked for). Default on;
+  /// off runs TetGen in this process (faster, but a TetGen crash is fatal).
   vtkSetMacro(UseSubprocess, bool);
   vtkGetMacro(UseSubprocess, bool);
   vtkBooleanMacro(UseSubprocess, bool);

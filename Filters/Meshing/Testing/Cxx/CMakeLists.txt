@@ -29,3 +29,12 @@ add_test(NAME hssFiltersMeshing.ExtractLiver
 set_tests_properties(hssFiltersMeshing.ExtractLiver PROPERTIES FIXTURES_SETUP HSSLiverImage)
 set_tests_properties("HSS::FiltersMeshingCxx-TestHSSLiverMesh" PROPERTIES
   FIXTURES_REQUIRED HSSLiverImage)
+
+# Fuzz test of the INRIA header parser and of the reader from memory
+# (Testing/Fuzz/hssFuzz.h), 100k inputs (also under ASan+UBSan).
+add_executable(hssINRFuzz hssINRFuzz.cxx)
+target_include_directories(hssINRFuzz PRIVATE "${PROJECT_SOURCE_DIR}/Testing/Fuzz")
+target_link_libraries(hssINRFuzz PRIVATE HSS::FiltersMeshing VTK::CommonCore VTK::CommonDataModel
+  VTK::CommonExecutionModel VTK::TestingCore)
+add_test(NAME hss.meshing.fuzz.INRReader COMMAND hssINRFuzz --iterations 100000)
+set_tests_properties(hss.meshing.fuzz.INRReader PROPERTIES LABELS fuzz TIMEOUT 300)

@@ -347,5 +347,55 @@ int TestHSSINRReader(int argc, char* argv[])
     r->Update();
     HSS_CHECK(e.Any() && Contains(e.Message(), "no file name set"));
   }
+
+  // 10. Found by hss.meshing.fuzz.INRReader: a reader whose header fails
+  // after a good update kept the earlier image as its output (RequestData,
+  // which empties it, does not run after RequestInformation fails).
+  {
+    WriteFile(dir + "good.inr",
+      Header("XDIM=5\nYDIM=4\nZDIM=3\nTYPE=unsigned fixed\n"
+             "PIXSIZE=16 bits\nCPU=sun\n") +
+        BigEndianShorts());
+    vtkNew<vtkHSSINRReader> r;
+    Errors e(r);
+    r->SetFileName((dir + "good.inr").c_str());
+    r->Update();
+    HSS_CHECK(!e.Any() && r->GetOutput()->GetNumberOfPoints() == 60);
+    r->SetFileName((dir + "cpu.inr").c_str());
+    r->Update();
+    HSS_CHECK(e.Any() && Contains(e.Message(), "unknown CPU=vax"));
+    HSS_CHECK(r->GetOutput()->GetNumberOfPoints() == 0);
+    HSS_CHECK(r->GetOutput()->GetPointData()->GetScalars() == nullptr);
+  }
+
+  // 11. From memory: the same image as the file, a truncated buffer an
+  // error before any allocation, a NUL inside a value malformed.
+  {
+    const std::string bytes = Header("XDIM=5\nYDIM=4\nZDIM=3\nTYPE=unsigned fixed\n"
+                                     "PIXSIZE=16 bits\nCPU=sun\nVX=0.5\n") +
+      BigEndianShorts();
+    vtkNew<vtkHSSINRReader> r;
+    Errors e(r);
+    r->SetFileName((dir + "absent.inr").c_str()); // the buffer wins
+    r->SetMemoryBuffer(bytes.data(), static_cast<vtkIdType>(bytes.size()));
+    r->Update();
+    HSS_CHECK(!e.Any());
+    vtkImageData* im = r->GetOutput();
+    HSS_CHECK(im->GetNumberOfPoints() == 60 && im->GetSpacing()[0] == 0.5);
+    HSS_CHECK(im->GetScalarComponentAsDouble(4, 3, 2, 0) == 234.0); // x + 10 y + 100 z
+    r->SetMemoryBuffer(bytes.data(), static_cast<vtkIdType>(bytes.size() - 1));
+    r->Update();
+    HSS_CHECK(e.Any() && Contains(e.Message(), "memory buffer: truncated: expected 120 bytes"));
+    HSS_CHECK(Contains(e.Message(), "found 119"));
+    e.Clear();
+    std::string nul = Header(std::string("XDIM=5\0\nYDIM=1\nZDIM=1\nTYPE=float\n", 33)) + "abcd";
+    r->SetMemoryBuffer(nul.data(), static_cast<vtkIdType>(nul.size()));
+    r->Update();
+    HSS_CHECK(e.Any() && Contains(e.Message(), "XDIM=5\\x00 is not a positive voxel count"));
+    e.Clear();
+    r->SetMemoryBuffer(nullptr, 0); // back to the file
+    r->Update();
+    HSS_CHECK(e.Any() && Contains(e.Message(), "cannot open"));
+  }
   return EXIT_SUCCESS;
 }

@@ -20,7 +20,12 @@
 #include "vtkTriangleFilter.h"
 #include "vtkUnstructuredGrid.h"
 
+#include <sys/stat.h>
+
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <limits>
 #include <string>
 
@@ -90,7 +95,7 @@ bool ExpectError(vtkHSSTetGenMesher* m, vtkPolyData* surface, const std::string&
 }
 }
 
-int TestHSSTetGenMesher(int, char*[])
+int TestHSSTetGenMesher(int argc, char* argv[])
 {
   vtkSmartPointer<vtkPolyData> sphere = Sphere(0.0, 1.0, 16);
 
@@ -274,5 +279,54 @@ int TestHSSTetGenMesher(int, char*[])
   HSS_CHECK(!e.Any());
   HSS_CHECK(std::string(mesher->GetSwitches()) == "pzq1.5a0.05O7/7Q");
   HSS_CHECK(mesher->GetOutput()->GetNumberOfCells() > 0);
+
+  // 12. The child process is the helper executable, started by posix_spawn
+  //     (exec, not a fork of this process): stand-ins set by
+  //     HSS_TETGEN_HELPER that crash, exit or hang are contained and named,
+  //     with the last line they printed; the stand-in really ran (it wrote
+  //     the request's first bytes, the magic "HSSTGRQ1", to a file).
+  {
+    const std::string dir = hss::meshing::test::Arg(argc, argv, "-T") + "/TestHSSTetGenMesher_";
+    struct Helper
+    {
+      const char* Name;
+      const char* Script;
+      const char* Expect;
+    };
+    const Helper helpers[] = {
+      { "crash.sh", "echo segfaulting now\nkill -SEGV $$\n",
+        "TetGen crashed with signal 11 (Segmentation fault) on this surface (TetGen's last "
+        "message: \"segfaulting now\")" },
+      { "exit.sh", "echo giving up >&2\nexit 3\n",
+        "TetGen exited with status 3 on this surface (TetGen's last message: \"giving up\")" },
+      { "hang.sh", "exec sleep 30\n", "TetGen did not finish within 0.5" },
+      { "short.sh", "printf abc >&3\n",
+        "the TetGen process returned an incomplete result (3 bytes)" },
+    };
+    for (const Helper& h : helpers)
+    {
+      const std::string path = dir + h.Name, seen = path + ".request";
+      std::remove(seen.c_str());
+      {
+        std::ofstream f(path);
+        f << "#!/bin/sh\nhead -c 8 > '" << seen << "'\n" << h.Script;
+      }
+      HSS_CHECK(::chmod(path.c_str(), 0755) == 0);
+      HSS_CHECK(::setenv("HSS_TETGEN_HELPER", path.c_str(), 1) == 0);
+      vtkNew<vtkHSSTetGenMesher> m;
+      m->SetTimeLimit(0.5);
+      HSS_CHECK(ExpectError(m, sphere, h.Expect));
+      std::ifstream f(seen);
+      std::string magic;
+      f >> magic;
+      HSS_CHECK(magic == "HSSTGRQ1");
+    }
+    HSS_CHECK(::unsetenv("HSS_TETGEN_HELPER") == 0);
+    vtkNew<vtkHSSTetGenMesher> m; // the real helper again
+    m->SetInputData(sphere);
+    Errors e(m);
+    m->Update();
+    HSS_CHECK(!e.Any() && m->GetOutput()->GetNumberOfCells() > 0);
+  }
   return EXIT_SUCCESS;
 }
