@@ -2,6 +2,7 @@
 # ellipsoids, clinical organs from a label image) and `hss data`'s catalog.
 add_library(hssData STATIC
   Generators/hssDataBlocks.cxx
+  Generators/hssDataDense.cxx
   Generators/hssDataShapes.cxx
   Generators/hssDataGenerate.cxx
   scenes/hssDataCatalog.cxx)

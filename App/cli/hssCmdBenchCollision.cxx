@@ -42,7 +42,39 @@ struct Scene
   std::int64_t Points = 0;
   std::int64_t Tets = 0;
   double Side[3] = { 0, 0, 0 }; // 5th, 50th, 95th percentile of the tets' longest AABB side
+  /// A scene named *_self: its objects' vertices against their own tets
+  /// (and no other pairs); the locator way has no meaning there (a vertex
+  /// is always on its own tets) and is not run.
+  bool Self = false;
 };
+
+bool IsSelfScene(const std::string& name)
+{
+  return name.size() > 5 && name.compare(name.size() - 5, 5, "_self") == 0;
+}
+
+bool IsDenseScene(const std::string& name)
+{
+  return name.rfind("cubes", 0) == 0 || name == "pile" || IsSelfScene(name);
+}
+
+/// Settings and pair mask of a scene for one detector.
+void Configure(const Scene& scene, Detector& d, Settings s)
+{
+  s.SelfCollision = scene.Self;
+  d.SetSettings(s);
+  if (scene.Self)
+  {
+    const int n = static_cast<int>(scene.Objects.size());
+    for (int a = 0; a < n; ++a)
+    {
+      for (int b = a + 1; b < n; ++b)
+      {
+        d.SetPairEnabled(a, b, false);
+      }
+    }
+  }
+}
 
 std::string DefaultDataDir()
 {
@@ -61,6 +93,7 @@ bool LoadScene(const std::string& dir, const Json::Value& manifest, const std::s
   Scene& scene, std::string& error)
 {
   scene.Name = name;
+  scene.Self = IsSelfScene(name);
   const Json::Value& list = manifest["scenes"][name];
   if (!list.isArray() || list.empty())
   {
@@ -326,7 +359,14 @@ int hssCmdBenchCollision(int argc, char** argv)
     {
       if (c == ',')
       {
-        if (!cur.empty())
+        if (cur == "dense") // the group of the dense scenes
+        {
+          for (const char* d : { "cubes16", "cubes24", "pile", "liver_self" })
+          {
+            names.emplace_back(d);
+          }
+        }
+        else if (!cur.empty())
         {
           names.push_back(cur);
         }
@@ -435,7 +475,7 @@ int hssCmdBenchCollision(int argc, char** argv)
     // The reference.
     s.Algorithm = Method::BruteForce;
     s.Threaded = true;
-    det.SetSettings(s);
+    Configure(scene, det, s);
     det.Detect(scene.Objects, contacts);
     std::vector<Key> ref = Keys(contacts);
     const auto t0 = Clock::now();
@@ -446,7 +486,7 @@ int hssCmdBenchCollision(int argc, char** argv)
 
     // Average edge length: the uniform grid's default cell size.
     s.Algorithm = Method::Uniform;
-    det.SetSettings(s);
+    Configure(scene, det, s);
     det.Detect(scene.Objects, contacts);
     const double avgEdge = det.GetStatistics().CellSize;
 
@@ -484,7 +524,7 @@ int hssCmdBenchCollision(int argc, char** argv)
         c.Setting = setting;
         c.Factor = factor;
         c.Det = std::make_unique<Detector>();
-        c.Det->SetSettings(cfg);
+        Configure(scene, *c.Det, cfg);
         c.Objects = scene.Objects;
         if (surfaceOnly)
         {
@@ -577,6 +617,10 @@ int hssCmdBenchCollision(int argc, char** argv)
       pairMs[th][0] = hss::cli::Median(hier->Ms);
       pairMs[th][1] = hss::cli::Median(best->Ms);
       pairFactor[th] = best->Factor;
+      if (scene.Self)
+      {
+        continue;
+      }
       std::vector<Key> lk;
       locatorMs[th] = MedianMs([&] { lk = LocatorStep(scene, threaded); }, quick ? 2 : 5, budget);
       Row r{ name, "vtkStaticCellLocator", "FindCell per vertex", threaded, locatorMs[th],
@@ -598,6 +642,7 @@ int hssCmdBenchCollision(int argc, char** argv)
     }
     t["tet_side_p5_p50_p95_m"] = side;
     t["hierarchy_levels"] = levels;
+    t["self_collision"] = scene.Self;
     for (int th = 0; th < 2; ++th)
     {
       Json::Value x;
@@ -611,7 +656,10 @@ int hssCmdBenchCollision(int argc, char** argv)
       x["head_to_head_best_uniform_ms"] = pairMs[th][1];
       x["head_to_head_best_uniform_factor"] = pairFactor[th];
       x["hierarchical_over_best_uniform"] = pairMs[th][0] / pairMs[th][1];
-      x["locator_over_hierarchical"] = locatorMs[th] / hierMs[th];
+      if (!scene.Self)
+      {
+        x["locator_over_hierarchical"] = locatorMs[th] / hierMs[th];
+      }
       t[th ? "all_threads" : "single_thread"] = x;
     }
     table1.append(t);
@@ -668,10 +716,31 @@ int hssCmdBenchCollision(int argc, char** argv)
         n.append(sc).append(" ").append(what).append(thr);
         return n;
       };
-      targets.push_back({ name("vtkStaticCellLocator / hierarchical"),
-        x["locator_over_hierarchical"].asDouble(), 4.0, false });
+      if (x.isMember("locator_over_hierarchical"))
+      {
+        targets.push_back({ name("vtkStaticCellLocator / hierarchical"),
+          x["locator_over_hierarchical"].asDouble(), 4.0, false });
+      }
       targets.push_back({ name("hierarchical / best uniform, head to head"),
         x["hierarchical_over_best_uniform"].asDouble(), 1.10, true });
+      // The dense scenes (issue 20): one-thread times, and two threads
+      // against one on each.
+      const double dense = sc == "cubes16" ? 3.0 : (sc == "cubes24" ? 10.0 : 0.0);
+      if (dense > 0 && th[0] == 's')
+      {
+        targets.push_back(
+          { name("hierarchical ms"), x["hierarchical_ms"].asDouble(), dense, true });
+      }
+      if (t["self_collision"].asBool() && th[0] == 's')
+      {
+        targets.push_back({ name("hierarchical ms"), x["hierarchical_ms"].asDouble(), 3.0, true });
+      }
+      if (IsDenseScene(sc) && th[0] == 'a')
+      {
+        targets.push_back({ "scene " + sc + " hierarchical, 1 thread / all threads",
+          t["single_thread"]["hierarchical_ms"].asDouble() / x["hierarchical_ms"].asDouble(), 1.7,
+          false });
+      }
       if (sc == "mixed")
       {
         // The scene of very different tet sizes: faster than the default grid.

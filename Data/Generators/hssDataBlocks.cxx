@@ -126,6 +126,12 @@ void MoveRigidly(vtkUnstructuredGrid* grid, const double centre[3], const double
     { sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx },
     { -sy, cy * sx, cy * cx },
   };
+  TransformPoints(grid, centre, r, translation);
+}
+
+void TransformPoints(vtkUnstructuredGrid* grid, const double centre[3], const double r[3][3],
+  const double translation[3])
+{
   vtkPoints* pts = grid->GetPoints();
   for (vtkIdType i = 0; i < pts->GetNumberOfPoints(); ++i)
   {

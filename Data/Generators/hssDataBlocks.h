@@ -38,6 +38,10 @@ vtkSmartPointer<vtkUnstructuredGrid> MakeTetBlock(const BlockSpec& spec);
 void MoveRigidly(vtkUnstructuredGrid* grid, const double centre[3], const double anglesDeg[3],
   const double translation[3]);
 
+/// p -> r (p - centre) + centre + translation for every point.
+void TransformPoints(vtkUnstructuredGrid* grid, const double centre[3], const double r[3][3],
+  const double translation[3]);
+
 struct LayoutSpec
 {
   int Count[3] = { 10, 10, 1 }; ///< blocks along x, y, z

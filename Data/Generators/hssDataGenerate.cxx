@@ -3,6 +3,7 @@
 
 #include "hssDataBlocks.h"
 #include "hssDataCatalog.h"
+#include "hssDataDense.h"
 #include "hssDataShapes.h"
 
 #include "vtkHSSINRReader.h"
@@ -477,6 +478,17 @@ vtkSmartPointer<vtkUnstructuredGrid> Generator::Build(const MeshRecipe& r, Json:
   {
     return this->BuildEllipsoid(r.Settings, extra);
   }
+  if (r.Kind == kind::DenseCube || r.Kind == kind::RigidCopy)
+  {
+    auto grid = r.Kind == kind::DenseCube
+      ? MakeDenseCube(r.Settings)
+      : MakeRigidCopy(this->Mesh(r.Settings["source"].asString()), r.Settings);
+    if (!grid)
+    {
+      throw Failure("invalid " + r.Kind + " settings " + CompactJson(r.Settings));
+    }
+    return grid;
+  }
   throw Failure("unknown generator kind '" + r.Kind + "'");
 }
 
@@ -618,7 +630,8 @@ Result Generator::Run()
 {
   Result result;
   const auto t0 = std::chrono::steady_clock::now();
-  const Catalog catalog = DefaultCatalog(this->Opt.Clinical);
+  Catalog catalog = DefaultCatalog(this->Opt.Clinical);
+  AddDenseScenes(catalog, this->Opt.Clinical); // after the organs they copy
   fs::create_directories(this->Out);
   const fs::path manifestPath = this->Out / "manifest.json";
   result.ManifestPath = manifestPath.string();

@@ -1,5 +1,7 @@
 """hss collide on every Data scene: hierarchical and uniform give exactly the
-brute-force contacts (CSV rows identical), on one thread and on all; bad
+brute-force contacts (CSV rows identical), on one thread and on all; the
+dense scenes too (the rotated 16^3 cubes, the pile of kidneys, the liver's
+self-collision; the 24^3 cubes are left to the benchmark for time); bad
 input fails with a message naming the problem."""
 import argparse
 import json
@@ -22,21 +24,22 @@ def main():
     os.makedirs(a.work, exist_ok=True)
     manifest = json.load(open(os.path.join(a.data, "manifest.json")))
     failures = 0
-    for scene in ("D", "C", "B", "A", "mixed", "training"):
+    for scene in ("D", "C", "B", "A", "mixed", "training", "cubes16", "pile", "liver_self"):
         names = manifest["scenes"].get(scene)
         if not names:
             print(f"FAILED: manifest has no scene {scene}")
             failures += 1
             continue
         files = [os.path.join(a.data, manifest["meshes"][n]["file"]) for n in names]
+        self_flag = ["--self"] if scene.endswith("_self") else []
         results = {}
         for method in ("brute", "hierarchical", "uniform"):
             for threads in ("1", "all"):
-                if method == "brute" and threads == "1" and scene in ("A", "mixed"):
+                if method == "brute" and threads == "1" and scene in ("A", "mixed", "cubes16", "pile", "liver_self"):
                     continue  # the reference once is enough on the big scene
                 csv = os.path.join(a.work, f"{scene}-{method}-{threads}.csv")
                 rc, out, err = run([a.hss, "collide", "--method", method, "--threads", threads,
-                                    "--csv", csv] + files)
+                                    "--csv", csv] + self_flag + files)
                 if rc != 0:
                     print(f"FAILED: {scene} {method}: exit {rc}: {err}")
                     failures += 1
@@ -55,7 +58,12 @@ def main():
         ref = results.get(("brute", "all"))
         if ref is None:
             continue
-        if scene in ("A", "B", "C", "D", "mixed") and not ref:
+        if scene == "cubes16" and len(ref) != 3836:
+            # The count issue 20 reports for this scene (measured there with
+            # other detectors on the same definition of the two cubes).
+            print(f"FAILED: cubes16 has {len(ref)} contacts, issue 20 reports 3836")
+            failures += 1
+        if scene in ("A", "B", "C", "D", "mixed", "cubes16", "pile") and not ref:
             print(f"FAILED: scene {scene} has no contacts: its objects must overlap")
             failures += 1
         for k, keys in results.items():
