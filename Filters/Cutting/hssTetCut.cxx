@@ -1103,6 +1103,41 @@ void TetCutter::HandleFragments(StepResult& r)
   }
 }
 
+double TetCutter::FractionInside(const Blade& blade, int samples) const
+{
+  if (samples < 1 || this->Cand.empty())
+  {
+    return 0.0;
+  }
+  const auto nt = static_cast<std::int64_t>(this->T.size());
+  int in = 0;
+  for (int k = 0; k < samples; ++k)
+  {
+    const double u = samples == 1 ? 0.5 : static_cast<double>(k) / (samples - 1);
+    const glm::dvec3 p = blade.A + u * (blade.B - blade.A);
+    for (std::int64_t t : this->Cand)
+    {
+      if (t >= nt)
+      {
+        continue;
+      }
+      const auto& v = this->T[t];
+      const glm::dvec3 q[4] = { this->X[v[0]], this->X[v[1]], this->X[v[2]], this->X[v[3]] };
+      bool inside = true;
+      for (int f = 0; f < 4 && inside; ++f)
+      {
+        inside = Volume6(q[FaceVerts[f][0]], q[FaceVerts[f][1]], q[FaceVerts[f][2]], p) <= 0;
+      }
+      if (inside)
+      {
+        ++in;
+        break;
+      }
+    }
+  }
+  return static_cast<double>(in) / samples;
+}
+
 double TetCutter::RestVolume() const
 {
   double v = 0;

@@ -125,6 +125,10 @@ public:
   /// blade (e.g. the tool's contacts): they are walked from as well.
   StepResult Cut(
     const Blade& from, const Blade& to, const std::vector<std::int64_t>* seeds = nullptr);
+  /// Fraction (0..1) of `samples` points evenly along the blade that lie in
+  /// a tet the last Cut() looked at (those whose box met its sweep): how
+  /// much of the blade is in tissue, for the cutting resistance.
+  double FractionInside(const Blade& blade, int samples = 9) const;
   /// The blade left the tissue: the next Cut() starts a new stroke.
   void EndStroke() { this->Front.clear(); }
 
