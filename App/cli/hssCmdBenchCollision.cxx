@@ -1,7 +1,9 @@
 // hss bench collision: the paper's Table 1 scenes (and "mixed", a scene of
 // very different tet sizes) with every method, error against run time,
 // single- and all-thread, the VTK-native locator way, the tool-against-kidney
-// step of the haptic loop, and the speed targets met or missed.
+// step of the haptic loop, and the speed targets met or missed. `--scenes
+// dense` runs the dense scenes of issue 20 (cubes16, cubes24, pile,
+// liver_self; a scene named *_self is the self-collision of its objects).
 #include "hssCliUtil.h"
 #include "hssCollisionKernel.h"
 #include "hssCollisionVTK.h"
