@@ -8,7 +8,8 @@
 // cap; the reader succeeds exactly when the header is accepted and the
 // voxels are all there, then gives an image of those dims whose values are
 // the bytes after the header (byte-swapped for sun/sgi), else fails with an
-// error and an empty image.
+// error and an empty image; every sixteenth input read from a file gives the
+// same message and image as from memory.
 #include "hssFuzz.h"
 #include "hssINRHeader.h"
 #include "hssMeshingTestUtil.h"
@@ -18,6 +19,9 @@
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
+
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <cstring>
@@ -92,6 +96,15 @@ void CheckHeader(const std::string& in, const INRHeader& h)
       hss::fuzz::Fail("spacing " + std::to_string(s));
 }
 
+/// The error message after `name` (its text without VTK's prefix), "" if none.
+std::string After(const std::string& message, const std::string& name)
+{
+  const size_t at = message.find(name);
+  std::string m = at == std::string::npos ? message : message.substr(at + name.size());
+  m.erase(m.find_last_not_of(" \n") + 1);
+  return m;
+}
+
 void CheckImage(const std::string& in, const INRHeader& h, vtkImageData* im)
 {
   int dims[3];
@@ -124,7 +137,14 @@ int main(int argc, char* argv[])
   const auto opt = hss::fuzz::ParseArgs(argc, argv);
   vtkNew<vtkHSSINRReader> reader;
   hss::meshing::test::Errors errors(reader);
-  std::uint64_t count = 0, readerRuns = 0, images = 0;
+  std::uint64_t count = 0, readerRuns = 0, images = 0, fileRuns = 0;
+  const int fd = memfd_create("hss-inr-fuzz", 0);
+  if (fd < 0)
+  {
+    std::perror("memfd_create");
+    return 2;
+  }
+  const std::string path = "/proc/self/fd/" + std::to_string(fd);
   const int rc = hss::fuzz::Run("inr", opt,
     { Image("XDIM=3\nYDIM=2\nZDIM=2\nTYPE=unsigned fixed\nPIXSIZE=8 bits\nCPU=decm\nVX=0.5\n"
             "VY=0.25\nVZ=2\n",
@@ -170,10 +190,43 @@ int main(int argc, char* argv[])
       else if (im->GetNumberOfPoints() != 0 || errors.Message().empty())
         hss::fuzz::Fail("a failed read left an image or no message");
       reader->SetMemoryBuffer(nullptr, 0);
+      if (count % 16 != 1)
+        return ok;
+      // Every sixteenth: the same bytes as a file (a memfd; the block-wise
+      // gzread of the header, the chunked read of the voxels) must give the
+      // same outcome, message and image as memory.
+      ++fileRuns;
+      const std::string memoryMessage = After(errors.Message(), "memory buffer: ");
+      vtkNew<vtkImageData> fromMemory;
+      fromMemory->DeepCopy(im);
+      if (::ftruncate(fd, 0) != 0 ||
+        ::pwrite(fd, in.data(), in.size(), 0) != static_cast<ssize_t>(in.size()))
+      {
+        hss::fuzz::Fail("cannot write the memfd");
+        return ok;
+      }
+      errors.Clear();
+      reader->SetFileName(path.c_str());
+      reader->Update();
+      const std::string fileMessage = After(errors.Message(), path + ": ");
+      if (fileMessage != memoryMessage)
+        hss::fuzz::Fail("the file gives '" + fileMessage + "', memory '" + memoryMessage + "'");
+      else if (complete)
+      {
+        vtkDataArray* a = fromMemory->GetPointData()->GetScalars();
+        vtkDataArray* b = reader->GetOutput()->GetPointData()->GetScalars();
+        if (!b || reader->GetOutput()->GetNumberOfPoints() != fromMemory->GetNumberOfPoints() ||
+          std::memcmp(a->GetVoidPointer(0), b->GetVoidPointer(0), h.VoxelBytes) != 0)
+          hss::fuzz::Fail("the file's image is not memory's");
+      }
+      reader->SetFileName(nullptr);
       return ok;
     });
-  std::printf("inr: the reader read %llu inputs from memory, %llu of them complete images\n",
-    static_cast<unsigned long long>(readerRuns), static_cast<unsigned long long>(images));
+  ::close(fd);
+  std::printf("inr: the reader read %llu inputs from memory, %llu of them complete images, "
+              "%llu also from a file\n",
+    static_cast<unsigned long long>(readerRuns), static_cast<unsigned long long>(images),
+    static_cast<unsigned long long>(fileRuns));
   if (opt.Iterations >= 1000 && images < readerRuns / 100)
   {
     std::printf("  FAIL fewer than 1 %% of the reader's inputs were complete images\n");
