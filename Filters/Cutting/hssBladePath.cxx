@@ -99,9 +99,14 @@ bool ParseBladeCsv(const std::string& text, std::vector<BladeSample>& path, std:
     s.Time = v[0];
     s.Edge.A = glm::dvec3(v[1], v[2], v[3]);
     s.Edge.B = glm::dvec3(v[4], v[5], v[6]);
-    if (!(glm::length(s.Edge.B - s.Edge.A) > 0))
+    const double length = glm::length(s.Edge.B - s.Edge.A);
+    if (!(length > 0))
     {
       return fail(number, "the blade has zero length");
+    }
+    if (!std::isfinite(length))
+    {
+      return fail(number, "the blade's length is not a finite number (coordinates too large)");
     }
     if (!out.empty() && !(s.Time > out.back().Time))
     {

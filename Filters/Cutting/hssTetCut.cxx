@@ -312,9 +312,15 @@ bool TetCutter::Valid(const Blade& b, std::string& why) const
     why = "the blade has a NaN or infinite coordinate";
     return false;
   }
-  if (!(glm::length(b.B - b.A) > 1e-9 * this->MeanEdge))
+  const double length = glm::length(b.B - b.A);
+  if (!(length > 1e-9 * this->MeanEdge))
   {
     why = "the blade has zero length";
+    return false;
+  }
+  if (!std::isfinite(length))
+  {
+    why = "the blade's length is not a finite number (coordinates too large)";
     return false;
   }
   return true;

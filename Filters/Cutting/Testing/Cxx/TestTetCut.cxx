@@ -317,6 +317,18 @@ TEST(TetCut, BadInputIsRefusedAndChangesNothing)
   EXPECT_FALSE(r.Ok);
   EXPECT_NE(r.Error.find("zero length"), std::string::npos);
   EXPECT_EQ(c.Tets(), tets);
+  r = c.Cut({ { -1e308, 0, 0 }, { 1e308, 0, 0 } }, { { 0, 0, 0 }, { 1, 0, 0 } });
+  EXPECT_FALSE(r.Ok);
+  EXPECT_NE(r.Error.find("not a finite number"), std::string::npos) << r.Error;
+  // Huge but finite: no crash, and whatever it does keeps the mesh valid.
+  {
+    TetCutter h = Cutter(m);
+    const double v0 = h.RestVolume();
+    r = h.Cut(
+      { { -1e150, 0.5, 0.5 }, { 1e150, 0.5, 0.5 } }, { { -1e150, 0.6, 0.5 }, { 1e150, 0.6, 0.5 } });
+    EXPECT_TRUE(r.Ok);
+    CheckInvariants(h, v0, 6.0, true);
+  }
   // A blade that misses: no change, no error.
   r = c.Cut({ { 3, 0, 0 }, { 3, 1, 0 } }, { { 3, 0, 1 }, { 3, 1, 1 } });
   EXPECT_TRUE(r.Ok);
