@@ -1,12 +1,14 @@
 // hss bench response [--data DIR] [--json OUT] [--png DIR] [--quick]
 // Error against run time of the collision response on the training scene:
 // backtracking steps, integrators, deformation and feedback options, the
-// force map and smoothing (the paper's Figures 8 and 9), the clinical step.
+// force map and smoothing (the paper's Figures 8 and 9), the clinical step,
+// and the FEM tissue laws' refinement studies against analytic solutions.
 #include "hssCliUtil.h"
 #include "hssCommands.h"
 
 #include "hssBacktrack.h"
 #include "hssCollisionVTK.h"
+#include "hssFemValidation.h"
 #include "hssForceMap.h"
 #include "hssLinePlot.h"
 #include "hssSimulation.h"
@@ -620,6 +622,64 @@ Json::Value BenchClinical(const Options& o)
     Median(fb));
   return out;
 }
+// ---- 7. FEM validation against analytic solutions ---------------------------
+Json::Value BenchValidation(const Options& o, Json::Value& pngs)
+{
+  namespace v = hss::deform::validation;
+  using hss::deform::MaterialModel;
+  Json::Value out(Json::arrayValue);
+  const std::vector<int> cubes = o.Quick ? std::vector<int>{ 2, 4 } : std::vector<int>{ 2, 4, 8 };
+  const std::vector<int> beams =
+    o.Quick ? std::vector<int>{ 1, 2 } : std::vector<int>{ 1, 2, 4, 6, 8 };
+  hss::response::Plot p;
+  p.Title = "FEM VALIDATION: ERROR AGAINST COST";
+  p.XLabel = "STATIC SOLVE MS";
+  p.YLabel = "RELATIVE ERROR";
+  p.LogX = p.LogY = true;
+  std::printf("\nFEM validation (static Newton-CG solves)\n%13s %12s %8s %10s %12s %7s %6s\n",
+    "law", "case", "tets", "cost ms", "error rel", "newton", "cg");
+  for (MaterialModel law : { MaterialModel::Corotational, MaterialModel::NeoHookean })
+  {
+    std::vector<v::CaseResult> cases = { v::Uniaxial(law, 3000, 0.45, 0.01, cubes),
+      v::Uniaxial(law, 3000, 0.45, -0.01, cubes), v::Cantilever(law, 1e8, 0.3, beams) };
+    for (const v::CaseResult& c : cases)
+    {
+      Json::Value j;
+      j["case"] = c.Case;
+      j["model"] = hss::deform::MaterialModelName(c.Model);
+      j["youngs_modulus_pa"] = c.YoungsModulus;
+      j["poisson_ratio"] = c.PoissonRatio;
+      j["law"] = c.Law;
+      j["tolerance_rel"] = c.ToleranceRel;
+      j["pass"] = c.Pass;
+      j["meshes"] = Json::Value(Json::arrayValue);
+      auto& series =
+        p.Add(std::string(hss::deform::MaterialModelName(c.Model)) + " " + c.Case, true, true);
+      for (const v::MeshResult& r : c.Meshes)
+      {
+        Json::Value m;
+        m["resolution"] = r.Resolution;
+        m["tets"] = static_cast<Json::Int64>(r.Tets);
+        m["cost_ms"] = r.CostMs;
+        m["error_rel"] = Num(r.ErrorRel);
+        m["measured"] = Num(r.Measured);
+        m["expected"] = Num(r.Expected);
+        m["newton_iterations"] = r.NewtonIterations;
+        m["cg_iterations"] = r.LinearIterations;
+        m["converged"] = r.Converged;
+        j["meshes"].append(m);
+        series.X.push_back(std::max(r.CostMs, 1e-3));
+        series.Y.push_back(std::max(r.ErrorRel, 1e-12));
+        std::printf("%13s %12s %8lld %10.1f %12.3e %7d %6d\n",
+          hss::deform::MaterialModelName(c.Model), c.Case.c_str(), static_cast<long long>(r.Tets),
+          r.CostMs, r.ErrorRel, r.NewtonIterations, r.LinearIterations);
+      }
+      out.append(j);
+    }
+  }
+  Png(o, p, "validation", pngs);
+  return out;
+}
 } // namespace
 
 int hssCmdBenchResponse(int argc, char** argv)
@@ -667,6 +727,7 @@ int hssCmdBenchResponse(int argc, char** argv)
   r["deformation"] = BenchOptions(o, pngs, feedback);
   r["feedback"] = feedback;
   r["figures"] = BenchFigures(o, pngs);
+  r["validation"] = BenchValidation(o, pngs);
   r["png"] = pngs;
   Json::StreamWriterBuilder w;
   w["indentation"] = "  ";

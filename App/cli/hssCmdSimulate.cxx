@@ -130,12 +130,17 @@ int hssCmdSimulate(int argc, char** argv)
     }
     csv
       << "time_s,tool_x,tool_y,tool_z,feedback_x,feedback_y,feedback_z,device_x,device_y,device_z,"
-         "contacts,penetration_m,energy_J,work_J,energy_nominal_J\n";
+         "contacts,penetration_m,energy_J,work_J,energy_nominal_J,newton_iterations,cg_iterations,"
+         "residual_rel\n";
     pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
   }
   const int frames = 20; // frames written to the .pvd
   const long every = std::max(1L, steps / frames);
   std::vector<double> ms, cpu, detect, preprocess, deform, feedback;
+  // Backward Euler's solve per step (TetModel::GetLastSolve: the last sub-step).
+  std::vector<double> cgIterations;
+  int newtonMax = 0, converged = 0, evaluated = 0;
+  double newtonSum = 0, residualMax = 0;
   bool finite = sim.IsFinite();
   int iterMax = 0, contactsMax = 0;
   double maxPen = 0, emax = sim.GetEnergy(), fmax = 0, dmax = 0, maxDisp = 0;
@@ -171,12 +176,26 @@ int hssCmdSimulate(int argc, char** argv)
     fmax = std::max(fmax, std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
     dmax = std::max(dmax, std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
     maxDisp = std::max(maxDisp, sim.GetMaxDisplacement());
+    const hss::deform::SolveReport& solve = sim.GetModel().GetLastSolve();
+    const double residualRel = solve.Residual >= 0 && solve.InitialResidual > 0
+      ? solve.Residual / solve.InitialResidual
+      : -1.0;
+    newtonMax = std::max(newtonMax, solve.NewtonIterations);
+    newtonSum += solve.NewtonIterations;
+    cgIterations.push_back(solve.LinearIterations);
+    if (residualRel >= 0)
+    {
+      ++evaluated;
+      converged += solve.Converged ? 1 : 0;
+      residualMax = std::max(residualMax, residualRel);
+    }
     if (csv)
     {
       csv << sim.GetTime() << ',' << p[0] << ',' << p[1] << ',' << p[2] << ',' << f[0] << ','
           << f[1] << ',' << f[2] << ',' << d[0] << ',' << d[1] << ',' << d[2] << ','
           << stats.Contacts << ',' << stats.PenetrationAfter << ',' << energy << ','
-          << sim.GetWorkDone() << ',' << nominal << '\n';
+          << sim.GetWorkDone() << ',' << nominal << ',' << solve.NewtonIterations << ','
+          << solve.LinearIterations << ',' << residualRel << '\n';
       if (s % every == 0 || s + 1 == steps)
       {
         for (int o = 0; o <= sim.GetNumberOfOrgans(); ++o)
@@ -238,6 +257,26 @@ int hssCmdSimulate(int argc, char** argv)
   r["deformation"] = hss::response::DeformationName(st.Deformation);
   r["feedback"] = hss::response::FeedbackName(st.Feedback);
   r["integrator"] = hss::deform::IntegratorName(st.Integrator.Method);
+  r["tissue_model"] = hss::deform::MaterialModelName(st.Tissue.Model);
+  if (st.Tissue.Model != hss::deform::MaterialModel::Teschner)
+  {
+    r["youngs_modulus_pa"] = st.Tissue.YoungsModulus;
+    r["poisson_ratio"] = st.Tissue.PoissonRatio;
+  }
+  if (st.Integrator.Method == hss::deform::Integrator::ImplicitEuler)
+  {
+    // Newton steps and CG iterations per step; the residual relative to the
+    // first Newton step's (evaluated only with integrator.newton_iterations > 1).
+    Json::Value& solver = r["solver"];
+    solver["newton_iterations_limit"] = st.Integrator.NewtonIterations;
+    solver["newton_tolerance"] = st.Integrator.NewtonTolerance;
+    solver["newton_iterations_max"] = newtonMax;
+    solver["newton_iterations_mean"] = steps > 0 ? newtonSum / steps : 0.0;
+    solver["cg_iterations_median"] = hss::cli::Median(cgIterations);
+    solver["residual_evaluated_steps"] = evaluated;
+    solver["residual_rel_max"] = residualMax;
+    solver["converged_steps"] = converged;
+  }
   r["force_mapping"] = hss::response::ForceMappingName(st.ForceMap.Mapping);
   r["force_threshold_N"] = st.ForceMap.ForceThreshold;
   r["small_signal_gain"] = hss::response::SmallSignalGain(st.ForceMap);

@@ -69,6 +69,16 @@ bool Finite(const dvec3& v)
 {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
+
+double Norm(const std::vector<dvec3>& r)
+{
+  double s = 0;
+  for (const dvec3& v : r)
+  {
+    s += glm::dot(v, v);
+  }
+  return std::sqrt(s);
+}
 } // namespace
 
 const char* IntegratorName(Integrator m)
@@ -171,6 +181,14 @@ bool TetModel::Finalize(std::string* error)
     {
       return fail("tet model: body " + std::to_string(bi) + " has a density that is not > 0");
     }
+    double mu, lambda;
+    if (b.Mat.Model != MaterialModel::Teschner &&
+      !fem::LameParameters(b.Mat.YoungsModulus, b.Mat.PoissonRatio, mu, lambda))
+    {
+      return fail("tet model: body " + std::to_string(bi) + " (" + MaterialModelName(b.Mat.Model) +
+        ") needs a Young's modulus > 0 and a Poisson's ratio in (-1, 0.5), got E = " +
+        std::to_string(b.Mat.YoungsModulus) + ", nu = " + std::to_string(b.Mat.PoissonRatio));
+    }
     dvec3 lo(1e300), hi(-1e300);
     for (std::int64_t i = 0; i < b.NumberOfPoints; ++i)
     {
@@ -218,6 +236,8 @@ bool TetModel::Finalize(std::string* error)
       else
       {
         this->Tets.push_back({ { v[0], v[1], v[2], v[3] }, vg.Volume, 0.0, bi });
+        const dvec3 xs[4] = { this->X[v[0]], this->X[v[1]], this->X[v[2]], this->X[v[3]] };
+        fem::MakeElement(xs, this->Tets.back().Fem);
       }
       static const int F[4][4] = { { 1, 2, 3, 0 }, { 0, 2, 3, 1 }, { 0, 1, 3, 2 }, { 0, 1, 2, 3 } };
       for (const auto& f : F)
@@ -364,6 +384,11 @@ double TetModel::ElementEnergy(std::int64_t e) const
   if (e < ne + nt)
   {
     const Tet& t = this->Tets[e - ne];
+    if (t.IsFem)
+    {
+      const dvec3 xs[4] = { this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]] };
+      return fem::Energy(t.Fem, xs);
+    }
     const auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
     const double C = (vg.Volume - t.Rest) / t.Rest;
     return 0.5 * t.Kappa * C * C;
@@ -452,6 +477,21 @@ void TetModel::ComputeElasticForcesAt(
       else if (el < ne + nt)
       {
         const Tet& t = this->Tets[el - ne];
+        if (t.IsFem)
+        {
+          const dvec3 xs[4] = { this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]],
+            this->X[t.V[3]] };
+          dvec3 fs[4];
+          fem::Forces(t.Fem, xs, fs);
+          for (int k = 0; k < 4; ++k)
+          {
+            if (t.V[k] == v)
+            {
+              f += fs[k];
+            }
+          }
+          continue;
+        }
         const auto vg =
           TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
         const double C = (vg.Volume - t.Rest) / t.Rest;
@@ -483,6 +523,12 @@ void TetModel::ComputeElasticForcesAt(
 
 void TetModel::SetBodyMaterial(int body, const Material& m)
 {
+  double mu, lambda;
+  if (m.Model != MaterialModel::Teschner &&
+    !fem::LameParameters(m.YoungsModulus, m.PoissonRatio, mu, lambda))
+  {
+    return; // invalid (E, nu): the body keeps its material
+  }
   const double oldDensity = this->Bodies[body].Mat.Density;
   this->Bodies[body].Mat = m;
   if (this->Finalized && m.Density != oldDensity && m.Density > 0)
@@ -506,14 +552,26 @@ void TetModel::UpdateStiffness()
   {
     if (e.Body >= 0)
     {
-      e.Spring = this->Bodies[e.Body].Mat.DistanceStiffness * e.Rest;
+      const Material& m = this->Bodies[e.Body].Mat;
+      e.Spring = m.Model == MaterialModel::Teschner ? m.DistanceStiffness * e.Rest : 0.0;
     }
     e.Compliance = compliance(e.Spring);
     e.WSum = e.Spring > 0 && w.size() == this->X.size() ? w[e.I] + w[e.J] : 0.0;
   }
-  for (Tet& t : this->Tets)
+  this->FemTets.clear();
+  this->HasFem = false;
+  for (size_t c = 0; c < this->Tets.size(); ++c)
   {
-    t.Kappa = this->Bodies[t.Body].Mat.VolumeStiffness * std::fabs(t.Rest);
+    Tet& t = this->Tets[c];
+    const Material& m = this->Bodies[t.Body].Mat;
+    t.IsFem = fem::SetMaterial(t.Fem, m.Model, m.YoungsModulus, m.PoissonRatio);
+    this->HasFem = this->HasFem || t.IsFem;
+    if (t.IsFem && w.size() == this->X.size() &&
+      (w[t.V[0]] > 0 || w[t.V[1]] > 0 || w[t.V[2]] > 0 || w[t.V[3]] > 0))
+    {
+      this->FemTets.push_back(static_cast<std::int32_t>(c));
+    }
+    t.Kappa = t.IsFem ? 0.0 : m.VolumeStiffness * std::fabs(t.Rest);
     t.Compliance = compliance(t.Kappa);
     t.InvRest6 = 1.0 / (6.0 * t.Rest);
     t.Movable = t.Kappa > 0 && w.size() == this->X.size() &&
@@ -521,7 +579,8 @@ void TetModel::UpdateStiffness()
   }
   for (Tri& t : this->Tris)
   {
-    t.Kappa = this->Bodies[t.Body].Mat.AreaStiffness * std::pow(t.Rest, 1.5);
+    const Material& m = this->Bodies[t.Body].Mat;
+    t.Kappa = m.Model == MaterialModel::Teschner ? m.AreaStiffness * std::pow(t.Rest, 1.5) : 0.0;
     t.Compliance = compliance(t.Kappa);
     t.InvRest = 1.0 / t.Rest;
     t.Movable = t.Kappa > 0 && w.size() == this->X.size() &&
@@ -613,6 +672,17 @@ void TetModel::ComputeElasticForces(std::vector<glm::dvec3>& f) const
   }
   for (const Tet& t : this->Tets)
   {
+    if (t.IsFem)
+    {
+      const dvec3 xs[4] = { this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]] };
+      dvec3 fs[4];
+      fem::Forces(t.Fem, xs, fs);
+      for (int k = 0; k < 4; ++k)
+      {
+        f[t.V[k]] += fs[k];
+      }
+      continue;
+    }
     const auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
     const double C = (vg.Volume - t.Rest) / t.Rest;
     for (int k = 0; k < 4; ++k)
@@ -668,6 +738,11 @@ double TetModel::ForceEnergy() const
   for (size_t c = 0; c < nf; ++c)
   {
     e += this->HotTris[c].Compliance * this->Lambda[ne + nt + c] * this->Lambda[ne + nt + c];
+  }
+  const size_t fem = ne + nt + nf + this->Anchors.size();
+  for (size_t c = 0; fem + c < this->Lambda.size() && c < this->FemTets.size(); ++c)
+  {
+    e += this->Lambda[fem + c] * this->Lambda[fem + c]; // compliance 1
   }
   return 0.5 * e * invH4;
 }
@@ -819,11 +894,12 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   }
   // The packed, movable-only constraint arrays (see UpdateStiffness).
   const size_t ne = this->HotEdges.size(), nt = this->HotTets.size(), nf = this->HotTris.size();
-  this->Lambda.assign(ne + nt + nf + this->Anchors.size(), 0.0);
+  this->Lambda.assign(ne + nt + nf + this->Anchors.size() + this->FemTets.size(), 0.0);
   double* const lambdaE = this->Lambda.data();
   double* const lambdaT = lambdaE + ne;
   double* const lambdaF = lambdaT + nt;
   double* const lambdaA = lambdaF + nf;
+  double* const lambdaFem = lambdaA + this->Anchors.size();
   const double invH2 = 1.0 / (h * h);
   const HotEdge* const edges = this->HotEdges.data();
   const HotTet* const tets = this->HotTets.data();
@@ -975,6 +1051,7 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
       x[t.V[1]] += (w1 * f) * g1;
       x[t.V[2]] += (w2 * f) * g2;
     }
+    this->ProjectFemXPBD(h, lambdaFem);
   }
   this->LambdaH = h;
   const double invH = 1.0 / h;
@@ -1002,6 +1079,43 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   }
 }
 
+void TetModel::ProjectFemXPBD(double h, double* lambda)
+{
+  // One constraint per FEM tet: C = sqrt(2 V Psi), compliance 1 (so that
+  // 1/2 C^2 / alpha is the element energy), gradient -f / C.
+  dvec3* const x = this->X.data();
+  const double* const w = this->InvMass.data();
+  const double alpha = 1.0 / (h * h);
+  for (size_t c = 0; c < this->FemTets.size(); ++c)
+  {
+    const Tet& t = this->Tets[this->FemTets[c]];
+    const dvec3 xs[4] = { x[t.V[0]], x[t.V[1]], x[t.V[2]], x[t.V[3]] };
+    dvec3 f[4];
+    const double energy = fem::Forces(t.Fem, xs, f);
+    if (!(energy > 1e-300))
+    {
+      continue;
+    }
+    const double C = std::sqrt(2 * energy);
+    double denom = 0;
+    for (int k = 0; k < 4; ++k)
+    {
+      denom += w[t.V[k]] * glm::dot(f[k], f[k]);
+    }
+    denom /= C * C;
+    const double dl = (-C - alpha * lambda[c]) / (denom + alpha);
+    if (!std::isfinite(dl))
+    {
+      continue;
+    }
+    lambda[c] += dl;
+    for (int k = 0; k < 4; ++k)
+    {
+      x[t.V[k]] -= (w[t.V[k]] * dl / C) * f[k];
+    }
+  }
+}
+
 void TetModel::UpdateStiffnessGeometry()
 {
   this->EdgeU.resize(this->Edges.size());
@@ -1025,6 +1139,16 @@ void TetModel::UpdateStiffnessGeometry()
     const Tet& t = this->Tets[c];
     const auto vg = TetVolume(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]]);
     std::copy(vg.G, vg.G + 4, this->TetG[c].begin());
+  }
+  this->FemL.resize(this->HasFem ? this->Tets.size() : 0);
+  for (size_t c = 0; c < this->FemL.size(); ++c)
+  {
+    const Tet& t = this->Tets[c];
+    if (t.IsFem)
+    {
+      const dvec3 xs[4] = { this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]] };
+      this->FemL[c] = fem::Linearize(t.Fem, xs);
+    }
   }
   this->TriG.resize(this->Tris.size());
   for (size_t c = 0; c < this->Tris.size(); ++c)
@@ -1056,6 +1180,17 @@ void TetModel::MultiplyStiffness(
   for (size_t c = 0; c < this->Tets.size(); ++c)
   {
     const Tet& t = this->Tets[c];
+    if (t.IsFem)
+    {
+      const dvec3 ps[4] = { p[t.V[0]], p[t.V[1]], p[t.V[2]], p[t.V[3]] };
+      dvec3 o[4] = { dvec3(0.0), dvec3(0.0), dvec3(0.0), dvec3(0.0) };
+      fem::AddStiffnessProduct(t.Fem, this->FemL[c], ps, o);
+      for (int k = 0; k < 4; ++k)
+      {
+        out[t.V[k]] += o[k];
+      }
+      continue;
+    }
     const auto& G = this->TetG[c];
     double gp = 0;
     for (int k = 0; k < 4; ++k)
@@ -1117,8 +1252,105 @@ void TetModel::MultiplyStiffness(
   }
 }
 
+void TetModel::StiffnessDiagonal(std::vector<double>& diag) const
+{
+  diag.assign(this->X.size(), 0.0);
+  for (const Edge& e : this->Edges)
+  {
+    diag[e.I] += e.Spring;
+    diag[e.J] += e.Spring;
+  }
+  for (size_t c = 0; c < this->Tets.size(); ++c)
+  {
+    const Tet& t = this->Tets[c];
+    for (int k = 0; k < 4; ++k)
+    {
+      diag[t.V[k]] += t.IsFem
+        ? fem::DiagonalEstimate(t.Fem, k)
+        : t.Kappa * glm::dot(this->TetG[c][k], this->TetG[c][k]) / (3.0 * t.Rest * t.Rest);
+    }
+  }
+  for (const Anchor& a : this->Anchors)
+  {
+    for (int k = 0; k < 4; ++k)
+    {
+      if (a.Vertex[k] >= 0)
+      {
+        diag[a.Vertex[k]] += a.Stiffness * a.Weight[k] * a.Weight[k];
+      }
+    }
+  }
+}
+
+template<class Apply>
+int TetModel::ConjugateGradient(Apply&& apply, const std::vector<double>& diag,
+  std::vector<glm::dvec3>& r, std::vector<glm::dvec3>& x, double tol, int maxIt)
+{
+  const size_t n = r.size();
+  x.assign(n, dvec3(0.0));
+  std::vector<glm::dvec3>& z = this->Z;
+  std::vector<glm::dvec3>& p = this->P;
+  std::vector<glm::dvec3>& q = this->Q;
+  q.resize(n);
+  z.resize(n);
+  for (size_t i = 0; i < n; ++i)
+  {
+    z[i] = r[i] / diag[i];
+  }
+  p = z;
+  double rz = 0, bnorm = 0;
+  for (size_t i = 0; i < n; ++i)
+  {
+    rz += glm::dot(r[i], z[i]);
+    bnorm += glm::dot(r[i], r[i]);
+  }
+  const double tol2 = tol * tol * bnorm;
+  int done = 0;
+  for (int it = 0; it < maxIt && bnorm > 0; ++it)
+  {
+    apply(p, q);
+    double pq = 0;
+    for (size_t i = 0; i < n; ++i)
+    {
+      pq += glm::dot(p[i], q[i]);
+    }
+    if (!(pq > 0) || !std::isfinite(pq))
+    {
+      break; // not positive definite along p: keep what was found
+    }
+    const double alpha = rz / pq;
+    double rr = 0;
+    for (size_t i = 0; i < n; ++i)
+    {
+      x[i] += alpha * p[i];
+      r[i] -= alpha * q[i];
+      rr += glm::dot(r[i], r[i]);
+    }
+    ++done;
+    if (rr <= tol2)
+    {
+      break;
+    }
+    double rzNew = 0;
+    for (size_t i = 0; i < n; ++i)
+    {
+      z[i] = r[i] / diag[i];
+      rzNew += glm::dot(r[i], z[i]);
+    }
+    const double beta = rzNew / rz;
+    rz = rzNew;
+    for (size_t i = 0; i < n; ++i)
+    {
+      p[i] = z[i] + beta * p[i];
+    }
+  }
+  return done;
+}
+
 void TetModel::StepImplicit(double h, const glm::dvec3* external)
 {
+  // Backward Euler M (v+ - v) = h (f(x + h v+) - c M v+ + f_ext), Newton on v+.
+  // The first Newton step linearises at x:
   // (M (1 + h c) + h D_n + h^2 K) dv = h (f(x, v) - h K v), x += h (v + dv).
   const size_t n = this->X.size();
   this->AddForces(this->F, external, true);
@@ -1138,31 +1370,7 @@ void TetModel::StepImplicit(double h, const glm::dvec3* external)
   }
   // Diagonal (Jacobi) preconditioner: mass plus a scalar estimate of K's diagonal.
   std::vector<double>& diag = this->Diag;
-  diag.assign(n, 0.0);
-  for (const Edge& e : this->Edges)
-  {
-    diag[e.I] += e.Spring;
-    diag[e.J] += e.Spring;
-  }
-  for (size_t c = 0; c < this->Tets.size(); ++c)
-  {
-    const Tet& t = this->Tets[c];
-    for (int k = 0; k < 4; ++k)
-    {
-      diag[t.V[k]] +=
-        t.Kappa * glm::dot(this->TetG[c][k], this->TetG[c][k]) / (3.0 * t.Rest * t.Rest);
-    }
-  }
-  for (const Anchor& a : this->Anchors)
-  {
-    for (int k = 0; k < 4; ++k)
-    {
-      if (a.Vertex[k] >= 0)
-      {
-        diag[a.Vertex[k]] += a.Stiffness * a.Weight[k] * a.Weight[k];
-      }
-    }
-  }
+  this->StiffnessDiagonal(diag);
   for (size_t i = 0; i < n; ++i)
   {
     diag[i] = this->Mass[i] * (1.0 + h * this->VertexDamping(i)) + h * h * diag[i];
@@ -1193,63 +1401,65 @@ void TetModel::StepImplicit(double h, const glm::dvec3* external)
       }
     }
   };
-  std::vector<glm::dvec3>& dv = this->Dv;
-  dv.assign(n, dvec3(0.0));
-  std::vector<glm::dvec3>& r = b; // residual (x0 = 0)
-  std::vector<glm::dvec3>& z = this->Z;
-  std::vector<glm::dvec3>& p = this->P;
-  std::vector<glm::dvec3>& q = this->Q;
-  q.resize(n);
-  z.resize(n);
-  for (size_t i = 0; i < n; ++i)
-  {
-    z[i] = r[i] / diag[i];
-  }
-  p = z;
-  double rz = 0, bnorm = 0;
-  for (size_t i = 0; i < n; ++i)
-  {
-    rz += glm::dot(r[i], z[i]);
-    bnorm += glm::dot(r[i], r[i]);
-  }
-  const double tol2 = this->Settings.Tolerance * this->Settings.Tolerance * bnorm;
+  SolveReport& rep = this->LastSolve;
+  rep = SolveReport();
+  rep.InitialResidual = Norm(b);
   const int maxIt = std::max(1, 5 * this->Settings.Iterations);
-  for (int it = 0; it < maxIt && bnorm > 0; ++it)
+  std::vector<glm::dvec3>& dv = this->Dv;
+  rep.LinearIterations =
+    this->ConjugateGradient(apply, diag, b, dv, this->Settings.Tolerance, maxIt);
+  rep.NewtonIterations = 1;
+  const int newton = std::max(1, this->Settings.NewtonIterations);
+  if (newton > 1)
   {
-    apply(p, q);
-    double pq = 0;
-    for (size_t i = 0; i < n; ++i)
+    // Later Newton steps: the residual and the stiffness at the iterate
+    // x+ = x + h (v + dv), v+ = v + dv.
+    this->Xp = this->X;
+    this->Vs = this->V;
+    this->Acc = dv;
+    const double tol = this->Settings.NewtonTolerance * rep.InitialResidual;
+    for (int k = 1;; ++k)
     {
-      pq += glm::dot(p[i], q[i]);
+      for (size_t i = 0; i < n; ++i)
+      {
+        if (this->InvMass[i] > 0)
+        {
+          this->V[i] = this->Vs[i] + this->Acc[i];
+          this->X[i] = this->Xp[i] + h * this->V[i];
+        }
+      }
+      this->AddForces(this->F, external, true);
+      double scale = 0; // |h f| + |M v+|: below 1e-12 of it the residual is rounding
+      for (size_t i = 0; i < n; ++i)
+      {
+        if (this->InvMass[i] > 0)
+        {
+          scale += h * h * glm::dot(this->F[i], this->F[i]) +
+            this->Mass[i] * this->Mass[i] * glm::dot(this->V[i], this->V[i]);
+        }
+        b[i] = this->InvMass[i] > 0
+          ? h * (this->F[i] - this->VertexDamping(i) * this->Mass[i] * this->V[i]) -
+            this->Mass[i] * this->Acc[i]
+          : dvec3(0.0);
+      }
+      rep.Residual = Norm(b);
+      rep.Converged = rep.Residual <= tol || rep.Residual <= 1e-12 * std::sqrt(scale);
+      if (rep.Converged || k >= newton || !std::isfinite(rep.Residual))
+      {
+        break;
+      }
+      this->UpdateStiffnessGeometry();
+      rep.LinearIterations +=
+        this->ConjugateGradient(apply, diag, b, dv, this->Settings.Tolerance, maxIt);
+      for (size_t i = 0; i < n; ++i)
+      {
+        this->Acc[i] += dv[i];
+      }
+      ++rep.NewtonIterations;
     }
-    if (!(pq > 0) || !std::isfinite(pq))
-    {
-      break;
-    }
-    const double alpha = rz / pq;
-    double rr = 0;
-    for (size_t i = 0; i < n; ++i)
-    {
-      dv[i] += alpha * p[i];
-      r[i] -= alpha * q[i];
-      rr += glm::dot(r[i], r[i]);
-    }
-    if (rr <= tol2)
-    {
-      break;
-    }
-    double rzNew = 0;
-    for (size_t i = 0; i < n; ++i)
-    {
-      z[i] = r[i] / diag[i];
-      rzNew += glm::dot(r[i], z[i]);
-    }
-    const double beta = rzNew / rz;
-    rz = rzNew;
-    for (size_t i = 0; i < n; ++i)
-    {
-      p[i] = z[i] + beta * p[i];
-    }
+    this->X = this->Xp;
+    this->V = this->Vs;
+    dv = this->Acc;
   }
   for (size_t i = 0; i < n; ++i)
   {
@@ -1261,5 +1471,126 @@ void TetModel::StepImplicit(double h, const glm::dvec3* external)
     this->V[i] += dv[i];
     this->X[i] += h * this->V[i];
   }
+}
+
+double TetModel::AnchorEnergy() const
+{
+  double e = 0;
+  for (const Anchor& a : this->Anchors)
+  {
+    dvec3 p(0.0);
+    for (int k = 0; k < 4; ++k)
+    {
+      if (a.Vertex[k] >= 0)
+      {
+        p += a.Weight[k] * this->X[a.Vertex[k]];
+      }
+    }
+    if (a.Type == Anchor::ZeroLength)
+    {
+      e += 0.5 * a.Stiffness * glm::dot(p - a.Target, p - a.Target);
+    }
+    else
+    {
+      const double g = std::min(0.0, glm::dot(a.Direction, p - a.Target));
+      e += 0.5 * a.Stiffness * g * g;
+    }
+  }
+  return e;
+}
+
+bool TetModel::SolveStatic(const glm::dvec3* external, int maxIterations, double tolerance,
+  int cgIterations, SolveReport* report)
+{
+  SolveReport& rep = this->LastSolve;
+  rep = SolveReport();
+  if (!this->Finalized)
+  {
+    return false;
+  }
+  const size_t n = this->X.size();
+  std::fill(this->V.begin(), this->V.end(), dvec3(0.0));
+  const auto free = [this](size_t i) { return this->InvMass[i] > 0; };
+  auto residual = [&](std::vector<glm::dvec3>& r)
+  {
+    this->AddForces(r, external, true);
+    for (size_t i = 0; i < n; ++i)
+    {
+      if (!free(i))
+      {
+        r[i] = dvec3(0.0);
+      }
+    }
+    return Norm(r);
+  };
+  auto energy = [&]()
+  {
+    double e = this->PotentialEnergy() + this->AnchorEnergy();
+    for (size_t i = 0; external && i < n; ++i)
+    {
+      e -= glm::dot(external[i], this->X[i] - this->X0[i]);
+    }
+    return e;
+  };
+  auto apply = [&](const std::vector<glm::dvec3>& p, std::vector<glm::dvec3>& out)
+  {
+    this->MultiplyStiffness(p, out);
+    for (size_t i = 0; i < n; ++i)
+    {
+      if (!free(i))
+      {
+        out[i] = dvec3(0.0);
+      }
+    }
+  };
+  std::vector<glm::dvec3>& r = this->R;
+  std::vector<glm::dvec3>& dx = this->Dv;
+  rep.InitialResidual = rep.Residual = residual(r);
+  const double tol = tolerance * rep.InitialResidual;
+  while (rep.Residual > tol && rep.NewtonIterations < maxIterations && std::isfinite(rep.Residual))
+  {
+    this->UpdateStiffnessGeometry();
+    this->StiffnessDiagonal(this->Diag);
+    for (size_t i = 0; i < n; ++i)
+    {
+      this->Diag[i] = free(i) && this->Diag[i] > 0 ? this->Diag[i] : 1.0;
+    }
+    rep.LinearIterations += this->ConjugateGradient(
+      apply, this->Diag, r, dx, this->Settings.Tolerance, std::max(1, cgIterations));
+    // Backtracking: the full step unless it raises the energy.
+    this->Xp = this->X;
+    const double e0 = energy();
+    double step = 1, rn = 0;
+    bool accepted = false;
+    for (int ls = 0; ls < 30 && !accepted; ++ls, step *= 0.5)
+    {
+      for (size_t i = 0; i < n; ++i)
+      {
+        this->X[i] = free(i) ? this->Xp[i] + step * dx[i] : this->Xp[i];
+      }
+      const double e1 = energy();
+      rn = residual(r);
+      // The energy of a small strain is a difference of O(1) invariants, so
+      // near convergence it is noise: a step that lowers the residual and
+      // raises the energy by less than 1e-6 of it is taken too.
+      accepted = std::isfinite(rn) &&
+        (e1 <= e0 + 1e-12 * std::fabs(e0) ||
+          (rn < rep.Residual && e1 <= e0 + 1e-6 * std::fabs(e0)));
+    }
+    ++rep.NewtonIterations;
+    if (!accepted)
+    {
+      this->X = this->Xp;
+      residual(r);
+      break;
+    }
+    rep.Residual = rn;
+  }
+  rep.Converged = rep.Residual <= tol;
+  if (report)
+  {
+    *report = rep;
+  }
+  return rep.Converged;
 }
 } // namespace hss::deform

@@ -1,5 +1,9 @@
-// Tetrahedral soft-tissue model in SI units (m, kg, s, N) with the energies
-// of Teschner et al. 2004: distance (edges), volume (tets) and area (surface
+// Tetrahedral soft-tissue model in SI units (m, kg, s, N). Each body has one
+// elastic law (Material::Model): the FEM laws of hssFemElement.h set by
+// Young's modulus and Poisson's ratio (corotational linear, stable
+// neo-Hookean), or, the default, the geometric energies of Teschner et al.
+// 2004 (not a continuum law: no Young's modulus or Poisson's ratio gives
+// them): distance (edges), volume (tets) and area (surface
 // triangles) preservation, each with its own stiffness. Constraint functions
 // are the normalised ones of that paper, C_D = (|x_j - x_i| - D0) / D0,
 // C_V = (V - V0) / V0, C_A = (A - A0) / A0; each element's energy is
@@ -11,16 +15,27 @@
 // the collision response inserts and that every integrator treats like its
 // own elements.
 //
-// Integrators: XPBD (Gauss-Seidel over all constraints, compliance 1 / (k w)),
-// linearised backward Euler with a matrix-free conjugate-gradient solve
-// (Gauss-Newton stiffness, always positive semi-definite), both stable for
-// stiff settings at 1 ms and 33 ms; and explicit Verlet (symplectic Euler
-// form) for comparison only: it is unstable beyond dt ~ 2 sqrt(m / k).
+// Integrators: XPBD (Gauss-Seidel over all constraints, compliance 1 / (k w);
+// an FEM tet is one constraint C = sqrt(2 V Psi) of compliance 1, whose
+// converged solve applies the FEM forces), backward Euler solved by Newton's
+// method with a matrix-free conjugate-gradient solve per Newton step
+// (Gauss-Newton stiffness for the Teschner energies, the FEM stiffness of
+// hssFemElement.h; one Newton step is the linearised backward Euler of
+// earlier versions), both stable for stiff settings at 1 ms and 33 ms; and
+// explicit Verlet (symplectic Euler form) for comparison only: it is
+// unstable beyond dt ~ 2 sqrt(m / k). SolveStatic() finds the equilibrium of
+// the same energy (Newton, CG, backtracking on the energy).
+//
+// Per-element data (the FEM rest shape inverse, volume and Lame parameters
+// included) lives in the element records (Tet), so that removing or adding
+// tets only has to update those records.
 //
 // Plain C++ with GLM; no VTK, no allocation inside Step() after the first
 // call of a given size. Not thread-safe: one model per thread.
 #ifndef hssTetModel_h
 #define hssTetModel_h
+
+#include "hssFemElement.h"
 
 #include <glm/vec3.hpp>
 
@@ -38,6 +53,11 @@ struct Material
   double VolumeStiffness = 3.0e4;   ///< Pa
   double AreaStiffness = 1.0e3;     ///< Pa
   double Damping = 5.0;             ///< 1 / s, mass-proportional
+  /// Teschner: the three stiffnesses above; the FEM laws: E and nu below
+  /// (the stiffnesses are then unused).
+  MaterialModel Model = MaterialModel::Teschner;
+  double YoungsModulus = 3.0e3; ///< Pa (FEM laws)
+  double PoissonRatio = 0.45;   ///< -1 < nu < 0.5 (FEM laws)
 };
 
 enum class Integrator : int
@@ -56,6 +76,28 @@ struct IntegratorSettings
   int Iterations = 10;     ///< XPBD iterations, or CG iteration limit (x 5)
   double Tolerance = 1e-6; ///< CG relative residual
   int Substeps = 1;        ///< each Step() is split into this many sub-steps
+  /// Backward Euler: Newton steps per sub-step (1: the linearised step); the
+  /// solve ends early when the momentum residual falls to NewtonTolerance
+  /// times the first one.
+  int NewtonIterations = 1;
+  double NewtonTolerance = 1e-6;
+};
+
+/// What the last nonlinear solve did (Step() with backward Euler: its last
+/// sub-step; SolveStatic()).
+struct SolveReport
+{
+  int NewtonIterations = 0; ///< Newton steps taken
+  int LinearIterations = 0; ///< CG iterations, all Newton steps together
+  /// Norm of the residual before the first and after the last Newton step:
+  /// the momentum residual |h f(x+, v+) - M (v+ - v)| (N s) for backward
+  /// Euler, the force residual |f(x)| (N) for SolveStatic(); free vertices.
+  /// After a single linearised step the final residual is not evaluated (-1).
+  double InitialResidual = 0;
+  double Residual = -1;
+  /// Residual <= tolerance * InitialResidual (backward Euler: or below 1e-12
+  /// of |h f| + |M v+|, where it is rounding)
+  bool Converged = false;
 };
 
 /// A spring from a material point (weights over up to 4 vertices) to a target.
@@ -107,6 +149,16 @@ public:
   {
     return i < this->AnchorImpulse.size() && dt > 0 ? this->AnchorImpulse[i] / dt : glm::dvec3(0.0);
   }
+
+  /// Static equilibrium of the elastic energy, `external` forces (optional,
+  /// NumberOfPoints entries, dead loads) and the anchors, from the current
+  /// positions: Newton steps (at most maxIterations, CG to the settings'
+  /// Tolerance, at most cgIterations each) with a backtracking line search
+  /// on the total energy, until |residual| <= tolerance * |initial residual|.
+  /// Velocities are set to zero. True when converged.
+  bool SolveStatic(const glm::dvec3* external, int maxIterations, double tolerance,
+    int cgIterations = 10000, SolveReport* report = nullptr);
+  const SolveReport& GetLastSolve() const { return this->LastSolve; }
 
   /// Internal elastic forces f = -dE/dx (anchors excluded), NumberOfPoints entries.
   void ComputeElasticForces(std::vector<glm::dvec3>& f) const;
@@ -182,6 +234,8 @@ private:
     int Body;
     double Compliance = 0, InvRest6 = 0; ///< 1 / Kappa, 1 / (6 V0)
     bool Movable = false;                ///< any vertex free and Kappa > 0
+    bool IsFem = false;                  ///< the body has an FEM law: Fem below, Kappa 0
+    fem::Element Fem{};                  ///< rest shape inverse, volume, Lame parameters
   };
   struct Tri
   {
@@ -225,6 +279,17 @@ private:
   /// reads it, so positions must not change in between.
   void UpdateStiffnessGeometry();
   void MultiplyStiffness(const std::vector<glm::dvec3>& p, std::vector<glm::dvec3>& out) const;
+  /// Preconditioned CG for A x = b from x = 0 (A through `apply`, Jacobi
+  /// `diag`); stops at rr <= tol^2 |b|^2, maxIt or non-positive curvature.
+  /// b is overwritten with the residual. Returns the iterations done.
+  template<class Apply>
+  int ConjugateGradient(Apply&& apply, const std::vector<double>& diag, std::vector<glm::dvec3>& b,
+    std::vector<glm::dvec3>& x, double tol, int maxIt);
+  /// A scalar estimate of each vertex's stiffness diagonal (elements and
+  /// anchors; geometry of UpdateStiffnessGeometry), NumberOfPoints entries.
+  void StiffnessDiagonal(std::vector<double>& diag) const;
+  double AnchorEnergy() const;
+  void ProjectFemXPBD(double h, double* lambda);
   double VertexDamping(std::int64_t i) const;
 
   IntegratorSettings Settings;
@@ -249,12 +314,16 @@ private:
   // scratch
   mutable std::vector<std::uint32_t> ElementStamp, VertexStamp;
   mutable std::uint32_t Stamp = 0;
-  std::vector<glm::dvec3> F, R, P, Ap, Z, Xp, Q, Dv;
+  std::vector<glm::dvec3> F, R, P, Ap, Z, Xp, Q, Dv, Vs, Acc;
   std::vector<double> Diag;
   std::vector<glm::dvec3> EdgeU;               ///< see UpdateStiffnessGeometry
   std::vector<double> EdgeT;                   ///< see UpdateStiffnessGeometry
   std::vector<std::array<glm::dvec3, 4>> TetG; ///< see UpdateStiffnessGeometry
   std::vector<std::array<glm::dvec3, 3>> TriG; ///< see UpdateStiffnessGeometry
+  std::vector<fem::Linearization> FemL;        ///< per tet, see UpdateStiffnessGeometry
+  std::vector<std::int32_t> FemTets;           ///< movable FEM tets (ids into Tets)
+  bool HasFem = false;
+  SolveReport LastSolve;
   std::vector<double> Lambda;
   double LambdaH = 0; ///< sub-step of the multipliers in Lambda (0: none)
 };

@@ -206,6 +206,19 @@ bool SetKey(
     return num(s.Tissue.Density, true);
   else if (k == "tissue.damping")
     return num(s.Tissue.Damping, false);
+  else if (k == "tissue.model")
+  {
+    if (!hss::deform::ParseMaterialModel(value, s.Tissue.Model))
+      return fail("unknown tissue model: use teschner, corotational or neohookean");
+  }
+  else if (k == "tissue.youngs_modulus" || k == "tissue.young_modulus")
+    return num(s.Tissue.YoungsModulus, true);
+  else if (k == "tissue.poisson_ratio")
+  {
+    if (!ToDouble(value, d) || !(d > -1.0) || !(d < 0.5))
+      return fail("expected a Poisson's ratio in (-1, 0.5)");
+    s.Tissue.PoissonRatio = d;
+  }
   else if (k == "tumour.stiffness_factor")
     return num(s.TumourStiffnessFactor, true);
   else if (k == "tumour.attach_stiffness")
@@ -224,6 +237,14 @@ bool SetKey(
   }
   else if (k == "integrator.tolerance")
     return num(s.Integrator.Tolerance, true);
+  else if (k == "integrator.newton_iterations")
+  {
+    if (!ToDouble(value, d) || d < 1 || d > 1000 || d != std::floor(d))
+      return fail("expected an integer in 1..1000");
+    s.Integrator.NewtonIterations = static_cast<int>(d);
+  }
+  else if (k == "integrator.newton_tolerance")
+    return num(s.Integrator.NewtonTolerance, true);
   else if (k == "response.preset")
   {
     if (Lower(value) != "clinical")

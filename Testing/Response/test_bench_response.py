@@ -33,7 +33,8 @@ def finite(v):
 
 check(p.returncode == 0, "exit code %d: %s" % (p.returncode, p.stderr))
 r = json.load(open(jfile)) if os.path.isfile(jfile) else {}
-for k in ("clinical", "backtracking", "integrators", "deformation", "feedback", "figures", "png"):
+for k in ("clinical", "backtracking", "integrators", "deformation", "feedback", "figures", "validation",
+          "png"):
     check(k in r, "JSON lacks " + k)
 if not fails:
     c = r["clinical"]
@@ -77,9 +78,31 @@ if not fails:
         check(f9["smoothed_max_change_N_per_ms"] <= f9["held_max_change_N_per_ms"],
               "figure 9 %s: smoothing made the force jumpier" % m)
     check(f8["A3Norm"]["mapped_max_N"] <= f8["threshold_N"], "A3Norm above the threshold")
+    # FEM validation: both laws, every case, errors finite, the tolerance met
+    # on the finest mesh of the uniaxial cases (the quick cantilever meshes
+    # are too coarse for 5 %: its error must fall with refinement instead).
+    val = r.get("validation", [])
+    check({(c["model"], c["case"]) for c in val} ==
+          {(m, k) for m in ("corotational", "neohookean") for k in ("extension", "compression", "cantilever")},
+          "validation cases missing: %r" % [(c["model"], c["case"]) for c in val])
+    for c in val:
+        for k in ("youngs_modulus_pa", "poisson_ratio", "tolerance_rel"):
+            check(finite(c.get(k)), "validation %s %s = %r" % (c["case"], k, c.get(k)))
+        check(isinstance(c.get("law"), str) and c["law"], "validation %s: no law" % c["case"])
+        check(len(c["meshes"]) >= 2, "validation %s: fewer than 2 meshes" % c["case"])
+        for m in c["meshes"]:
+            check(finite(m["error_rel"]) and m["error_rel"] >= 0 and finite(m["cost_ms"]) and m["tets"] > 0,
+                  "validation %s mesh %r" % (c["case"], m))
+            check(m["converged"] is True, "validation %s: a solve did not converge" % c["case"])
+        if c["case"] == "cantilever":
+            errs = [m["error_rel"] for m in c["meshes"]]
+            check(all(b < a for a, b in zip(errs, errs[1:])), "cantilever error does not fall: %r" % errs)
+        else:
+            check(c["pass"] is True and c["meshes"][-1]["error_rel"] <= c["tolerance_rel"],
+                  "validation %s %s fails its tolerance" % (c["model"], c["case"]))
     names = {os.path.basename(f) for f in r["png"]}
     for n in ("backtracking", "integrators", "deformation", "feedback_forces", "feedback_continuity",
-              "figure8_force_map", "figure9_smoothing"):
+              "figure8_force_map", "figure9_smoothing", "validation"):
         check(n + ".png" in names, "no %s.png" % n)
     for f in r["png"]:
         with open(f, "rb") as fh:

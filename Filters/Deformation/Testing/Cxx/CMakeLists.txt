@@ -6,3 +6,8 @@ target_include_directories(hssTetModelTest PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}"
 target_link_libraries(hssTetModelTest PRIVATE HSS::FiltersDeformation VTK::CommonCore
   VTK::CommonDataModel VTK::TestingCore GTest::gtest_main)
 add_test(NAME hss.deformation.TetModel COMMAND hssTetModelTest)
+
+add_executable(hssFemTest TestFemElement.cxx TestFemValidation.cxx)
+target_link_libraries(hssFemTest PRIVATE HSS::FiltersDeformation GTest::gtest_main)
+add_test(NAME hss.deformation.FemElement COMMAND hssFemTest --gtest_filter=FemElement.*:FemModel.*)
+add_test(NAME hss.deformation.FemValidation COMMAND hssFemTest --gtest_filter=FemValidation.*)

@@ -1,0 +1,97 @@
+// The FEM laws against analytic solutions (hssFemValidation.h), small
+// meshes only (the bench runs the larger refinement studies): uniaxial
+// stress at 1 % strain within 2 % of Hooke's law and on the law's own
+// homogeneous solution (solved here by hand), and the cantilever's tip
+// deflection against Euler-Bernoulli, its error falling with refinement.
+#include "hssFemValidation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace hss::deform;
+
+namespace
+{
+/// Nominal uniaxial stress of the stable neo-Hookean law (with the log term)
+/// at axial stretch a, the lateral stretch b found by bisection so that the
+/// lateral stress vanishes. Written from the energy
+/// Psi = m/2 (I - 3) + l/2 (J - alpha)^2 - m/2 log(I + 1), F = diag(a, b, b):
+/// P_11 = m (1 - 1 / (I + 1)) a + l (J - alpha) b^2,
+/// P_22 = m (1 - 1 / (I + 1)) b + l (J - alpha) a b, I = a^2 + 2 b^2, J = a b^2.
+double NeoHookeanUniaxial(double E, double nu, double a)
+{
+  const double mu = E / (2 * (1 + nu)), lambda = E * nu / ((1 + nu) * (1 - 2 * nu));
+  const double m = 4.0 / 3.0 * mu, l = lambda + 5.0 / 6.0 * mu, alpha = 1 + 0.75 * m / l;
+  auto p = [&](double b, bool axial)
+  {
+    const double I = a * a + 2 * b * b, J = a * b * b, s = m * (1 - 1 / (I + 1));
+    return axial ? s * a + l * (J - alpha) * b * b : s * b + l * (J - alpha) * a * b;
+  };
+  double lo = 0.5, hi = 1.5; // P_22 rises with b
+  for (int i = 0; i < 200; ++i)
+  {
+    const double mid = 0.5 * (lo + hi);
+    (p(mid, false) > 0 ? hi : lo) = mid;
+  }
+  return p(0.5 * (lo + hi), true);
+}
+} // namespace
+
+TEST(FemValidation, UniaxialStressAtOnePercentStrain)
+{
+  const double E = 3000, nu = 0.45;
+  for (MaterialModel law : { MaterialModel::Corotational, MaterialModel::NeoHookean })
+  {
+    for (double strain : { 0.01, -0.01 })
+    {
+      const auto c = validation::Uniaxial(law, E, nu, strain, { 2, 4 });
+      ASSERT_EQ(c.Meshes.size(), 2u);
+      EXPECT_TRUE(c.Pass) << MaterialModelName(law) << " " << c.Case;
+      for (const auto& r : c.Meshes)
+      {
+        EXPECT_TRUE(r.Converged);
+        const double eps = r.Expected / E; // measured strain
+        EXPECT_LT(r.ErrorRel, 0.02);
+        EXPECT_NEAR(eps, strain, 0.02 * std::fabs(strain));
+        // On the law's own solution: corotational is exactly linear in
+        // uniaxial stress, neo-Hookean from the hand solution above.
+        const double law_stress =
+          law == MaterialModel::Corotational ? E * eps : NeoHookeanUniaxial(E, nu, 1 + eps);
+        EXPECT_NEAR(r.Measured, law_stress, 1e-6 * std::fabs(law_stress))
+          << MaterialModelName(law) << " " << c.Case << " n=" << r.Resolution;
+        std::printf("%s %s n=%d tets %lld: stress %.6g Pa, E*strain %.6g Pa, error %.3g %%, "
+                    "Newton %d, CG %d\n",
+          MaterialModelName(law), c.Case.c_str(), r.Resolution, static_cast<long long>(r.Tets),
+          r.Measured, r.Expected, 100 * r.ErrorRel, r.NewtonIterations, r.LinearIterations);
+      }
+    }
+  }
+}
+
+TEST(FemValidation, CantileverConvergesToEulerBernoulli)
+{
+  const double E = 1e8, nu = 0.3;
+  for (MaterialModel law : { MaterialModel::Corotational, MaterialModel::NeoHookean })
+  {
+    const auto c = validation::Cantilever(law, E, nu, { 1, 2, 3 });
+    ASSERT_EQ(c.Meshes.size(), 3u);
+    // The analytic value by hand: q L^4 / (8 E I) = 1.5 rho g L^4 / (E h^2).
+    const double expected = 1.5 * 1000 * 9.81 * std::pow(0.1, 4) / (E * 0.01 * 0.01);
+    for (size_t i = 0; i < c.Meshes.size(); ++i)
+    {
+      const auto& r = c.Meshes[i];
+      EXPECT_TRUE(r.Converged);
+      EXPECT_NEAR(r.Expected, expected, 1e-12 * expected);
+      EXPECT_LT(r.Measured, expected); // linear tets are too stiff in bending
+      if (i > 0)
+      {
+        EXPECT_LT(r.ErrorRel, c.Meshes[i - 1].ErrorRel); // refinement helps
+      }
+      std::printf("%s cantilever n=%d tets %lld: tip %.6g m, Euler-Bernoulli %.6g m, error "
+                  "%.3g %%, Newton %d, CG %d\n",
+        MaterialModelName(law), r.Resolution, static_cast<long long>(r.Tets), r.Measured,
+        r.Expected, 100 * r.ErrorRel, r.NewtonIterations, r.LinearIterations);
+    }
+  }
+}
