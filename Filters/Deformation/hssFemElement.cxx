@@ -253,6 +253,12 @@ Linearization Linearize(const Element& e, const dvec3 x[4])
     l.Cof = Cofactor(l.F);
     l.J = glm::determinant(l.F);
     l.IC = Frobenius(l.F, l.F);
+    // The indefinite term lambda' (J - alpha) dCof is kept while it is no
+    // larger than the first term's mu' (1 - 1 / (I_C + 1)) (so at rest, where
+    // the two are equal); beyond (strong compression, inversion) it is
+    // dropped and what is left is positive semi-definite.
+    const double alpha = 1 + 0.75 * e.Mu / e.Lambda;
+    l.Filtered = std::fabs(e.Lambda * (l.J - alpha)) > 1.05 * e.Mu * (1 - 1 / (l.IC + 1));
   }
   else
   {
@@ -272,7 +278,8 @@ dmat3 StressDifferential(const Element& e, const Linearization& l, const dmat3& 
       glm::cross(dF[2], F[0]) + glm::cross(F[2], dF[0]),
       glm::cross(dF[0], F[1]) + glm::cross(F[0], dF[1]));
     return e.Mu * (1 - 1 / ic1) * dF + (2 * e.Mu * Frobenius(F, dF) / (ic1 * ic1)) * F +
-      (e.Lambda * Frobenius(l.Cof, dF)) * l.Cof + (e.Lambda * (l.J - alpha)) * dCof;
+      (e.Lambda * Frobenius(l.Cof, dF)) * l.Cof +
+      (l.Filtered ? 0.0 : e.Lambda * (l.J - alpha)) * dCof;
   }
   // The warped linear stiffness R (2 mu sym(R^T dF) + lambda tr(R^T dF) I):
   // exact at rest, blind to rotations, positive semi-definite.

@@ -16,8 +16,10 @@
 //   mu'/2 log(I_C + 1) (less its value at rest, so that rest has zero energy), I_C = |F|^2, J = det
 //   F, alpha = 1 + 3 mu' / (4 lambda'), with mu' = 4/3 mu and lambda' = lambda + 5/6 mu so that it
 //   linearises to the Lame parameters mu, lambda of (E, nu). Rest-stable and defined for inverted
-//   elements; the stiffness is its exact Hessian (indefinite far from rest: solvers stop their CG
-//   at negative curvature).
+//   elements; the stiffness is its exact Hessian near rest and, where its
+//   indefinite term lambda' (J - alpha) dCof(F) outgrows the shear term
+//   (strong compression, inversion), the Hessian without it (positive
+//   semi-definite; CG also stops at negative curvature).
 //
 // Plain C++ with GLM, no state: the element record holds the rest data.
 #ifndef hssFemElement_h
@@ -84,6 +86,9 @@ struct Linearization
   glm::dmat3 R{ 1.0 };   ///< corotational: the rotation of F
   glm::dmat3 Cof{ 1.0 }; ///< neo-Hookean: dJ/dF
   double J = 1, IC = 3;
+  /// Neo-Hookean: the indefinite term of the Hessian is left out here (see
+  /// Linearize), so the stiffness is positive semi-definite, not exact.
+  bool Filtered = false;
 };
 Linearization Linearize(const Element& e, const glm::dvec3 x[4]);
 /// Stress differential dP for a change dF of F at the linearisation point.

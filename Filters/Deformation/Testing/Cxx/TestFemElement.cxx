@@ -139,12 +139,13 @@ TEST(FemElement, StiffnessIsTheForceDerivative)
 {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
-  // Neo-Hookean: the exact Hessian anywhere; corotational: exact at rest
+  // Neo-Hookean: the exact Hessian where not filtered; corotational: exact at rest
   // (the warped stiffness is exact there) and positive semi-definite everywhere.
+  int exact = 0, filtered = 0;
   for (MaterialModel law : kLaws)
   {
     const fem::Element e = MakeTet(law);
-    for (int trial = 0; trial < 10; ++trial)
+    for (int trial = 0; trial < 40; ++trial)
     {
       dvec3 x[4];
       if (law == MaterialModel::NeoHookean)
@@ -169,6 +170,16 @@ TEST(FemElement, StiffnessIsTheForceDerivative)
       double scale = 0;
       for (int k = 0; k < 4; ++k)
         scale = std::max(scale, glm::length(kp[k]));
+      if (l.Filtered) // positive semi-definite instead of exact
+      {
+        double pkp = 0;
+        for (int k = 0; k < 4; ++k)
+          pkp += glm::dot(p[k], kp[k]);
+        EXPECT_GE(pkp, 0.0);
+        ++filtered;
+        continue;
+      }
+      ++exact;
       for (int k = 0; k < 4; ++k)
       {
         const dvec3 fd = -(fp[k] - fm[k]) / (2 * eps);
@@ -176,6 +187,8 @@ TEST(FemElement, StiffnessIsTheForceDerivative)
       }
     }
   }
+  EXPECT_GT(exact, 45); // the rest-state corotational ones and most neo-Hookean ones
+  EXPECT_GT(filtered, 0);
   const fem::Element co = MakeTet(MaterialModel::Corotational);
   for (int trial = 0; trial < 20; ++trial)
   {
@@ -339,7 +352,7 @@ TEST(FemModel, BackwardEulerNewtonSolvesTheStepEquation)
       m.Positions()[i].x += 0.002 * m.Positions()[i].z / 0.01;
   const std::vector<dvec3> x0 = m.Positions(), v0 = m.Velocities();
   double last = 1e300;
-  for (int newton : { 2, 3, 4, 8 })
+  for (int newton : { 2, 4, 8, 40 })
   {
     m.Positions() = x0;
     m.Velocities() = v0;
