@@ -5,6 +5,7 @@ vtk_module_add_module(HSS::FiltersDeformation
     hssFemElement.cxx
     hssFemValidation.cxx
     hssTetModel.cxx
+    hssTetModelEdit.cxx
   NOWRAP_HEADERS
     hssFemElement.h
     hssFemValidation.h

@@ -41,6 +41,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -187,6 +188,38 @@ public:
   bool IsFinite() const;
   void ResetToRest();
 
+  // ---- topology edits (cutting, hssTetCut.h) ----
+  /// Room for `count` more points after body b's own (call after AddBody,
+  /// before Finalize). Until EditBody() uses them they are fixed, in no
+  /// element, at the body's first point.
+  void ReserveBodyPoints(int body, std::int64_t count);
+  std::int64_t BodyReserve(int b) const { return this->Bodies[b].Reserve; }
+  /// One cut step on body b, in the body's local ids. The new points are
+  /// appended to the body (from its reserve); `tets` is the body's whole
+  /// tet list after the step (4 ids each), of which only the slots in
+  /// `changed` (sorted) and the slots past the new count (removed) differ
+  /// from the last one. Masses, rest state and the energies of the touched
+  /// tets, their edges and their surface triangles are updated; the rest
+  /// stays. False, changing nothing, when the reserve is exhausted, an id is
+  /// out of range or a new tet is flat or inverted.
+  struct BodyEdit
+  {
+    std::vector<glm::dvec3> NewRest, NewPosition, NewVelocity;
+    std::vector<std::uint8_t> NewFixed;
+    const std::int64_t* Tets = nullptr;
+    std::int64_t NumberOfTets = 0;
+    std::vector<std::int64_t> Changed;
+    /// >= 0: the body keeps only its first KeepPoints points after the edit
+    /// (the others go back to the reserve; no tet may name them): undoing cuts.
+    std::int64_t KeepPoints = -1;
+  };
+  bool EditBody(int body, const BodyEdit& edit, std::string* error = nullptr);
+  /// Surface triangles of body b added and removed by the last EditBody().
+  const std::vector<std::array<std::int64_t, 3>>& LastSurfaceAdded() const
+  {
+    return this->SurfaceAdded;
+  }
+
   std::int64_t GetNumberOfPoints() const { return static_cast<std::int64_t>(this->X.size()); }
   int GetNumberOfBodies() const { return static_cast<int>(this->Bodies.size()); }
   std::int64_t BodyOffset(int b) const { return this->Bodies[b].Offset; }
@@ -213,10 +246,15 @@ private:
   {
     std::int64_t Offset = 0;
     std::int64_t NumberOfPoints = 0;
+    std::int64_t Reserve = 0; ///< placeholder points after NumberOfPoints (cutting)
     std::vector<std::int64_t> LocalTets;
     std::vector<std::array<std::int64_t, 3>> Surface;
     Material Mat;
   };
+  struct EditIndex; ///< per-body maps for EditBody (hssTetModelEdit.cxx)
+  std::vector<std::shared_ptr<EditIndex>> EditIndices;
+  std::vector<std::array<std::int64_t, 3>> SurfaceAdded;
+  void BuildEditIndex(int body);
   struct Edge
   {
     std::int64_t I, J;

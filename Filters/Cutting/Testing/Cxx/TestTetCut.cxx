@@ -4,6 +4,7 @@
 // computation), the pieces, and collision detection equal to brute force
 // on the cut mesh.
 #include "hssCollisionKernel.h"
+#include "hssCutTestMesh.h"
 #include "hssTetCut.h"
 
 #include <glm/geometric.hpp>
@@ -17,52 +18,8 @@ namespace
 using hss::cut::Blade;
 using hss::cut::TetCutter;
 
-struct Mesh
-{
-  std::vector<double> Points;
-  std::vector<std::int64_t> Tets;
-};
-
-// A box [0,L]^3 of n^3 cubes, 6 tets each (Kuhn), positively oriented.
-Mesh Block(int n, double L, glm::dvec3 origin = glm::dvec3(0.0))
-{
-  Mesh m;
-  const double h = L / n;
-  auto id = [n](int i, int j, int k)
-  { return (static_cast<std::int64_t>(k) * (n + 1) + j) * (n + 1) + i; };
-  for (int k = 0; k <= n; ++k)
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i)
-      {
-        m.Points.push_back(origin.x + i * h);
-        m.Points.push_back(origin.y + j * h);
-        m.Points.push_back(origin.z + k * h);
-      }
-  const int perms[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 }, { 2, 0, 1 },
-    { 2, 1, 0 } };
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i)
-        for (const auto& p : perms)
-        {
-          int c[3] = { i, j, k };
-          std::int64_t v[4];
-          v[0] = id(c[0], c[1], c[2]);
-          for (int s = 0; s < 3; ++s)
-          {
-            c[p[s]] += 1;
-            v[s + 1] = id(c[0], c[1], c[2]);
-          }
-          auto P = [&](std::int64_t q)
-          { return glm::dvec3(m.Points[3 * q], m.Points[3 * q + 1], m.Points[3 * q + 2]); };
-          if (glm::dot(glm::cross(P(v[1]) - P(v[0]), P(v[2]) - P(v[0])), P(v[3]) - P(v[0])) < 0)
-          {
-            std::swap(v[2], v[3]);
-          }
-          m.Tets.insert(m.Tets.end(), v, v + 4);
-        }
-  return m;
-}
+using hss::cut::test::Block;
+using hss::cut::test::Mesh;
 
 double Vol6(const std::vector<glm::dvec3>& x, const std::array<std::int64_t, 4>& t)
 {

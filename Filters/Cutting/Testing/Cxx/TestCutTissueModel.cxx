@@ -1,0 +1,196 @@
+// A cut applied to the tissue model incrementally (TetModel::EditBody)
+// against the same cut mesh built from scratch: masses, surface, energy and
+// elastic forces must agree, for both material families; and the two sides
+// of a through cut move apart.
+#include "hssCutTestMesh.h"
+#include "hssTetCut.h"
+#include "hssTetModel.h"
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+
+namespace
+{
+using hss::cut::test::Block;
+using hss::cut::test::Mesh;
+
+// The cutter's step applied to body 0 of the model.
+void Apply(
+  hss::deform::TetModel& model, const hss::cut::TetCutter& c, const hss::cut::StepResult& r)
+{
+  hss::deform::TetModel::BodyEdit e;
+  const auto off = model.BodyOffset(0);
+  for (std::int64_t p = r.FirstNewPoint; p < c.GetNumberOfPoints(); ++p)
+  {
+    const auto& o = r.NewPoints[p - r.FirstNewPoint];
+    e.NewRest.push_back(c.RestPositions()[p]);
+    e.NewPosition.push_back(c.CurrentPositions()[p]);
+    const glm::dvec3 vi = model.Velocities()[off + o.I];
+    e.NewVelocity.push_back(o.T < 0 ? vi : vi + o.T * (model.Velocities()[off + o.J] - vi));
+    e.NewFixed.push_back(0);
+  }
+  std::vector<std::int64_t> flat;
+  for (const auto& t : c.Tets())
+    flat.insert(flat.end(), t.begin(), t.end());
+  e.Tets = flat.data();
+  e.NumberOfTets = c.GetNumberOfTets();
+  e.Changed = r.ChangedTets;
+  std::string err;
+  ASSERT_TRUE(model.EditBody(0, e, &err)) << err;
+}
+
+void CompareWithRebuild(
+  hss::deform::TetModel& model, const hss::cut::TetCutter& c, const hss::deform::Material& mat)
+{
+  // The same cut mesh from scratch.
+  std::vector<double> rest;
+  for (const auto& p : c.RestPositions())
+    rest.insert(rest.end(), { p.x, p.y, p.z });
+  std::vector<std::int64_t> flat;
+  for (const auto& t : c.Tets())
+    flat.insert(flat.end(), t.begin(), t.end());
+  hss::deform::TetModel ref;
+  ref.AddBody(rest.data(), c.GetNumberOfPoints(), flat.data(), c.GetNumberOfTets(), mat);
+  std::string err;
+  ASSERT_TRUE(ref.Finalize(&err)) << err;
+  const std::int64_t n = c.GetNumberOfPoints();
+  ASSERT_EQ(model.BodyNumberOfPoints(0), n);
+  // Masses.
+  double mm = 0, mr = 0;
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    EXPECT_NEAR(model.Masses()[i], ref.Masses()[i], 1e-12 * (ref.Masses()[i] + 1e-30))
+      << "vertex " << i;
+    mm += model.Masses()[i];
+    mr += ref.Masses()[i];
+  }
+  EXPECT_NEAR(mm, mr, 1e-12 * mr);
+  // Surface: the same oriented triangles.
+  auto canon = [](std::array<std::int64_t, 3> t)
+  {
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    return t;
+  };
+  std::set<std::array<std::int64_t, 3>> a, b;
+  for (const auto& t : model.BodySurface(0))
+    a.insert(canon(t));
+  for (const auto& t : ref.BodySurface(0))
+    b.insert(canon(t));
+  EXPECT_EQ(a, b);
+  // Deform both the same way: the same energy and elastic forces.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1e-3, 1e-3);
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    const glm::dvec3 d(u(rng), u(rng), u(rng));
+    model.Positions()[i] = c.RestPositions()[i] + d;
+    ref.Positions()[i] = c.RestPositions()[i] + d;
+  }
+  EXPECT_NEAR(model.PotentialEnergy(), ref.PotentialEnergy(), 1e-9 * ref.PotentialEnergy());
+  std::vector<glm::dvec3> fm, fr;
+  model.ComputeElasticForces(fm);
+  ref.ComputeElasticForces(fr);
+  double scale = 0;
+  for (std::int64_t i = 0; i < n; ++i)
+    scale = std::max(scale, glm::length(fr[i]));
+  for (std::int64_t i = 0; i < n; ++i)
+    ASSERT_NEAR(glm::length(fm[i] - fr[i]), 0.0, 1e-9 * scale) << "vertex " << i;
+  for (std::int64_t i = 0; i < n; ++i)
+    model.Positions()[i] = c.RestPositions()[i];
+}
+} // namespace
+
+TEST(CutTissueModel, IncrementalEditEqualsRebuild)
+{
+  const Mesh m = Block(4, 0.04);
+  for (auto law :
+    { hss::deform::MaterialModel::Teschner, hss::deform::MaterialModel::Corotational })
+  {
+    for (auto mode : { hss::cut::Mode::Split, hss::cut::Mode::Remove })
+    {
+      hss::deform::Material mat;
+      mat.Model = law;
+      hss::deform::TetModel model;
+      const auto np = static_cast<std::int64_t>(m.Points.size() / 3);
+      const auto nt = static_cast<std::int64_t>(m.Tets.size() / 4);
+      model.AddBody(m.Points.data(), np, m.Tets.data(), nt, mat);
+      model.ReserveBodyPoints(0, 2000);
+      std::string err;
+      ASSERT_TRUE(model.Finalize(&err)) << err;
+      hss::cut::TetCutter c;
+      ASSERT_TRUE(c.SetMesh(m.Points.data(), nullptr, np, m.Tets.data(), nt, &err));
+      hss::cut::Settings s;
+      s.CutMode = mode;
+      c.SetSettings(s);
+      int dup = 0;
+      // An oblique stroke through the top half, in 30 steps.
+      for (int k = 0; k < 30; ++k)
+      {
+        const double z0 = 0.045 - 0.03 * k / 30, z1 = 0.045 - 0.03 * (k + 1) / 30;
+        const hss::cut::Blade a{ { 0.013 + 0.1 * z0, -0.01, z0 }, { 0.017 + 0.1 * z0, 0.05, z0 } };
+        const hss::cut::Blade b{ { 0.013 + 0.1 * z1, -0.01, z1 }, { 0.017 + 0.1 * z1, 0.05, z1 } };
+        const auto r = c.Cut(a, b);
+        ASSERT_TRUE(r.Ok) << r.Error;
+        Apply(model, c, r);
+        dup += r.NodesDuplicated;
+        if (k % 10 == 9)
+          CompareWithRebuild(model, c, mat);
+      }
+      EXPECT_GT(c.GetNumberOfTets(), mode == hss::cut::Mode::Split ? nt : 0);
+      EXPECT_LT(c.GetNumberOfTets(), mode == hss::cut::Mode::Remove ? nt : 1 << 30);
+      EXPECT_GT(dup + (mode == hss::cut::Mode::Remove ? 1 : 0), 0);
+    }
+  }
+}
+
+TEST(CutTissueModel, ThroughCutLetsTheSidesSeparate)
+{
+  const Mesh m = Block(4, 0.04);
+  const auto np = static_cast<std::int64_t>(m.Points.size() / 3);
+  const auto nt = static_cast<std::int64_t>(m.Tets.size() / 4);
+  std::vector<std::uint8_t> fixed(np, 0);
+  for (std::int64_t i = 0; i < np; ++i)
+    fixed[i] = m.Points[3 * i] < 1e-12 ? 1 : 0; // x = 0 held
+  hss::deform::TetModel model;
+  model.AddBody(m.Points.data(), np, m.Tets.data(), nt, hss::deform::Material(), fixed.data());
+  model.ReserveBodyPoints(0, 2000);
+  std::string err;
+  ASSERT_TRUE(model.Finalize(&err));
+  hss::cut::TetCutter c;
+  ASSERT_TRUE(c.SetMesh(m.Points.data(), nullptr, np, m.Tets.data(), nt, &err));
+  c.SetFixed(fixed);
+  for (int k = 0; k < 20; ++k)
+  {
+    const double z0 = 0.05 - 0.06 * k / 20, z1 = 0.05 - 0.06 * (k + 1) / 20;
+    const auto r = c.Cut(
+      { { 0.021, -0.01, z0 }, { 0.021, 0.05, z0 } }, { { 0.021, -0.01, z1 }, { 0.021, 0.05, z1 } });
+    ASSERT_TRUE(r.Ok);
+    Apply(model, c, r);
+  }
+  ASSERT_EQ(c.Pieces(nullptr), 2);
+  // Pull the free side (x > 0.021) along +x for 0.2 s: it moves away, the
+  // held side stays where it was (no element joins them).
+  std::vector<glm::dvec3> f(model.GetNumberOfPoints(), glm::dvec3(0.0));
+  const auto& x0 = c.RestPositions();
+  for (std::int64_t i = 0; i < c.GetNumberOfPoints(); ++i)
+    if (x0[i].x > 0.03)
+      f[i] = glm::dvec3(1e-3, 0, 0);
+  for (int s = 0; s < 200; ++s)
+    model.Step(1e-3, f.data());
+  ASSERT_TRUE(model.IsFinite());
+  double held = 0, freeMin = 1e9;
+  for (std::int64_t i = 0; i < c.GetNumberOfPoints(); ++i)
+  {
+    const double dx = model.Positions()[i].x - x0[i].x;
+    if (x0[i].x < 0.015)
+      held = std::max(held, std::abs(dx));
+    if (x0[i].x > 0.03)
+      freeMin = std::min(freeMin, dx);
+  }
+  EXPECT_LT(held, 1e-6);
+  EXPECT_GT(freeMin, 1e-3);
+}
