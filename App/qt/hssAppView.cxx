@@ -1,5 +1,6 @@
 #include "hssAppView.h"
 
+#include "hssPhysicsRunner.h"
 #include "hssSceneController.h"
 
 #include "vtkActor.h"
@@ -13,6 +14,7 @@
 #include "vtkMath.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
+#include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkPolyDataMapper.h"
 #include "vtkProperty.h"
@@ -82,6 +84,40 @@ void AppView::Build(vtkRenderer* renderer, SceneController* scene, double forceL
     this->Actors[i]->GetProperty()->SetSpecular(i == SceneController::Tool ? 0.5 : 0.15);
     this->Actors[i]->GetProperty()->SetSpecularPower(20);
     renderer->AddActor(this->Actors[i]);
+    if (i < 2)
+    {
+      // Cut faces: the organ's points, drawn flat red-brown as cut tissue.
+      this->CutSurfaces[i] = vtkSmartPointer<vtkPolyData>::New();
+      this->CutSurfaces[i]->SetPoints(scene->GetObject(i)->GetPoints());
+      this->CutSurfaces[i]->SetPolys(vtkSmartPointer<vtkCellArray>::New());
+      auto cutMapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+      cutMapper->SetInputData(this->CutSurfaces[i]);
+      cutMapper->ScalarVisibilityOff();
+      this->CutActors[i] = vtkSmartPointer<vtkActor>::New();
+      this->CutActors[i]->SetMapper(cutMapper);
+      this->CutActors[i]->GetProperty()->SetColor(0.62, 0.16, 0.14);
+      this->CutActors[i]->GetProperty()->SetSpecular(0.05);
+      renderer->AddActor(this->CutActors[i]);
+    }
+  }
+  if (scene->GetBlade(this->BladeA, this->BladeB))
+  {
+    this->Blade = vtkSmartPointer<vtkPolyData>::New();
+    vtkNew<vtkPoints> bp;
+    bp->SetNumberOfPoints(2);
+    this->Blade->SetPoints(bp);
+    vtkNew<vtkCellArray> line;
+    const vtkIdType ids[2] = { 0, 1 };
+    line->InsertNextCell(2, ids);
+    this->Blade->SetLines(line);
+    auto bm = vtkSmartPointer<vtkPolyDataMapper>::New();
+    bm->SetInputData(this->Blade);
+    auto ba = vtkSmartPointer<vtkActor>::New();
+    ba->SetMapper(bm);
+    ba->GetProperty()->SetColor(0.85, 0.9, 1.0);
+    ba->GetProperty()->SetLineWidth(4);
+    ba->GetProperty()->SetRenderLinesAsTubes(true);
+    renderer->AddActor(ba);
   }
   this->Gauge->SetForceLimit(forceLimit);
   this->Gauge->SetArrowScale(0.01); // 1 cm per newton
@@ -127,11 +163,47 @@ void AppView::SetForceLimit(double limit)
   this->Gauge->SetForceLimit(limit);
 }
 
+void AppView::Retopologize(int i)
+{
+  // A cut changed the organ's tets: its outer surface and its cut faces
+  // from the published mesh, on the grid's (shared) points.
+  const hss::response::OrganMesh* mesh = this->Scene->GetOrganMesh(i);
+  vtkNew<vtkCellArray> outer, cut;
+  for (size_t t = 0; t < mesh->Surface.size(); ++t)
+  {
+    const vtkIdType ids[3] = { mesh->Surface[t][0], mesh->Surface[t][1], mesh->Surface[t][2] };
+    (mesh->SurfaceCut[t] ? cut : outer)->InsertNextCell(3, ids);
+  }
+  vtkUnstructuredGrid* grid = this->Scene->GetObject(i);
+  this->Surfaces[i]->SetPoints(grid->GetPoints());
+  this->Surfaces[i]->SetPolys(outer);
+  this->Surfaces[i]->GetPointData()->ShallowCopy(grid->GetPointData());
+  this->CutSurfaces[i]->SetPoints(grid->GetPoints());
+  this->CutSurfaces[i]->SetPolys(cut);
+  this->Shown[i] = this->Scene->GetTopologyVersion(i);
+}
+
 void AppView::Update(const double deviceForce[3])
 {
+  for (int i = 0; i < 2; ++i)
+  {
+    if (this->Scene->GetTopologyVersion(i) != this->Shown[i] && this->Scene->GetOrganMesh(i))
+    {
+      this->Retopologize(i);
+    }
+    this->CutSurfaces[i]->Modified();
+  }
   for (int i = 0; i < 3; ++i)
   {
     this->Surfaces[i]->Modified(); // its points and flags are the grid's
+  }
+  if (this->Blade)
+  {
+    const double* c = this->Scene->GetToolCenter();
+    vtkPoints* bp = this->Blade->GetPoints();
+    bp->SetPoint(0, c[0] + this->BladeA[0], c[1] + this->BladeA[1], c[2] + this->BladeA[2]);
+    bp->SetPoint(1, c[0] + this->BladeB[0], c[1] + this->BladeB[1], c[2] + this->BladeB[2]);
+    bp->Modified();
   }
   this->Gauge->SetOrigin(this->Scene->GetToolCenter());
   this->Gauge->SetForce(deviceForce);

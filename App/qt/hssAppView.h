@@ -5,6 +5,8 @@
 
 #include "vtkSmartPointer.h"
 
+#include <cstdint>
+
 class vtkActor;
 class vtkHSSContactHighlight;
 class vtkPolyData;
@@ -33,6 +35,14 @@ private:
   vtkSmartPointer<vtkPolyData> Surfaces[3];
   vtkSmartPointer<vtkHSSContactHighlight> Highlight[3];
   vtkSmartPointer<vtkActor> Actors[3];
+  /// Cut faces of the organs (drawn as cut tissue) and the topology they show.
+  vtkSmartPointer<vtkPolyData> CutSurfaces[2];
+  vtkSmartPointer<vtkActor> CutActors[2];
+  std::uint64_t Shown[2] = { 0, 0 };
+  void Retopologize(int organ);
+  /// The blade (scenes that cut): a line from the tool's centre offsets.
+  vtkSmartPointer<vtkPolyData> Blade;
+  double BladeA[3] = { 0, 0, 0 }, BladeB[3] = { 0, 0, 0 };
   vtkSmartPointer<vtkHSSForceGaugeRepresentation> Gauge;
 };
 } // namespace hss::app

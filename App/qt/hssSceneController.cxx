@@ -4,8 +4,10 @@
 #include "hssPhysicsRunner.h"
 #include "hssSimulation.h"
 
+#include "vtkCellArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkIntArray.h"
+#include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkUnsignedCharArray.h"
@@ -218,6 +220,39 @@ void SceneController::Update(const hss::response::PhysicsSnapshot& snap)
   {
     vtkPoints* pts = this->Grids[i]->GetPoints();
     const std::vector<double>& p = snap.OrganPoints[i];
+    // Cuts add points (only at the end) and change the tets.
+    const auto np = static_cast<vtkIdType>(p.size() / 3);
+    auto* colliding =
+      vtkUnsignedCharArray::SafeDownCast(this->Grids[i]->GetPointData()->GetArray("Colliding"));
+    if (np > pts->GetNumberOfPoints())
+    {
+      const vtkIdType old = pts->GetNumberOfPoints();
+      pts->Resize(np);
+      pts->SetNumberOfPoints(np);
+      colliding->Resize(np);
+      colliding->SetNumberOfTuples(np);
+      for (vtkIdType v = old; v < np; ++v)
+      {
+        colliding->SetValue(v, 0);
+      }
+    }
+    const auto& mesh =
+      i < static_cast<int>(snap.OrganMeshes.size()) ? snap.OrganMeshes[i] : nullptr;
+    if (mesh && mesh->Version != this->MeshVersion[i])
+    {
+      vtkNew<vtkCellArray> cells;
+      cells->AllocateExact(
+        static_cast<vtkIdType>(mesh->Tets.size() / 4), static_cast<vtkIdType>(mesh->Tets.size()));
+      for (size_t t = 0; t + 3 < mesh->Tets.size(); t += 4)
+      {
+        const vtkIdType ids[4] = { mesh->Tets[t], mesh->Tets[t + 1], mesh->Tets[t + 2],
+          mesh->Tets[t + 3] };
+        cells->InsertNextCell(4, ids);
+      }
+      this->Grids[i]->SetCells(VTK_TETRA, cells);
+      this->Meshes[i] = mesh;
+      this->MeshVersion[i] = mesh->Version;
+    }
     const vtkIdType n = std::min<vtkIdType>(pts->GetNumberOfPoints(), p.size() / 3);
     for (vtkIdType v = 0; v < n; ++v)
     {
@@ -264,6 +299,18 @@ void SceneController::Update(const hss::response::PhysicsSnapshot& snap)
   {
     this->LastError = snap.Error;
   }
+}
+
+bool SceneController::GetBlade(double a[3], double b[3]) const
+{
+  const auto& cut = this->Sim->Settings().Cut;
+  if (!cut.Enabled || !cut.HasBlade)
+  {
+    return false;
+  }
+  std::copy(cut.Blade, cut.Blade + 3, a);
+  std::copy(cut.Blade + 3, cut.Blade + 6, b);
+  return true;
 }
 
 vtkUnstructuredGrid* SceneController::GetObject(int i) const

@@ -14,6 +14,7 @@
 
 #include "vtkSmartPointer.h"
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,6 +25,7 @@ namespace hss::response
 {
 class Simulation;
 struct PhysicsSnapshot;
+struct OrganMesh;
 }
 
 namespace hss::app
@@ -100,6 +102,12 @@ public:
   std::vector<std::string> MissingParts() const;
   /// The simulation's last error ("" if none).
   const std::string& GetLastError() const { return this->LastError; }
+  /// The tool's cutting edge relative to its centre (m); false when the
+  /// scene does not cut.
+  bool GetBlade(double a[3], double b[3]) const;
+  /// Organ i's mesh after cuts (nullptr: as loaded) and its version (0: as loaded).
+  const hss::response::OrganMesh* GetOrganMesh(int i) const { return this->Meshes[i].get(); }
+  std::uint64_t GetTopologyVersion(int i) const { return this->MeshVersion[i]; }
 
 private:
   ResponseOptions Options;
@@ -120,6 +128,8 @@ private:
   double Time = 0;
   double LastStepMs = 0;
   std::string LastError;
+  std::shared_ptr<const hss::response::OrganMesh> Meshes[2];
+  std::uint64_t MeshVersion[2] = { 0, 0 };
 };
 } // namespace hss::app
 

@@ -17,6 +17,7 @@ vtk_module_add_module(HSS::FiltersResponse
     hssLinePlot.cxx
     hssPhysicsRunner.cxx
     hssSimulation.cxx
+    hssSimulationCut.cxx
   NOWRAP_HEADERS
     hssForceMap.h
     hssBacktrack.h

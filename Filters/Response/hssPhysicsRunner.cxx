@@ -8,6 +8,7 @@
 #include <cmath>
 #include <ctime>
 #include <exception>
+#include <set>
 
 namespace hss::response
 {
@@ -130,6 +131,58 @@ void PhysicsRunner::RunCommands(bool block)
   this->Running_.clear();
 }
 
+void PhysicsRunner::FillMeshes(PhysicsSnapshot& s, double stamp)
+{
+  // An organ whose cuts changed its topology: a new mesh for the renderer,
+  // at most every 15 ms (the display needs no more; the copy is the
+  // organ's size).
+  const Simulation& sim = this->Sim;
+  const int organs = sim.GetNumberOfOrgans();
+  this->Meshes.resize(static_cast<size_t>(organs));
+  const bool due = stamp - this->MeshStamp >= 0.015;
+  for (int i = 0; i < organs && due; ++i)
+  {
+    const std::uint64_t v = sim.GetOrganTopologyVersion(i);
+    if (v == 0 || (this->Meshes[i] && this->Meshes[i]->Version == v))
+    {
+      continue;
+    }
+    auto m = std::make_shared<OrganMesh>();
+    m->Version = v;
+    m->Tets = sim.GetOrganTets(i);
+    const std::int64_t off = sim.GetOrganOffset(i);
+    std::set<std::array<std::int64_t, 3>> cut;
+    if (const hss::cut::TetCutter* c = sim.GetOrganCutter(i))
+    {
+      static const int F[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
+      for (std::int64_t t = 0; t < c->GetNumberOfTets(); ++t)
+      {
+        const std::uint8_t mask = c->CutFaceMask()[t];
+        for (int f = 0; f < 4 && mask; ++f)
+        {
+          if ((mask >> f) & 1u)
+          {
+            std::array<std::int64_t, 3> k = { c->Tets()[t][F[f][0]], c->Tets()[t][F[f][1]],
+              c->Tets()[t][F[f][2]] };
+            std::sort(k.begin(), k.end());
+            cut.insert(k);
+          }
+        }
+      }
+    }
+    for (const auto& tri : sim.GetOrganSurface(i))
+    {
+      std::array<std::int64_t, 3> local = { tri[0] - off, tri[1] - off, tri[2] - off }, k = local;
+      std::sort(k.begin(), k.end());
+      m->Surface.push_back(local);
+      m->SurfaceCut.push_back(cut.count(k) ? 1 : 0);
+    }
+    this->Meshes[i] = std::move(m);
+    this->MeshStamp = stamp;
+  }
+  s.OrganMeshes = this->Meshes;
+}
+
 void PhysicsRunner::Fill(PhysicsSnapshot& s, double stamp, double dt)
 {
   const Simulation& sim = this->Sim;
@@ -138,6 +191,7 @@ void PhysicsRunner::Fill(PhysicsSnapshot& s, double stamp, double dt)
   s.Time = sim.GetTime();
   s.Stamp = stamp;
   s.Dt = dt;
+  this->FillMeshes(s, stamp);
   s.OrganPoints.resize(static_cast<size_t>(organs));
   s.OrganColliding.resize(static_cast<size_t>(organs));
   s.OrganContacts.assign(static_cast<size_t>(organs), 0);

@@ -27,6 +27,7 @@
 #include "hssSimulation.h"
 #include "hssTripleBuffer.h"
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -65,6 +66,16 @@ enum class PhysicsState : int
 HSSFILTERSRESPONSE_EXPORT const char* ToString(PhysicsState s);
 
 /// What one step leaves for the GUI and the haptic side.
+/// An organ's topology after cuts (local ids), for the renderer: published
+/// when it changed, at most every MeshPeriod of the runner's clock.
+struct OrganMesh
+{
+  std::uint64_t Version = 0;                        ///< Simulation::GetOrganTopologyVersion
+  std::vector<std::int64_t> Tets;                   ///< 4 per tet
+  std::vector<std::array<std::int64_t, 3>> Surface; ///< outward boundary triangles
+  std::vector<std::uint8_t> SurfaceCut;             ///< 1: the triangle is a cut face
+};
+
 struct PhysicsSnapshot
 {
   uint64_t Step = 0;                            ///< steps taken so far
@@ -80,6 +91,8 @@ struct PhysicsSnapshot
   double DeviceForce[3] = { 0, 0, 0 };   ///< N, the simulation's force filter
   int Contacts = 0;
   std::vector<HapticPlane> Planes; ///< the local contact model (world)
+  /// Per organ: its mesh after cuts, nullptr while it is the loaded one.
+  std::vector<std::shared_ptr<const OrganMesh>> OrganMeshes;
   StepStatistics Stats;
   PhysicsState State = PhysicsState::Running;
   std::string Error; ///< why the physics failed ("" when running)
@@ -183,6 +196,9 @@ private:
   double Iterate(double stamp, bool logical);
   void RunCommands(bool block);
   void Fill(PhysicsSnapshot& s, double stamp, double dt);
+  void FillMeshes(PhysicsSnapshot& s, double stamp);
+  std::vector<std::shared_ptr<const OrganMesh>> Meshes; ///< physics thread only
+  double MeshStamp = -1e300;
   void Fail(const std::string& why, double stamp);
   void RecordStep(double seconds);
   void Adapt(double stepSeconds);

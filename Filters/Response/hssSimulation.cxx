@@ -339,6 +339,72 @@ bool SetKey(
   {
     s.HapticServer = Lower(value) == "none" ? std::string() : value;
   }
+  else if (k == "cut.enabled")
+  {
+    if (!ToBool(value, b))
+      return fail("expected true or false");
+    s.Cut.Enabled = b;
+  }
+  else if (k == "cut.mode")
+  {
+    if (!hss::cut::ParseMode(Lower(value), s.Cut.Kernel.CutMode))
+      return fail("expected split or remove");
+  }
+  else if (k == "cut.fragments")
+  {
+    const std::string v = Lower(value);
+    if (v != "keep" && v != "remove")
+      return fail("expected keep or remove");
+    s.Cut.Kernel.RemoveFragments = v == "remove";
+  }
+  else if (k == "cut.snap")
+  {
+    if (!ToDouble(value, d) || d < 0 || d > 0.45)
+      return fail("expected a number in [0, 0.45]");
+    s.Cut.Kernel.SnapFraction = d;
+  }
+  else if (k == "cut.min_dihedral")
+  {
+    if (!ToDouble(value, d) || d < 0 || d > 30)
+      return fail("expected a number of degrees in [0, 30]");
+    s.Cut.Kernel.MinDihedralDeg = d;
+  }
+  else if (k == "cut.organs")
+  {
+    s.Cut.Organs.clear();
+    std::stringstream ss(value);
+    std::string item;
+    while (std::getline(ss, item, ','))
+      if (!item.empty())
+        s.Cut.Organs.push_back(item);
+  }
+  else if (k == "cut.blade")
+  {
+    std::stringstream ss(value);
+    std::string item;
+    int n = 0;
+    double v[6];
+    while (std::getline(ss, item, ','))
+    {
+      item.erase(
+        std::remove_if(item.begin(), item.end(), [](char c) { return c == ' '; }), item.end());
+      if (n >= 6 || !ToDouble(item, v[n]))
+        return fail("expected six finite numbers x0,y0,z0,x1,y1,z1 (m)");
+      ++n;
+    }
+    if (n != 6)
+      return fail("expected six finite numbers x0,y0,z0,x1,y1,z1 (m)");
+    if (v[0] == v[3] && v[1] == v[4] && v[2] == v[5])
+      return fail("expected a blade of non-zero length");
+    std::copy(v, v + 6, s.Cut.Blade);
+    s.Cut.HasBlade = true;
+  }
+  else if (k == "cut.reserve")
+    return num(s.Cut.Reserve, true);
+  else if (k == "cut.start_force")
+    return num(s.Cut.StartForce, false);
+  else if (k == "cut.toughness")
+    return num(s.Cut.Toughness, false);
   else if (k == "collision.method")
   {
     hss::collision::Method m;
@@ -388,7 +454,8 @@ bool IsShorthand(const std::string& key)
 /// Keys whose value is a list: a JSON array of scalars is a comma list.
 bool IsList(const std::string& key)
 {
-  return Lower(key) == "meshes.organs";
+  const std::string k = Lower(key);
+  return k == "meshes.organs" || k == "cut.organs" || k == "cut.blade";
 }
 
 const char* TypeName(const Json::Value& v)
@@ -702,6 +769,16 @@ bool Simulation::Initialize(std::string* error)
       return fail("organ " + o.Name + ": fixed flags do not match its points");
     o.Body = this->Model.AddBody(o.Points.data(), n, o.Tets.data(),
       static_cast<std::int64_t>(o.Tets.size() / 4), m, o.Fixed.empty() ? nullptr : o.Fixed.data());
+    const auto& cut = this->S.Cut;
+    if (cut.Enabled &&
+      (cut.Organs.empty() ||
+        std::find(cut.Organs.begin(), cut.Organs.end(), o.Name) != cut.Organs.end()))
+    {
+      // Room for the points cuts make (hssSimulationCut.cxx).
+      this->Model.ReserveBodyPoints(
+        o.Body, std::max<std::int64_t>(64, static_cast<std::int64_t>(cut.Reserve * n)));
+      o.Cutter.reset(new hss::cut::TetCutter);
+    }
   }
   this->OrganEdge = AverageEdge(this->Organs[0].Points, this->Organs[0].Tets);
   {
@@ -832,6 +909,8 @@ bool Simulation::Initialize(std::string* error)
     for (int b = 0; b < no; ++b)
       if (a != b)
         this->Detector->SetPairEnabled(a, b, false);
+  if (!this->InitializeCutting(msg))
+    return fail(msg);
   this->InitialEnergy = this->GetEnergy();
   this->TotalMass = 0;
   for (double m : this->Model.Masses())
@@ -1471,6 +1550,11 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
       return false;
     }
   }
+  this->Stats.CutMs = 0;
+  this->Stats.CutTetsChanged = 0;
+  this->CutResistance = dvec3(0.0);
+  if (this->S.Cut.Enabled && next != this->ToolPos)
+    this->CutStep(this->ToolPos, next);  // the blade's sweep, before the step's state is saved
   this->SafeX = this->Model.Positions(); // restored if the step diverges
   this->SafeV = this->Model.Velocities();
   const double workBefore = this->Work;
@@ -1648,6 +1732,8 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
       }
       break;
   }
+  f += this->CutResistance;
+  this->Stats.CutForce = glm::length(this->CutResistance);
   this->Stats.Springs = static_cast<int>(this->Springs.size());
   double worst = 0;
   for (const ContactPoint& c : this->Contacts)
@@ -1721,6 +1807,8 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
 
 void Simulation::Reset()
 {
+  if (this->CutHappened)
+    this->UndoCuts();
   for (std::int64_t v : this->ForceTouched)
     this->ContactForce[v] = dvec3(0.0);
   this->ForceTouched.clear();

@@ -18,6 +18,7 @@
 #include "hssBacktrack.h"
 #include "hssCollisionKernel.h"
 #include "hssForceMap.h"
+#include "hssTetCut.h"
 #include "hssTetModel.h"
 
 #include <glm/vec3.hpp>
@@ -47,6 +48,22 @@ HSSFILTERSRESPONSE_EXPORT const char* DeformationName(DeformationResponse d);
 HSSFILTERSRESPONSE_EXPORT bool ParseDeformation(const std::string& s, DeformationResponse& d);
 HSSFILTERSRESPONSE_EXPORT const char* FeedbackName(FeedbackResponse f);
 HSSFILTERSRESPONSE_EXPORT bool ParseFeedback(const std::string& s, FeedbackResponse& f);
+
+/// Cutting (hssTetCut.h) with the tool's blade; off unless cut.enabled.
+struct CutSettings
+{
+  bool Enabled = false;            ///< [cut.enabled]
+  hss::cut::Settings Kernel;       ///< [cut.mode] split|remove, [cut.snap], [cut.min_dihedral],
+                                   ///< [cut.fragments] keep|remove
+  std::vector<std::string> Organs; ///< [cut.organs] the organs the blade cuts (empty: all)
+  /// [cut.blade] x0,y0,z0,x1,y1,z1: the cutting edge in the tool's frame (m,
+  /// from the tool mesh's centre). Required when cutting is on.
+  double Blade[6] = { 0, 0, 0, 0, 0, 0 };
+  bool HasBlade = false;
+  double Reserve = 1.0;     ///< [cut.reserve] room for new points, times the organ's points
+  double StartForce = 0.3;  ///< [cut.start_force] N: resistance as soon as the blade cuts
+  double Toughness = 100.0; ///< [cut.toughness] N/m: resistance per metre of blade in tissue
+};
 
 /// Every setting; each has a key for Set() / the scene file (in brackets).
 struct SimulationSettings
@@ -92,6 +109,7 @@ struct SimulationSettings
   /// [haptic.server] POSIX shared-memory name of a running `hss haptic-server`
   /// whose device and loop the app uses ("" or "none": its own loop).
   std::string HapticServer;
+  CutSettings Cut; ///< [cut.*]
 };
 
 /// One contact after preprocessing, as the responses use it.
@@ -132,6 +150,9 @@ struct StepStatistics
   int Substeps = 1; ///< sub-steps of the last Step() (response.max_substep); times are sums
   double PenetrationBefore = 0; ///< largest depth found by preprocessing (m)
   double PenetrationAfter = 0;  ///< largest violation of the contact set after the response (m)
+  double CutMs = 0;             ///< the cut step with its model update (cut.enabled)
+  int CutTetsChanged = 0;       ///< tets the cut wrote this step
+  double CutForce = 0;          ///< |cutting resistance| on the tool (N)
 };
 
 class HSSFILTERSRESPONSE_EXPORT Simulation
@@ -204,6 +225,11 @@ public:
   void GetToolPosition(double p[3]) const;
   const std::vector<ContactPoint>& GetContacts() const { return this->Contacts; }
   void GetFeedbackForce(double f[3]) const; ///< raw force on the tool (N)
+  /// The cutter of organ i (nullptr when it is not cut): its mesh is the
+  /// organ's (local ids), with the cut faces marked.
+  const hss::cut::TetCutter* GetOrganCutter(int i) const { return this->Organs[i].Cutter.get(); }
+  /// How many times cuts changed organ i's tets (0: as loaded).
+  std::uint64_t GetOrganTopologyVersion(int i) const { return this->Organs[i].TopologyVersion; }
   /// Force (N) the last step's deformation response applied to each model
   /// vertex (organ i's vertices start at GetOrganOffset(i)); zero elsewhere.
   const std::vector<glm::dvec3>& GetContactForces() const { return this->ContactForce; }
@@ -258,6 +284,10 @@ private:
     std::vector<std::int64_t> NearTets, NearGlobalTets;
     std::vector<std::array<std::int64_t, 3>> NearSurface;
     std::vector<std::uint8_t> NearMask;
+    std::unique_ptr<hss::cut::TetCutter> Cutter; ///< cut.enabled and this organ is cut
+    std::uint64_t TopologyVersion = 0;           ///< cut steps that changed its tets
+    std::vector<std::int64_t> InputTets;         ///< the tets as loaded (Reset undoes cuts)
+    std::int64_t InputPoints = 0;
   };
   struct Spring
   {
@@ -272,6 +302,13 @@ private:
   bool LoadMesh(const std::string& name, std::vector<double>& pts, std::vector<std::int64_t>& tets,
     std::vector<std::uint8_t>* fixed, std::string* error);
   bool StepOnce(double dt, const glm::dvec3& target);
+  // Cutting (hssSimulationCut.cxx).
+  bool InitializeCutting(std::string& error);
+  void CutStep(const glm::dvec3& from, const glm::dvec3& to);
+  void ApplyCut(Organ& o, const hss::cut::StepResult& r);
+  void UndoCuts();
+  glm::dvec3 CutResistance = glm::dvec3(0.0); ///< this step's cutting force on the tool
+  bool CutHappened = false;
   void Preprocess();
   bool CheckExternalContacts(const glm::dvec3& toolPos, std::string& error) const;
   void UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi);

@@ -1,5 +1,18 @@
-# hss cut and hss bench cutting on the generated meshes.
-if(NOT TARGET hss OR NOT TARGET HSS::FiltersCutting)
+# Cutting in the simulation; hss cut and hss bench cutting on the generated meshes.
+if(NOT TARGET HSS::FiltersCutting OR NOT TARGET HSS::FiltersResponse)
+  return()
+endif()
+if(NOT TARGET GTest::gtest_main)
+  find_package(GTest REQUIRED)
+endif()
+add_executable(hssSimulationCutTest TestSimulationCut.cxx)
+target_include_directories(hssSimulationCutTest PRIVATE
+  "${PROJECT_SOURCE_DIR}/Filters/Cutting/Testing/Cxx")
+target_link_libraries(hssSimulationCutTest PRIVATE HSS::FiltersResponse HSS::FiltersCutting
+  HSS::FiltersCollision GTest::gtest_main)
+add_test(NAME hss.cutting.Simulation COMMAND hssSimulationCutTest)
+
+if(NOT TARGET hss)
   return()
 endif()
 add_test(NAME hss.cut.cli

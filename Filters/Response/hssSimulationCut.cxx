@@ -1,0 +1,263 @@
+// Cutting in the simulation (cut.* keys, hssSimulation.h): the tool's blade
+// sweeps a quad each step; each organ being cut runs hss::cut::TetCutter on
+// it, and what the cut changed reaches the tissue model (TetModel::EditBody:
+// masses, rest state, energies of the touched tets), the organ's tets and
+// surface (detection, rendering) and the springs on the touched tets. The
+// blade meets a resistance: cut.start_force while it cuts, plus
+// cut.toughness times the length of blade inside the tissue, against its
+// motion; it is added to the feedback force before the force filter.
+#include "hssSimulation.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <chrono>
+
+namespace hss::response
+{
+using glm::dvec3;
+
+bool Simulation::InitializeCutting(std::string& error)
+{
+  const CutSettings& cut = this->S.Cut;
+  if (!cut.Enabled)
+  {
+    return true;
+  }
+  if (!cut.HasBlade)
+  {
+    error = "cut.enabled needs cut.blade: x0,y0,z0,x1,y1,z1, the cutting edge in the tool's "
+            "frame (m, from the tool mesh's centre)";
+    return false;
+  }
+  for (const std::string& name : cut.Organs)
+  {
+    bool found = false;
+    for (const Organ& o : this->Organs)
+    {
+      found = found || o.Name == name;
+    }
+    if (!found)
+    {
+      error = "cut.organs names '" + name + "', which is not an organ of the scene";
+      return false;
+    }
+  }
+  for (Organ& o : this->Organs)
+  {
+    if (!o.Cutter)
+    {
+      continue;
+    }
+    std::string why;
+    const std::int64_t n = this->Model.BodyNumberOfPoints(o.Body);
+    if (!o.Cutter->SetMesh(o.Points.data(), nullptr, n, o.Tets.data(),
+          static_cast<std::int64_t>(o.Tets.size() / 4), &why))
+    {
+      error = "organ " + o.Name + " cannot be cut: " + why;
+      return false;
+    }
+    o.Cutter->SetSettings(cut.Kernel);
+    o.InputTets = o.Tets;
+    o.InputPoints = n;
+    if (!o.Fixed.empty())
+    {
+      o.Cutter->SetFixed(o.Fixed);
+    }
+  }
+  return true;
+}
+
+void Simulation::CutStep(const dvec3& from, const dvec3& to)
+{
+  const auto t0 = std::chrono::steady_clock::now();
+  const double* b = this->S.Cut.Blade;
+  const dvec3 a(b[0], b[1], b[2]), e(b[3], b[4], b[5]);
+  const hss::cut::Blade before{ from + a, from + e }, after{ to + a, to + e };
+  const auto& X = this->Model.Positions();
+  double inside = 0; // blade length in tissue (m)
+  bool cutting = false;
+  for (Organ& o : this->Organs)
+  {
+    if (!o.Cutter)
+    {
+      continue;
+    }
+    const std::int64_t off = this->Model.BodyOffset(o.Body);
+    const std::int64_t n = this->Model.BodyNumberOfPoints(o.Body);
+    auto& cx = o.Cutter->CurrentPositions();
+    std::copy(X.begin() + off, X.begin() + off + n, cx.begin());
+    const hss::cut::StepResult r = o.Cutter->Cut(before, after);
+    if (!r.Ok)
+    {
+      this->Error = "cut (" + o.Name + "): " + r.Error;
+      continue;
+    }
+    cutting = cutting || r.EdgesSplit + r.NodesSnapped + r.TetsRemoved > 0;
+    // The blade's length inside this organ (9 samples, in the tets its sweep met).
+    inside += glm::length(after.B - after.A) * o.Cutter->FractionInside(after);
+    if (!r.ChangedTets.empty() || !r.NewPoints.empty())
+    {
+      this->ApplyCut(o, r);
+    }
+  }
+  const dvec3 motion = to - from;
+  const double len = glm::length(motion);
+  if (len > 0 && (cutting || inside > 0))
+  {
+    this->CutResistance =
+      -(this->S.Cut.StartForce + this->S.Cut.Toughness * inside) * (motion / len);
+  }
+  this->Stats.CutMs =
+    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void Simulation::ApplyCut(Organ& o, const hss::cut::StepResult& r)
+{
+  const hss::cut::TetCutter& c = *o.Cutter;
+  const std::int64_t off = this->Model.BodyOffset(o.Body);
+  const std::int64_t first = r.FirstNewPoint;
+  const auto& V = this->Model.Velocities();
+  hss::deform::TetModel::BodyEdit edit;
+  auto velocity = [&](std::int64_t id)
+  { return id < first ? V[off + id] : edit.NewVelocity[id - first]; };
+  auto fixedOf = [&](std::int64_t id) -> std::uint8_t
+  {
+    if (id >= first)
+    {
+      return edit.NewFixed[id - first];
+    }
+    return o.Fixed.empty() ? 0 : o.Fixed[id];
+  };
+  for (std::int64_t p = first; p < c.GetNumberOfPoints(); ++p)
+  {
+    const hss::cut::PointOrigin& g = r.NewPoints[p - first];
+    edit.NewRest.push_back(c.RestPositions()[p]);
+    edit.NewPosition.push_back(c.CurrentPositions()[p]);
+    edit.NewVelocity.push_back(
+      g.T < 0 ? velocity(g.I) : velocity(g.I) + g.T * (velocity(g.J) - velocity(g.I)));
+    edit.NewFixed.push_back(g.T < 0 ? fixedOf(g.I) : (fixedOf(g.I) && fixedOf(g.J) ? 1 : 0));
+  }
+  // The organ's tets follow the cutter's, slot for slot.
+  const auto nt = c.GetNumberOfTets();
+  o.Tets.resize(4 * static_cast<size_t>(nt));
+  for (std::int64_t s : r.ChangedTets)
+  {
+    std::copy(c.Tets()[s].begin(), c.Tets()[s].end(), o.Tets.begin() + 4 * s);
+  }
+  edit.Tets = o.Tets.data();
+  edit.NumberOfTets = nt;
+  edit.Changed = r.ChangedTets;
+  std::string why;
+  if (!this->Model.EditBody(o.Body, edit, &why))
+  {
+    // The model is as it was: so are the organ's tets, and this organ is no
+    // longer cut (its cutter is ahead of the model).
+    o.Tets = this->Model.BodyTets(o.Body);
+    o.Cutter.reset();
+    this->Error = "cut (" + o.Name + "): " + why + "; cutting stopped";
+    return;
+  }
+  o.GlobalTets.resize(o.Tets.size());
+  for (std::int64_t s : r.ChangedTets)
+  {
+    for (int k = 0; k < 4; ++k)
+    {
+      o.GlobalTets[4 * s + k] = o.Tets[4 * s + k] + off;
+    }
+  }
+  for (size_t k = 0; k < edit.NewRest.size(); ++k)
+  {
+    o.Points.insert(o.Points.end(), { edit.NewRest[k].x, edit.NewRest[k].y, edit.NewRest[k].z });
+    if (!o.Fixed.empty())
+    {
+      o.Fixed.push_back(edit.NewFixed[k]);
+    }
+    this->OrganFree[off + first + static_cast<std::int64_t>(k)] =
+      edit.NewPosition[k] - this->ToolPos;
+  }
+  o.SurfaceMask.resize(c.GetNumberOfPoints(), 0);
+  for (const auto& tri : this->Model.LastSurfaceAdded())
+  {
+    for (std::int64_t v : tri)
+    {
+      o.SurfaceMask[v - off] = 1;
+    }
+  }
+  // Springs on a rewritten tet hold material points that may no longer be
+  // in it: they go, and the next contact makes new ones.
+  std::vector<std::int64_t> touched;
+  for (std::int64_t s : r.ChangedTets)
+  {
+    for (int k = 0; k < 4; ++k)
+    {
+      touched.push_back(o.Tets[4 * s + k] + off);
+    }
+  }
+  std::sort(touched.begin(), touched.end());
+  for (auto it = this->Springs.begin(); it != this->Springs.end();)
+  {
+    bool hit = false;
+    for (std::int64_t id : it->second.Ids)
+    {
+      hit = hit || (id >= 0 && std::binary_search(touched.begin(), touched.end(), id));
+    }
+    it = hit ? this->Springs.erase(it) : std::next(it);
+  }
+  this->NearValid = false; // the near-tool element lists hold the old tets
+  ++o.TopologyVersion;
+  this->CutHappened = true;
+  this->Stats.CutTetsChanged += static_cast<int>(r.ChangedTets.size());
+}
+
+void Simulation::UndoCuts()
+{
+  // The organs as loaded: their tets back, the points cuts made returned to
+  // the reserve, the cutters started again.
+  for (Organ& o : this->Organs)
+  {
+    if (!o.Cutter || o.TopologyVersion == 0)
+    {
+      continue;
+    }
+    hss::deform::TetModel::BodyEdit edit;
+    edit.Tets = o.InputTets.data();
+    edit.NumberOfTets = static_cast<std::int64_t>(o.InputTets.size() / 4);
+    edit.Changed.resize(static_cast<size_t>(edit.NumberOfTets));
+    for (std::int64_t s = 0; s < edit.NumberOfTets; ++s)
+    {
+      edit.Changed[s] = s;
+    }
+    edit.KeepPoints = o.InputPoints;
+    std::string why;
+    if (!this->Model.EditBody(o.Body, edit, &why))
+    {
+      this->Error = "reset (" + o.Name + "): " + why;
+      continue;
+    }
+    o.Tets = o.InputTets;
+    const std::int64_t off = this->Model.BodyOffset(o.Body);
+    o.GlobalTets = o.Tets;
+    for (auto& id : o.GlobalTets)
+    {
+      id += off;
+    }
+    o.Points.resize(3 * static_cast<size_t>(o.InputPoints));
+    if (!o.Fixed.empty())
+    {
+      o.Fixed.resize(static_cast<size_t>(o.InputPoints));
+    }
+    o.SurfaceMask = hss::collision::SurfaceVertexMask(
+      o.Tets.data(), static_cast<std::int64_t>(o.Tets.size() / 4), o.InputPoints);
+    o.Cutter->SetMesh(o.Points.data(), nullptr, o.InputPoints, o.Tets.data(),
+      static_cast<std::int64_t>(o.Tets.size() / 4), &why);
+    o.Cutter->SetSettings(this->S.Cut.Kernel);
+    if (!o.Fixed.empty())
+    {
+      o.Cutter->SetFixed(o.Fixed);
+    }
+    ++o.TopologyVersion;
+  }
+  this->CutHappened = false;
+}
+} // namespace hss::response
