@@ -17,6 +17,7 @@ hss_cli_part(hssData Data)
 hss_cli_part(HSS::FiltersCollision Collide BenchCollision)
 hss_cli_part(HSS::FiltersResponse Simulate BenchResponse)
 hss_cli_part(HSS::FiltersCutting Cut BenchCutting)
+hss_cli_part(HSS::FiltersDeformation)
 hss_cli_part(hssHaptic Devices DeviceMonitor BenchHaptic HapticServer BenchRealtime)
 
 add_executable(hss ${hss_cli_sources})

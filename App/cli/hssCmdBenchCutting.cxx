@@ -7,7 +7,9 @@
 // same mesh (what a step would cost if it rebuilt the object).
 #include "hssCliUtil.h"
 #include "hssCollisionVTK.h"
+#include "hssDataBlocks.h"
 #include "hssTetCut.h"
+#include "hssTetModel.h"
 
 #include <glm/geometric.hpp>
 #include <vtkNew.h>
@@ -43,42 +45,19 @@ void Bounds(Mesh& m)
   }
 }
 
-// A cube of side L with n^3 cells of 6 tets (Kuhn), positively oriented.
+// A cube of side L with n^3 cells of 6 tets (hss data's block generator).
 Mesh Block(int n, double L)
 {
   Mesh m;
   m.Name = "block" + std::to_string(n);
-  const double h = L / n;
-  auto id = [n](int i, int j, int k)
-  { return (static_cast<std::int64_t>(k) * (n + 1) + j) * (n + 1) + i; };
-  for (int k = 0; k <= n; ++k)
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i)
-      {
-        m.Points.insert(m.Points.end(), { i * h, j * h, k * h });
-      }
-  const int perms[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 }, { 2, 0, 1 },
-    { 2, 1, 0 } };
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i)
-        for (const auto& p : perms)
-        {
-          int c[3] = { i, j, k };
-          std::int64_t v[4] = { id(i, j, k), 0, 0, 0 };
-          for (int s = 0; s < 3; ++s)
-          {
-            c[p[s]] += 1;
-            v[s + 1] = id(c[0], c[1], c[2]);
-          }
-          auto P = [&m](std::int64_t q)
-          { return glm::dvec3(m.Points[3 * q], m.Points[3 * q + 1], m.Points[3 * q + 2]); };
-          if (glm::dot(glm::cross(P(v[1]) - P(v[0]), P(v[2]) - P(v[0])), P(v[3]) - P(v[0])) < 0)
-          {
-            std::swap(v[2], v[3]);
-          }
-          m.Tets.insert(m.Tets.end(), v, v + 4);
-        }
+  hss::data::BlockSpec spec;
+  for (int k = 0; k < 3; ++k)
+  {
+    spec.Vertices[k] = n + 1;
+    spec.Size[k] = L;
+  }
+  std::string error;
+  hss::collision::CopyGridTets(hss::data::MakeTetBlock(spec), m.Points, m.Tets, error);
   Bounds(m);
   return m;
 }
@@ -127,7 +106,7 @@ Json::Value Ms(const std::vector<double>& v)
 // height at most), centred on the mesh's middle in y and z, plunging from
 // 1 mm outside the tissue's low-x side to 6 mm inside, then dragged along y
 // (30 mm, or 60 % of the mesh's width).
-Json::Value Incision(const Mesh& m, hss::cut::Mode mode, double& anchorMs)
+Json::Value Incision(const Mesh& m, hss::cut::Mode mode, bool withModel, double& anchorMs)
 {
   const auto np = static_cast<std::int64_t>(m.Points.size() / 3);
   const auto nt = static_cast<std::int64_t>(m.Tets.size() / 4);
@@ -140,6 +119,17 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, double& anchorMs)
   s.CutMode = mode;
   cutter.SetSettings(s);
   const double v0 = cutter.RestVolume();
+  // The tissue model the simulation would update with each step (default
+  // Teschner material, room for as many new points as the mesh has).
+  hss::deform::TetModel model;
+  if (withModel)
+  {
+    model.AddBody(m.Points.data(), np, m.Tets.data(), nt, hss::deform::Material());
+    model.ReserveBodyPoints(0, np);
+    model.Finalize(&error);
+  }
+  std::vector<double> modelMs;
+  std::vector<std::int64_t> flat(m.Tets);
   const glm::dvec3 c = 0.5 * (m.Lo + m.Hi);
   const double half = 0.5 * std::min(0.015, 0.25 * (m.Hi.z - m.Lo.z));
   const double speed = 0.02, dt = 1e-3, plunge = 0.007,
@@ -169,7 +159,34 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, double& anchorMs)
   for (int k = 0; k < plungeSteps + dragSteps; ++k)
   {
     const hss::cut::StepResult r = cutter.Cut(blade(k), blade(k + 1));
-    stepMs.push_back(r.Ms);
+    double editMs = 0;
+    if (withModel && (!r.ChangedTets.empty() || !r.NewPoints.empty()))
+    {
+      const auto e0 = Clock::now();
+      hss::deform::TetModel::BodyEdit edit;
+      for (std::int64_t p = r.FirstNewPoint; p < cutter.GetNumberOfPoints(); ++p)
+      {
+        edit.NewRest.push_back(cutter.RestPositions()[p]);
+        edit.NewPosition.push_back(cutter.CurrentPositions()[p]);
+        edit.NewVelocity.emplace_back(0.0);
+        edit.NewFixed.push_back(0);
+      }
+      flat.resize(4 * static_cast<size_t>(cutter.GetNumberOfTets()));
+      for (std::int64_t t : r.ChangedTets)
+      {
+        std::copy(cutter.Tets()[t].begin(), cutter.Tets()[t].end(), flat.begin() + 4 * t);
+      }
+      edit.Tets = flat.data();
+      edit.NumberOfTets = cutter.GetNumberOfTets();
+      edit.Changed = r.ChangedTets;
+      if (!model.EditBody(0, edit, &error))
+      {
+        std::cerr << "hss bench cutting: " << error << "\n";
+      }
+      editMs = std::chrono::duration<double, std::milli>(Clock::now() - e0).count();
+      modelMs.push_back(editMs);
+    }
+    stepMs.push_back(r.Ms + editMs);
     if (std::getenv("HSS_BENCH_CUT_DEBUG") && r.Ms > 0.5)
     {
       std::cerr << "  step " << k << " " << r.Ms << " ms visited " << r.Visited << " scan "
@@ -181,7 +198,7 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, double& anchorMs)
     const bool touched = r.EdgesSplit + r.NodesSnapped + r.TetsRemoved > 0 || !r.Scanned;
     if (touched)
     {
-      tissueMs.push_back(r.Ms);
+      tissueMs.push_back(r.Ms + editMs);
       ++inTissue;
     }
     if (k >= plungeSteps)
@@ -219,6 +236,8 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, double& anchorMs)
   j["pieces"] = cutter.Pieces(nullptr);
   j["progress"] = progress;
   j["rebuild_anchor_ms"] = anchorMs;
+  j["with_tissue_model"] = withModel;
+  j["model_update_ms"] = Ms(modelMs);
   return j;
 }
 } // namespace
@@ -250,21 +269,30 @@ int hssCmdBenchCutting(int argc, char** argv)
     for (auto mode : { hss::cut::Mode::Split, hss::cut::Mode::Remove })
     {
       double anchor = 0;
-      Json::Value c = Incision(m, mode, anchor);
-      const double p50 = c["cut_step_in_tissue_ms"]["p50"].asDouble();
-      const double p99 = c["cut_step_in_tissue_ms"]["p99"].asDouble();
-      c["step_p50_over_rebuild"] = anchor > 0 ? p50 / anchor : 0.0;
-      if (m.Name.rfind("kidney", 0) == 0 && mode == hss::cut::Mode::Split)
+      // The kernel alone, then with the tissue model's update (the kidneys).
+      const bool kidney = m.Name.rfind("kidney", 0) == 0;
+      for (bool withModel : { false, true })
       {
-        const bool ok = p50 <= 0.5 && p99 <= 1.0;
-        targets[m.Name + "_split"] = ok ? "met" : "missed";
-        met = met && ok;
+        if (withModel && !kidney)
+        {
+          continue;
+        }
+        Json::Value c = Incision(m, mode, withModel, anchor);
+        const double p50 = c["cut_step_in_tissue_ms"]["p50"].asDouble();
+        const double p99 = c["cut_step_in_tissue_ms"]["p99"].asDouble();
+        c["step_p50_over_rebuild"] = anchor > 0 ? p50 / anchor : 0.0;
+        if (kidney && mode == hss::cut::Mode::Split && withModel)
+        {
+          const bool ok = p50 <= 0.5 && p99 <= 1.0;
+          targets[m.Name + "_split_with_model"] = ok ? "met" : "missed";
+          met = met && ok;
+        }
+        std::cerr << m.Name << " " << hss::cut::ModeName(mode) << (withModel ? " +model" : "")
+                  << ": step p50 " << p50 << " ms, p99 " << p99 << " ms, rebuild " << anchor
+                  << " ms, volume error " << c["volume_rel_error"].asDouble() << ", min dihedral "
+                  << c["min_dihedral_deg"].asDouble() << "\n";
+        cases.append(c);
       }
-      std::cerr << m.Name << " " << hss::cut::ModeName(mode) << ": step p50 " << p50 << " ms, p99 "
-                << p99 << " ms, rebuild " << anchor << " ms, volume error "
-                << c["volume_rel_error"].asDouble() << ", min dihedral "
-                << c["min_dihedral_deg"].asDouble() << "\n";
-      cases.append(c);
     }
   }
   Json::Value j;
