@@ -339,11 +339,13 @@ bool TetModel::Finalize(std::string* error)
 
 void TetModel::BuildIncidence()
 {
+  // Vertex -> elements, each vertex's range with room to grow (cuts add and
+  // remove elements locally, hssTetModelEdit.cxx): an edge is its index, a
+  // tet TetCode + index, a triangle TriCode + index.
   const std::int64_t n = this->GetNumberOfPoints();
   const std::int64_t ne = static_cast<std::int64_t>(this->Edges.size());
   const std::int64_t nt = static_cast<std::int64_t>(this->Tets.size());
   const std::int64_t nf = static_cast<std::int64_t>(this->Tris.size());
-  this->IncidenceStart.assign(n + 1, 0);
   auto each = [&](auto&& f)
   {
     for (std::int64_t e = 0; e < ne; ++e)
@@ -353,37 +355,49 @@ void TetModel::BuildIncidence()
     }
     for (std::int64_t t = 0; t < nt; ++t)
       for (int k = 0; k < 4; ++k)
-        f(this->Tets[t].V[k], ne + t);
+        f(this->Tets[t].V[k], TetCode + t);
     for (std::int64_t t = 0; t < nf; ++t)
       for (int k = 0; k < 3; ++k)
-        f(this->Tris[t].V[k], ne + nt + t);
+        f(this->Tris[t].V[k], TriCode + t);
   };
-  each([&](std::int64_t v, std::int64_t) { ++this->IncidenceStart[v + 1]; });
+  this->IncidenceCount.assign(n, 0);
+  each([&](std::int64_t v, std::int64_t) { ++this->IncidenceCount[v]; });
+  bool editable = false;
+  for (const Body& b : this->Bodies)
+  {
+    editable = editable || b.Reserve > 0;
+  }
+  this->IncidenceStart.assign(n + 1, 0);
   for (std::int64_t i = 0; i < n; ++i)
   {
-    this->IncidenceStart[i + 1] += this->IncidenceStart[i];
+    // Room: none without cutting; else a third more, and a new point's worth
+    // for a reserve point (an edge split gives it about 30 elements).
+    const std::int64_t c = this->IncidenceCount[i];
+    const std::int64_t room = !editable ? 0 : (c == 0 ? 48 : 8 + c / 3);
+    this->IncidenceStart[i + 1] = this->IncidenceStart[i] + c + room;
   }
-  this->Incidence.assign(this->IncidenceStart[n], 0);
-  std::vector<std::int64_t> fill(this->IncidenceStart.begin(), this->IncidenceStart.end() - 1);
-  each([&](std::int64_t v, std::int64_t e) { this->Incidence[fill[v]++] = e; });
-  this->ElementStamp.assign(ne + nt + nf, 0);
+  this->Incidence.assign(this->IncidenceStart[n], -1);
+  std::fill(this->IncidenceCount.begin(), this->IncidenceCount.end(), 0);
+  each([&](std::int64_t v, std::int64_t e)
+    { this->Incidence[this->IncidenceStart[v] + this->IncidenceCount[v]++] = e; });
+  this->EdgeStamp.assign(ne, 0);
+  this->TetStamp.assign(nt, 0);
+  this->TriStamp.assign(nf, 0);
   this->VertexStamp.assign(n, 0);
   this->Stamp = 0;
 }
 
 double TetModel::ElementEnergy(std::int64_t e) const
 {
-  const std::int64_t ne = static_cast<std::int64_t>(this->Edges.size());
-  const std::int64_t nt = static_cast<std::int64_t>(this->Tets.size());
-  if (e < ne)
+  if (e < TetCode)
   {
     const Edge& ed = this->Edges[e];
     const double L = glm::length(this->X[ed.J] - this->X[ed.I]);
     return 0.5 * ed.Spring * (L - ed.Rest) * (L - ed.Rest);
   }
-  if (e < ne + nt)
+  if (e < TriCode)
   {
-    const Tet& t = this->Tets[e - ne];
+    const Tet& t = this->Tets[e - TetCode];
     if (t.IsFem)
     {
       const dvec3 xs[4] = { this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]], this->X[t.V[3]] };
@@ -393,7 +407,7 @@ double TetModel::ElementEnergy(std::int64_t e) const
     const double C = (vg.Volume - t.Rest) / t.Rest;
     return 0.5 * t.Kappa * C * C;
   }
-  const Tri& t = this->Tris[e - ne - nt];
+  const Tri& t = this->Tris[e - TriCode];
   const auto ag = TriArea(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]]);
   const double C = (ag.Area - t.Rest) / t.Rest;
   return 0.5 * t.Kappa * C * C;
@@ -407,8 +421,10 @@ double TetModel::LocalEnergy(const std::int64_t* ids, size_t count) const
   }
   if (++this->Stamp == 0)
   {
-    std::fill(this->ElementStamp.begin(), this->ElementStamp.end(), 0);
-    std::fill(this->VertexStamp.begin(), this->VertexStamp.end(), 0);
+    for (auto* st : { &this->EdgeStamp, &this->TetStamp, &this->TriStamp, &this->VertexStamp })
+    {
+      std::fill(st->begin(), st->end(), 0);
+    }
     this->Stamp = 1;
   }
   double e = 0;
@@ -420,12 +436,16 @@ double TetModel::LocalEnergy(const std::int64_t* ids, size_t count) const
     {
       continue;
     }
-    for (std::int64_t k = this->IncidenceStart[v]; k < this->IncidenceStart[v + 1]; ++k)
+    const std::int64_t* inc = this->Incidence.data() + this->IncidenceStart[v];
+    for (std::int64_t k = 0; k < this->IncidenceCount[v]; ++k)
     {
-      const std::int64_t el = this->Incidence[k];
-      if (this->ElementStamp[el] != this->Stamp)
+      const std::int64_t el = inc[k];
+      std::uint32_t& stamp = el < TetCode ? this->EdgeStamp[el]
+        : el < TriCode                    ? this->TetStamp[el - TetCode]
+                                          : this->TriStamp[el - TriCode];
+      if (stamp != this->Stamp)
       {
-        this->ElementStamp[el] = this->Stamp;
+        stamp = this->Stamp;
         e += this->ElementEnergy(el);
       }
     }
@@ -450,8 +470,6 @@ void TetModel::ComputeElasticForcesAt(
     return;
   }
   const std::int64_t n = this->GetNumberOfPoints();
-  const std::int64_t ne = static_cast<std::int64_t>(this->Edges.size());
-  const std::int64_t nt = static_cast<std::int64_t>(this->Tets.size());
   for (size_t i = 0; i < count; ++i)
   {
     const std::int64_t v = ids[i];
@@ -460,10 +478,11 @@ void TetModel::ComputeElasticForcesAt(
       continue;
     }
     dvec3 f(0.0);
-    for (std::int64_t k = this->IncidenceStart[v]; k < this->IncidenceStart[v + 1]; ++k)
+    const std::int64_t* inc = this->Incidence.data() + this->IncidenceStart[v];
+    for (std::int64_t k = 0; k < this->IncidenceCount[v]; ++k)
     {
-      const std::int64_t el = this->Incidence[k];
-      if (el < ne)
+      const std::int64_t el = inc[k];
+      if (el < TetCode)
       {
         const Edge& e = this->Edges[el];
         const dvec3 d = this->X[e.J] - this->X[e.I];
@@ -474,9 +493,9 @@ void TetModel::ComputeElasticForcesAt(
           f += e.I == v ? fi : -fi;
         }
       }
-      else if (el < ne + nt)
+      else if (el < TriCode)
       {
-        const Tet& t = this->Tets[el - ne];
+        const Tet& t = this->Tets[el - TetCode];
         if (t.IsFem)
         {
           const dvec3 xs[4] = { this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]],
@@ -505,7 +524,7 @@ void TetModel::ComputeElasticForcesAt(
       }
       else
       {
-        const Tri& t = this->Tris[el - ne - nt];
+        const Tri& t = this->Tris[el - TriCode];
         const auto ag = TriArea(this->X[t.V[0]], this->X[t.V[1]], this->X[t.V[2]]);
         const double C = (ag.Area - t.Rest) / t.Rest;
         for (int k = 0; k < 3; ++k)
@@ -543,87 +562,101 @@ void TetModel::SetBodyMaterial(int body, const Material& m)
   this->UpdateStiffness();
 }
 
+void TetModel::RefreshEdge(size_t c)
+{
+  // Compliance 1 / kappa (0 stiffness: the constraint is off, WSum 0).
+  Edge& e = this->Edges[c];
+  const auto& w = this->InvMass;
+  if (e.Body >= 0)
+  {
+    const Material& m = this->Bodies[e.Body].Mat;
+    e.Spring = m.Model == MaterialModel::Teschner ? m.DistanceStiffness * e.Rest : 0.0;
+  }
+  e.Compliance = e.Spring > 0 ? 1.0 / e.Spring : 0.0;
+  e.WSum = e.Spring > 0 && w.size() == this->X.size() ? w[e.I] + w[e.J] : 0.0;
+}
+
+void TetModel::RefreshTet(size_t c)
+{
+  Tet& t = this->Tets[c];
+  const auto& w = this->InvMass;
+  const Material& m = this->Bodies[t.Body].Mat;
+  t.IsFem = fem::SetMaterial(t.Fem, m.Model, m.YoungsModulus, m.PoissonRatio);
+  t.Kappa = t.IsFem ? 0.0 : m.VolumeStiffness * std::fabs(t.Rest);
+  t.Compliance = t.Kappa > 0 ? 1.0 / t.Kappa : 0.0;
+  t.InvRest6 = 1.0 / (6.0 * t.Rest);
+  const bool free = w.size() == this->X.size() &&
+    (w[t.V[0]] > 0 || w[t.V[1]] > 0 || w[t.V[2]] > 0 || w[t.V[3]] > 0);
+  t.Movable = t.Kappa > 0 && free;
+}
+
+void TetModel::RefreshTri(size_t c)
+{
+  Tri& t = this->Tris[c];
+  const auto& w = this->InvMass;
+  const Material& m = this->Bodies[t.Body].Mat;
+  t.Kappa = m.Model == MaterialModel::Teschner ? m.AreaStiffness * std::pow(t.Rest, 1.5) : 0.0;
+  t.Compliance = t.Kappa > 0 ? 1.0 / t.Kappa : 0.0;
+  t.InvRest = 1.0 / t.Rest;
+  t.Movable =
+    t.Kappa > 0 && w.size() == this->X.size() && (w[t.V[0]] > 0 || w[t.V[1]] > 0 || w[t.V[2]] > 0);
+}
+
+bool TetModel::FemMovable(size_t c) const
+{
+  const Tet& t = this->Tets[c];
+  const auto& w = this->InvMass;
+  return t.IsFem && w.size() == this->X.size() &&
+    (w[t.V[0]] > 0 || w[t.V[1]] > 0 || w[t.V[2]] > 0 || w[t.V[3]] > 0);
+}
+
 void TetModel::UpdateStiffness()
 {
-  // Compliance 1 / kappa (0 stiffness: the constraint is off, WSum / Movable 0).
-  const auto compliance = [](double kappa) { return kappa > 0 ? 1.0 / kappa : 0.0; };
-  const auto& w = this->InvMass;
-  for (Edge& e : this->Edges)
-  {
-    if (e.Body >= 0)
-    {
-      const Material& m = this->Bodies[e.Body].Mat;
-      e.Spring = m.Model == MaterialModel::Teschner ? m.DistanceStiffness * e.Rest : 0.0;
-    }
-    e.Compliance = compliance(e.Spring);
-    e.WSum = e.Spring > 0 && w.size() == this->X.size() ? w[e.I] + w[e.J] : 0.0;
-  }
-  this->FemTets.clear();
   this->HasFem = false;
+  for (size_t c = 0; c < this->Edges.size(); ++c)
+  {
+    this->RefreshEdge(c);
+  }
   for (size_t c = 0; c < this->Tets.size(); ++c)
   {
-    Tet& t = this->Tets[c];
-    const Material& m = this->Bodies[t.Body].Mat;
-    t.IsFem = fem::SetMaterial(t.Fem, m.Model, m.YoungsModulus, m.PoissonRatio);
-    this->HasFem = this->HasFem || t.IsFem;
-    if (t.IsFem && w.size() == this->X.size() &&
-      (w[t.V[0]] > 0 || w[t.V[1]] > 0 || w[t.V[2]] > 0 || w[t.V[3]] > 0))
-    {
-      this->FemTets.push_back(static_cast<std::int32_t>(c));
-    }
-    t.Kappa = t.IsFem ? 0.0 : m.VolumeStiffness * std::fabs(t.Rest);
-    t.Compliance = compliance(t.Kappa);
-    t.InvRest6 = 1.0 / (6.0 * t.Rest);
-    t.Movable = t.Kappa > 0 && w.size() == this->X.size() &&
-      (w[t.V[0]] > 0 || w[t.V[1]] > 0 || w[t.V[2]] > 0 || w[t.V[3]] > 0);
+    this->RefreshTet(c);
+    this->HasFem = this->HasFem || this->Tets[c].IsFem;
   }
-  for (Tri& t : this->Tris)
+  for (size_t c = 0; c < this->Tris.size(); ++c)
   {
-    const Material& m = this->Bodies[t.Body].Mat;
-    t.Kappa = m.Model == MaterialModel::Teschner ? m.AreaStiffness * std::pow(t.Rest, 1.5) : 0.0;
-    t.Compliance = compliance(t.Kappa);
-    t.InvRest = 1.0 / t.Rest;
-    t.Movable = t.Kappa > 0 && w.size() == this->X.size() &&
-      (w[t.V[0]] > 0 || w[t.V[1]] > 0 || w[t.V[2]] > 0);
+    this->RefreshTri(c);
   }
   // Packed copies for the XPBD loop: 32-bit ids, only what it reads, only
-  // constraints that can move something.
+  // constraints that can move something; each element knows its packed
+  // index (-1: none) so that topology edits can keep them up to date.
   this->EdgeStepH = 0;
   this->LambdaH = 0; // the multipliers belong to the old compliances
   this->HotEdges.clear();
   this->HotTets.clear();
   this->HotTris.clear();
-  if (w.size() != this->X.size())
+  this->FemTets.clear();
+  this->HotEdgeOf.clear();
+  this->HotTetOf.clear();
+  this->HotTriOf.clear();
+  this->EdgeHot.assign(this->Edges.size(), -1);
+  this->TetHot.assign(this->Tets.size(), -1);
+  this->TetFem.assign(this->Tets.size(), -1);
+  this->TriHot.assign(this->Tris.size(), -1);
+  if (this->InvMass.size() != this->X.size())
   {
     return;
   }
-  for (const Edge& e : this->Edges)
+  for (size_t c = 0; c < this->Edges.size(); ++c)
   {
-    if (e.WSum > 0)
-    {
-      this->HotEdges.push_back({ static_cast<std::int32_t>(e.I), static_cast<std::int32_t>(e.J),
-        e.Rest, e.Compliance, e.WSum });
-    }
+    this->SyncEdge(c);
   }
-  for (const Tet& t : this->Tets)
+  for (size_t c = 0; c < this->Tets.size(); ++c)
   {
-    if (t.Movable)
-    {
-      this->HotTets.push_back(
-        { { static_cast<std::int32_t>(t.V[0]), static_cast<std::int32_t>(t.V[1]),
-            static_cast<std::int32_t>(t.V[2]), static_cast<std::int32_t>(t.V[3]) },
-          t.InvRest6, t.Compliance });
-    }
+    this->SyncTet(c);
   }
-  for (const Tri& t : this->Tris)
+  for (size_t c = 0; c < this->Tris.size(); ++c)
   {
-    if (t.Movable)
-    {
-      this->HotTris.push_back(
-        { { static_cast<std::int32_t>(t.V[0]), static_cast<std::int32_t>(t.V[1]),
-            static_cast<std::int32_t>(t.V[2]) },
-          t.InvRest, t.Compliance });
-    }
+    this->SyncTri(c);
   }
 }
 
@@ -704,11 +737,17 @@ void TetModel::ComputeElasticForces(std::vector<glm::dvec3>& f) const
 double TetModel::PotentialEnergy() const
 {
   double e = 0;
-  const std::int64_t count =
-    static_cast<std::int64_t>(this->Edges.size() + this->Tets.size() + this->Tris.size());
-  for (std::int64_t el = 0; el < count; ++el)
+  for (std::int64_t c = 0; c < static_cast<std::int64_t>(this->Edges.size()); ++c)
   {
-    e += this->ElementEnergy(el);
+    e += this->ElementEnergy(c);
+  }
+  for (std::int64_t c = 0; c < static_cast<std::int64_t>(this->Tets.size()); ++c)
+  {
+    e += this->ElementEnergy(TetCode + c);
+  }
+  for (std::int64_t c = 0; c < static_cast<std::int64_t>(this->Tris.size()); ++c)
+  {
+    e += this->ElementEnergy(TriCode + c);
   }
   return e;
 }

@@ -214,6 +214,15 @@ public:
     std::int64_t KeepPoints = -1;
   };
   bool EditBody(int body, const BodyEdit& edit, std::string* error = nullptr);
+  /// Builds body b's edit maps now (EditBody() would on its first call:
+  /// linear in the body, so a physics thread does it before it starts).
+  void PrepareEdits(int body)
+  {
+    if (this->Finalized && body >= 0 && body < this->GetNumberOfBodies())
+    {
+      this->BuildEditIndex(body);
+    }
+  }
   /// Surface triangles of body b added and removed by the last EditBody().
   const std::vector<std::array<std::int64_t, 3>>& LastSurfaceAdded() const
   {
@@ -255,6 +264,28 @@ private:
   std::vector<std::shared_ptr<EditIndex>> EditIndices;
   std::vector<std::array<std::int64_t, 3>> SurfaceAdded;
   void BuildEditIndex(int body);
+  // Element upkeep shared by UpdateStiffness() and EditBody(): one element's
+  // stiffness fields, and its entry in the packed arrays (added, rewritten or
+  // taken out); each element knows its packed index (-1: not packed).
+  void RefreshEdge(size_t e);
+  void RefreshTet(size_t t);
+  void RefreshTri(size_t f);
+  bool FemMovable(size_t t) const;
+  void SyncEdge(size_t e);
+  void SyncTet(size_t t);
+  void SyncTri(size_t f);
+  std::vector<std::int32_t> EdgeHot, TetHot, TetFem, TriHot; ///< element -> packed index
+  std::vector<std::int32_t> HotEdgeOf, HotTetOf, HotTriOf;   ///< packed index -> element
+  // Vertex -> element codes (BuildIncidence): an edge is its index, a tet
+  // TetCode + index, a triangle TriCode + index; each vertex's range
+  // [IncidenceStart[v], IncidenceStart[v + 1]) holds IncidenceCount[v] codes
+  // and room for more (topology edits change it in place).
+  static constexpr std::int64_t TetCode = std::int64_t(1) << 40;
+  static constexpr std::int64_t TriCode = std::int64_t(1) << 41;
+  std::vector<std::int64_t> IncidenceCount;
+  bool IncAdd(std::int64_t v, std::int64_t code);
+  void IncRemove(std::int64_t v, std::int64_t code);
+  void IncReplace(std::int64_t v, std::int64_t from, std::int64_t to);
   struct Edge
   {
     std::int64_t I, J;
@@ -344,13 +375,12 @@ private:
   std::vector<double> PendingAttachK;
   std::int64_t Degenerate = 0;
   bool Finalized = false;
-  // Vertex -> incident elements (CSR): element e < |Edges| is an edge, then
-  // tets, then triangles. Built by Finalize().
+  // Vertex -> incident element codes (see TetCode), built by Finalize().
   std::vector<std::int64_t> IncidenceStart, Incidence;
   double ElementEnergy(std::int64_t e) const;
   void BuildIncidence();
   // scratch
-  mutable std::vector<std::uint32_t> ElementStamp, VertexStamp;
+  mutable std::vector<std::uint32_t> EdgeStamp, TetStamp, TriStamp, VertexStamp;
   mutable std::uint32_t Stamp = 0;
   std::vector<glm::dvec3> F, R, P, Ap, Z, Xp, Q, Dv, Vs, Acc;
   std::vector<double> Diag;

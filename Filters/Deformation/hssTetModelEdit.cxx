@@ -219,11 +219,10 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
   if (this->EditIndices.size() <= static_cast<size_t>(body) || !this->EditIndices[body])
   {
     this->BuildEditIndex(body);
-    if (static_cast<std::int64_t>(this->EditIndices[body]->SlotTet.size()) != oldCount)
-    {
-      this->EditIndices[body].reset();
-      return fail("body " + std::to_string(body) + " has zero-volume tets: it cannot be cut");
-    }
+  }
+  if (static_cast<std::int64_t>(this->EditIndices[body]->SlotTet.size()) != oldCount)
+  {
+    return fail("body " + std::to_string(body) + " has zero-volume tets: it cannot be cut");
   }
   EditIndex& idx = *this->EditIndices[body];
 
@@ -302,7 +301,24 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
     }
   }
 
-  // Tets: rewrite the records of the slots, append new ones, drop removed.
+  // Tets: rewrite the records of the slots, append new ones, drop removed;
+  // the vertex -> element index follows each change.
+  bool overflow = false;
+  auto tetCode = [](std::int64_t t) { return TetCode + t; };
+  auto attachTet = [&](std::int64_t t)
+  {
+    for (std::int64_t v : this->Tets[t].V)
+    {
+      overflow = !this->IncAdd(v, tetCode(t)) || overflow;
+    }
+  };
+  auto detachTet = [&](std::int64_t t)
+  {
+    for (std::int64_t v : this->Tets[t].V)
+    {
+      this->IncRemove(v, tetCode(t));
+    }
+  };
   auto tetRecord = [&](std::int64_t s)
   {
     Tet t{};
@@ -323,13 +339,21 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
     {
       if (s < static_cast<std::int64_t>(idx.SlotTet.size()))
       {
-        this->Tets[idx.SlotTet[s]] = tetRecord(s);
+        const std::int64_t t = idx.SlotTet[s];
+        detachTet(t);
+        this->Tets[t] = tetRecord(s);
+        attachTet(t);
       }
       else
       {
         idx.SlotTet.resize(s + 1, -1);
-        idx.SlotTet[s] = static_cast<std::int64_t>(this->Tets.size());
+        const auto t = static_cast<std::int64_t>(this->Tets.size());
+        idx.SlotTet[s] = t;
         this->Tets.push_back(tetRecord(s));
+        this->TetHot.push_back(-1);
+        this->TetFem.push_back(-1);
+        this->TetStamp.push_back(0);
+        attachTet(t);
       }
     }
     else if (s < static_cast<std::int64_t>(idx.SlotTet.size()))
@@ -338,15 +362,33 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
     }
   }
   idx.SlotTet.resize(e.NumberOfTets);
-  // Swap-remove dropped records (highest index first), fixing the slot maps
-  // of the records that move.
+  // Swap-remove dropped records (highest index first), fixing the slot maps,
+  // the packed arrays and the index entries of the records that move.
   std::sort(dropTets.rbegin(), dropTets.rend());
   for (std::int64_t t : dropTets)
   {
     const auto last = static_cast<std::int64_t>(this->Tets.size()) - 1;
+    this->Tets[t].Movable = false;
+    this->Tets[t].IsFem = false;
+    this->SyncTet(t); // out of the packed arrays
+    detachTet(t);
     if (t != last)
     {
       this->Tets[t] = this->Tets[last];
+      this->TetHot[t] = this->TetHot[last];
+      this->TetFem[t] = this->TetFem[last];
+      if (this->TetHot[t] >= 0)
+      {
+        this->HotTetOf[this->TetHot[t]] = static_cast<std::int32_t>(t);
+      }
+      if (this->TetFem[t] >= 0)
+      {
+        this->FemTets[this->TetFem[t]] = static_cast<std::int32_t>(t);
+      }
+      for (std::int64_t v : this->Tets[t].V)
+      {
+        this->IncReplace(v, tetCode(last), tetCode(t));
+      }
       const int ob = this->Tets[t].Body;
       if (ob >= 0 && static_cast<size_t>(ob) < this->EditIndices.size() && this->EditIndices[ob])
       {
@@ -357,6 +399,9 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
       }
     }
     this->Tets.pop_back();
+    this->TetHot.pop_back();
+    this->TetFem.pop_back();
+    this->TetStamp.pop_back();
   }
 
   // Edges: drop unused, add new.
@@ -381,8 +426,13 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
       const double d0 = glm::length(this->X0[i] - this->X0[j]);
       if (d0 > 0)
       {
-        it->second.Edge = static_cast<std::int64_t>(this->Edges.size());
+        const auto c = static_cast<std::int64_t>(this->Edges.size());
+        it->second.Edge = c;
         this->Edges.push_back({ i, j, d0, 0.0, body });
+        this->EdgeHot.push_back(-1);
+        this->EdgeStamp.push_back(0);
+        overflow = !this->IncAdd(i, c) || overflow;
+        overflow = !this->IncAdd(j, c) || overflow;
       }
     }
   }
@@ -390,10 +440,21 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
   for (std::int64_t d : dropEdges)
   {
     const auto last = static_cast<std::int64_t>(this->Edges.size()) - 1;
+    this->Edges[d].WSum = 0;
+    this->SyncEdge(d);
+    this->IncRemove(this->Edges[d].I, d);
+    this->IncRemove(this->Edges[d].J, d);
     if (d != last)
     {
       this->Edges[d] = this->Edges[last];
+      this->EdgeHot[d] = this->EdgeHot[last];
+      if (this->EdgeHot[d] >= 0)
+      {
+        this->HotEdgeOf[this->EdgeHot[d]] = static_cast<std::int32_t>(d);
+      }
       const Edge& moved = this->Edges[d];
+      this->IncReplace(moved.I, last, d);
+      this->IncReplace(moved.J, last, d);
       if (moved.Body >= 0 && static_cast<size_t>(moved.Body) < this->EditIndices.size() &&
         this->EditIndices[moved.Body])
       {
@@ -405,6 +466,8 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
       }
     }
     this->Edges.pop_back();
+    this->EdgeHot.pop_back();
+    this->EdgeStamp.pop_back();
   }
 
   // Faces: a face used once is on the surface (with an area element), else not.
@@ -440,8 +503,15 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
       const double area = 0.5 * glm::length(n);
       if (area > 0)
       {
-        u.Tri = static_cast<std::int64_t>(this->Tris.size());
+        const auto c = static_cast<std::int64_t>(this->Tris.size());
+        u.Tri = c;
         this->Tris.push_back({ { want[0], want[1], want[2] }, area, 0.0, body });
+        this->TriHot.push_back(-1);
+        this->TriStamp.push_back(0);
+        for (std::int64_t v : want)
+        {
+          overflow = !this->IncAdd(v, TriCode + c) || overflow;
+        }
       }
     }
     if (u.Count <= 0)
@@ -475,9 +545,24 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
   for (std::int64_t d : dropTris)
   {
     const auto last = static_cast<std::int64_t>(this->Tris.size()) - 1;
+    this->Tris[d].Movable = false;
+    this->SyncTri(d);
+    for (std::int64_t v : this->Tris[d].V)
+    {
+      this->IncRemove(v, TriCode + d);
+    }
     if (d != last)
     {
       this->Tris[d] = this->Tris[last];
+      this->TriHot[d] = this->TriHot[last];
+      if (this->TriHot[d] >= 0)
+      {
+        this->HotTriOf[this->TriHot[d]] = static_cast<std::int32_t>(d);
+      }
+      for (std::int64_t v : this->Tris[d].V)
+      {
+        this->IncReplace(v, TriCode + last, TriCode + d);
+      }
       const int ob = this->Tris[d].Body;
       if (ob >= 0 && static_cast<size_t>(ob) < this->EditIndices.size() && this->EditIndices[ob])
       {
@@ -492,6 +577,8 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
       }
     }
     this->Tris.pop_back();
+    this->TriHot.pop_back();
+    this->TriStamp.pop_back();
   }
 
   // Points given back to the reserve: fixed, massless, in no element.
@@ -512,32 +599,236 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
                          [&](std::int64_t v) { return v >= b.Offset + b.NumberOfPoints; }),
       touchedVerts.end());
   }
-  // The vertex -> element index, then the masses, then the packed solver
-  // arrays (they hold inverse-mass sums).
-  this->BuildIncidence();
+  // A vertex whose index ran out of room: the index is built again (rare:
+  // each range has room for a third more, a reserve point for 48).
+  if (overflow)
+  {
+    this->BuildIncidence();
+  }
   // Masses of the touched vertices from their tets now (lumped, a quarter
   // of each tet's rest mass); a vertex left in no tet is held still.
   std::sort(touchedVerts.begin(), touchedVerts.end());
   touchedVerts.erase(std::unique(touchedVerts.begin(), touchedVerts.end()), touchedVerts.end());
-  const auto ne = static_cast<std::int64_t>(this->Edges.size());
-  const auto ntets = static_cast<std::int64_t>(this->Tets.size());
   for (std::int64_t v : touchedVerts)
   {
     double m = 0;
-    for (std::int64_t k = this->IncidenceStart[v]; k < this->IncidenceStart[v + 1]; ++k)
+    const std::int64_t* inc = this->Incidence.data() + this->IncidenceStart[v];
+    for (std::int64_t k = 0; k < this->IncidenceCount[v]; ++k)
     {
-      const std::int64_t el = this->Incidence[k];
-      if (el >= ne && el < ne + ntets)
+      if (inc[k] >= TetCode && inc[k] < TriCode)
       {
-        m += this->Bodies[this->Tets[el - ne].Body].Mat.Density *
-          std::fabs(this->Tets[el - ne].Rest) / 4.0;
+        const Tet& t = this->Tets[inc[k] - TetCode];
+        m += this->Bodies[t.Body].Mat.Density * std::fabs(t.Rest) / 4.0;
       }
     }
-    const double inv = m > 0 && !this->Fixed[v] ? 1.0 / m : 0.0;
     this->Mass[v] = m;
-    this->InvMass[v] = inv;
+    this->InvMass[v] = m > 0 && !this->Fixed[v] ? 1.0 / m : 0.0;
   }
-  this->UpdateStiffness();
+  // Every element at a touched vertex: its stiffness (inverse masses, rest
+  // shape) and its packed entry, each once.
+  if (++this->Stamp == 0)
+  {
+    for (auto* st : { &this->EdgeStamp, &this->TetStamp, &this->TriStamp, &this->VertexStamp })
+    {
+      std::fill(st->begin(), st->end(), 0);
+    }
+    this->Stamp = 1;
+  }
+  for (std::int64_t v : touchedVerts)
+  {
+    const std::int64_t* inc = this->Incidence.data() + this->IncidenceStart[v];
+    for (std::int64_t k = 0; k < this->IncidenceCount[v]; ++k)
+    {
+      const std::int64_t el = inc[k];
+      if (el < TetCode)
+      {
+        if (this->EdgeStamp[el] != this->Stamp)
+        {
+          this->EdgeStamp[el] = this->Stamp;
+          this->RefreshEdge(el);
+          this->SyncEdge(el);
+        }
+      }
+      else if (el < TriCode)
+      {
+        if (this->TetStamp[el - TetCode] != this->Stamp)
+        {
+          this->TetStamp[el - TetCode] = this->Stamp;
+          this->RefreshTet(el - TetCode);
+          this->SyncTet(el - TetCode);
+        }
+      }
+      else if (this->TriStamp[el - TriCode] != this->Stamp)
+      {
+        this->TriStamp[el - TriCode] = this->Stamp;
+        this->RefreshTri(el - TriCode);
+        this->SyncTri(el - TriCode);
+      }
+    }
+  }
+  this->LambdaH = 0; // the multipliers belong to the old constraints
   return true;
+}
+bool TetModel::IncAdd(std::int64_t v, std::int64_t code)
+{
+  if (this->IncidenceStart[v] + this->IncidenceCount[v] >= this->IncidenceStart[v + 1])
+  {
+    return false;
+  }
+  this->Incidence[this->IncidenceStart[v] + this->IncidenceCount[v]++] = code;
+  return true;
+}
+
+void TetModel::IncRemove(std::int64_t v, std::int64_t code)
+{
+  std::int64_t* inc = this->Incidence.data() + this->IncidenceStart[v];
+  for (std::int64_t k = 0; k < this->IncidenceCount[v]; ++k)
+  {
+    if (inc[k] == code)
+    {
+      inc[k] = inc[--this->IncidenceCount[v]];
+      inc[this->IncidenceCount[v]] = -1;
+      return;
+    }
+  }
+}
+
+void TetModel::IncReplace(std::int64_t v, std::int64_t from, std::int64_t to)
+{
+  std::int64_t* inc = this->Incidence.data() + this->IncidenceStart[v];
+  for (std::int64_t k = 0; k < this->IncidenceCount[v]; ++k)
+  {
+    if (inc[k] == from)
+    {
+      inc[k] = to;
+      return;
+    }
+  }
+}
+
+namespace
+{
+// Packed entry upkeep: put element c in (or update it in) the packed array
+// when `want`, take it out otherwise; `of` maps packed -> element and `at`
+// element -> packed. Taking out swaps the last packed entry into the hole.
+template<class Packed, class Make>
+void SyncPacked(std::vector<Packed>& packed, std::vector<std::int32_t>& of,
+  std::vector<std::int32_t>& at, size_t c, bool want, Make&& make)
+{
+  std::int32_t& h = at[c];
+  if (want)
+  {
+    if (h < 0)
+    {
+      h = static_cast<std::int32_t>(packed.size());
+      packed.push_back(make());
+      of.push_back(static_cast<std::int32_t>(c));
+    }
+    else
+    {
+      packed[h] = make();
+    }
+    return;
+  }
+  if (h < 0)
+  {
+    return;
+  }
+  const std::int32_t hole = h, last = static_cast<std::int32_t>(packed.size()) - 1;
+  if (hole != last)
+  {
+    packed[hole] = packed[last];
+    of[hole] = of[last];
+    at[of[hole]] = hole;
+  }
+  packed.pop_back();
+  of.pop_back();
+  h = -1;
+}
+} // namespace
+
+void TetModel::SyncEdge(size_t c)
+{
+  const Edge& e = this->Edges[c];
+  const size_t before = this->HotEdges.size();
+  const bool factors = this->EdgeStepH > 0 && this->EdgeFactors.size() == 2 * before;
+  const std::int32_t was = this->EdgeHot[c];
+  const std::int32_t last = static_cast<std::int32_t>(before) - 1;
+  SyncPacked(this->HotEdges, this->HotEdgeOf, this->EdgeHot, c, e.WSum > 0,
+    [&]
+    {
+      return HotEdge{ static_cast<std::int32_t>(e.I), static_cast<std::int32_t>(e.J), e.Rest,
+        e.Compliance, e.WSum };
+    });
+  if (!factors)
+  {
+    this->EdgeStepH = 0; // XPBD recomputes every edge's factors
+    return;
+  }
+  // Keep the per-edge XPBD factors (alpha, 1 / (WSum + alpha)) in step.
+  const std::int32_t h = this->EdgeHot[c];
+  if (h >= 0)
+  {
+    if (static_cast<size_t>(h) == before)
+    {
+      this->EdgeFactors.resize(2 * (before + 1));
+    }
+    const double alpha = e.Compliance / (this->EdgeStepH * this->EdgeStepH);
+    this->EdgeFactors[2 * h] = alpha;
+    this->EdgeFactors[2 * h + 1] = 1.0 / (e.WSum + alpha);
+  }
+  else if (was >= 0)
+  {
+    if (was != last)
+    {
+      this->EdgeFactors[2 * was] = this->EdgeFactors[2 * last];
+      this->EdgeFactors[2 * was + 1] = this->EdgeFactors[2 * last + 1];
+    }
+    this->EdgeFactors.resize(2 * static_cast<size_t>(last));
+  }
+}
+
+void TetModel::SyncTet(size_t c)
+{
+  const Tet& t = this->Tets[c];
+  SyncPacked(this->HotTets, this->HotTetOf, this->TetHot, c, t.Movable,
+    [&]
+    {
+      return HotTet{ { static_cast<std::int32_t>(t.V[0]), static_cast<std::int32_t>(t.V[1]),
+                       static_cast<std::int32_t>(t.V[2]), static_cast<std::int32_t>(t.V[3]) },
+        t.InvRest6, t.Compliance };
+    });
+  // The FEM list holds element ids only; its "packed" entries are the ids.
+  std::vector<std::int32_t> unusedOf;
+  std::int32_t& f = this->TetFem[c];
+  const bool fem = this->FemMovable(c);
+  if (fem && f < 0)
+  {
+    f = static_cast<std::int32_t>(this->FemTets.size());
+    this->FemTets.push_back(static_cast<std::int32_t>(c));
+  }
+  else if (!fem && f >= 0)
+  {
+    const std::int32_t hole = f, last = static_cast<std::int32_t>(this->FemTets.size()) - 1;
+    if (hole != last)
+    {
+      this->FemTets[hole] = this->FemTets[last];
+      this->TetFem[this->FemTets[hole]] = hole;
+    }
+    this->FemTets.pop_back();
+    f = -1;
+  }
+}
+
+void TetModel::SyncTri(size_t c)
+{
+  const Tri& t = this->Tris[c];
+  SyncPacked(this->HotTris, this->HotTriOf, this->TriHot, c, t.Movable,
+    [&]
+    {
+      return HotTri{ { static_cast<std::int32_t>(t.V[0]), static_cast<std::int32_t>(t.V[1]),
+                       static_cast<std::int32_t>(t.V[2]) },
+        t.InvRest, t.Compliance };
+    });
 }
 } // namespace hss::deform

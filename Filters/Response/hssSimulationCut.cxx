@@ -60,6 +60,7 @@ bool Simulation::InitializeCutting(std::string& error)
     o.Cutter->SetSettings(cut.Kernel);
     o.InputTets = o.Tets;
     o.InputPoints = n;
+    this->Model.PrepareEdits(o.Body);
     if (!o.Fixed.empty())
     {
       o.Cutter->SetFixed(o.Fixed);

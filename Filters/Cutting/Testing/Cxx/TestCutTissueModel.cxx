@@ -99,8 +99,32 @@ void CompareWithRebuild(
     scale = std::max(scale, glm::length(fr[i]));
   for (std::int64_t i = 0; i < n; ++i)
     ASSERT_NEAR(glm::length(fm[i] - fr[i]), 0.0, 1e-9 * scale) << "vertex " << i;
+  // The packed constraint arrays XPBD runs on: one tiny step from rest
+  // speed moves each vertex by about h^2 f / m whatever the constraints'
+  // order (which differs between the two models), so both must move alike.
+  hss::deform::IntegratorSettings it;
+  it.Method = hss::deform::Integrator::XPBD;
+  it.Iterations = 1;
+  model.SetSettings(it);
+  ref.SetSettings(it);
+  std::vector<glm::dvec3> before(ref.Positions().begin(), ref.Positions().begin() + n);
   for (std::int64_t i = 0; i < n; ++i)
+    model.Velocities()[i] = ref.Velocities()[i] = glm::dvec3(0.0);
+  model.Step(1e-6);
+  ref.Step(1e-6);
+  double moved = 0, diff = 0;
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    moved = std::max(moved, glm::length(ref.Positions()[i] - before[i]));
+    diff = std::max(diff, glm::length(model.Positions()[i] - ref.Positions()[i]));
+  }
+  ASSERT_GT(moved, 0.0);
+  EXPECT_LT(diff, 1e-6 * moved) << "XPBD on the edited model differs from the rebuilt one";
+  for (std::int64_t i = 0; i < n; ++i)
+  {
     model.Positions()[i] = c.RestPositions()[i];
+    model.Velocities()[i] = glm::dvec3(0.0);
+  }
 }
 } // namespace
 
