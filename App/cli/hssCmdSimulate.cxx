@@ -147,6 +147,16 @@ int hssCmdSimulate(int argc, char** argv)
   double nominalMax = sim.GetNominalEnergy();
   bool diverged = false;
   const double e0 = sim.GetEnergy();
+  // Cutting (cut.enabled): the steps that changed a mesh, their cost, the
+  // largest resistance, and each cut organ's size before and after.
+  std::vector<double> cutMs;
+  double cutForceMax = 0;
+  std::vector<std::pair<std::int64_t, std::int64_t>> cutBefore;
+  for (int o = 0; o < sim.GetNumberOfOrgans(); ++o)
+  {
+    cutBefore.emplace_back(
+      sim.GetOrganNumberOfPoints(o), static_cast<std::int64_t>(sim.GetOrganTets(o).size() / 4));
+  }
   for (long s = 0; s < steps; ++s)
   {
     const auto t0 = std::chrono::steady_clock::now();
@@ -163,6 +173,11 @@ int hssCmdSimulate(int argc, char** argv)
     preprocess.push_back(stats.PreprocessMs);
     deform.push_back(stats.DeformMs);
     feedback.push_back(stats.FeedbackMs);
+    if (stats.CutTetsChanged > 0)
+    {
+      cutMs.push_back(stats.CutMs);
+    }
+    cutForceMax = std::max(cutForceMax, stats.CutForce);
     double f[3], d[3], p[3];
     sim.GetFeedbackForce(f);
     sim.GetDeviceForce(d);
@@ -288,6 +303,34 @@ int hssCmdSimulate(int argc, char** argv)
   r["contacts_max"] = contactsMax;
   r["contacts_final"] = sim.GetStatistics().Contacts;
   r["springs_final"] = sim.GetStatistics().Springs;
+  if (st.Cut.Enabled)
+  {
+    Json::Value& cut = r["cut"];
+    cut["mode"] = hss::cut::ModeName(st.Cut.Kernel.CutMode);
+    cut["steps_cutting"] = static_cast<Json::UInt64>(cutMs.size());
+    std::sort(cutMs.begin(), cutMs.end());
+    auto pct = [&](double q)
+    {
+      return cutMs.empty()
+        ? 0.0
+        : cutMs[std::min(cutMs.size() - 1, static_cast<size_t>(q * cutMs.size()))];
+    };
+    cut["cut_step_ms"]["p50"] = pct(0.5);
+    cut["cut_step_ms"]["p99"] = pct(0.99);
+    cut["cut_step_ms"]["max"] = cutMs.empty() ? 0.0 : cutMs.back();
+    cut["resistance_max_N"] = cutForceMax;
+    for (int o = 0; o < sim.GetNumberOfOrgans(); ++o)
+    {
+      if (!sim.GetOrganCutter(o))
+        continue;
+      Json::Value& organ = cut["organs"][sim.GetOrganName(o)];
+      organ["points_before"] = static_cast<Json::Int64>(cutBefore[o].first);
+      organ["tets_before"] = static_cast<Json::Int64>(cutBefore[o].second);
+      organ["points_after"] = static_cast<Json::Int64>(sim.GetOrganNumberOfPoints(o));
+      organ["tets_after"] = static_cast<Json::Int64>(sim.GetOrganTets(o).size() / 4);
+      organ["surface_triangles"] = static_cast<Json::UInt64>(sim.GetOrganSurface(o).size());
+    }
+  }
   if (!sim.GetLastError().empty())
     r["warning"] = sim.GetLastError();
   if (!outDir.empty())
