@@ -335,8 +335,19 @@ int ClientWoodenForce(const std::string& configPath)
       return mA[0] == 0 && mA[1] == 0 && mA[2] == 0;
     },
     1.0));
-  // The host resumes: the force ramps in again.
+  // The host resumes: the force ramps in again, and full currents go out
+  // (written, not only computed) for a while before the close, however
+  // late this process is scheduled.
   CLIENT_CHECK(WaitFor(full, 5.0));
+  CLIENT_CHECK(WaitFor(
+    [&]
+    {
+      int16_t mA[3];
+      wooden->LastCurrents(mA);
+      return mA[0] != 0 || mA[1] != 0 || mA[2] != 0;
+    },
+    1.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
   run.Finish();
   dev->Close();
   std::printf("client woodenhaptics force: ok\n");
