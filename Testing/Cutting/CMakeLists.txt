@@ -31,3 +31,11 @@ foreach(cmd "cut" "bench;cutting")
   add_test(NAME hss.cli.help.${name} COMMAND hss ${cmd} --help)
   set_tests_properties(hss.cli.help.${name} PROPERTIES PASS_REGULAR_EXPRESSION "^usage: hss ")
 endforeach()
+
+if(HSS_WRAP_PYTHON)
+  add_test(NAME hss.cutting.python
+    COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_cut_python.py" --data "${HSS_TEST_DATA_DIR}")
+  set_tests_properties(hss.cutting.python PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/lib/python3/dist-packages"
+    FIXTURES_REQUIRED HSSData LABELS python TIMEOUT 300)
+endif()
