@@ -326,8 +326,8 @@ bool TetCutter::Valid(const Blade& b, std::string& why) const
   return true;
 }
 
-void TetCutter::Candidates(
-  const Blade& from, const Blade& to, const std::vector<std::int64_t>* seeds, StepResult& r)
+void TetCutter::Candidates(const Blade& from, const Blade& to,
+  const std::vector<std::int64_t>* seeds, bool complete, StepResult& r)
 {
   Box quad;
   for (const glm::dvec3& p : { from.A, from.B, to.A, to.B })
@@ -361,6 +361,23 @@ void TetCutter::Candidates(
       queue.push_back(t);
     }
   };
+  if (complete && seeds)
+  {
+    // The caller's region holds every tet that can meet the sweep.
+    for (std::int64_t t : *seeds)
+    {
+      if (t >= 0 && t < static_cast<std::int64_t>(this->T.size()) && this->Mark[t] != this->Stamp)
+      {
+        this->Mark[t] = this->Stamp;
+        ++r.Visited;
+        if (tetBox(t).Overlaps(quad))
+        {
+          this->Cand.push_back(t);
+        }
+      }
+    }
+    return;
+  }
   for (std::int64_t t : this->Front)
   {
     push(t);
@@ -435,7 +452,7 @@ void TetCutter::FindCrossings(const glm::dvec3 tri[2][3], std::vector<EdgeHit>& 
 }
 
 StepResult TetCutter::Cut(
-  const Blade& from, const Blade& to, const std::vector<std::int64_t>* seeds)
+  const Blade& from, const Blade& to, const std::vector<std::int64_t>* seeds, bool seedsComplete)
 {
   const auto t0 = std::chrono::steady_clock::now();
   StepResult r;
@@ -458,7 +475,7 @@ StepResult TetCutter::Cut(
     this->TouchStamp = 1;
   }
   this->Touched.clear();
-  this->Candidates(from, to, seeds, r);
+  this->Candidates(from, to, seeds, seedsComplete, r);
 
   const glm::dvec3 tri[2][3] = { { from.A, from.B, to.B }, { from.A, to.B, to.A } };
   std::vector<EdgeHit> hits;

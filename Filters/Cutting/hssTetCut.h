@@ -122,9 +122,12 @@ public:
   /// One step: the blade moved from `from` to `to`. Refuses non-finite
   /// blades and zero-length blades; a blade that misses the mesh changes
   /// nothing. `seeds` (optional) are tets the caller knows are near the
-  /// blade (e.g. the tool's contacts): they are walked from as well.
-  StepResult Cut(
-    const Blade& from, const Blade& to, const std::vector<std::int64_t>* seeds = nullptr);
+  /// blade (e.g. the tool's contacts): they are walked from as well. With
+  /// `seedsComplete` the caller vouches that every tet whose box can meet
+  /// the sweep is a seed (a region around the tool that holds the blade):
+  /// only they are looked at, and the step never scans the mesh.
+  StepResult Cut(const Blade& from, const Blade& to,
+    const std::vector<std::int64_t>* seeds = nullptr, bool seedsComplete = false);
   /// Fraction (0..1) of `samples` points evenly along the blade that lie in
   /// a tet the last Cut() looked at (those whose box met its sweep): how
   /// much of the blade is in tissue, for the cutting resistance.
@@ -165,8 +168,8 @@ private:
     double T;          ///< crossing at I + T (J - I)
   };
   bool Valid(const Blade& b, std::string& why) const;
-  void Candidates(
-    const Blade& from, const Blade& to, const std::vector<std::int64_t>* seeds, StepResult& r);
+  void Candidates(const Blade& from, const Blade& to, const std::vector<std::int64_t>* seeds,
+    bool complete, StepResult& r);
   void FindCrossings(const glm::dvec3 tri[2][3], std::vector<EdgeHit>& hits) const;
   bool SplitAllowed(const EdgeHit& h) const;
   void SplitEdge(const EdgeHit& h, StepResult& r);

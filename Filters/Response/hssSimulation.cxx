@@ -399,6 +399,12 @@ bool SetKey(
     std::copy(v, v + 6, s.Cut.Blade);
     s.Cut.HasBlade = true;
   }
+  else if (k == "cut.local")
+  {
+    if (!ToBool(value, b))
+      return fail("expected true or false");
+    s.Cut.Local = b;
+  }
   else if (k == "cut.reserve")
     return num(s.Cut.Reserve, true);
   else if (k == "cut.start_force")
@@ -1327,6 +1333,7 @@ void Simulation::UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi)
     const std::int64_t n = this->Model.BodyNumberOfPoints(o.Body);
     o.NearTets.clear();
     o.NearGlobalTets.clear();
+    o.NearTetIds.clear();
     for (size_t t = 0; t + 3 < o.Tets.size(); t += 4)
     {
       dvec3 a = X[off + o.Tets[t]], b = a;
@@ -1336,11 +1343,14 @@ void Simulation::UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi)
         b = glm::max(b, X[off + o.Tets[t + k]]);
       }
       if (meets(a, b))
+      {
+        o.NearTetIds.push_back(static_cast<std::int64_t>(t / 4));
         for (int k = 0; k < 4; ++k)
         {
           o.NearTets.push_back(o.Tets[t + k]);
           o.NearGlobalTets.push_back(off + o.Tets[t + k]);
         }
+      }
     }
     o.NearSurface.clear();
     for (const auto& tri : this->Model.BodySurface(o.Body))

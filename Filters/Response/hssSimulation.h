@@ -63,6 +63,9 @@ struct CutSettings
   double Reserve = 1.0;     ///< [cut.reserve] room for new points, times the organ's points
   double StartForce = 0.3;  ///< [cut.start_force] N: resistance as soon as the blade cuts
   double Toughness = 100.0; ///< [cut.toughness] N/m: resistance per metre of blade in tissue
+  /// [cut.local] look only at the near-tool region's tets when it holds the
+  /// sweep (the same cut, at the region's cost); false: the whole organ.
+  bool Local = true;
 };
 
 /// Every setting; each has a key for Set() / the scene file (in brackets).
@@ -153,6 +156,7 @@ struct StepStatistics
   double CutMs = 0;             ///< the cut step with its model update (cut.enabled)
   int CutTetsChanged = 0;       ///< tets the cut wrote this step
   double CutForce = 0;          ///< |cutting resistance| on the tool (N)
+  bool CutLocal = false;        ///< the cut looked only at the near-tool region
 };
 
 class HSSFILTERSRESPONSE_EXPORT Simulation
@@ -282,6 +286,7 @@ private:
     // The part near the tool (see Simulation::UpdateNearRegion): tets (local
     // and model ids), surface triangles, and the surface vertices to query.
     std::vector<std::int64_t> NearTets, NearGlobalTets;
+    std::vector<std::int64_t> NearTetIds; ///< the near tets' indices (local)
     std::vector<std::array<std::int64_t, 3>> NearSurface;
     std::vector<std::uint8_t> NearMask;
     std::unique_ptr<hss::cut::TetCutter> Cutter; ///< cut.enabled and this organ is cut

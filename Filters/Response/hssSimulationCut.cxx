@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace hss::response
 {
@@ -76,6 +77,28 @@ void Simulation::CutStep(const dvec3& from, const dvec3& to)
   const dvec3 a(b[0], b[1], b[2]), e(b[3], b[4], b[5]);
   const hss::cut::Blade before{ from + a, from + e }, after{ to + a, to + e };
   const auto& X = this->Model.Positions();
+  // When the near-tool region (the last step's, its elements listed from
+  // positions at most `moved` ago) holds the whole sweep, its tets are the
+  // only ones the sweep can meet: the cutter looks at those alone and only
+  // their points are handed over, so a cut step costs the region, not the
+  // organ. Else every point goes over and the cutter walks or scans.
+  bool local = this->NearValid && this->S.Cut.Local;
+  if (local)
+  {
+    dvec3 lo = glm::min(glm::min(before.A, before.B), glm::min(after.A, after.B));
+    dvec3 hi = glm::max(glm::max(before.A, before.B), glm::max(after.A, after.B));
+    double moved2 = 0;
+    for (size_t v = 0; v < X.size(); ++v)
+    {
+      const dvec3 d = X[v] - this->NearX[v];
+      moved2 = std::max(moved2, glm::dot(d, d));
+    }
+    const dvec3 m(std::sqrt(moved2));
+    lo -= m;
+    hi += m;
+    local = lo.x >= this->NearLo.x && lo.y >= this->NearLo.y && lo.z >= this->NearLo.z &&
+      hi.x <= this->NearHi.x && hi.y <= this->NearHi.y && hi.z <= this->NearHi.z;
+  }
   double inside = 0; // blade length in tissue (m)
   bool cutting = false;
   for (Organ& o : this->Organs)
@@ -87,8 +110,20 @@ void Simulation::CutStep(const dvec3& from, const dvec3& to)
     const std::int64_t off = this->Model.BodyOffset(o.Body);
     const std::int64_t n = this->Model.BodyNumberOfPoints(o.Body);
     auto& cx = o.Cutter->CurrentPositions();
-    std::copy(X.begin() + off, X.begin() + off + n, cx.begin());
-    const hss::cut::StepResult r = o.Cutter->Cut(before, after);
+    if (local)
+    {
+      for (std::int64_t v : o.NearTets)
+      {
+        cx[v] = X[off + v];
+      }
+    }
+    else
+    {
+      std::copy(X.begin() + off, X.begin() + off + n, cx.begin());
+    }
+    const hss::cut::StepResult r =
+      local ? o.Cutter->Cut(before, after, &o.NearTetIds, true) : o.Cutter->Cut(before, after);
+    this->Stats.CutLocal = local;
     if (!r.Ok)
     {
       this->Error = "cut (" + o.Name + "): " + r.Error;

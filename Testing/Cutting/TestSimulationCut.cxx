@@ -163,6 +163,43 @@ TEST(SimulationCut, PlungeAndDragThroughABlock)
   EXPECT_NEAR(RestVolume(sim), v0, 1e-9 * v0);
 }
 
+TEST(SimulationCut, TheNearRegionCutEqualsTheWholeOrganCut)
+{
+  // The same stroke with the cutter looking at the near-tool tets only
+  // (cut.local, the default) and at the whole organ: the same mesh.
+  std::vector<std::int64_t> tets[2];
+  std::vector<double> points[2];
+  int localSteps = 0, changedSteps = 0;
+  for (int pass = 0; pass < 2; ++pass)
+  {
+    hss::response::Simulation sim;
+    Scene(sim, true);
+    std::string err;
+    ASSERT_TRUE(sim.Set("cut.local", pass == 0 ? "true" : "false", &err));
+    ASSERT_TRUE(sim.Initialize(&err)) << err;
+    glm::dvec3 p(0.015, 0.02, 0.06);
+    for (int s = 0; s < 700; ++s)
+    {
+      p += 1e-3 * (s < 400 ? glm::dvec3(0, 0, -0.03) : glm::dvec3(0.03, 0, 0));
+      const double target[3] = { p.x, p.y, p.z };
+      sim.SetToolTarget(target);
+      ASSERT_TRUE(sim.Step(1e-3)) << sim.GetLastError();
+      if (pass == 0 && sim.GetStatistics().CutTetsChanged > 0)
+      {
+        ++changedSteps;
+        localSteps += sim.GetStatistics().CutLocal ? 1 : 0;
+      }
+    }
+    tets[pass] = sim.GetOrganTets(0);
+    points[pass].assign(
+      sim.GetOrganPoints(0), sim.GetOrganPoints(0) + 3 * sim.GetOrganNumberOfPoints(0));
+  }
+  EXPECT_GT(changedSteps, 0);
+  EXPECT_EQ(localSteps, changedSteps); // every cut of the stroke was a local one
+  EXPECT_EQ(tets[0], tets[1]);
+  EXPECT_EQ(points[0], points[1]);
+}
+
 TEST(SimulationCut, ScenePaysOnlyForWhatItUsesAndNamesBadKeys)
 {
   hss::response::Simulation plain;
