@@ -86,4 +86,23 @@ double Median(std::vector<double> v)
   const size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
+
+double Percentile(std::vector<double> v, double q)
+{
+  if (v.empty())
+  {
+    return 0.0;
+  }
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
+}
+
+Json::Value P50P99Max(const std::vector<double>& v)
+{
+  Json::Value j;
+  j["p50"] = Percentile(v, 0.5);
+  j["p99"] = Percentile(v, 0.99);
+  j["max"] = v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+  return j;
+}
 } // namespace hss::cli

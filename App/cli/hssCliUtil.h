@@ -2,6 +2,8 @@
 #ifndef hssCliUtil_h
 #define hssCliUtil_h
 
+#include <vtk_jsoncpp.h>
+
 #include <string>
 #include <vector>
 
@@ -29,6 +31,10 @@ private:
 
 /// Median of a list of numbers (0 for an empty list).
 double Median(std::vector<double> v);
+/// The value at fraction q (0..1) of the sorted list (0 for an empty list).
+double Percentile(std::vector<double> v, double q);
+/// {"p50", "p99", "max"} of a list of times, the JSON the benches report.
+Json::Value P50P99Max(const std::vector<double>& v);
 } // namespace hss::cli
 
 #endif

@@ -83,25 +83,6 @@ bool Load(const std::string& dir, const std::string& name, Mesh& m, std::string&
   return true;
 }
 
-double Pct(std::vector<double> v, double q)
-{
-  if (v.empty())
-  {
-    return 0;
-  }
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
-}
-
-Json::Value Ms(const std::vector<double>& v)
-{
-  Json::Value j;
-  j["p50"] = Pct(v, 0.5);
-  j["p99"] = Pct(v, 0.99);
-  j["max"] = v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
-  return j;
-}
-
 // The incision on mesh m: a 15 mm blade along z (a quarter of the mesh's
 // height at most), centred on the mesh's middle in y and z, plunging from
 // 1 mm outside the tissue's low-x side to 6 mm inside, then dragged along y
@@ -226,8 +207,8 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, bool withModel, double&
   j["steps_in_tissue"] = inTissue;
   j["scan_steps"] = scans;
   j["cut_length_m"] = cutLength;
-  j["cut_step_ms"] = Ms(stepMs);
-  j["cut_step_in_tissue_ms"] = Ms(tissueMs);
+  j["cut_step_ms"] = hss::cli::P50P99Max(stepMs);
+  j["cut_step_in_tissue_ms"] = hss::cli::P50P99Max(tissueMs);
   j["total_ms"] = total;
   j["volume_before_m3"] = v0;
   j["volume_after_m3"] = cutter.RestVolume();
@@ -237,7 +218,7 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, bool withModel, double&
   j["progress"] = progress;
   j["rebuild_anchor_ms"] = anchorMs;
   j["with_tissue_model"] = withModel;
-  j["model_update_ms"] = Ms(modelMs);
+  j["model_update_ms"] = hss::cli::P50P99Max(modelMs);
   return j;
 }
 } // namespace

@@ -36,16 +36,6 @@ double Field(vtkUnstructuredGrid* g, const char* name)
   return a && a->GetNumberOfTuples() > 0 ? a->GetTuple1(0) : 0.0;
 }
 
-double Percentile(std::vector<double> v, double q)
-{
-  if (v.empty())
-  {
-    return 0.0;
-  }
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
-  return v[i];
-}
 } // namespace
 
 int hssCmdCut(int argc, char** argv)
@@ -186,11 +176,7 @@ int hssCmdCut(int argc, char** argv)
   j["degenerate_tets"] = static_cast<Json::Int64>(q.Degenerate);
   j["inverted_tets"] = static_cast<Json::Int64>(q.Inverted);
   j["fragments"] = static_cast<Json::Int64>(Field(result, "Fragments"));
-  Json::Value ms;
-  ms["p50"] = Percentile(steps, 0.5);
-  ms["p99"] = Percentile(steps, 0.99);
-  ms["max"] = steps.empty() ? 0.0 : *std::max_element(steps.begin(), steps.end());
-  j["cut_step_ms"] = ms;
+  j["cut_step_ms"] = hss::cli::P50P99Max(steps);
   j["total_ms"] = Field(result, "TotalMs");
   Json::StreamWriterBuilder w;
   w["indentation"] = "";

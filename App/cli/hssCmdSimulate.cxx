@@ -308,16 +308,7 @@ int hssCmdSimulate(int argc, char** argv)
     Json::Value& cut = r["cut"];
     cut["mode"] = hss::cut::ModeName(st.Cut.Kernel.CutMode);
     cut["steps_cutting"] = static_cast<Json::UInt64>(cutMs.size());
-    std::sort(cutMs.begin(), cutMs.end());
-    auto pct = [&](double q)
-    {
-      return cutMs.empty()
-        ? 0.0
-        : cutMs[std::min(cutMs.size() - 1, static_cast<size_t>(q * cutMs.size()))];
-    };
-    cut["cut_step_ms"]["p50"] = pct(0.5);
-    cut["cut_step_ms"]["p99"] = pct(0.99);
-    cut["cut_step_ms"]["max"] = cutMs.empty() ? 0.0 : cutMs.back();
+    cut["cut_step_ms"] = hss::cli::P50P99Max(cutMs);
     cut["resistance_max_N"] = cutForceMax;
     for (int o = 0; o < sim.GetNumberOfOrgans(); ++o)
     {

@@ -352,7 +352,8 @@ void TetCutter::Candidates(const Blade& from, const Blade& to,
     std::fill(this->Mark.begin(), this->Mark.end(), 0);
     this->Stamp = 1;
   }
-  std::vector<std::int64_t> queue;
+  std::vector<std::int64_t>& queue = this->Queue;
+  queue.clear();
   auto push = [&](std::int64_t t)
   {
     if (t >= 0 && t < static_cast<std::int64_t>(this->T.size()) && this->Mark[t] != this->Stamp)
@@ -424,8 +425,8 @@ void TetCutter::Candidates(const Blade& from, const Blade& to,
 
 void TetCutter::FindCrossings(const glm::dvec3 tri[2][3], std::vector<EdgeHit>& hits) const
 {
-  std::vector<std::pair<std::int64_t, std::int64_t>> edges;
-  edges.reserve(6 * this->Cand.size());
+  auto& edges = this->EdgeScratch;
+  edges.clear();
   for (std::int64_t t : this->Cand)
   {
     const auto& v = this->T[t];

@@ -197,7 +197,8 @@ private:
   // scratch
   std::vector<std::uint32_t> Mark;
   std::uint32_t Stamp = 0;
-  std::vector<std::int64_t> Cand, Touched;
+  std::vector<std::int64_t> Cand, Touched, Queue;
+  mutable std::vector<std::pair<std::int64_t, std::int64_t>> EdgeScratch;
   std::vector<std::uint32_t> TouchMark;
   std::uint32_t TouchStamp = 0;
   /// (tet, tet) on the two sides of a separation made this step.

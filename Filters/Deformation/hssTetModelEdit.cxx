@@ -799,7 +799,6 @@ void TetModel::SyncTet(size_t c)
         t.InvRest6, t.Compliance };
     });
   // The FEM list holds element ids only; its "packed" entries are the ids.
-  std::vector<std::int32_t> unusedOf;
   std::int32_t& f = this->TetFem[c];
   const bool fem = this->FemMovable(c);
   if (fem && f < 0)

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <ctime>
 #include <exception>
-#include <set>
 
 namespace hss::response
 {
@@ -151,7 +150,7 @@ void PhysicsRunner::FillMeshes(PhysicsSnapshot& s, double stamp)
     m->Version = v;
     m->Tets = sim.GetOrganTets(i);
     const std::int64_t off = sim.GetOrganOffset(i);
-    std::set<std::array<std::int64_t, 3>> cut;
+    std::vector<std::array<std::int64_t, 3>> cut; // sorted keys of the cut faces
     if (const hss::cut::TetCutter* c = sim.GetOrganCutter(i))
     {
       static const int F[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
@@ -165,17 +164,18 @@ void PhysicsRunner::FillMeshes(PhysicsSnapshot& s, double stamp)
             std::array<std::int64_t, 3> k = { c->Tets()[t][F[f][0]], c->Tets()[t][F[f][1]],
               c->Tets()[t][F[f][2]] };
             std::sort(k.begin(), k.end());
-            cut.insert(k);
+            cut.push_back(k);
           }
         }
       }
     }
+    std::sort(cut.begin(), cut.end());
     for (const auto& tri : sim.GetOrganSurface(i))
     {
       std::array<std::int64_t, 3> local = { tri[0] - off, tri[1] - off, tri[2] - off }, k = local;
       std::sort(k.begin(), k.end());
       m->Surface.push_back(local);
-      m->SurfaceCut.push_back(cut.count(k) ? 1 : 0);
+      m->SurfaceCut.push_back(std::binary_search(cut.begin(), cut.end(), k) ? 1 : 0);
     }
     this->Meshes[i] = std::move(m);
     this->MeshStamp = stamp;
