@@ -16,6 +16,7 @@ vtk_module_add_module(HSS::FiltersResponse
     hssHapticPlanes.cxx
     hssLinePlot.cxx
     hssPhysicsRunner.cxx
+    hssPort.cxx
     hssSimulation.cxx
     hssSimulationCut.cxx
   NOWRAP_HEADERS
@@ -23,6 +24,7 @@ vtk_module_add_module(HSS::FiltersResponse
     hssBacktrack.h
     hssHapticPlanes.h
     hssPhysicsRunner.h
+    hssPort.h
     hssTripleBuffer.h
     hssLinePlot.h
     hssSimulation.h)

@@ -1,0 +1,10 @@
+# Laparoscopy kernels (issue 19): ports and the fulcrum.
+if(NOT TARGET HSS::FiltersResponse)
+  return()
+endif()
+if(NOT TARGET GTest::gtest_main)
+  find_package(GTest REQUIRED)
+endif()
+add_executable(hssPortTest hssPortTest.cxx)
+target_link_libraries(hssPortTest PRIVATE HSS::FiltersResponse GTest::gtest_main)
+add_test(NAME hss.laparoscopy.Port COMMAND hssPortTest)
