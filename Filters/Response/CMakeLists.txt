@@ -19,6 +19,7 @@ vtk_module_add_module(HSS::FiltersResponse
     hssPort.cxx
     hssSimulation.cxx
     hssSimulationCut.cxx
+    hssSimulationInstrument.cxx
   NOWRAP_HEADERS
     hssForceMap.h
     hssBacktrack.h

@@ -137,6 +137,13 @@ bool ParseFeedback(const std::string& s, FeedbackResponse& f)
   return true;
 }
 
+// Scene keys of the instrument and its ports (hssSimulationInstrument.cxx);
+// keys in lower case.
+bool IsInstrumentKey(const std::string& key);
+bool IsInstrumentList(const std::string& key);
+bool SetInstrumentKey(
+  SimulationSettings& s, const std::string& key, const std::string& value, std::string& why);
+
 namespace
 {
 constexpr const char* kUnknownKey = "unknown key";
@@ -234,6 +241,13 @@ bool SetKey(
       return fail("expected an integer in 1..10000");
     (k == "integrator.iterations" ? s.Integrator.Iterations : s.Integrator.Substeps) =
       static_cast<int>(d);
+  }
+  else if (k == "integrator.threads")
+  {
+    // XPBD's sweep: 1 serial, 0 as many as vtkSMPTools runs (same result).
+    if (!ToDouble(value, d) || d < 0 || d > 256 || d != std::floor(d))
+      return fail("expected an integer in 0..256");
+    s.Integrator.Threads = static_cast<int>(d);
   }
   else if (k == "integrator.tolerance")
     return num(s.Integrator.Tolerance, true);
@@ -418,6 +432,8 @@ bool SetKey(
       return fail("use hierarchical, uniform or brute");
     s.CollisionMethod = value;
   }
+  else if (IsInstrumentKey(k))
+    return SetInstrumentKey(s, k, value, why);
   else if (k == "name" || k == "description")
   {
     // informative only
@@ -461,7 +477,7 @@ bool IsShorthand(const std::string& key)
 bool IsList(const std::string& key)
 {
   const std::string k = Lower(key);
-  return k == "meshes.organs" || k == "cut.organs" || k == "cut.blade";
+  return k == "meshes.organs" || k == "cut.organs" || k == "cut.blade" || IsInstrumentList(k);
 }
 
 const char* TypeName(const Json::Value& v)
@@ -915,7 +931,7 @@ bool Simulation::Initialize(std::string* error)
     for (int b = 0; b < no; ++b)
       if (a != b)
         this->Detector->SetPairEnabled(a, b, false);
-  if (!this->InitializeCutting(msg))
+  if (!this->InitializeCutting(msg) || !this->InitializeInstrument(msg))
     return fail(msg);
   this->InitialEnergy = this->GetEnergy();
   this->TotalMass = 0;
@@ -1832,6 +1848,7 @@ void Simulation::Reset()
   this->Springs.clear();
   this->Contacts.clear();
   this->ToolPos = this->ToolPrev = this->ToolStart;
+  this->InstrumentDof = this->InstrumentStartDof;
   for (size_t i = 0; i < this->ToolWorld.size(); ++i)
     this->ToolWorld[i] = this->ToolLocal[i] + this->ToolPos;
   this->ToolPrevWorld = this->ToolFree = this->ToolWorld;

@@ -18,6 +18,7 @@
 #include "hssBacktrack.h"
 #include "hssCollisionKernel.h"
 #include "hssForceMap.h"
+#include "hssPort.h"
 #include "hssTetCut.h"
 #include "hssTetModel.h"
 
@@ -68,6 +69,25 @@ struct CutSettings
   bool Local = true;
 };
 
+/// A trocar on the abdominal wall (hssPort.h).
+struct PortSettings
+{
+  std::string Name;
+  double Position[3] = { 0, 0, 0 }; ///< [ports.NAME.position] x,y,z (m, world)
+  double Axis[3] = { 0, 0, -1 };    ///< [ports.NAME.axis] into the body (any length > 0)
+  bool HasPosition = false;
+};
+
+/// The instrument through a port (hssSimulationInstrument.cxx); without
+/// instrument.port the tool moves freely (SetToolTarget).
+struct InstrumentSettings
+{
+  std::vector<PortSettings> Ports; ///< [ports.NAME.*]
+  std::string Port;                ///< [instrument.port] the port the instrument uses ("": none)
+  hss::port::Limits Limits;        ///< [instrument.length], [instrument.max_angle],
+                                   ///< [instrument.wall_stiffness], [instrument.max_force]
+};
+
 /// Every setting; each has a key for Set() / the scene file (in brackets).
 struct SimulationSettings
 {
@@ -112,7 +132,8 @@ struct SimulationSettings
   /// [haptic.server] POSIX shared-memory name of a running `hss haptic-server`
   /// whose device and loop the app uses ("" or "none": its own loop).
   std::string HapticServer;
-  CutSettings Cut; ///< [cut.*]
+  CutSettings Cut;               ///< [cut.*]
+  InstrumentSettings Instrument; ///< [ports.*], [instrument.*]
 };
 
 /// One contact after preprocessing, as the responses use it.
@@ -213,6 +234,18 @@ public:
   }
   void Reset();
 
+  // ---- the instrument through its port (hssSimulationInstrument.cxx) ----
+  /// The scene puts the instrument through a port (instrument.port).
+  bool HasPort() const { return this->PortInUse; }
+  const hss::port::Port& GetPort() const { return this->InstrumentPort; }
+  const hss::port::Limits& GetInstrumentLimits() const { return this->S.Instrument.Limits; }
+  /// The instrument's DOF: the tool (its mesh centre is the tip) goes to the
+  /// tip of the shaft through the port (clamped to the limits). Disables the script.
+  void SetInstrument(const hss::port::Dof& d);
+  const hss::port::Dof& GetInstrument() const { return this->InstrumentDof; }
+  /// The DOF that put the tip at the tool's start (shaft from the port).
+  const hss::port::Dof& GetInstrumentStart() const { return this->InstrumentStartDof; }
+
   // ---- state ----
   double GetTime() const { return this->Time; }
   int GetNumberOfOrgans() const;
@@ -312,6 +345,11 @@ private:
   void CutStep(const glm::dvec3& from, const glm::dvec3& to);
   void ApplyCut(Organ& o, const hss::cut::StepResult& r);
   void UndoCuts();
+  // The instrument through its port (hssSimulationInstrument.cxx).
+  bool InitializeInstrument(std::string& error);
+  bool PortInUse = false;
+  hss::port::Port InstrumentPort;
+  hss::port::Dof InstrumentDof, InstrumentStartDof;
   glm::dvec3 CutResistance = glm::dvec3(0.0); ///< this step's cutting force on the tool
   bool CutHappened = false;
   void Preprocess();

@@ -8,3 +8,10 @@ endif()
 add_executable(hssPortTest hssPortTest.cxx)
 target_link_libraries(hssPortTest PRIVATE HSS::FiltersResponse GTest::gtest_main)
 add_test(NAME hss.laparoscopy.Port COMMAND hssPortTest)
+
+add_executable(hssSimulationInstrumentTest hssSimulationInstrumentTest.cxx)
+target_include_directories(hssSimulationInstrumentTest PRIVATE
+  "${PROJECT_SOURCE_DIR}/Filters/Cutting/Testing/Cxx")
+target_link_libraries(hssSimulationInstrumentTest PRIVATE HSS::FiltersResponse
+  HSS::FiltersCollision GTest::gtest_main)
+add_test(NAME hss.laparoscopy.SimulationInstrument COMMAND hssSimulationInstrumentTest)

@@ -1,0 +1,235 @@
+// The instrument through its port (ports.*, instrument.* keys, hssSimulation.h):
+// the scene names the ports on the abdominal wall and the one the instrument
+// uses; the instrument's DOF (hssPort.h) put the tool, whose mesh centre is
+// the instrument's tip, at the tip of the shaft through that port. The tool
+// starts where its mesh is: the start DOF are those of a shaft from the port
+// to the tool's centre.
+#include "hssSimulation.h"
+
+#include <glm/geometric.hpp>
+
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+namespace hss::response
+{
+using glm::dvec3;
+
+namespace
+{
+bool Number(const std::string& v, double& out)
+{
+  char* end = nullptr;
+  out = std::strtod(v.c_str(), &end);
+  return end == v.c_str() + v.size() && !v.empty() && std::isfinite(out);
+}
+
+/// "x,y,z" (spaces allowed) as three finite numbers.
+bool Triple(const std::string& value, double out[3])
+{
+  std::stringstream ss(value);
+  std::string item;
+  int n = 0;
+  while (std::getline(ss, item, ','))
+  {
+    std::string t;
+    for (char c : item)
+      if (c != ' ')
+        t += c;
+    if (n >= 3 || !Number(t, out[n]))
+      return false;
+    ++n;
+  }
+  return n == 3;
+}
+
+/// ports.NAME.FIELD: NAME (letters, digits, _ and -) and FIELD; false otherwise.
+bool PortKey(const std::string& key, std::string& name, std::string& field)
+{
+  const std::string prefix = "ports.";
+  if (key.compare(0, prefix.size(), prefix) != 0)
+    return false;
+  const size_t dot = key.find('.', prefix.size());
+  if (dot == std::string::npos || dot == prefix.size())
+    return false;
+  name = key.substr(prefix.size(), dot - prefix.size());
+  field = key.substr(dot + 1);
+  for (char c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-')
+      return false;
+  return field == "position" || field == "axis";
+}
+
+PortSettings& PortNamed(InstrumentSettings& s, const std::string& name)
+{
+  for (PortSettings& p : s.Ports)
+    if (p.Name == name)
+      return p;
+  s.Ports.emplace_back();
+  s.Ports.back().Name = name;
+  return s.Ports.back();
+}
+} // namespace
+
+bool IsInstrumentKey(const std::string& key)
+{
+  std::string name, field;
+  return PortKey(key, name, field) || key == "instrument.port" || key == "instrument.length" ||
+    key == "instrument.max_angle" || key == "instrument.wall_stiffness" ||
+    key == "instrument.max_force";
+}
+
+bool IsInstrumentList(const std::string& key)
+{
+  std::string name, field;
+  return PortKey(key, name, field);
+}
+
+bool SetInstrumentKey(
+  SimulationSettings& s, const std::string& key, const std::string& value, std::string& why)
+{
+  InstrumentSettings& in = s.Instrument;
+  std::string name, field;
+  double d = 0;
+  if (PortKey(key, name, field))
+  {
+    double v[3];
+    if (!Triple(value, v))
+    {
+      why = "expected three finite numbers x,y,z (m)";
+      return false;
+    }
+    PortSettings& p = PortNamed(in, name);
+    if (field == "position")
+    {
+      std::copy(v, v + 3, p.Position);
+      p.HasPosition = true;
+    }
+    else
+    {
+      if (v[0] == 0 && v[1] == 0 && v[2] == 0)
+      {
+        why = "expected a non-zero axis x,y,z (into the body)";
+        return false;
+      }
+      std::copy(v, v + 3, p.Axis);
+    }
+    return true;
+  }
+  if (key == "instrument.port")
+  {
+    std::string l;
+    for (char c : value)
+      l += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    in.Port = l == "none" ? std::string() : l;
+    return true;
+  }
+  if (!Number(value, d))
+  {
+    why = "expected a finite number";
+    return false;
+  }
+  if (key == "instrument.length")
+  {
+    if (!(d > 0))
+    {
+      why = "expected a finite number > 0 (m)";
+      return false;
+    }
+    in.Limits.Length = d;
+  }
+  else if (key == "instrument.max_angle")
+  {
+    if (!(d > 0 && d <= 1.5))
+    {
+      why = "expected an angle in (0, 1.5] rad";
+      return false;
+    }
+    in.Limits.MaxAngle = d;
+  }
+  else if (key == "instrument.wall_stiffness" || key == "instrument.max_force")
+  {
+    if (!(d >= 0))
+    {
+      why = "expected a finite number >= 0";
+      return false;
+    }
+    (key == "instrument.max_force" ? in.Limits.MaxForce : in.Limits.WallStiffness) = d;
+  }
+  return true;
+}
+
+bool Simulation::InitializeInstrument(std::string& error)
+{
+  const InstrumentSettings& in = this->S.Instrument;
+  this->PortInUse = false;
+  this->InstrumentDof = this->InstrumentStartDof = hss::port::Dof{};
+  if (in.Port.empty())
+  {
+    return true;
+  }
+  const PortSettings* port = nullptr;
+  for (const PortSettings& p : in.Ports)
+    if (p.Name == in.Port)
+      port = &p;
+  if (!port)
+  {
+    error = "instrument.port names '" + in.Port +
+      "', which is not a port of the scene (give ports." + in.Port + ".position)";
+    return false;
+  }
+  if (!port->HasPosition)
+  {
+    error = "port '" + in.Port + "' has no position (ports." + in.Port + ".position: x,y,z in m)";
+    return false;
+  }
+  this->InstrumentPort.Position = dvec3(port->Position[0], port->Position[1], port->Position[2]);
+  this->InstrumentPort.Axis = dvec3(port->Axis[0], port->Axis[1], port->Axis[2]);
+  const hss::port::Limits& l = in.Limits;
+  const dvec3 w = this->ToolStart - this->InstrumentPort.Position;
+  const double insertion = glm::length(w);
+  std::ostringstream where;
+  where << "the tool's start (" << this->ToolStart.x << ", " << this->ToolStart.y << ", "
+        << this->ToolStart.z << ") m";
+  if (!(glm::dot(w, this->InstrumentPort.Axis) > 0))
+  {
+    error = where.str() + " is not inside the wall of port '" + in.Port +
+      "' (on the side its axis points to)";
+    return false;
+  }
+  if (insertion > l.Length - l.MinHandle)
+  {
+    error = where.str() + " is " + std::to_string(insertion) + " m from port '" + in.Port +
+      "': more than instrument.length less the handle's " + std::to_string(l.MinHandle) + " m";
+    return false;
+  }
+  this->InstrumentStartDof = hss::port::FromDirection(this->InstrumentPort, w, insertion, 0, 0, l);
+  const dvec3 tip =
+    hss::port::InstrumentPose(this->InstrumentPort, this->InstrumentStartDof, l).Tip;
+  if (glm::length(tip - this->ToolStart) > 1e-9 * std::max(1.0, insertion))
+  {
+    error =
+      where.str() + " is more than instrument.max_angle off the axis of port '" + in.Port + "'";
+    return false;
+  }
+  this->InstrumentDof = this->InstrumentStartDof;
+  this->PortInUse = true;
+  return true;
+}
+
+void Simulation::SetInstrument(const hss::port::Dof& d)
+{
+  if (!this->PortInUse)
+  {
+    return;
+  }
+  this->InstrumentDof = hss::port::Clamp(d, this->S.Instrument.Limits);
+  const dvec3 tip =
+    hss::port::InstrumentPose(this->InstrumentPort, this->InstrumentDof, this->S.Instrument.Limits)
+      .Tip;
+  const double p[3] = { tip.x, tip.y, tip.z };
+  this->SetToolTarget(p);
+}
+} // namespace hss::response
