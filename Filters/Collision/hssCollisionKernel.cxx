@@ -818,12 +818,21 @@ struct ObjectTable
   // the topology was first seen), with the points each cluster uses: a
   // cluster whose points' box misses the region of interest is skipped
   // without looking at its tets. Kept while the topology is.
+  // A topology edit (Object::ChangedSince) takes its tets out of their
+  // clusters and appends them to clusters of new tets at the end, so a
+  // cluster's range may end before the next one starts.
   std::uint64_t ClusterCheck = 0;             // TopologyChecks when made
-  std::vector<std::uint32_t> ClusterTet;      // tet ids, cluster by cluster
+  std::vector<std::uint32_t> ClusterTet;      // tet ids, cluster by cluster (the positions)
   std::vector<std::uint32_t> ClusterConn;     // their 4 point ids each, in that order
-  std::vector<std::uint32_t> ClusterTetStart; // offsets into ClusterTet
-  std::vector<std::uint32_t> ClusterPoint;    // point ids, cluster by cluster
+  std::vector<std::uint32_t> ClusterTetStart; // per cluster, its range in ClusterTet
+  std::vector<std::uint32_t> ClusterTetEnd;
+  std::vector<std::uint32_t> ClusterPoint; // point ids, cluster by cluster
   std::vector<std::uint32_t> ClusterPointStart;
+  std::vector<std::uint32_t> ClusterPointEnd;
+  std::vector<std::uint32_t> ClusterOf; // per position, its cluster
+  std::vector<std::uint32_t> TetPos;    // per tet id, its position
+  size_t ClustersMade = 0;              // clusters from the Morton order; new tets go after
+  std::int64_t TopologyTets = 0;        // tets whose topology the last Validate derived
   // The queried points [PointOrderBegin, PointOrderEnd) in Morton order of
   // where they were when the topology was first seen, so that consecutive
   // queries of a changed object touch nearby buckets. Kept with the clusters.
@@ -1181,6 +1190,8 @@ public:
   static Status Validate(const Object& obj, size_t o, ObjectTable& table);
   static void EnsureSorted(const Object& a, ObjectTable& ta);
   static bool EnsureClusters(const Object& obj, ObjectTable& tab);
+  static bool PatchTopology(const Object& obj, ObjectTable& tab, std::string& error);
+  static void PatchClusters(const Object& obj, ObjectTable& tab, std::int64_t oldTets);
   static bool EnsurePointOrder(
     const Object& obj, ObjectTable& tab, std::int64_t begin, std::int64_t end);
   template<typename F>
@@ -1347,8 +1358,28 @@ Status DetectorImpl::Validate(const Object& obj, size_t o, ObjectTable& table)
       table.CheckedTopology == obj.TopologyVersion && table.CheckedTets == obj.Tets &&
       table.CheckedNumberOfTets == obj.NumberOfTets &&
       table.CheckedNumberOfPoints == obj.NumberOfPoints;
-    if (!topologyKnown)
+    table.TopologyTets = 0;
+    bool patched = false;
+    if (!topologyKnown && obj.TopologyVersion != 0 && obj.ChangedSince != 0 &&
+      obj.ChangedSince != obj.TopologyVersion && table.CheckedTopology == obj.ChangedSince &&
+      obj.NumberOfPoints >= table.CheckedNumberOfPoints)
     {
+      std::string why;
+      if (!PatchTopology(obj, table, why))
+      {
+        if (!why.empty())
+        {
+          return { false, name + ": " + why };
+        }
+      }
+      else
+      {
+        patched = true;
+      }
+    }
+    if (!topologyKnown && !patched)
+    {
+      table.TopologyTets = obj.NumberOfTets;
       table.CheckedTopology = 0;
       // One branch-free pass; the offending tet is looked for only on failure.
       const auto n = static_cast<std::uint64_t>(obj.NumberOfPoints);
@@ -1473,8 +1504,189 @@ bool DetectorImpl::EnsureClusters(const Object& obj, ObjectTable& tab)
     }
   }
   tab.ClusterTetStart.push_back(static_cast<std::uint32_t>(keys.size()));
+  tab.ClusterTetEnd.assign(tab.ClusterTetStart.begin() + 1, tab.ClusterTetStart.end());
+  tab.ClusterTetStart.pop_back();
+  tab.ClusterPointEnd.assign(tab.ClusterPointStart.begin() + 1, tab.ClusterPointStart.end());
+  tab.ClusterPointStart.pop_back();
+  tab.ClusterOf.resize(keys.size());
+  tab.TetPos.resize(keys.size());
+  for (size_t c = 0; c < tab.ClusterTetStart.size(); ++c)
+  {
+    for (std::uint32_t i = tab.ClusterTetStart[c]; i < tab.ClusterTetEnd[c]; ++i)
+    {
+      tab.ClusterOf[i] = static_cast<std::uint32_t>(c);
+      tab.TetPos[tab.ClusterTet[i]] = i;
+    }
+  }
+  tab.ClustersMade = tab.ClusterTetStart.size();
   tab.ClusterCheck = tab.TopologyChecks;
   return true;
+}
+
+/// A topology edit (Object::ChangedSince names the version this table last
+/// checked): checks the changed tets' point ids and patches what was
+/// derived from the old topology, in time proportional to the edit. False
+/// with an empty error when the edit does not list every new slot (then the
+/// topology is checked as new), false with an error for bad ids.
+bool DetectorImpl::PatchTopology(const Object& obj, ObjectTable& tab, std::string& error)
+{
+  const std::int64_t nt = obj.NumberOfTets;
+  const std::int64_t oldTets = tab.CheckedNumberOfTets;
+  const std::int64_t oldPoints = tab.CheckedNumberOfPoints;
+  if (obj.NumberOfChangedTets < 0 || (obj.NumberOfChangedTets > 0 && !obj.ChangedTets))
+  {
+    error = "ChangedTets is missing or its count is negative";
+    return false;
+  }
+  std::int64_t listedNew = 0;
+  std::vector<std::uint8_t> seen(static_cast<size_t>(std::max<std::int64_t>(nt - oldTets, 0)), 0);
+  for (std::int64_t i = 0; i < obj.NumberOfChangedTets; ++i)
+  {
+    const std::int64_t t = obj.ChangedTets[i];
+    if (t < 0)
+    {
+      error = "changed tet slot " + std::to_string(t) + " is negative";
+      return false;
+    }
+    if (t >= nt)
+    {
+      continue; // gone
+    }
+    for (int k = 0; k < 4; ++k)
+    {
+      const std::int64_t id = obj.Tets[4 * t + k];
+      if (id < 0 || id >= obj.NumberOfPoints)
+      {
+        error = "tet " + std::to_string(t) + " refers to point " + std::to_string(id) +
+          ", outside 0.." + std::to_string(obj.NumberOfPoints - 1);
+        return false;
+      }
+    }
+    if (t >= oldTets && !seen[static_cast<size_t>(t - oldTets)])
+    {
+      seen[static_cast<size_t>(t - oldTets)] = 1;
+      ++listedNew;
+    }
+  }
+  if (listedNew != std::max<std::int64_t>(nt - oldTets, 0))
+  {
+    return false; // a new slot is not listed: its ids were never checked
+  }
+  if (tab.ClusterCheck == tab.TopologyChecks)
+  {
+    PatchClusters(obj, tab, oldTets);
+  }
+  if (tab.PointOrderCheck == tab.TopologyChecks && tab.PointOrderEnd == oldPoints)
+  {
+    // New points go to the end of the order (they lie where the edit was).
+    for (std::int64_t v = oldPoints; v < obj.NumberOfPoints; ++v)
+    {
+      tab.PointOrder.push_back(static_cast<std::uint32_t>(v));
+    }
+    tab.PointOrderEnd = obj.NumberOfPoints;
+  }
+  tab.CheckedTopology = obj.TopologyVersion;
+  tab.CheckedTets = obj.Tets;
+  tab.CheckedNumberOfTets = nt;
+  tab.CheckedNumberOfPoints = obj.NumberOfPoints;
+  tab.TopologyTets = obj.NumberOfChangedTets + std::max<std::int64_t>(oldTets - nt, 0);
+  return true;
+}
+
+/// Takes every changed or removed tet out of its cluster (the cluster's last
+/// tet fills its place) and appends the changed ones that remain to the
+/// open cluster at the end (a new one every 32 tets: an edit's tets lie
+/// together); only the point lists of the clusters touched are remade.
+void DetectorImpl::PatchClusters(const Object& obj, ObjectTable& tab, std::int64_t oldTets)
+{
+  constexpr std::uint32_t clusterSize = 32;
+  constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
+  const std::int64_t nt = obj.NumberOfTets;
+  std::vector<std::uint32_t> dirty;
+  const auto drop = [&](std::int64_t t)
+  {
+    if (t >= static_cast<std::int64_t>(tab.TetPos.size()) || tab.TetPos[t] == none)
+    {
+      return;
+    }
+    const std::uint32_t pos = tab.TetPos[t];
+    const std::uint32_t c = tab.ClusterOf[pos];
+    const std::uint32_t last = --tab.ClusterTetEnd[c];
+    if (pos != last)
+    {
+      tab.ClusterTet[pos] = tab.ClusterTet[last];
+      std::copy_n(&tab.ClusterConn[4 * static_cast<size_t>(last)], 4,
+        &tab.ClusterConn[4 * static_cast<size_t>(pos)]);
+      tab.TetPos[tab.ClusterTet[pos]] = pos;
+    }
+    tab.TetPos[t] = none;
+    dirty.push_back(c);
+  };
+  for (std::int64_t i = 0; i < obj.NumberOfChangedTets; ++i)
+  {
+    if (obj.ChangedTets[i] < oldTets)
+    {
+      drop(obj.ChangedTets[i]);
+    }
+  }
+  for (std::int64_t t = nt; t < oldTets; ++t)
+  {
+    drop(t);
+  }
+  tab.TetPos.resize(static_cast<size_t>(nt), none);
+  for (std::int64_t i = 0; i < obj.NumberOfChangedTets; ++i)
+  {
+    const std::int64_t t = obj.ChangedTets[i];
+    if (t >= nt || tab.TetPos[t] != none)
+    {
+      continue; // gone, or listed twice
+    }
+    const auto pos = static_cast<std::uint32_t>(tab.ClusterTet.size());
+    const bool open = tab.ClusterTetStart.size() > tab.ClustersMade &&
+      tab.ClusterTetEnd.back() == pos && pos - tab.ClusterTetStart.back() < clusterSize;
+    if (!open)
+    {
+      tab.ClusterTetStart.push_back(pos);
+      tab.ClusterTetEnd.push_back(pos);
+      tab.ClusterPointStart.push_back(static_cast<std::uint32_t>(tab.ClusterPoint.size()));
+      tab.ClusterPointEnd.push_back(static_cast<std::uint32_t>(tab.ClusterPoint.size()));
+    }
+    const auto c = static_cast<std::uint32_t>(tab.ClusterTetStart.size() - 1);
+    tab.ClusterTet.push_back(static_cast<std::uint32_t>(t));
+    for (int k = 0; k < 4; ++k)
+    {
+      tab.ClusterConn.push_back(static_cast<std::uint32_t>(obj.Tets[4 * t + k]));
+    }
+    tab.ClusterOf.push_back(c);
+    tab.TetPos[t] = pos;
+    ++tab.ClusterTetEnd[c];
+    dirty.push_back(c);
+  }
+  std::sort(dirty.begin(), dirty.end());
+  dirty.erase(std::unique(dirty.begin(), dirty.end()), dirty.end());
+  std::vector<std::uint32_t> ids;
+  for (const std::uint32_t c : dirty)
+  {
+    ids.assign(tab.ClusterConn.begin() + 4 * static_cast<std::ptrdiff_t>(tab.ClusterTetStart[c]),
+      tab.ClusterConn.begin() + 4 * static_cast<std::ptrdiff_t>(tab.ClusterTetEnd[c]));
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    if (ids.size() > tab.ClusterPointEnd[c] - tab.ClusterPointStart[c])
+    {
+      // It grew: its list moves to the end (the old place is left unused).
+      tab.ClusterPointStart[c] = static_cast<std::uint32_t>(tab.ClusterPoint.size());
+      tab.ClusterPoint.resize(tab.ClusterPoint.size() + ids.size());
+    }
+    std::copy(ids.begin(), ids.end(), tab.ClusterPoint.begin() + tab.ClusterPointStart[c]);
+    tab.ClusterPointEnd[c] = tab.ClusterPointStart[c] + static_cast<std::uint32_t>(ids.size());
+  }
+  // When the edits have left more unused places than used ones, the next
+  // detection clusters the object afresh (amortised over the edits).
+  if (tab.ClusterTet.size() > 2 * static_cast<size_t>(nt) + 1024 ||
+    tab.ClusterPoint.size() > 8 * static_cast<size_t>(nt) + 4096)
+  {
+    tab.ClusterCheck = 0;
+  }
 }
 
 /// Makes the Morton order of the queried points [begin, end) of an object
@@ -1540,7 +1752,9 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   const std::int64_t nt = obj.NumberOfTets;
   const bool uniform = this->Config.Algorithm == Method::Uniform;
   const bool brute = this->Config.Algorithm == Method::BruteForce;
-  const auto nts = static_cast<size_t>(nt);
+  const bool clustered = roi && !(roi->Lo[0] > roi->Hi[0]) && EnsureClusters(obj, tab);
+  // Per slot: a tet, or with clusters a position in cluster order.
+  const size_t nts = clustered ? tab.ClusterTet.size() : static_cast<size_t>(nt);
   tab.TetBoxes.resize(nts);
   tab.TetLevel.resize(nts);
   tab.TetDegenerate.resize(nts);
@@ -1569,12 +1783,11 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   // are skipped first and the tets of the others tested by their AABB; the
   // outcodes serve an object whose topology is not known to stay.
   const std::uint32_t* outcode = nullptr;
-  const bool clustered = roi && EnsureClusters(obj, tab);
   const std::uint32_t* considered = nullptr;
   std::int64_t nc = nt; // the tets to look at: considered[0, nc) or all
   if (clustered)
   {
-    const auto clusters = static_cast<std::int64_t>(tab.ClusterTetStart.size()) - 1;
+    const auto clusters = static_cast<std::int64_t>(tab.ClusterTetStart.size());
     tab.ClusterLive.resize(static_cast<size_t>(clusters));
     const Box r = *roi;
     ForRange(this->Config.Threaded, clusters, 128,
@@ -1585,7 +1798,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
           Box cb;
           EmptyBox(cb);
           const auto cs = static_cast<size_t>(c);
-          for (std::uint32_t i = tab.ClusterPointStart[cs]; i < tab.ClusterPointStart[cs + 1]; ++i)
+          for (std::uint32_t i = tab.ClusterPointStart[cs]; i < tab.ClusterPointEnd[cs]; ++i)
           {
             GrowPoint(cb, obj.Points + 3 * static_cast<std::int64_t>(tab.ClusterPoint[i]));
           }
@@ -1597,7 +1810,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     {
       if (tab.ClusterLive[c])
       {
-        for (std::uint32_t j = tab.ClusterTetStart[c]; j < tab.ClusterTetStart[c + 1]; ++j)
+        for (std::uint32_t j = tab.ClusterTetStart[c]; j < tab.ClusterTetEnd[c]; ++j)
         {
           tab.Considered.push_back(j);
         }
@@ -2337,6 +2550,10 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     {
       return s;
     }
+  }
+  for (size_t o = 0; o < no; ++o)
+  {
+    d.Stats.TopologyTets += unchanged[o] ? 0 : d.Tables[o].TopologyTets;
   }
 
   // Uniform cell size: set, or the average edge length, frozen while the

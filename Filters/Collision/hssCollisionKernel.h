@@ -40,6 +40,17 @@ struct Object
   /// array and the counts stay as they were, the tets' point ids are not
   /// checked again; 0 means "unknown": always checked.
   std::uint64_t TopologyVersion = 0;
+  /// Optional, with a non-zero TopologyVersion (a cutting module's edit): the
+  /// tets differ from those of the earlier topology version ChangedSince only
+  /// at the slots ChangedTets[0, NumberOfChangedTets) (new slots at the end
+  /// are listed; slots at or past NumberOfTets are gone), and points were
+  /// only added. When the detector last checked exactly that version, it
+  /// checks and re-clusters these tets alone; otherwise (0, another version,
+  /// fewer points) the topology counts as new. The array need not stay valid
+  /// after Detect().
+  std::uint64_t ChangedSince = 0;
+  const std::int64_t* ChangedTets = nullptr;
+  std::int64_t NumberOfChangedTets = 0;
   /// Optional, NumberOfPoints flags: only vertices with a non-zero flag are
   /// queried (e.g. surface vertices). nullptr queries all vertices.
   const std::uint8_t* QueryMask = nullptr;
@@ -88,6 +99,10 @@ struct Statistics
   std::int64_t Contacts = 0;
   std::int64_t DegenerateTets = 0; ///< zero-volume tets skipped (of those other objects can reach)
   std::int64_t RehashedObjects = 0;
+  /// Tets whose topology was (re)derived this call (point ids checked,
+  /// clustered): all of an object's on a new topology, only the changed ones
+  /// on an object given with ChangedSince.
+  std::int64_t TopologyTets = 0;
   int Levels = 0;               ///< distinct hierarchy levels in use
   double CellSize = 0;          ///< uniform cell size used (0 for the others)
   std::int64_t HashEntries = 0; ///< (tet, cell) entries in all tables

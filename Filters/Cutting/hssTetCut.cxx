@@ -197,6 +197,110 @@ bool TetCutter::SetMesh(const double* rest, const double* current, std::int64_t 
   this->Front.clear();
   this->Mark.assign(numberOfTets, 0);
   this->TouchMark.assign(numberOfTets, 0);
+  this->BuildGrid();
+  return true;
+}
+
+namespace
+{
+constexpr std::int64_t GridRange = std::int64_t(1) << 20; // cells per axis each side of 0
+std::int64_t GridCell(double x, double h)
+{
+  const double c = std::floor(x / h);
+  return c < -double(GridRange)
+    ? -GridRange
+    : (c > double(GridRange - 1) ? GridRange - 1 : static_cast<std::int64_t>(c));
+}
+std::uint64_t GridKey(std::int64_t i, std::int64_t j, std::int64_t k)
+{
+  return (static_cast<std::uint64_t>(i + GridRange) << 42) |
+    (static_cast<std::uint64_t>(j + GridRange) << 21) | static_cast<std::uint64_t>(k + GridRange);
+}
+} // namespace
+
+void TetCutter::BuildGrid()
+{
+  this->Grid.Cells.clear();
+  this->Grid.H = this->MeanEdge;
+  this->Grid.Valid = this->Grid.H > 0 && std::isfinite(this->Grid.H);
+  if (!this->Grid.Valid)
+  {
+    return;
+  }
+  this->Grid.Cells.reserve(this->T.size());
+  for (std::int64_t t = 0; t < this->GetNumberOfTets(); ++t)
+  {
+    this->GridInsert(t);
+  }
+}
+
+void TetCutter::GridInsert(std::int64_t t)
+{
+  Box b;
+  for (std::int64_t v : this->T[t])
+  {
+    b.Add(this->X[v]);
+  }
+  const double h = this->Grid.H;
+  const std::int64_t lo[3] = { GridCell(b.Lo.x, h), GridCell(b.Lo.y, h), GridCell(b.Lo.z, h) };
+  const std::int64_t hi[3] = { GridCell(b.Hi.x, h), GridCell(b.Hi.y, h), GridCell(b.Hi.z, h) };
+  if ((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > 4096)
+  {
+    this->Grid.Valid = false; // a tet far larger than the mean: the grid does not pay
+    return;
+  }
+  for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+    for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
+      for (std::int64_t k = lo[2]; k <= hi[2]; ++k)
+        this->Grid.Cells[GridKey(i, j, k)].push_back(t);
+}
+
+/// The tets whose box meets [lo, hi], from the grid, into Cand (exact: the
+/// grid holds every tet in every cell its box covers, and stale entries are
+/// filtered by the box test). False when the sweep covers more cells than
+/// the grid has (then a scan costs less).
+bool TetCutter::GridQuery(const glm::dvec3& lo, const glm::dvec3& hi, StepResult& r)
+{
+  const double h = this->Grid.H;
+  const std::int64_t a[3] = { GridCell(lo.x, h), GridCell(lo.y, h), GridCell(lo.z, h) };
+  const std::int64_t b[3] = { GridCell(hi.x, h), GridCell(hi.y, h), GridCell(hi.z, h) };
+  const double cells = double(b[0] - a[0] + 1) * double(b[1] - a[1] + 1) * double(b[2] - a[2] + 1);
+  if (cells > double(this->Grid.Cells.size()))
+  {
+    return false;
+  }
+  Box quad;
+  quad.Lo = lo;
+  quad.Hi = hi;
+  const auto nt = this->GetNumberOfTets();
+  for (std::int64_t i = a[0]; i <= b[0]; ++i)
+    for (std::int64_t j = a[1]; j <= b[1]; ++j)
+      for (std::int64_t k = a[2]; k <= b[2]; ++k)
+      {
+        const auto it = this->Grid.Cells.find(GridKey(i, j, k));
+        if (it == this->Grid.Cells.end())
+        {
+          continue;
+        }
+        for (std::int64_t t : it->second)
+        {
+          if (t >= nt || this->Mark[t] == this->Stamp)
+          {
+            continue;
+          }
+          this->Mark[t] = this->Stamp;
+          ++r.Visited;
+          Box tb;
+          for (std::int64_t v : this->T[t])
+          {
+            tb.Add(this->X[v]);
+          }
+          if (tb.Overlaps(quad))
+          {
+            this->Cand.push_back(t);
+          }
+        }
+      }
   return true;
 }
 
@@ -378,6 +482,10 @@ void TetCutter::Candidates(const Blade& from, const Blade& to,
       }
     }
     return;
+  }
+  if (this->Grid.Valid && this->GridQuery(quad.Lo, quad.Hi, r))
+  {
+    return; // every tet whose box meets the sweep
   }
   for (std::int64_t t : this->Front)
   {
@@ -686,6 +794,15 @@ StepResult TetCutter::Cut(
       const auto& v = this->T[t];
       r.MinNewDihedralDeg = std::min(r.MinNewDihedralDeg,
         MinDihedral(this->X0[v[0]], this->X0[v[1]], this->X0[v[2]], this->X0[v[3]]));
+    }
+  }
+  if (this->Grid.Valid)
+  {
+    // The tets this step wrote, at their places (the old entries of a
+    // rewritten slot stay: the box test drops them).
+    for (std::int64_t t : r.ChangedTets)
+    {
+      this->GridInsert(t);
     }
   }
   r.Ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -135,8 +135,15 @@ public:
   /// The blade left the tissue: the next Cut() starts a new stroke.
   void EndStroke() { this->Front.clear(); }
 
-  /// Writes the current (deformed) position of a point before a Cut().
-  std::vector<glm::dvec3>& CurrentPositions() { return this->X; }
+  /// Writes the current (deformed) position of a point before a Cut(). The
+  /// tet index made by SetMesh (a grid of the tets' boxes) then no longer
+  /// holds: steps without complete seeds walk from the last step's tets,
+  /// and scan the mesh when that finds nothing.
+  std::vector<glm::dvec3>& CurrentPositions()
+  {
+    this->Grid.Valid = false;
+    return this->X;
+  }
   const std::vector<glm::dvec3>& CurrentPositions() const { return this->X; }
   const std::vector<glm::dvec3>& RestPositions() const { return this->X0; }
   const std::vector<std::array<std::int64_t, 4>>& Tets() const { return this->T; }
@@ -185,6 +192,9 @@ private:
   void Attach(std::int64_t t);
   std::int64_t NeighbourAcross(std::int64_t t, int face) const;
   void Touch(std::int64_t t);
+  void BuildGrid();
+  void GridInsert(std::int64_t t);
+  bool GridQuery(const glm::dvec3& lo, const glm::dvec3& hi, StepResult& r);
 
   Settings S;
   std::vector<glm::dvec3> X0, X;
@@ -193,6 +203,15 @@ private:
   std::vector<std::int64_t> TetOrigin, PointParent;
   std::vector<std::vector<std::int64_t>> Star; ///< point -> incident tets
   std::vector<std::int64_t> Front;             ///< tets the blade touched last step
+  /// While the positions are those SetMesh was given (or the cutter's own
+  /// edits of them), a uniform grid of the tets' boxes finds a step's
+  /// candidates exactly, in time proportional to the sweep.
+  struct TetGrid
+  {
+    bool Valid = false;
+    double H = 0; ///< cell side
+    std::unordered_map<std::uint64_t, std::vector<std::int64_t>> Cells;
+  } Grid;
   double MeanEdge = 0;
   // scratch
   std::vector<std::uint32_t> Mark;

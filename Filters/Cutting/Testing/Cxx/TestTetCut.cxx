@@ -328,30 +328,78 @@ TEST(TetCut, BadInputIsRefusedAndChangesNothing)
 
 TEST(TetCut, StepWorkFollowsTheBladeNotTheMesh)
 {
-  // The same cut on a 4x finer... here 8^3 vs 16^3 cells with the same
-  // edge length near the blade would need graded meshes; instead: after the
-  // entry step, no step scans, and the tets a step visits stay bounded when
-  // the mesh grows 8x around the same blade path.
+  // The same blade path through a block and through one 8x larger with the
+  // same cells around it: no step scans the mesh (entering the tissue, or
+  // moving outside it, included), and the tets a step looks at stay the
+  // same, whatever the size (the tet grid SetMesh makes).
   int visited[2] = { 0, 0 };
+  int outside[2] = { 0, 0 };
   int k = 0;
   for (int n : { 6, 12 })
   {
     const Mesh m = Block(n, n / 6.0); // same cell size, 8x the tets
     TetCutter c = Cutter(m);
     int maxVisit = 0, scans = 0;
+    // Outside the tissue first (above it), then down through it.
+    const auto o =
+      c.Cut({ { 0.43, 0.2, 2.5 }, { 0.43, 0.7, 2.5 } }, { { 0.43, 0.2, 2.4 }, { 0.43, 0.7, 2.4 } });
+    ASSERT_TRUE(o.Ok);
+    EXPECT_TRUE(o.ChangedTets.empty());
+    outside[k] = o.Visited;
+    scans += o.Scanned ? 1 : 0;
     for (int s = 0; s < 30; ++s)
     {
       const double z0 = 0.9 - 0.6 * s / 30, z1 = 0.9 - 0.6 * (s + 1) / 30;
       const auto r =
         c.Cut({ { 0.43, 0.2, z0 }, { 0.43, 0.7, z0 } }, { { 0.43, 0.2, z1 }, { 0.43, 0.7, z1 } });
       ASSERT_TRUE(r.Ok);
-      maxVisit = std::max(maxVisit, s > 0 ? r.Visited : 0);
+      maxVisit = std::max(maxVisit, r.Visited);
       scans += r.Scanned ? 1 : 0;
     }
-    EXPECT_EQ(scans, 1); // the entry step only
+    EXPECT_EQ(scans, 0);
     visited[k++] = maxVisit;
   }
+  EXPECT_EQ(outside[0], 0);
+  EXPECT_EQ(outside[1], 0);
   EXPECT_LE(visited[1], visited[0] + 10);
+  EXPECT_LT(visited[1], 400); // of 10368 tets
+}
+
+// Moved positions (the caller wrote CurrentPositions) void the tet grid: the
+// cutter then walks from the last step's tets (scanning when that finds
+// nothing) and cuts the same tets as a cutter that never had the grid.
+TEST(TetCut, MovedPositionsCutLikeTheGrid)
+{
+  const Mesh m = Block(6, 1.0);
+  TetCutter a = Cutter(m), b = Cutter(m);
+  b.CurrentPositions(); // a write access: b has no grid from here on
+  int scans = 0;
+  for (int s = 0; s < 20; ++s)
+  {
+    const double z0 = 1.1 - 0.05 * s, z1 = 1.1 - 0.05 * (s + 1);
+    const Blade f{ { 0.31, 0.1, z0 }, { 0.52, 0.8, z0 } }, t{ { 0.33, 0.1, z1 }, { 0.5, 0.8, z1 } };
+    const auto ra = a.Cut(f, t);
+    const auto rb = b.Cut(f, t);
+    ASSERT_TRUE(ra.Ok && rb.Ok);
+    EXPECT_FALSE(ra.Scanned);
+    scans += rb.Scanned ? 1 : 0;
+    ASSERT_EQ(ra.ChangedTets, rb.ChangedTets) << "step " << s;
+    ASSERT_EQ(a.GetNumberOfPoints(), b.GetNumberOfPoints());
+  }
+  EXPECT_GE(scans, 1); // b found the tissue by scanning
+  EXPECT_EQ(a.Tets(), b.Tets());
+}
+
+// The contacts of the reference method.
+std::vector<hss::collision::Contact> BruteForce(const std::vector<hss::collision::Object>& objs)
+{
+  std::vector<hss::collision::Contact> ref;
+  hss::collision::Detector brute;
+  hss::collision::Settings bs;
+  bs.Algorithm = hss::collision::Method::BruteForce;
+  brute.SetSettings(bs);
+  EXPECT_TRUE(brute.Detect(objs, ref).Ok);
+  return ref;
 }
 
 TEST(TetCut, DetectionOnTheCutMeshEqualsBruteForce)
@@ -390,12 +438,7 @@ TEST(TetCut, DetectionOnTheCutMeshEqualsBruteForce)
       objs[1].NumberOfPoints = static_cast<std::int64_t>(tool.Points.size() / 3);
       objs[1].Tets = tool.Tets.data();
       objs[1].NumberOfTets = static_cast<std::int64_t>(tool.Tets.size() / 4);
-      std::vector<hss::collision::Contact> ref;
-      hss::collision::Detector brute;
-      hss::collision::Settings bs;
-      bs.Algorithm = hss::collision::Method::BruteForce;
-      brute.SetSettings(bs);
-      ASSERT_TRUE(brute.Detect(objs, ref).Ok);
+      const std::vector<hss::collision::Contact> ref = BruteForce(objs);
       for (auto method : { hss::collision::Method::Hierarchical, hss::collision::Method::Uniform })
       {
         static hss::collision::Detector det[2];
@@ -415,4 +458,151 @@ TEST(TetCut, DetectionOnTheCutMeshEqualsBruteForce)
       }
     }
   }
+}
+
+// The detector told which tets each cut step changed (Object::ChangedSince)
+// patches its clusters instead of re-deriving the object's topology: the
+// contacts still equal brute force after every cut and motion, in both cut
+// modes, and only the changed tets are re-derived.
+TEST(TetCut, DetectionWithTopologyEditsEqualsBruteForce)
+{
+  const Mesh m = Block(6, 1.0);
+  const Mesh tool = Block(2, 0.5, { 0.25, 0.25, 0.7 });
+  for (const hss::cut::Mode mode : { hss::cut::Mode::Split, hss::cut::Mode::Remove })
+  {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0.1, 0.9), d(-0.06, 0.06), w(-0.01, 0.01);
+    TetCutter c = Cutter(m, mode);
+    hss::collision::Detector det[2];
+    for (int k = 0; k < 2; ++k)
+    {
+      hss::collision::Settings st;
+      st.Algorithm = k ? hss::collision::Method::Uniform : hss::collision::Method::Hierarchical;
+      st.Threaded = k == 0;
+      det[k].SetSettings(st);
+    }
+    std::uint64_t topology = 1;
+    std::vector<std::int64_t> changed, tets;
+    std::int64_t patchedSteps = 0;
+    Blade b{ { u(rng), u(rng), 1.2 }, { u(rng), u(rng), 1.2 } };
+    for (int s = 0; s < 40; ++s)
+    {
+      if (s % 10 == 0)
+      {
+        c.EndStroke(); // a new stroke somewhere else
+        b = Blade{ { u(rng), u(rng), 1.2 }, { u(rng), u(rng), 1.2 } };
+      }
+      Blade n{ b.A + glm::dvec3(d(rng), d(rng), -0.06), b.B + glm::dvec3(d(rng), d(rng), -0.06) };
+      const auto r = c.Cut(b, n);
+      ASSERT_TRUE(r.Ok) << r.Error;
+      b = n;
+      const std::uint64_t before = topology;
+      if (!r.ChangedTets.empty() || c.GetNumberOfTets() != r.NumberOfTetsBefore)
+      {
+        ++topology;
+      }
+      changed = r.ChangedTets;
+      std::vector<double> pts;
+      for (const auto& p : c.CurrentPositions())
+      {
+        pts.insert(pts.end(), { p.x + w(rng), p.y + w(rng), p.z + w(rng) });
+      }
+      // The array stays where it is while the topology does (the detector
+      // trusts an unchanged version only for the same array).
+      tets.resize(4 * c.Tets().size());
+      for (size_t q = 0; q < c.Tets().size(); ++q)
+        std::copy(c.Tets()[q].begin(), c.Tets()[q].end(), tets.begin() + 4 * q);
+      std::vector<hss::collision::Object> objs(2);
+      objs[0].Points = pts.data();
+      objs[0].NumberOfPoints = static_cast<std::int64_t>(pts.size() / 3);
+      objs[0].Tets = tets.data();
+      objs[0].NumberOfTets = static_cast<std::int64_t>(tets.size() / 4);
+      objs[0].Version = static_cast<std::uint64_t>(s + 1);
+      objs[0].TopologyVersion = topology;
+      objs[1].Points = tool.Points.data();
+      objs[1].NumberOfPoints = static_cast<std::int64_t>(tool.Points.size() / 3);
+      objs[1].Tets = tool.Tets.data();
+      objs[1].NumberOfTets = static_cast<std::int64_t>(tool.Tets.size() / 4);
+      objs[1].Version = objs[1].TopologyVersion = 1;
+      if (topology != before)
+      {
+        objs[0].ChangedSince = before;
+        objs[0].ChangedTets = changed.data();
+        objs[0].NumberOfChangedTets = static_cast<std::int64_t>(changed.size());
+      }
+      const std::vector<hss::collision::Contact> ref = BruteForce(objs);
+      ASSERT_FALSE(ref.empty());
+      for (int k = 0; k < 2; ++k)
+      {
+        std::vector<hss::collision::Contact> got;
+        const auto st = det[k].Detect(objs, got);
+        ASSERT_TRUE(st.Ok) << st.Message;
+        ASSERT_EQ(got.size(), ref.size()) << "step " << s << " method " << k;
+        for (size_t i = 0; i < got.size(); ++i)
+        {
+          ASSERT_EQ(got[i].VertexObject, ref[i].VertexObject);
+          ASSERT_EQ(got[i].VertexId, ref[i].VertexId);
+          ASSERT_EQ(got[i].TetObject, ref[i].TetObject);
+          ASSERT_EQ(got[i].TetId, ref[i].TetId);
+        }
+        const std::int64_t derived = det[k].GetStatistics().TopologyTets;
+        if (s == 0)
+        {
+          // The first topology, all of it, the tool's too.
+          EXPECT_EQ(derived, objs[0].NumberOfTets + objs[1].NumberOfTets);
+        }
+        else if (topology != before)
+        {
+          // Only the step's edit: its changed slots and those it freed.
+          const std::int64_t freed =
+            std::max<std::int64_t>(r.NumberOfTetsBefore - objs[0].NumberOfTets, 0);
+          EXPECT_EQ(derived, static_cast<std::int64_t>(changed.size()) + freed);
+          EXPECT_LT(derived, objs[0].NumberOfTets / 4);
+          patchedSteps += k == 0 ? 1 : 0;
+        }
+        else
+        {
+          EXPECT_EQ(derived, 0);
+        }
+      }
+    }
+    EXPECT_GE(patchedSteps, 10) << hss::cut::ModeName(mode);
+  }
+}
+
+// A bad edit is refused by name and a later full topology is accepted.
+TEST(TetCut, DetectionRefusesABadTopologyEdit)
+{
+  const Mesh m = Block(3, 1.0);
+  std::vector<hss::collision::Object> objs(1);
+  objs[0].Points = m.Points.data();
+  objs[0].NumberOfPoints = static_cast<std::int64_t>(m.Points.size() / 3);
+  objs[0].Tets = m.Tets.data();
+  objs[0].NumberOfTets = static_cast<std::int64_t>(m.Tets.size() / 4);
+  objs[0].Version = objs[0].TopologyVersion = 1;
+  hss::collision::Detector det;
+  std::vector<hss::collision::Contact> got;
+  ASSERT_TRUE(det.Detect(objs, got).Ok);
+  std::vector<std::int64_t> tets = m.Tets;
+  tets[4 * 5 + 2] = 1000; // out of range, and listed as changed
+  const std::int64_t slot[1] = { 5 };
+  objs[0].Tets = tets.data();
+  objs[0].Version = 2;
+  objs[0].TopologyVersion = 2;
+  objs[0].ChangedSince = 1;
+  objs[0].ChangedTets = slot;
+  objs[0].NumberOfChangedTets = 1;
+  const auto st = det.Detect(objs, got);
+  ASSERT_FALSE(st.Ok);
+  EXPECT_NE(st.Message.find("tet 5 refers to point 1000"), std::string::npos) << st.Message;
+  // A change the list does not name (a new slot) makes the topology count as new.
+  tets = m.Tets;
+  tets.insert(tets.end(), { 0, 1, 4, 16 });
+  objs[0].Tets = tets.data();
+  objs[0].NumberOfTets += 1;
+  objs[0].Version = objs[0].TopologyVersion = 3;
+  objs[0].ChangedSince = 2;
+  objs[0].NumberOfChangedTets = 0;
+  ASSERT_TRUE(det.Detect(objs, got).Ok);
+  EXPECT_EQ(det.GetStatistics().TopologyTets, objs[0].NumberOfTets);
 }
