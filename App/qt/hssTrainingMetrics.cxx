@@ -12,11 +12,13 @@ namespace hss::app
 void TrainingMetrics::Reset()
 {
   this->Sum = MetricsSummary{};
+  this->Sum.TumourIsTarget = this->Target;
   this->Trace.clear();
 }
 
 void TrainingMetrics::Add(const MetricsSample& s)
 {
+  this->Sum.TumourIsTarget = this->Target;
   const double f = std::sqrt(s.DeviceForce[0] * s.DeviceForce[0] +
     s.DeviceForce[1] * s.DeviceForce[1] + s.DeviceForce[2] * s.DeviceForce[2]);
   if (std::isfinite(f))
@@ -76,10 +78,12 @@ std::string TrainingMetrics::SummaryText() const
     "tool path length: %.1f mm\n"
     "errors: %d\n"
     "  force on healthy tissue above %.2f N: %d times, %.2f s in all (max %.2f N)\n"
-    "  tool entered the tumour: %d times, %.2f s in all\n"
+    "  %s: %d times, %.2f s in all\n"
     "largest device force: %.2f N\n",
     m.Duration, 1000.0 * m.PathLength, m.Errors(), this->Limit, m.HealthyForceErrors,
-    m.TimeOverLimit, m.MaxHealthyForce, m.TumourEntries, m.TimeInTumour, m.MaxDeviceForce);
+    m.TimeOverLimit, m.MaxHealthyForce,
+    m.TumourIsTarget ? "tumour touched (the task, not an error)" : "tool entered the tumour",
+    m.TumourEntries, m.TimeInTumour, m.MaxDeviceForce);
   return buf;
 }
 

@@ -31,7 +31,12 @@ struct MetricsSummary
   int TumourEntries = 0;      ///< times the tool entered the tumour
   double TimeInTumour = 0;    ///< s
   int Samples = 0;
-  int Errors() const { return this->HealthyForceErrors + this->TumourEntries; }
+  /// Touching the tumour is the task (palpation), not an error.
+  bool TumourIsTarget = false;
+  int Errors() const
+  {
+    return this->HealthyForceErrors + (this->TumourIsTarget ? 0 : this->TumourEntries);
+  }
 };
 
 class TrainingMetrics
@@ -40,6 +45,9 @@ public:
   /// Force on healthy tissue (N) above which an error is counted (> 0).
   void SetHealthyForceLimit(double limit) { this->Limit = limit; }
   double GetHealthyForceLimit() const { return this->Limit; }
+  /// The tumour is what the trainee must touch (palpation): entering it is
+  /// counted, but not as an error.
+  void SetTumourIsTarget(bool target) { this->Target = target; }
 
   void Reset();
   /// Adds one frame. Samples must come in increasing time; a sample whose
@@ -59,6 +67,7 @@ public:
 
 private:
   double Limit = 1.0;
+  bool Target = false;
   MetricsSummary Sum;
   std::vector<MetricsSample> Trace;
 };

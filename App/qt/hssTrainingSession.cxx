@@ -4,6 +4,8 @@
 
 #include "hssAppData.h"
 
+#include <glm/geometric.hpp>
+
 #include <algorithm>
 #include <pthread.h>
 #include <sched.h>
@@ -58,6 +60,19 @@ bool TrainingSession::Setup(const SessionOptions& o, std::string& error)
   {
     return false;
   }
+  const hss::response::Simulation& sim = this->SceneCtl.GetSimulation();
+  this->PortInUse = sim.HasPort();
+  if (this->PortInUse)
+  {
+    this->PortGeometry = sim.GetPort();
+    this->Limits = sim.GetInstrumentLimits();
+    this->StartDof = sim.GetInstrumentStart();
+    const glm::dvec3 h =
+      hss::port::InstrumentPose(this->PortGeometry, this->StartDof, this->Limits).Handle;
+    this->HandleStart[0] = h.x;
+    this->HandleStart[1] = h.y;
+    this->HandleStart[2] = h.z;
+  }
   hss::response::PhysicsRunnerConfig cfg;
   cfg.RateHz = settings.PhysicsRateHz;
   cfg.HapticDamping = settings.HapticDamping;
@@ -89,8 +104,12 @@ bool TrainingSession::Setup(const SessionOptions& o, std::string& error)
     [this](const hss::response::PhysicsSnapshot& s) { this->PublishToHaptics(s); });
   this->NextPhysics = 0;
   this->LastFrameStep = ~0ull;
+  // The scene's task: touching the tumour is the palpation task, not an
+  // error; a task's own healthy-force limit wins over the default.
+  this->Metric.SetTumourIsTarget(settings.Task.Type == "palpation");
+  this->Metric.SetHealthyForceLimit(
+    settings.Task.Type != "free" ? settings.Task.HealthyForceLimit : o.HealthyForceLimit);
   this->Metric.Reset();
-  this->Metric.SetHealthyForceLimit(o.HealthyForceLimit);
   return true;
 }
 
@@ -103,13 +122,26 @@ void TrainingSession::PublishToHaptics(const hss::response::PhysicsSnapshot& s)
   hss::haptic::SimulationState sim;
   sim.Time = s.Time;
   sim.Stamp = s.Stamp;
-  const double* origin = this->SceneCtl.GetToolStart();
+  const double* origin = this->PortInUse ? this->HandleStart : this->SceneCtl.GetToolStart();
   const int n =
     std::min<int>(static_cast<int>(s.Planes.size()), hss::haptic::SimulationState::MaxContacts);
   sim.NumContacts = n;
+  // With a port the hand holds the handle: the tip's planes and force reach
+  // it through the lever (hss::port::PlaneAtHandle, TipForceAtHandle).
+  const hss::port::Pose pose =
+    this->PortInUse ? this->PoseForTip(s.ToolPosition) : hss::port::Pose{};
   for (int c = 0; c < n; ++c)
   {
-    const hss::response::HapticPlane& p = s.Planes[c];
+    hss::port::Plane p;
+    const hss::response::HapticPlane& in = s.Planes[c];
+    p.Point = glm::dvec3(in.Point[0], in.Point[1], in.Point[2]);
+    p.Normal = glm::dvec3(in.Normal[0], in.Normal[1], in.Normal[2]);
+    p.Stiffness = in.Stiffness;
+    p.Damping = in.Damping;
+    if (this->PortInUse)
+    {
+      p = hss::port::PlaneAtHandle(pose, p);
+    }
     hss::haptic::ContactPlane& q = sim.Contacts[c];
     for (int k = 0; k < 3; ++k)
     {
@@ -119,7 +151,14 @@ void TrainingSession::PublishToHaptics(const hss::response::PhysicsSnapshot& s)
     q.Stiffness = p.Stiffness;
     q.Damping = p.Damping;
   }
-  std::copy(s.FeedbackForce, s.FeedbackForce + 3, sim.Force);
+  glm::dvec3 f(s.FeedbackForce[0], s.FeedbackForce[1], s.FeedbackForce[2]);
+  if (this->PortInUse)
+  {
+    f = hss::port::TipForceAtHandle(pose, f);
+  }
+  sim.Force[0] = f.x;
+  sim.Force[1] = f.y;
+  sim.Force[2] = f.z;
   this->Dev.Publish(sim);
 }
 
@@ -134,8 +173,28 @@ bool TrainingSession::SetOptions(const ResponseOptions& o, std::string& error)
   return true;
 }
 
+hss::port::Pose TrainingSession::PoseForTip(const double tip[3]) const
+{
+  const glm::dvec3 w = glm::dvec3(tip[0], tip[1], tip[2]) - this->PortGeometry.Position;
+  const hss::port::Dof d =
+    hss::port::FromDirection(this->PortGeometry, w, std::sqrt(glm::dot(w, w)), 0, 0, this->Limits);
+  return hss::port::InstrumentPose(this->PortGeometry, d, this->Limits);
+}
+
 void TrainingSession::DeviceToWorld(const double d[3], double w[3]) const
 {
+  if (this->PortInUse)
+  {
+    const glm::dvec3 handle(
+      this->HandleStart[0] + d[0], this->HandleStart[1] + d[1], this->HandleStart[2] + d[2]);
+    const hss::port::Dof dof =
+      hss::port::FromHandle(this->PortGeometry, handle, 0, 0, this->Limits, this->StartDof);
+    const glm::dvec3 tip = hss::port::InstrumentPose(this->PortGeometry, dof, this->Limits).Tip;
+    w[0] = tip.x;
+    w[1] = tip.y;
+    w[2] = tip.z;
+    return;
+  }
   const double* s = this->SceneCtl.GetToolStart();
   for (int k = 0; k < 3; ++k)
   {
@@ -145,6 +204,14 @@ void TrainingSession::DeviceToWorld(const double d[3], double w[3]) const
 
 void TrainingSession::WorldToDevice(const double w[3], double d[3]) const
 {
+  if (this->PortInUse)
+  {
+    const glm::dvec3 h = this->PoseForTip(w).Handle;
+    d[0] = h.x - this->HandleStart[0];
+    d[1] = h.y - this->HandleStart[1];
+    d[2] = h.z - this->HandleStart[2];
+    return;
+  }
   const double* s = this->SceneCtl.GetToolStart();
   for (int k = 0; k < 3; ++k)
   {
@@ -163,8 +230,13 @@ hss::haptic::Trajectory TrainingSession::DefaultScript(double depth) const
   csv << "t,x,y,z\n";
   for (int i = 0; i < 5; ++i)
   {
-    csv << times[i] << "," << along[i] * n[0] << "," << along[i] * n[1] << "," << along[i] * n[2]
-        << "\n";
+    // The tip's path; with a port the device holds the handle that puts it there.
+    const double* start = this->SceneCtl.GetToolStart();
+    const double tip[3] = { start[0] + along[i] * n[0], start[1] + along[i] * n[1],
+      start[2] + along[i] * n[2] };
+    double d[3];
+    this->WorldToDevice(tip, d);
+    csv << times[i] << "," << d[0] << "," << d[1] << "," << d[2] << "\n";
   }
   hss::haptic::Trajectory t;
   std::string error;

@@ -16,6 +16,7 @@
 
 #include "hssDeviceSession.h"
 #include "hssPhysicsRunner.h"
+#include "hssPort.h"
 #include "hssSceneController.h"
 #include "hssTrainingMetrics.h"
 
@@ -56,8 +57,18 @@ public:
   bool SetOptions(const ResponseOptions& o, std::string& error);
 
   /// Device frame <-> world: the device origin is the tool's start position.
+  /// With a port (instrument.port) the device holds the instrument's handle:
+  /// its origin is the handle's start, and the tool (the tip) is where the
+  /// shaft through the port puts it (the fulcrum: hssPort.h); WorldToDevice
+  /// gives the handle position that puts the tip at w (the mouse drags the tip).
   void DeviceToWorld(const double d[3], double w[3]) const;
   void WorldToDevice(const double w[3], double d[3]) const;
+  /// The scene's instrument goes through a port; its geometry.
+  bool HasPort() const { return this->PortInUse; }
+  const hss::port::Port& Port() const { return this->PortGeometry; }
+  const hss::port::Limits& PortLimits() const { return this->Limits; }
+  /// The instrument's pose for a tip position (world), the shaft through the port.
+  hss::port::Pose PoseForTip(const double tip[3]) const;
 
   /// The default scripted push (device frame): approach the tissue along the
   /// push direction, press `depth` m in, hold, retract.
@@ -116,6 +127,12 @@ private:
   int PhysicsCpu = -1; ///< the physics thread's CPU (-1: not pinned)
   int GuiCpus = 0;     ///< the GUI thread's CPUs are 0 .. GuiCpus-1 (0: not pinned)
   unsigned long long LastFrameStep = ~0ull;
+  // The port (set in Setup, read-only after: any thread).
+  bool PortInUse = false;
+  hss::port::Port PortGeometry;
+  hss::port::Limits Limits;
+  hss::port::Dof StartDof;
+  double HandleStart[3] = { 0, 0, 0 };
 };
 } // namespace hss::app
 

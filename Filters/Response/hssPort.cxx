@@ -206,4 +206,34 @@ dvec3 TipForceAtHandle(const Pose& pose, const dvec3& tipForce)
   const dvec3 r = (axial - lever * lateral) * m;
   return Finite(r) ? r : dvec3(0.0);
 }
+
+Plane PlaneAtHandle(const Pose& pose, const Plane& tip)
+{
+  Plane r;
+  r.Normal = tip.Normal;
+  r.Point = pose.Handle;
+  const dvec3 n = Unit(tip.Normal, dvec3(0.0));
+  if (!Finite(tip.Point) || glm::dot(n, n) == 0 || !Finite(pose.Tip) || !Finite(pose.Handle))
+  {
+    return r;
+  }
+  const dvec3 jn = TipForceAtHandle(pose, n); // J n (J is symmetric)
+  const double mu = Length(jn);
+  if (!(mu > 1e-12) || !std::isfinite(mu))
+  {
+    return r;
+  }
+  r.Normal = jn / mu;
+  r.Stiffness = std::max(0.0, Finite0(tip.Stiffness)) * mu * mu;
+  r.Damping = std::max(0.0, Finite0(tip.Damping)) * mu * mu;
+  // The handle's signed distance is the tip's over mu.
+  const double g = glm::dot(n, pose.Tip - tip.Point);
+  r.Point = pose.Handle - (g / mu) * r.Normal;
+  if (!Finite(r.Point))
+  {
+    r.Point = pose.Handle;
+    r.Stiffness = r.Damping = 0;
+  }
+  return r;
+}
 } // namespace hss::port

@@ -113,6 +113,24 @@ HSSFILTERSRESPONSE_EXPORT WallReaction WallForce(
 /// balanced at the hand). Zero for non-finite input or a result that
 /// overflows.
 HSSFILTERSRESPONSE_EXPORT glm::dvec3 TipForceAtHandle(const Pose& pose, const glm::dvec3& tipForce);
+
+/// A contact plane: force Stiffness * depth along Normal where the point is
+/// behind it (depth = -Normal . (x - Point) > 0).
+struct Plane
+{
+  glm::dvec3 Point{ 0.0 };
+  glm::dvec3 Normal{ 0.0, 0.0, 1.0 }; ///< unit
+  double Stiffness = 0;               ///< N/m
+  double Damping = 0;                 ///< N s/m
+};
+
+/// A contact plane the tip meets, as the handle feels it (the lever
+/// linearised at `pose`, J = axial - insertion / h lateral): normal J n / |J n|,
+/// stiffness and damping times |J n|^2, placed so that the handle at its
+/// pose has the tip's depth / |J n|. The force on the handle at a small
+/// displacement is then TipForceAtHandle of the tip plane's force. A plane
+/// the handle cannot feel (|J n| = 0) gets zero stiffness.
+HSSFILTERSRESPONSE_EXPORT Plane PlaneAtHandle(const Pose& pose, const Plane& tipPlane);
 } // namespace hss::port
 
 #endif

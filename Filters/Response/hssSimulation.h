@@ -88,6 +88,15 @@ struct InstrumentSettings
                                    ///< [instrument.wall_stiffness], [instrument.max_force]
 };
 
+/// The trainee's task (read by the app's scoring; the physics ignores it).
+struct TaskSettings
+{
+  std::string Type = "free";      ///< [task.type] free | palpation | excision
+  std::string Tumour = "tumour";  ///< [task.tumour] the organ to palpate or excise
+  double HealthyForceLimit = 1.0; ///< [task.healthy_force_limit] N, an error above it
+  double LiftDistance = 0.005;    ///< [task.lift] m the excised tumour must move to count as lifted
+};
+
 /// Every setting; each has a key for Set() / the scene file (in brackets).
 struct SimulationSettings
 {
@@ -134,6 +143,7 @@ struct SimulationSettings
   std::string HapticServer;
   CutSettings Cut;               ///< [cut.*]
   InstrumentSettings Instrument; ///< [ports.*], [instrument.*]
+  TaskSettings Task;             ///< [task.*]
 };
 
 /// One contact after preprocessing, as the responses use it.
@@ -273,6 +283,9 @@ public:
   void GetDeviceForce(double f[3]) const; ///< after the force filter (N)
   LocalContactModel GetLocalContactModel() const { return this->Local; }
   const StepStatistics& GetStatistics() const { return this->Stats; }
+  /// Makes the next step rebuild the near-tool element lists from the whole
+  /// scene (a cut patches them; tests compare the two).
+  void InvalidateNearRegion() { this->NearValid = false; }
   /// Kinetic + elastic energy of the organs (J), the energy the bound
   /// E <= GetInitialEnergy() + GetWorkDone() holds for. The elastic part is
   /// the integrator's own: for implicit and Verlet the nominal energy of the
@@ -344,6 +357,7 @@ private:
   bool InitializeCutting(std::string& error);
   void CutStep(const glm::dvec3& from, const glm::dvec3& to);
   void ApplyCut(Organ& o, const hss::cut::StepResult& r);
+  void PatchNearRegion(Organ& o, const hss::cut::StepResult& r);
   void UndoCuts();
   // The instrument through its port (hssSimulationInstrument.cxx).
   bool InitializeInstrument(std::string& error);
@@ -401,6 +415,10 @@ private:
   glm::dvec3 NearLo{ 0.0 }, NearHi{ -1.0 };
   std::vector<glm::dvec3> NearX;
   bool NearValid = false;
+  // How far any point is from NearX, once per step (the cut and the
+  // detection both need it; NearMotion() computes it, Step forgets it).
+  double NearMoved = -1;
+  double NearMotion();
   bool StateFinite = true;
   std::vector<glm::dvec3> SafeX, SafeV; ///< the state at the start of the step
   double NearMargin = 0;

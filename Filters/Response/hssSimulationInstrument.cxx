@@ -1,4 +1,5 @@
-// The instrument through its port (ports.*, instrument.* keys, hssSimulation.h):
+// The instrument through its port (ports.*, instrument.* keys, hssSimulation.h)
+// and the task keys (task.*, read by the app's scoring):
 // the scene names the ports on the abdominal wall and the one the instrument
 // uses; the instrument's DOF (hssPort.h) put the tool, whose mesh centre is
 // the instrument's tip, at the tip of the shaft through that port. The tool
@@ -78,7 +79,8 @@ bool IsInstrumentKey(const std::string& key)
   std::string name, field;
   return PortKey(key, name, field) || key == "instrument.port" || key == "instrument.length" ||
     key == "instrument.max_angle" || key == "instrument.wall_stiffness" ||
-    key == "instrument.max_force";
+    key == "instrument.max_force" || key == "task.type" || key == "task.tumour" ||
+    key == "task.healthy_force_limit" || key == "task.lift";
 }
 
 bool IsInstrumentList(const std::string& key)
@@ -118,6 +120,24 @@ bool SetInstrumentKey(
     }
     return true;
   }
+  if (key == "task.type")
+  {
+    std::string l;
+    for (char c : value)
+      l += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (l != "free" && l != "palpation" && l != "excision")
+    {
+      why = "expected free, palpation or excision";
+      return false;
+    }
+    s.Task.Type = l;
+    return true;
+  }
+  if (key == "task.tumour")
+  {
+    s.Task.Tumour = value;
+    return true;
+  }
   if (key == "instrument.port")
   {
     std::string l;
@@ -131,7 +151,16 @@ bool SetInstrumentKey(
     why = "expected a finite number";
     return false;
   }
-  if (key == "instrument.length")
+  if (key == "task.healthy_force_limit" || key == "task.lift")
+  {
+    if (!(d > 0))
+    {
+      why = "expected a finite number > 0";
+      return false;
+    }
+    (key == "task.lift" ? s.Task.LiftDistance : s.Task.HealthyForceLimit) = d;
+  }
+  else if (key == "instrument.length")
   {
     if (!(d > 0))
     {

@@ -13,6 +13,8 @@ if(GTest_FOUND)
   add_test(NAME hss.app.metrics COMMAND hssTrainingMetricsTest)
   add_executable(hssTrainingSessionTest hssTrainingSessionTest.cxx)
   target_link_libraries(hssTrainingSessionTest PRIVATE hssAppCore GTest::gtest_main)
+  target_compile_definitions(hssTrainingSessionTest PRIVATE
+    HSS_SCENES_DIR="${PROJECT_SOURCE_DIR}/Data/scenes")
   add_test(NAME hss.app.session COMMAND hssTrainingSessionTest)
   set_tests_properties(hss.app.session PROPERTIES FIXTURES_REQUIRED HSSData
     ENVIRONMENT "HSS_TEST_DATA_DIR=${HSS_TEST_DATA_DIR}")

@@ -48,6 +48,23 @@ TEST(TrainingMetrics, PathTimeAndErrors)
   EXPECT_EQ(s.Samples, 6);
 }
 
+TEST(TrainingMetrics, PalpationCountsTheTumourButNotAsAnError)
+{
+  TrainingMetrics m;
+  m.SetHealthyForceLimit(1.0);
+  m.SetTumourIsTarget(true);
+  m.Reset();
+  m.Add(At(0.0, 0.000, 0.0, false));
+  m.Add(At(0.1, 0.003, 1.5, false)); // above the limit: error 1
+  m.Add(At(0.3, 0.007, 0.5, true));  // the tumour touched: the task
+  m.Add(At(0.5, 0.004, 0.0, false));
+  const auto& s = m.Summary();
+  EXPECT_EQ(s.TumourEntries, 1);
+  EXPECT_EQ(s.HealthyForceErrors, 1);
+  EXPECT_EQ(s.Errors(), 1);
+  EXPECT_NE(m.SummaryText().find("the task, not an error"), std::string::npos);
+}
+
 TEST(TrainingMetrics, NonFiniteValuesDoNotPoisonTheSummary)
 {
   TrainingMetrics m;

@@ -7,7 +7,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
+
+#include <glm/geometric.hpp>
 
 namespace
 {
@@ -71,4 +75,49 @@ TEST(TrainingSession, OptionsReachThePhysicsAndSnapshotsTheScene)
     (c[0] - start[0]) * n[0] + (c[1] - start[1]) * n[1] + (c[2] - start[2]) * n[2];
   // The physics step at tick k reads the pose of tick k-1: 0.099 s of the script.
   EXPECT_NEAR(along, 0.099 * s.Scene().GetApproachDistance(), 1e-9);
+}
+
+TEST(TrainingSession, ThroughThePortTheHandHoldsTheHandle)
+{
+  hss::app::SessionOptions o = Options();
+  o.SceneFile = HSS_SCENES_DIR "/palpation.json";
+  hss::app::TrainingSession s;
+  std::string error;
+  ASSERT_TRUE(s.Setup(o, error)) << error;
+  ASSERT_TRUE(s.HasPort());
+  EXPECT_EQ(s.Scene().GetSimulation().Settings().Task.Type, "palpation");
+  // The device at its origin: the tip at the tool's start.
+  const double zero[3] = { 0, 0, 0 };
+  double w[3];
+  s.DeviceToWorld(zero, w);
+  const double* start = s.Scene().GetToolStart();
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(w[k], start[k], 1e-9);
+  // The hand 1 mm sideways (perpendicular to the shaft): the tip moves the
+  // other way by insertion / handle distance (0.12 / 0.18) of it.
+  const hss::port::Pose pose = s.PoseForTip(start);
+  const glm::dvec3 side = pose.Side;
+  const double d[3] = { 1e-3 * side.x, 1e-3 * side.y, 1e-3 * side.z };
+  s.DeviceToWorld(d, w);
+  const glm::dvec3 move = glm::dvec3(w[0], w[1], w[2]) - glm::dvec3(start[0], start[1], start[2]);
+  EXPECT_NEAR(glm::dot(move, side), -1e-3 * pose.Insertion / pose.HandleDistance, 1e-7);
+  EXPECT_NEAR(pose.Insertion / pose.HandleDistance, 0.12 / 0.18, 1e-3);
+  // WorldToDevice inverts it (the mouse drags the tip).
+  double back[3];
+  s.WorldToDevice(w, back);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(back[k], d[k], 1e-12);
+  // The scripted push presses the tumour: contact reaches the haptic loop
+  // through the lever (a force on the device, within its limit).
+  s.Device().SetTrajectory(s.DefaultScript());
+  double maxForce = 0;
+  s.Advance(2.2,
+    [&](const hss::haptic::LoopState& st)
+    {
+      maxForce = std::max(maxForce,
+        std::sqrt(st.FilteredForce[0] * st.FilteredForce[0] +
+          st.FilteredForce[1] * st.FilteredForce[1] + st.FilteredForce[2] * st.FilteredForce[2]));
+    });
+  EXPECT_GT(maxForce, 0.1);
+  EXPECT_LE(maxForce, s.Device().MaxForce() + 1e-9);
 }

@@ -208,6 +208,55 @@ TEST(Port, TipForceThroughTheLever)
   ExpectNear(f, -0.5 * u + 0.5 * a, 1e-15);
 }
 
+TEST(Port, ContactPlaneAtTheHandleGivesTheLeverForce)
+{
+  const Port p = DownPort();
+  Limits l;
+  l.Length = 0.3;
+  Dof d;
+  d.Pitch = 0.2;
+  d.Yaw = -0.1;
+  d.Insertion = 0.12;
+  const Pose pose = InstrumentPose(p, d, l);
+  // Tissue below the tip, tilted, the tip 1 mm in.
+  Plane tip;
+  tip.Normal = glm::normalize(dvec3(0.3, -0.2, 1));
+  tip.Point = pose.Tip + 1e-3 * tip.Normal;
+  tip.Stiffness = 500;
+  tip.Damping = 2;
+  const Plane h = PlaneAtHandle(pose, tip);
+  EXPECT_NEAR(glm::length(h.Normal), 1, 1e-12);
+  // At the pose: the handle's force from its plane equals the tip force through the lever.
+  const auto force = [](const Plane& q, const dvec3& x)
+  {
+    const double depth = -glm::dot(q.Normal, x - q.Point);
+    return depth > 0 ? q.Stiffness * depth * q.Normal : dvec3(0.0);
+  };
+  ExpectNear(force(h, pose.Handle), TipForceAtHandle(pose, force(tip, pose.Tip)), 1e-12);
+  // Near it (the hand moves 0.1 mm): the same to first order, the tip found
+  // through the port (FromHandle).
+  for (const dvec3& delta : { dvec3(1e-4, 0, 0), dvec3(0, -1e-4, 0), dvec3(0, 0, 1e-4) })
+  {
+    const Pose moved = InstrumentPose(p, FromHandle(p, pose.Handle + delta, 0, 0, l, d), l);
+    const dvec3 exact = TipForceAtHandle(pose, force(tip, moved.Tip));
+    ExpectNear(force(h, pose.Handle + delta), exact, 1e-4 * glm::length(exact));
+  }
+  // The stiffness the hand feels: k |J n|^2 (hand computation of J n).
+  const dvec3 n = tip.Normal;
+  const dvec3 axial = glm::dot(n, pose.Shaft) * pose.Shaft;
+  const dvec3 jn = axial - (0.12 / 0.18) * (n - axial);
+  EXPECT_NEAR(h.Stiffness, 500 * glm::dot(jn, jn), 1e-9);
+  EXPECT_NEAR(h.Damping, 2 * glm::dot(jn, jn), 1e-12);
+  // A lateral plane at zero insertion: the hand cannot feel it.
+  Dof at;
+  const Pose atPort = InstrumentPose(p, at, l);
+  Plane side;
+  side.Normal = dvec3(1, 0, 0);
+  side.Point = atPort.Tip;
+  side.Stiffness = 500;
+  EXPECT_EQ(PlaneAtHandle(atPort, side).Stiffness, 0);
+}
+
 TEST(Port, DegenerateAndHugeInputsStayFinite)
 {
   const double inf = std::numeric_limits<double>::infinity();
