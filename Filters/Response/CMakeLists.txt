@@ -13,6 +13,7 @@ vtk_module_add_module(HSS::FiltersResponse
     vtkHSSForceFilter
   SOURCES
     hssBacktrack.cxx
+    hssExcisionScore.cxx
     hssHapticPlanes.cxx
     hssLinePlot.cxx
     hssPhysicsRunner.cxx
@@ -23,6 +24,7 @@ vtk_module_add_module(HSS::FiltersResponse
   NOWRAP_HEADERS
     hssForceMap.h
     hssBacktrack.h
+    hssExcisionScore.h
     hssHapticPlanes.h
     hssPhysicsRunner.h
     hssPort.h

@@ -15,3 +15,9 @@ target_include_directories(hssSimulationInstrumentTest PRIVATE
 target_link_libraries(hssSimulationInstrumentTest PRIVATE HSS::FiltersResponse
   HSS::FiltersCollision GTest::gtest_main)
 add_test(NAME hss.laparoscopy.SimulationInstrument COMMAND hssSimulationInstrumentTest)
+
+add_executable(hssExcisionScoreTest hssExcisionScoreTest.cxx)
+target_include_directories(hssExcisionScoreTest PRIVATE
+  "${PROJECT_SOURCE_DIR}/Filters/Cutting/Testing/Cxx")
+target_link_libraries(hssExcisionScoreTest PRIVATE HSS::FiltersResponse GTest::gtest_main)
+add_test(NAME hss.laparoscopy.ExcisionScore COMMAND hssExcisionScoreTest)
