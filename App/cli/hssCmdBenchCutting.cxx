@@ -4,14 +4,20 @@
 // kidney_fine and a fine block, in split and remove mode: cut length
 // against cost, with the volume and quality the cut keeps next to its time.
 // Anchor, timed in the same run: building the cutter from scratch on the
-// same mesh (what a step would cost if it rebuilt the object).
+// same mesh (what a step would cost if it rebuilt the object). With the
+// tissue model, collision detection of a small holder around the blade
+// against the cut organ follows each step, told which tets the step changed
+// (the kernel patches its clusters), beside a detector that takes every
+// changed topology as new (what detection would cost without the edit).
 #include "hssCliUtil.h"
+#include "hssCollisionKernel.h"
 #include "hssCollisionVTK.h"
 #include "hssDataBlocks.h"
 #include "hssTetCut.h"
 #include "hssTetModel.h"
 
 #include <glm/geometric.hpp>
+#include <glm/gtc/type_ptr.hpp>
 #include <vtkNew.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridReader.h>
@@ -62,6 +68,29 @@ Mesh Block(int n, double L)
   return m;
 }
 
+// A holder around the blade (a box 2 mm thick around its edge, 5 tets):
+// the collision partner that keeps the detection near the cut.
+void Holder(const hss::cut::Blade& b, std::vector<double>& points, std::vector<std::int64_t>& tets)
+{
+  const glm::dvec3 lo = glm::min(b.A, b.B) - glm::dvec3(0.001);
+  const glm::dvec3 hi = glm::max(b.A, b.B) + glm::dvec3(0.001);
+  points.clear();
+  for (int c = 0; c < 8; ++c)
+  {
+    points.insert(points.end(), { c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z });
+  }
+  // Five tets of a cube (corners by bit: x 1, y 2, z 4), each positive.
+  tets = { 0, 1, 2, 4, 1, 3, 2, 7, 1, 4, 7, 5, 2, 7, 4, 6, 1, 2, 4, 7 };
+  for (size_t t = 0; t < tets.size(); t += 4)
+  {
+    auto p = [&](int i) { return glm::make_vec3(&points[3 * tets[t + i]]); };
+    if (glm::dot(glm::cross(p(1) - p(0), p(2) - p(0)), p(3) - p(0)) < 0)
+    {
+      std::swap(tets[t + 2], tets[t + 3]);
+    }
+  }
+}
+
 bool Load(const std::string& dir, const std::string& name, Mesh& m, std::string& error)
 {
   vtkNew<vtkXMLUnstructuredGridReader> r;
@@ -109,8 +138,14 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, bool withModel, double&
     model.ReserveBodyPoints(0, np);
     model.Finalize(&error);
   }
-  std::vector<double> modelMs;
+  std::vector<double> modelMs, detectMs, detectNewMs;
+  std::int64_t derivedMax = 0;
   std::vector<std::int64_t> flat(m.Tets);
+  const hss::cut::TetCutter& cc = cutter; // read access keeps the cutter's tet grid
+  hss::collision::Detector patched, fresh;
+  std::uint64_t topology = 1;
+  std::vector<double> organPoints, holderPoints;
+  std::vector<std::int64_t> holderTets;
   const glm::dvec3 c = 0.5 * (m.Lo + m.Hi);
   const double half = 0.5 * std::min(0.015, 0.25 * (m.Hi.z - m.Lo.z));
   const double speed = 0.02, dt = 1e-3, plunge = 0.007,
@@ -148,7 +183,7 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, bool withModel, double&
       for (std::int64_t p = r.FirstNewPoint; p < cutter.GetNumberOfPoints(); ++p)
       {
         edit.NewRest.push_back(cutter.RestPositions()[p]);
-        edit.NewPosition.push_back(cutter.CurrentPositions()[p]);
+        edit.NewPosition.push_back(cc.CurrentPositions()[p]);
         edit.NewVelocity.emplace_back(0.0);
         edit.NewFixed.push_back(0);
       }
@@ -166,6 +201,52 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, bool withModel, double&
       }
       editMs = std::chrono::duration<double, std::milli>(Clock::now() - e0).count();
       modelMs.push_back(editMs);
+    }
+    if (withModel)
+    {
+      const bool changed =
+        !r.ChangedTets.empty() || cutter.GetNumberOfTets() != r.NumberOfTetsBefore;
+      const std::uint64_t before = topology;
+      topology += changed ? 1 : 0;
+      organPoints.resize(3 * cc.CurrentPositions().size());
+      for (size_t p = 0; p < cc.CurrentPositions().size(); ++p)
+      {
+        const glm::dvec3& x = cc.CurrentPositions()[p];
+        std::copy(&x.x, &x.x + 3, organPoints.begin() + 3 * p);
+      }
+      Holder(blade(k + 1), holderPoints, holderTets);
+      std::vector<hss::collision::Object> objs(2);
+      objs[0].Points = organPoints.data();
+      objs[0].NumberOfPoints = cutter.GetNumberOfPoints();
+      objs[0].Tets = flat.data();
+      objs[0].NumberOfTets = cutter.GetNumberOfTets();
+      objs[0].Version = static_cast<std::uint64_t>(k + 1);
+      objs[0].TopologyVersion = topology;
+      objs[1].Points = holderPoints.data();
+      objs[1].NumberOfPoints = static_cast<std::int64_t>(holderPoints.size() / 3);
+      objs[1].Tets = holderTets.data();
+      objs[1].NumberOfTets = static_cast<std::int64_t>(holderTets.size() / 4);
+      objs[1].Version = static_cast<std::uint64_t>(k + 1);
+      objs[1].TopologyVersion = 1;
+      std::vector<hss::collision::Contact> found;
+      const auto d0 = Clock::now();
+      fresh.Detect(objs, found); // the changed topology taken as new
+      const auto d1 = Clock::now();
+      if (changed)
+      {
+        objs[0].ChangedSince = before;
+        objs[0].ChangedTets = r.ChangedTets.data();
+        objs[0].NumberOfChangedTets = static_cast<std::int64_t>(r.ChangedTets.size());
+      }
+      const auto d2 = Clock::now();
+      patched.Detect(objs, found);
+      const auto d3 = Clock::now();
+      if (changed && k > 0)
+      {
+        detectNewMs.push_back(std::chrono::duration<double, std::milli>(d1 - d0).count());
+        detectMs.push_back(std::chrono::duration<double, std::milli>(d3 - d2).count());
+        derivedMax = std::max(derivedMax, patched.GetStatistics().TopologyTets);
+      }
     }
     stepMs.push_back(r.Ms + editMs);
     if (std::getenv("HSS_BENCH_CUT_DEBUG") && r.Ms > 0.5)
@@ -219,6 +300,13 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, bool withModel, double&
   j["rebuild_anchor_ms"] = anchorMs;
   j["with_tissue_model"] = withModel;
   j["model_update_ms"] = hss::cli::P50P99Max(modelMs);
+  if (withModel)
+  {
+    // Over the steps that changed the topology.
+    j["detect_after_edit_ms"] = hss::cli::P50P99Max(detectMs);
+    j["detect_after_edit_new_topology_ms"] = hss::cli::P50P99Max(detectNewMs);
+    j["detect_topology_tets_max"] = static_cast<Json::Int64>(derivedMax);
+  }
   return j;
 }
 } // namespace
@@ -272,6 +360,15 @@ int hssCmdBenchCutting(int argc, char** argv)
                   << ": step p50 " << p50 << " ms, p99 " << p99 << " ms, rebuild " << anchor
                   << " ms, volume error " << c["volume_rel_error"].asDouble() << ", min dihedral "
                   << c["min_dihedral_deg"].asDouble() << "\n";
+        if (withModel)
+        {
+          std::cerr << "  detection after an edit: p50 "
+                    << c["detect_after_edit_ms"]["p50"].asDouble() << " ms, p99 "
+                    << c["detect_after_edit_ms"]["p99"].asDouble()
+                    << " ms; with the topology taken as new: p50 "
+                    << c["detect_after_edit_new_topology_ms"]["p50"].asDouble() << " ms, p99 "
+                    << c["detect_after_edit_new_topology_ms"]["p99"].asDouble() << " ms\n";
+        }
         cases.append(c);
       }
     }

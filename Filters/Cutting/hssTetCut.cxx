@@ -409,6 +409,23 @@ std::int64_t TetCutter::NeighbourAcross(std::int64_t t, int face) const
   return -1;
 }
 
+int TetCutter::FaceUses(std::int64_t a, std::int64_t b, std::int64_t c) const
+{
+  if (a < 0 || a >= this->GetNumberOfPoints())
+  {
+    return 0;
+  }
+  int uses = 0;
+  for (std::int64_t t : this->Star[a])
+  {
+    const auto& w = this->T[t];
+    const bool hasB = w[0] == b || w[1] == b || w[2] == b || w[3] == b;
+    const bool hasC = w[0] == c || w[1] == c || w[2] == c || w[3] == c;
+    uses += hasB && hasC ? 1 : 0;
+  }
+  return uses;
+}
+
 bool TetCutter::Valid(const Blade& b, std::string& why) const
 {
   if (!Finite(b.A) || !Finite(b.B))

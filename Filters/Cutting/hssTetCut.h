@@ -165,6 +165,8 @@ public:
   /// Boundary faces (outward, ids) and per face whether it is a cut face.
   void BoundaryFaces(
     std::vector<std::array<std::int64_t, 3>>& faces, std::vector<std::uint8_t>* cut) const;
+  /// How many tets have the face (a, b, c) (any order): 1 on the boundary.
+  int FaceUses(std::int64_t a, std::int64_t b, std::int64_t c) const;
   /// Connected pieces (tets sharing a node): the piece id of every tet.
   int Pieces(std::vector<int>* pieceOfTet) const;
 

@@ -1311,6 +1311,22 @@ void Simulation::Preprocess()
   this->Stats.PreprocessMs = Ms(t1, Clock::now());
 }
 
+double Simulation::NearMotion()
+{
+  if (this->NearMoved < 0)
+  {
+    const auto& X = this->Model.Positions();
+    double moved2 = 0;
+    for (size_t v = 0; v < X.size(); ++v)
+    {
+      const dvec3 d = X[v] - this->NearX[v];
+      moved2 = std::max(moved2, glm::dot(d, d));
+    }
+    this->NearMoved = std::sqrt(moved2);
+  }
+  return this->NearMoved;
+}
+
 void Simulation::UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi)
 {
   const auto& X = this->Model.Positions();
@@ -1318,15 +1334,9 @@ void Simulation::UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi)
   this->Stats.NearRegionRebuilt = false;
   if (this->NearValid)
   {
-    double moved2 = 0;
-    for (std::int64_t v = 0; v < nv; ++v)
-    {
-      const dvec3 d = X[v] - this->NearX[v];
-      moved2 = std::max(moved2, glm::dot(d, d));
-    }
     // An element outside the region at the last rebuild has moved by at
     // most `moved`: it cannot reach [lo, hi] while this holds.
-    const dvec3 m(std::sqrt(moved2));
+    const dvec3 m(this->NearMotion());
     const dvec3 a = lo - m, b = hi + m;
     if (a.x >= this->NearLo.x && a.y >= this->NearLo.y && a.z >= this->NearLo.z &&
       b.x <= this->NearHi.x && b.y <= this->NearHi.y && b.z <= this->NearHi.z)
@@ -1337,6 +1347,7 @@ void Simulation::UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi)
   this->NearLo = lo - margin;
   this->NearHi = hi + margin;
   this->NearX = X;
+  this->NearMoved = 0;
   this->NearValid = true;
   const dvec3 L = this->NearLo, H = this->NearHi;
   auto inside = [&](const dvec3& p)
@@ -1576,6 +1587,7 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
       return false;
     }
   }
+  this->NearMoved = -1; // the positions moved since the last step
   this->Stats.CutMs = 0;
   this->Stats.CutTetsChanged = 0;
   this->CutResistance = dvec3(0.0);

@@ -87,13 +87,7 @@ void Simulation::CutStep(const dvec3& from, const dvec3& to)
   {
     dvec3 lo = glm::min(glm::min(before.A, before.B), glm::min(after.A, after.B));
     dvec3 hi = glm::max(glm::max(before.A, before.B), glm::max(after.A, after.B));
-    double moved2 = 0;
-    for (size_t v = 0; v < X.size(); ++v)
-    {
-      const dvec3 d = X[v] - this->NearX[v];
-      moved2 = std::max(moved2, glm::dot(d, d));
-    }
-    const dvec3 m(std::sqrt(moved2));
+    const dvec3 m(this->NearMotion());
     lo -= m;
     hi += m;
     local = lo.x >= this->NearLo.x && lo.y >= this->NearLo.y && lo.z >= this->NearLo.z &&
@@ -240,10 +234,113 @@ void Simulation::ApplyCut(Organ& o, const hss::cut::StepResult& r)
     }
     it = hit ? this->Springs.erase(it) : std::next(it);
   }
-  this->NearValid = false; // the near-tool element lists hold the old tets
+  this->PatchNearRegion(o, r);
   ++o.TopologyVersion;
   this->CutHappened = true;
   this->Stats.CutTetsChanged += static_cast<int>(r.ChangedTets.size());
+}
+
+void Simulation::PatchNearRegion(Organ& o, const hss::cut::StepResult& r)
+{
+  // The near-tool lists (UpdateNearRegion) after a cut, from what the cut
+  // changed alone: every element outside the region at its last rebuild
+  // still is (a changed tet is tested again now, a new point's reference
+  // position is its position now), so the region stays valid and the next
+  // steps need no rebuild of the organ's lists.
+  if (!this->NearValid)
+  {
+    return;
+  }
+  const auto& X = this->Model.Positions();
+  const std::int64_t off = this->Model.BodyOffset(o.Body);
+  const std::int64_t n = this->Model.BodyNumberOfPoints(o.Body);
+  const auto nt = static_cast<std::int64_t>(o.Tets.size() / 4);
+  const dvec3 L = this->NearLo, H = this->NearHi;
+  auto meets = [&](const dvec3& a, const dvec3& b)
+  { return a.x <= H.x && b.x >= L.x && a.y <= H.y && b.y >= L.y && a.z <= H.z && b.z >= L.z; };
+  auto inside = [&](const dvec3& p)
+  { return p.x >= L.x && p.x <= H.x && p.y >= L.y && p.y <= H.y && p.z >= L.z && p.z <= H.z; };
+  // Tets: the changed slots and those past the new count leave the list,
+  // the changed ones that meet the region come back with their new nodes.
+  const auto& changed = r.ChangedTets; // sorted
+  auto& ids = o.NearTetIds;
+  ids.erase(std::remove_if(ids.begin(), ids.end(),
+              [&](std::int64_t t)
+              { return t >= nt || std::binary_search(changed.begin(), changed.end(), t); }),
+    ids.end());
+  for (std::int64_t t : changed)
+  {
+    dvec3 a = X[off + o.Tets[4 * t]], b = a;
+    for (int k = 1; k < 4; ++k)
+    {
+      a = glm::min(a, X[off + o.Tets[4 * t + k]]);
+      b = glm::max(b, X[off + o.Tets[4 * t + k]]);
+    }
+    if (meets(a, b))
+    {
+      ids.push_back(t);
+    }
+  }
+  o.NearTets.resize(4 * ids.size());
+  o.NearGlobalTets.resize(4 * ids.size());
+  for (size_t i = 0; i < ids.size(); ++i)
+  {
+    for (int k = 0; k < 4; ++k)
+    {
+      o.NearTets[4 * i + k] = o.Tets[4 * ids[i] + k];
+      o.NearGlobalTets[4 * i + k] = off + o.Tets[4 * ids[i] + k];
+    }
+  }
+  // Surface: a near triangle whose nodes are all on changed tets may have
+  // gone inside or been split; it stays when one tet still has it. The
+  // triangles the edit added join when they meet the region.
+  const hss::cut::TetCutter& c = *o.Cutter;
+  const std::int64_t first = r.FirstNewPoint;
+  std::vector<std::int64_t> touched; // local ids on changed tets, sorted
+  for (std::int64_t t : changed)
+  {
+    touched.insert(touched.end(), o.Tets.begin() + 4 * t, o.Tets.begin() + 4 * t + 4);
+  }
+  std::sort(touched.begin(), touched.end());
+  touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+  auto onChanged = [&](std::int64_t local)
+  { return local >= first || std::binary_search(touched.begin(), touched.end(), local); };
+  auto& tris = o.NearSurface;
+  tris.erase(std::remove_if(tris.begin(), tris.end(),
+               [&](const std::array<std::int64_t, 3>& f)
+               {
+                 const std::int64_t a = f[0] - off, b = f[1] - off, d = f[2] - off;
+                 return onChanged(a) && onChanged(b) && onChanged(d) && c.FaceUses(a, b, d) != 1;
+               }),
+    tris.end());
+  for (const auto& f : this->Model.LastSurfaceAdded())
+  {
+    const dvec3 a = glm::min(X[f[0]], glm::min(X[f[1]], X[f[2]]));
+    const dvec3 b = glm::max(X[f[0]], glm::max(X[f[1]], X[f[2]]));
+    if (f[0] >= off && f[0] < off + n && meets(a, b))
+    {
+      tris.push_back(f);
+    }
+  }
+  // Queried vertices: the new points, and the nodes of new surface.
+  o.NearMask.resize(static_cast<size_t>(n), 0);
+  auto mark = [&](std::int64_t local)
+  { o.NearMask[local] = o.SurfaceMask[local] && inside(X[off + local]) ? 1 : 0; };
+  for (std::int64_t v = first; v < n; ++v)
+  {
+    this->NearX[off + v] = X[off + v];
+    mark(v);
+  }
+  for (const auto& f : this->Model.LastSurfaceAdded())
+  {
+    for (std::int64_t v : f)
+    {
+      if (v >= off && v < off + n)
+      {
+        mark(v - off);
+      }
+    }
+  }
 }
 
 void Simulation::UndoCuts()

@@ -17,9 +17,9 @@ namespace
 using hss::cut::test::Block;
 using hss::cut::test::Mesh;
 
-void Scene(hss::response::Simulation& sim, bool cut)
+void Scene(hss::response::Simulation& sim, bool cut, int cells = 5)
 {
-  const Mesh organ = Block(5, 0.04, { 0, 0, 0 });
+  const Mesh organ = Block(cells, 0.04, { 0, 0, 0 });
   std::vector<std::uint8_t> fixed(organ.Points.size() / 3, 0);
   for (size_t i = 0; i < fixed.size(); ++i)
     fixed[i] = organ.Points[3 * i + 2] < 1e-12 ? 1 : 0;
@@ -198,6 +198,65 @@ TEST(SimulationCut, TheNearRegionCutEqualsTheWholeOrganCut)
   EXPECT_EQ(localSteps, changedSteps); // every cut of the stroke was a local one
   EXPECT_EQ(tets[0], tets[1]);
   EXPECT_EQ(points[0], points[1]);
+}
+
+TEST(SimulationCut, ACutPatchesTheNearRegionLikeARebuild)
+{
+  // The same stroke with the near-tool lists patched after each cut (the
+  // default) and rebuilt from the whole organ after each cut: the same mesh,
+  // the same contacts each step, the same motion; the patched run rebuilds
+  // the lists less often.
+  std::vector<std::int64_t> tets[2];
+  std::vector<glm::dvec3> x[2];
+  std::vector<std::vector<std::pair<std::int64_t, std::int64_t>>> contacts[2];
+  int rebuilds[2] = { 0, 0 }, cuts = 0;
+  for (int pass = 0; pass < 2; ++pass)
+  {
+    hss::response::Simulation sim;
+    Scene(sim, true, 8);
+    std::string err;
+    ASSERT_TRUE(sim.Initialize(&err)) << err;
+    glm::dvec3 p(0.015, 0.02, 0.06);
+    for (int s = 0; s < 300; ++s)
+    {
+      p += 1e-3 * (s < 120 ? glm::dvec3(0, 0, -0.08) : glm::dvec3(0.08, 0, 0)); // 8 cm/s
+      const double target[3] = { p.x, p.y, p.z };
+      sim.SetToolTarget(target);
+      ASSERT_TRUE(sim.Step(1e-3)) << sim.GetLastError();
+      rebuilds[pass] += sim.GetStatistics().NearRegionRebuilt ? 1 : 0;
+      if (sim.GetStatistics().CutTetsChanged > 0)
+      {
+        cuts += pass == 0 ? 1 : 0;
+        if (pass == 1)
+        {
+          sim.InvalidateNearRegion();
+        }
+      }
+      std::vector<std::pair<std::int64_t, std::int64_t>> c;
+      for (const auto& cp : sim.GetContacts())
+      {
+        c.emplace_back(cp.Kind, cp.Vertex);
+      }
+      std::sort(c.begin(), c.end());
+      contacts[pass].push_back(c);
+    }
+    tets[pass] = sim.GetOrganTets(0);
+    x[pass] = sim.GetModel().Positions();
+  }
+  ASSERT_GE(cuts, 4);
+  EXPECT_LE(rebuilds[0] + cuts, rebuilds[1]) << rebuilds[0] << " " << rebuilds[1] << " " << cuts;
+  EXPECT_EQ(tets[0], tets[1]);
+  for (size_t s = 0; s < contacts[0].size(); ++s)
+  {
+    ASSERT_EQ(contacts[0][s], contacts[1][s]) << "step " << s;
+  }
+  ASSERT_EQ(x[0].size(), x[1].size());
+  double d = 0;
+  for (size_t i = 0; i < x[0].size(); ++i)
+  {
+    d = std::max(d, glm::length(x[0][i] - x[1][i]));
+  }
+  EXPECT_LT(d, 1e-9); // m, in a 40 mm block (summation order only)
 }
 
 TEST(SimulationCut, ScenePaysOnlyForWhatItUsesAndNamesBadKeys)
