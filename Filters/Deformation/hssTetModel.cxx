@@ -1,5 +1,7 @@
 #include "hssTetModel.h"
 
+#include "vtkSMPTools.h"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -634,6 +636,7 @@ void TetModel::UpdateStiffness()
   this->HotEdges.clear();
   this->HotTets.clear();
   this->HotTris.clear();
+  this->EdgeGroups = this->TetGroups = this->TriGroups = xpbd::Groups{};
   this->FemTets.clear();
   this->HotEdgeOf.clear();
   this->HotTetOf.clear();
@@ -658,6 +661,7 @@ void TetModel::UpdateStiffness()
   {
     this->SyncTri(c);
   }
+  this->ScheduleXPBD();
 }
 
 double TetModel::VertexDamping(std::int64_t i) const
@@ -951,7 +955,8 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
     {
       const double alpha = edges[c].Compliance * invH2;
       this->EdgeFactors[2 * c] = alpha;
-      this->EdgeFactors[2 * c + 1] = 1.0 / (edges[c].WSum + alpha);
+      this->EdgeFactors[2 * c + 1] =
+        edges[c].WSum + alpha > 0 ? 1.0 / (edges[c].WSum + alpha) : 0.0; // 0: a hole
     }
     this->EdgeStepH = h;
   }
@@ -1013,83 +1018,47 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
       }
     }
   };
+  // The two parts of the schedule touch disjoint vertices and multipliers:
+  // on two threads at once, or one after the other (the same result); then
+  // the serial group (hssXpbdKernels.h). Anchors and FEM tets are serial.
+  auto sweep = [&](size_t e0, size_t e1, size_t t0, size_t t1, size_t f0, size_t f1)
+  {
+    xpbd::ProjectEdges(edges, ef, lambdaE, e0, e1, x, w);
+    xpbd::ProjectTets(tets, invH2, lambdaT, t0, t1, x, w);
+    xpbd::ProjectTris(tris, invH2, lambdaF, f0, f1, x, w);
+  };
+  auto sweepPart = [&](int p)
+  {
+    sweep(this->EdgeGroups[p], this->EdgeGroups[p + 1], this->TetGroups[p], this->TetGroups[p + 1],
+      this->TriGroups[p], this->TriGroups[p + 1]);
+  };
+  const size_t inParts =
+    this->EdgeGroups[xpbd::Parts] + this->TetGroups[xpbd::Parts] + this->TriGroups[xpbd::Parts];
+  const bool parallel = this->Settings.Threads != 1 && inParts >= 2048 &&
+    vtkSMPTools::GetEstimatedNumberOfThreads() > 1;
   for (int it = 0; it < std::max(1, this->Settings.Iterations); ++it)
   {
     projectAnchors();
-    for (size_t c = 0; c < ne; ++c)
+    if (parallel)
     {
-      const HotEdge& e = edges[c];
-      const dvec3 d = x[e.J] - x[e.I];
-      const double L2 = glm::dot(d, d);
-      if (!(L2 > 0))
-      {
-        continue;
-      }
-      const double invL = 1.0 / std::sqrt(L2);
-      const double dl = (e.Rest - L2 * invL - ef[2 * c] * lambdaE[c]) * ef[2 * c + 1];
-      lambdaE[c] += dl;
-      const dvec3 corr = (dl * invL) * d;
-      x[e.I] -= w[e.I] * corr;
-      x[e.J] += w[e.J] * corr;
+      vtkSMPTools::For(0, xpbd::Parts, 1,
+        [&](vtkIdType p0, vtkIdType p1)
+        {
+          for (vtkIdType p = p0; p < p1; ++p)
+          {
+            sweepPart(static_cast<int>(p));
+          }
+        });
     }
-    for (size_t c = 0; c < nt; ++c)
+    else
     {
-      const HotTet& t = tets[c];
-      const dvec3 x0 = x[t.V[0]];
-      const dvec3 a = x[t.V[1]] - x0, b = x[t.V[2]] - x0, cc = x[t.V[3]] - x0;
-      const dvec3 g1 = glm::cross(b, cc), g2 = glm::cross(cc, a), g3 = glm::cross(a, b);
-      const dvec3 g0 = -(g1 + g2 + g3);
-      // C = (V - V0) / V0 with V = a.(b x c) / 6; gradient g_k / (6 V0).
-      const double C = glm::dot(a, g1) * t.InvRest6 - 1.0;
-      const double w0 = w[t.V[0]], w1 = w[t.V[1]], w2 = w[t.V[2]], w3 = w[t.V[3]];
-      const double denom = t.InvRest6 * t.InvRest6 *
-        (w0 * glm::dot(g0, g0) + w1 * glm::dot(g1, g1) + w2 * glm::dot(g2, g2) +
-          w3 * glm::dot(g3, g3));
-      const double alpha = t.Compliance * invH2;
-      const double dl = (-C - alpha * lambdaT[c]) / (denom + alpha);
-      if (!std::isfinite(dl))
+      for (int p = 0; p < xpbd::Parts; ++p)
       {
-        continue;
+        sweepPart(p);
       }
-      lambdaT[c] += dl;
-      const double f = dl * t.InvRest6;
-      x[t.V[0]] += (w0 * f) * g0;
-      x[t.V[1]] += (w1 * f) * g1;
-      x[t.V[2]] += (w2 * f) * g2;
-      x[t.V[3]] += (w3 * f) * g3;
     }
-    for (size_t c = 0; c < nf; ++c)
-    {
-      const HotTri& t = tris[c];
-      const dvec3 p0 = x[t.V[0]], p1 = x[t.V[1]], p2 = x[t.V[2]];
-      const dvec3 nrm = glm::cross(p1 - p0, p2 - p0);
-      const double len2 = glm::dot(nrm, nrm);
-      if (!(len2 > 0))
-      {
-        continue;
-      }
-      // C = (A - A0) / A0, A = |n| / 2; gradient (u x edge) / (2 A0).
-      const double len = std::sqrt(len2);
-      const dvec3 u = nrm * (1.0 / len);
-      const dvec3 g0 = glm::cross(u, p2 - p1), g1 = glm::cross(u, p0 - p2),
-                  g2 = glm::cross(u, p1 - p0);
-      const double s = 0.5 * t.InvRest;
-      const double C = len * s - 1.0;
-      const double w0 = w[t.V[0]], w1 = w[t.V[1]], w2 = w[t.V[2]];
-      const double denom =
-        s * s * (w0 * glm::dot(g0, g0) + w1 * glm::dot(g1, g1) + w2 * glm::dot(g2, g2));
-      const double alpha = t.Compliance * invH2;
-      const double dl = (-C - alpha * lambdaF[c]) / (denom + alpha);
-      if (!std::isfinite(dl))
-      {
-        continue;
-      }
-      lambdaF[c] += dl;
-      const double f = dl * s;
-      x[t.V[0]] += (w0 * f) * g0;
-      x[t.V[1]] += (w1 * f) * g1;
-      x[t.V[2]] += (w2 * f) * g2;
-    }
+    sweep(this->EdgeGroups[xpbd::Parts], ne, this->TetGroups[xpbd::Parts], nt,
+      this->TriGroups[xpbd::Parts], nf);
     this->ProjectFemXPBD(h, lambdaFem);
   }
   this->LambdaH = h;

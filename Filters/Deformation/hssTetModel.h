@@ -30,12 +30,14 @@
 // included) lives in the element records (Tet), so that removing or adding
 // tets only has to update those records.
 //
-// Plain C++ with GLM; no VTK, no allocation inside Step() after the first
-// call of a given size. Not thread-safe: one model per thread.
+// Plain C++ with GLM (vtkSMPTools for the XPBD sweep's two parts); no
+// allocation inside Step() after the first call of a given size. Not
+// thread-safe: one model per thread.
 #ifndef hssTetModel_h
 #define hssTetModel_h
 
 #include "hssFemElement.h"
+#include "hssXpbdKernels.h"
 
 #include <glm/vec3.hpp>
 
@@ -82,6 +84,10 @@ struct IntegratorSettings
   /// times the first one.
   int NewtonIterations = 1;
   double NewtonTolerance = 1e-6;
+  /// XPBD: threads of the constraint sweep (1: serial; 0: as many as
+  /// vtkSMPTools runs, at most xpbd::Parts). The result is the same bit for
+  /// bit whatever the count (hssXpbdKernels.h).
+  int Threads = 0;
 };
 
 /// What the last nonlinear solve did (Step() with backward Euler: its last
@@ -247,6 +253,9 @@ public:
   const std::vector<glm::dvec3>& RestPositions() const { return this->X0; }
   const std::vector<double>& InverseMasses() const { return this->InvMass; }
   const std::vector<double>& Masses() const { return this->Mass; }
+  /// The XPBD schedule (hssXpbdKernels.h): packed constraints in the two
+  /// parallel parts and in the serial group (holes left by edits included).
+  void GetXpbdSchedule(std::size_t& parallel, std::size_t& serial) const;
   /// Elements skipped because their rest measure was (near) zero.
   std::int64_t GetNumberOfDegenerateElements() const { return this->Degenerate; }
 
@@ -316,21 +325,16 @@ private:
     bool Movable = false;
   };
 
-  struct HotEdge
-  {
-    std::int32_t I, J;
-    double Rest, Compliance, WSum;
-  };
-  struct HotTet
-  {
-    std::int32_t V[4];
-    double InvRest6, Compliance;
-  };
-  struct HotTri
-  {
-    std::int32_t V[3];
-    double InvRest, Compliance;
-  };
+  // The packed XPBD constraints in schedule order (hssXpbdKernels.h): the
+  // groups of each array and the part of each vertex (-1: serial only).
+  using HotEdge = xpbd::Edge;
+  using HotTet = xpbd::Tet;
+  using HotTri = xpbd::Tri;
+  xpbd::Groups EdgeGroups{}, TetGroups{}, TriGroups{};
+  std::vector<std::int8_t> VertexPart;
+  /// Orders the packed arrays into the parallel schedule (after packing).
+  void ScheduleXPBD();
+  bool FitsPart(std::size_t h, const xpbd::Groups& g, const std::int32_t* v, int k) const;
   std::vector<HotEdge> HotEdges;
   std::vector<HotTet> HotTets;
   std::vector<HotTri> HotTris;

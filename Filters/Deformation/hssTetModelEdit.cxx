@@ -710,94 +710,89 @@ namespace
 {
 // Packed entry upkeep: put element c in (or update it in) the packed array
 // when `want`, take it out otherwise; `of` maps packed -> element and `at`
-// element -> packed. Taking out swaps the last packed entry into the hole.
-template<class Packed, class Make>
+// element -> packed. Taking out leaves a hole that the kernels skip (holes
+// at the serial end are dropped); an entry whose vertices no longer fit its
+// parallel part (`fits`) moves to the serial end (hssXpbdKernels.h).
+template<class Packed, class Make, class Fits>
 void SyncPacked(std::vector<Packed>& packed, std::vector<std::int32_t>& of,
-  std::vector<std::int32_t>& at, size_t c, bool want, Make&& make)
+  std::vector<std::int32_t>& at, const xpbd::Groups& groups, size_t c, bool want,
+  const Packed& hole, Make&& make, Fits&& fits)
 {
   std::int32_t& h = at[c];
   if (want)
   {
-    if (h < 0)
+    const Packed p = make();
+    if (h >= 0 && fits(static_cast<size_t>(h), p))
     {
-      h = static_cast<std::int32_t>(packed.size());
-      packed.push_back(make());
-      of.push_back(static_cast<std::int32_t>(c));
+      packed[h] = p;
+      return;
     }
-    else
+    if (h >= 0)
     {
-      packed[h] = make();
+      packed[h] = hole;
+      of[h] = -1;
     }
+    h = static_cast<std::int32_t>(packed.size());
+    packed.push_back(p);
+    of.push_back(static_cast<std::int32_t>(c));
     return;
   }
   if (h < 0)
   {
     return;
   }
-  const std::int32_t hole = h, last = static_cast<std::int32_t>(packed.size()) - 1;
-  if (hole != last)
-  {
-    packed[hole] = packed[last];
-    of[hole] = of[last];
-    at[of[hole]] = hole;
-  }
-  packed.pop_back();
-  of.pop_back();
+  packed[h] = hole;
+  of[h] = -1;
   h = -1;
+  while (packed.size() > groups[xpbd::Parts] && of.back() < 0)
+  {
+    packed.pop_back();
+    of.pop_back();
+  }
 }
 } // namespace
 
 void TetModel::SyncEdge(size_t c)
 {
   const Edge& e = this->Edges[c];
-  const size_t before = this->HotEdges.size();
-  const bool factors = this->EdgeStepH > 0 && this->EdgeFactors.size() == 2 * before;
-  const std::int32_t was = this->EdgeHot[c];
-  const std::int32_t last = static_cast<std::int32_t>(before) - 1;
-  SyncPacked(this->HotEdges, this->HotEdgeOf, this->EdgeHot, c, e.WSum > 0,
+  const bool factors = this->EdgeStepH > 0 && this->EdgeFactors.size() == 2 * this->HotEdges.size();
+  SyncPacked(
+    this->HotEdges, this->HotEdgeOf, this->EdgeHot, this->EdgeGroups, c, e.WSum > 0,
+    xpbd::EdgeHole(),
     [&]
     {
       return HotEdge{ static_cast<std::int32_t>(e.I), static_cast<std::int32_t>(e.J), e.Rest,
         e.Compliance, e.WSum };
-    });
+    },
+    [&](size_t h, const HotEdge& p) { return this->FitsPart(h, this->EdgeGroups, &p.I, 2); });
   if (!factors)
   {
     this->EdgeStepH = 0; // XPBD recomputes every edge's factors
     return;
   }
   // Keep the per-edge XPBD factors (alpha, 1 / (WSum + alpha)) in step.
+  this->EdgeFactors.resize(2 * this->HotEdges.size());
   const std::int32_t h = this->EdgeHot[c];
   if (h >= 0)
   {
-    if (static_cast<size_t>(h) == before)
-    {
-      this->EdgeFactors.resize(2 * (before + 1));
-    }
     const double alpha = e.Compliance / (this->EdgeStepH * this->EdgeStepH);
     this->EdgeFactors[2 * h] = alpha;
     this->EdgeFactors[2 * h + 1] = 1.0 / (e.WSum + alpha);
-  }
-  else if (was >= 0)
-  {
-    if (was != last)
-    {
-      this->EdgeFactors[2 * was] = this->EdgeFactors[2 * last];
-      this->EdgeFactors[2 * was + 1] = this->EdgeFactors[2 * last + 1];
-    }
-    this->EdgeFactors.resize(2 * static_cast<size_t>(last));
   }
 }
 
 void TetModel::SyncTet(size_t c)
 {
   const Tet& t = this->Tets[c];
-  SyncPacked(this->HotTets, this->HotTetOf, this->TetHot, c, t.Movable,
+  SyncPacked(
+    this->HotTets, this->HotTetOf, this->TetHot, this->TetGroups, c, t.Movable, xpbd::TetHole(),
     [&]
     {
       return HotTet{ { static_cast<std::int32_t>(t.V[0]), static_cast<std::int32_t>(t.V[1]),
                        static_cast<std::int32_t>(t.V[2]), static_cast<std::int32_t>(t.V[3]) },
         t.InvRest6, t.Compliance };
-    });
+    },
+    [&](size_t h, const HotTet& p) { return this->FitsPart(h, this->TetGroups, p.V, 4); });
   // The FEM list holds element ids only; its "packed" entries are the ids.
   std::int32_t& f = this->TetFem[c];
   const bool fem = this->FemMovable(c);
@@ -822,12 +817,14 @@ void TetModel::SyncTet(size_t c)
 void TetModel::SyncTri(size_t c)
 {
   const Tri& t = this->Tris[c];
-  SyncPacked(this->HotTris, this->HotTriOf, this->TriHot, c, t.Movable,
+  SyncPacked(
+    this->HotTris, this->HotTriOf, this->TriHot, this->TriGroups, c, t.Movable, xpbd::TriHole(),
     [&]
     {
       return HotTri{ { static_cast<std::int32_t>(t.V[0]), static_cast<std::int32_t>(t.V[1]),
                        static_cast<std::int32_t>(t.V[2]) },
         t.InvRest, t.Compliance };
-    });
+    },
+    [&](size_t h, const HotTri& p) { return this->FitsPart(h, this->TriGroups, p.V, 3); });
 }
 } // namespace hss::deform

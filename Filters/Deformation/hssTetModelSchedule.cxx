@@ -1,0 +1,112 @@
+// TetModel's XPBD schedule: the packed constraint arrays reordered into two
+// parallel parts and a serial group, each coloured (hssXpbdKernels.h).
+#include "hssTetModel.h"
+
+namespace hss::deform
+{
+namespace
+{
+/// Reorders packed array `hot` (and its packed -> element map `of`, and the
+/// element -> packed map `at`) by `order`.
+template<class Hot>
+void Permute(std::vector<Hot>& hot, std::vector<std::int32_t>& of, std::vector<std::int32_t>& at,
+  const std::vector<std::int32_t>& order)
+{
+  std::vector<Hot> h(hot.size());
+  std::vector<std::int32_t> o(of.size());
+  for (size_t i = 0; i < order.size(); ++i)
+  {
+    h[i] = hot[order[i]];
+    o[i] = of[order[i]];
+    if (o[i] >= 0)
+    {
+      at[o[i]] = static_cast<std::int32_t>(i);
+    }
+  }
+  hot.swap(h);
+  of.swap(o);
+}
+} // namespace
+
+void TetModel::GetXpbdSchedule(std::size_t& parallel, std::size_t& serial) const
+{
+  parallel =
+    this->EdgeGroups[xpbd::Parts] + this->TetGroups[xpbd::Parts] + this->TriGroups[xpbd::Parts];
+  serial = this->HotEdges.size() + this->HotTets.size() + this->HotTris.size() - parallel;
+}
+
+bool TetModel::FitsPart(std::size_t h, const xpbd::Groups& g, const std::int32_t* v, int k) const
+{
+  const int group = xpbd::GroupOf(g, h);
+  if (group == xpbd::Parts)
+  {
+    return true;
+  }
+  for (int j = 0; j < k; ++j)
+  {
+    if (v[j] < 0 || static_cast<size_t>(v[j]) >= this->VertexPart.size() ||
+      this->VertexPart[v[j]] != group)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+void TetModel::ScheduleXPBD()
+{
+  const size_t n = this->X.size();
+  // Weight of a vertex: the constraints on it (an edge, a tet and a triangle
+  // cost about the same per vertex they move).
+  std::vector<double> weight(n, 0.0);
+  std::vector<std::uint8_t> eligible(n, 0);
+  for (const Body& b : this->Bodies)
+  {
+    std::fill(eligible.begin() + b.Offset, eligible.begin() + b.Offset + b.NumberOfPoints, 1);
+  }
+  for (const HotEdge& e : this->HotEdges)
+  {
+    weight[e.I] += 1;
+    weight[e.J] += 1;
+  }
+  for (const HotTet& t : this->HotTets)
+  {
+    for (std::int32_t v : t.V)
+    {
+      weight[v] += 1;
+    }
+  }
+  for (const HotTri& t : this->HotTris)
+  {
+    for (std::int32_t v : t.V)
+    {
+      weight[v] += 1;
+    }
+  }
+  xpbd::PartitionVertices(this->X0.data(), n, weight, eligible, this->VertexPart);
+  std::vector<std::int32_t> ids, order;
+  ids.clear();
+  for (const HotEdge& e : this->HotEdges)
+  {
+    ids.push_back(e.I);
+    ids.push_back(e.J);
+  }
+  xpbd::Schedule(ids, 2, this->VertexPart, order, this->EdgeGroups);
+  Permute(this->HotEdges, this->HotEdgeOf, this->EdgeHot, order);
+  ids.clear();
+  for (const HotTet& t : this->HotTets)
+  {
+    ids.insert(ids.end(), t.V, t.V + 4);
+  }
+  xpbd::Schedule(ids, 4, this->VertexPart, order, this->TetGroups);
+  Permute(this->HotTets, this->HotTetOf, this->TetHot, order);
+  ids.clear();
+  for (const HotTri& t : this->HotTris)
+  {
+    ids.insert(ids.end(), t.V, t.V + 3);
+  }
+  xpbd::Schedule(ids, 3, this->VertexPart, order, this->TriGroups);
+  Permute(this->HotTris, this->HotTriOf, this->TriHot, order);
+  this->EdgeStepH = 0; // the edge factors follow the new order at the next step
+}
+} // namespace hss::deform

@@ -1,0 +1,100 @@
+// XPBD constraint projection kernels of TetModel (hssTetModel.h) and the
+// schedule they run in.
+//
+// The packed constraints (32-bit ids, only what the projection reads) are
+// stored in schedule order: the constraints whose vertices all lie in part
+// 0, then those all in part 1, then the serial rest (constraints across the
+// parts, and those topology edits added since the schedule was made). Parts
+// 0 and 1 touch disjoint vertex sets and disjoint multipliers, so they are
+// projected at the same time on two threads, and the result does not depend
+// on whether they are (bit for bit). Within a group the constraints are
+// ordered by a greedy colouring, so that consecutive constraints rarely share
+// a vertex: the projection of one then does not wait for the previous one's
+// stores (Gauss-Seidel stays Gauss-Seidel: the order is fixed, one thread
+// sweeps each group in it).
+//
+// A packed entry taken out by a topology edit becomes a hole (first id -1)
+// that the kernels skip; a new or re-wired entry whose vertices leave its
+// part goes to the serial end.
+#ifndef hssXpbdKernels_h
+#define hssXpbdKernels_h
+
+#include <glm/vec3.hpp>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace hss::deform::xpbd
+{
+struct Edge
+{
+  std::int32_t I, J; ///< I < 0: a hole
+  double Rest, Compliance, WSum;
+};
+struct Tet
+{
+  std::int32_t V[4]; ///< V[0] < 0: a hole
+  double InvRest6, Compliance;
+};
+struct Tri
+{
+  std::int32_t V[3]; ///< V[0] < 0: a hole
+  double InvRest, Compliance;
+};
+inline Edge EdgeHole()
+{
+  return Edge{ -1, -1, 0.0, 0.0, 0.0 };
+}
+inline Tet TetHole()
+{
+  return Tet{ { -1, -1, -1, -1 }, 0.0, 0.0 };
+}
+inline Tri TriHole()
+{
+  return Tri{ { -1, -1, -1 }, 0.0, 0.0 };
+}
+
+/// Parallel parts of a schedule.
+constexpr int Parts = 2;
+/// Group starts in a packed array: part p is [Start[p], Start[p + 1]), the
+/// serial group [Start[Parts], size). All zero: everything serial.
+using Groups = std::array<std::size_t, Parts + 1>;
+/// The group packed index h belongs to (Parts: serial).
+inline int GroupOf(const Groups& g, std::size_t h)
+{
+  for (int p = 0; p < Parts; ++p)
+  {
+    if (h < g[p + 1])
+    {
+      return p;
+    }
+  }
+  return Parts;
+}
+
+/// Gauss-Seidel projection of the packed constraints [begin, end). `factors`
+/// holds alpha and 1 / (WSum + alpha) per edge (alpha = compliance / h^2).
+void ProjectEdges(const Edge* edges, const double* factors, double* lambda, std::size_t begin,
+  std::size_t end, glm::dvec3* x, const double* w);
+void ProjectTets(const Tet* tets, double invH2, double* lambda, std::size_t begin, std::size_t end,
+  glm::dvec3* x, const double* w);
+void ProjectTris(const Tri* tris, double invH2, double* lambda, std::size_t begin, std::size_t end,
+  glm::dvec3* x, const double* w);
+
+/// Splits the vertices for the parallel sweep: the plane normal to the
+/// longest axis of the eligible vertices' box that halves their weight
+/// (weight: the constraints touching a vertex). part[v] is 0 or 1, or -1
+/// for vertices not eligible (cutting's reserve points): every constraint
+/// on one of those is serial.
+void PartitionVertices(const glm::dvec3* x, std::size_t n, const std::vector<double>& weight,
+  const std::vector<std::uint8_t>& eligible, std::vector<std::int8_t>& part);
+
+/// The schedule of `count` constraints of `k` vertex ids each (ids, k per
+/// constraint): order[i] is the constraint placed at i; groups as above.
+void Schedule(const std::vector<std::int32_t>& ids, int k, const std::vector<std::int8_t>& part,
+  std::vector<std::int32_t>& order, Groups& groups);
+} // namespace hss::deform::xpbd
+
+#endif
