@@ -16,6 +16,7 @@ add_library(hssAppCore STATIC
   hssDeviceSession.cxx
   hssHeadless.cxx
   hssSceneController.cxx
+  hssSessionScript.cxx
   hssTrainingMetrics.cxx
   hssTrainingSession.cxx)
 target_include_directories(hssAppCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -7,7 +7,18 @@ endif()
 set(hss_app_baselines "${PROJECT_SOURCE_DIR}/Testing/Data/Baseline")
 set(hss_app_out "${CMAKE_CURRENT_BINARY_DIR}")
 
+# The session script reader (hss-app --script / --record): unit test, and
+# its fuzz test (Testing/Fuzz/hssFuzz.h), 100k inputs.
+add_executable(hssSessionScriptFuzz hssSessionScriptFuzz.cxx)
+target_include_directories(hssSessionScriptFuzz PRIVATE "${PROJECT_SOURCE_DIR}/Testing/Fuzz")
+target_link_libraries(hssSessionScriptFuzz PRIVATE hssAppCore)
+add_test(NAME hss.app.fuzz.SessionScript COMMAND hssSessionScriptFuzz --iterations 100000)
+set_tests_properties(hss.app.fuzz.SessionScript PROPERTIES LABELS "fuzz" TIMEOUT 300)
+
 if(GTest_FOUND)
+  add_executable(hssSessionScriptTest hssSessionScriptTest.cxx)
+  target_link_libraries(hssSessionScriptTest PRIVATE hssAppCore GTest::gtest_main)
+  add_test(NAME hss.app.SessionScript COMMAND hssSessionScriptTest)
   add_executable(hssTrainingMetricsTest hssTrainingMetricsTest.cxx)
   target_link_libraries(hssTrainingMetricsTest PRIVATE hssAppCore GTest::gtest_main)
   add_test(NAME hss.app.metrics COMMAND hssTrainingMetricsTest)
