@@ -1651,6 +1651,7 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
       anchors.push_back(a);
     }
   }
+  this->AddGraspAnchors(anchors); // the grasper's hold (hssSimulationInstrument.cxx)
   this->Model.SetAnchors(anchors);
   // Work done on the organs by the tool (for the energy bound): anchors'
   // force times the motion of their material points, and the energy the
@@ -1861,6 +1862,8 @@ void Simulation::Reset()
   this->Contacts.clear();
   this->ToolPos = this->ToolPrev = this->ToolStart;
   this->InstrumentDof = this->InstrumentStartDof;
+  this->Grasped.clear();
+  this->GraspClosed = false;
   for (size_t i = 0; i < this->ToolWorld.size(); ++i)
     this->ToolWorld[i] = this->ToolLocal[i] + this->ToolPos;
   this->ToolPrevWorld = this->ToolFree = this->ToolWorld;

@@ -84,8 +84,18 @@ struct InstrumentSettings
 {
   std::vector<PortSettings> Ports; ///< [ports.NAME.*]
   std::string Port;                ///< [instrument.port] the port the instrument uses ("": none)
-  hss::port::Limits Limits;        ///< [instrument.length], [instrument.max_angle],
-                                   ///< [instrument.wall_stiffness], [instrument.max_force]
+  /// [instrument.kind] probe | scalpel | grasper at the start ("": the scalpel
+  /// when the scene cuts, else the probe).
+  std::string Kind;
+  hss::port::Limits Limits; ///< [instrument.length], [instrument.max_angle],
+                            ///< [instrument.wall_stiffness], [instrument.max_force]
+  /// [instrument.grasp_radius] m: closing the grasper holds the organ points
+  /// this far from the tool's surface (its mesh's largest radius) or nearer.
+  double GraspRadius = 0.0015;
+  double GraspStiffness = 200; ///< [instrument.grasp_stiffness] N/m per held point
+  /// [instrument.grasp_force] N: the most the jaws hold; a held point whose
+  /// share of it is exceeded slips out.
+  double GraspForce = 4.0;
 };
 
 /// The trainee's task (read by the app's scoring; the physics ignores it).
@@ -255,6 +265,15 @@ public:
   const hss::port::Dof& GetInstrument() const { return this->InstrumentDof; }
   /// The DOF that put the tip at the tool's start (shaft from the port).
   const hss::port::Dof& GetInstrumentStart() const { return this->InstrumentStartDof; }
+  /// The instrument in use: "probe", "scalpel" (cuts when cut.enabled) or
+  /// "grasper" (holds what it closes on); false for another name.
+  bool SetInstrumentKind(const std::string& kind);
+  const std::string& GetInstrumentKind() const { return this->InstrumentKind; }
+  /// Grasper only: closing (true) holds the organ points within the grasp
+  /// radius of the tool (springs to the tool, instrument.grasp_*), opening
+  /// lets go. Returns how many points are held.
+  int SetGrasp(bool closed);
+  int GetNumberOfGraspedPoints() const { return static_cast<int>(this->Grasped.size()); }
 
   // ---- state ----
   double GetTime() const { return this->Time; }
@@ -364,6 +383,16 @@ private:
   bool PortInUse = false;
   hss::port::Port InstrumentPort;
   hss::port::Dof InstrumentDof, InstrumentStartDof;
+  std::string InstrumentKind = "probe";
+  bool CutWanted = false; ///< cut.enabled as the scene set it (the scalpel cuts)
+  struct Grasp
+  {
+    std::int64_t Vertex;
+    glm::dvec3 Offset; ///< from the tool's position when grasped
+  };
+  std::vector<Grasp> Grasped;
+  bool GraspClosed = false;
+  void AddGraspAnchors(std::vector<hss::deform::Anchor>& anchors);
   glm::dvec3 CutResistance = glm::dvec3(0.0); ///< this step's cutting force on the tool
   bool CutHappened = false;
   void Preprocess();

@@ -9,6 +9,7 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -80,7 +81,9 @@ bool IsInstrumentKey(const std::string& key)
   return PortKey(key, name, field) || key == "instrument.port" || key == "instrument.length" ||
     key == "instrument.max_angle" || key == "instrument.wall_stiffness" ||
     key == "instrument.max_force" || key == "task.type" || key == "task.tumour" ||
-    key == "task.healthy_force_limit" || key == "task.lift";
+    key == "task.healthy_force_limit" || key == "task.lift" || key == "instrument.grasp_radius" ||
+    key == "instrument.grasp_stiffness" || key == "instrument.grasp_force" ||
+    key == "instrument.kind";
 }
 
 bool IsInstrumentList(const std::string& key)
@@ -133,6 +136,16 @@ bool SetInstrumentKey(
     s.Task.Type = l;
     return true;
   }
+  if (key == "instrument.kind")
+  {
+    if (value != "probe" && value != "scalpel" && value != "grasper")
+    {
+      why = "expected probe, scalpel or grasper";
+      return false;
+    }
+    s.Instrument.Kind = value;
+    return true;
+  }
   if (key == "task.tumour")
   {
     s.Task.Tumour = value;
@@ -159,6 +172,18 @@ bool SetInstrumentKey(
       return false;
     }
     (key == "task.lift" ? s.Task.LiftDistance : s.Task.HealthyForceLimit) = d;
+  }
+  else if (key == "instrument.grasp_radius" || key == "instrument.grasp_stiffness" ||
+    key == "instrument.grasp_force")
+  {
+    if (!(d > 0))
+    {
+      why = "expected a finite number > 0";
+      return false;
+    }
+    (key == "instrument.grasp_radius"         ? in.GraspRadius
+        : key == "instrument.grasp_stiffness" ? in.GraspStiffness
+                                              : in.GraspForce) = d;
   }
   else if (key == "instrument.length")
   {
@@ -193,6 +218,8 @@ bool SetInstrumentKey(
 bool Simulation::InitializeInstrument(std::string& error)
 {
   const InstrumentSettings& in = this->S.Instrument;
+  this->CutWanted = this->S.Cut.Enabled;
+  this->SetInstrumentKind(in.Kind.empty() ? (this->CutWanted ? "scalpel" : "probe") : in.Kind);
   this->PortInUse = false;
   this->InstrumentDof = this->InstrumentStartDof = hss::port::Dof{};
   if (in.Port.empty())
@@ -260,5 +287,84 @@ void Simulation::SetInstrument(const hss::port::Dof& d)
       .Tip;
   const double p[3] = { tip.x, tip.y, tip.z };
   this->SetToolTarget(p);
+}
+bool Simulation::SetInstrumentKind(const std::string& kind)
+{
+  if (kind != "probe" && kind != "scalpel" && kind != "grasper")
+  {
+    return false;
+  }
+  this->InstrumentKind = kind;
+  // Only the scalpel cuts (in a scene that cuts); only the grasper holds.
+  this->S.Cut.Enabled = this->CutWanted && kind == "scalpel";
+  if (kind != "grasper")
+  {
+    this->SetGrasp(false);
+  }
+  return true;
+}
+
+int Simulation::SetGrasp(bool closed)
+{
+  if (!closed || this->InstrumentKind != "grasper")
+  {
+    this->Grasped.clear();
+    this->GraspClosed = false;
+    return 0;
+  }
+  if (this->GraspClosed)
+  {
+    return static_cast<int>(this->Grasped.size());
+  }
+  this->GraspClosed = true;
+  this->Grasped.clear();
+  double radius = 0;
+  for (const dvec3& p : this->ToolLocal)
+    radius = std::max(radius, glm::length(p));
+  const double reach = radius + this->S.Instrument.GraspRadius;
+  const auto& X = this->Model.Positions();
+  for (const Organ& o : this->Organs)
+  {
+    const std::int64_t off = this->Model.BodyOffset(o.Body);
+    const std::int64_t n = this->Model.BodyNumberOfPoints(o.Body);
+    for (std::int64_t v = 0; v < n; ++v)
+    {
+      const dvec3 d = X[off + v] - this->ToolPos;
+      if (glm::dot(d, d) <= reach * reach)
+        this->Grasped.push_back({ off + v, d });
+    }
+  }
+  return static_cast<int>(this->Grasped.size());
+}
+
+void Simulation::AddGraspAnchors(std::vector<hss::deform::Anchor>& anchors)
+{
+  if (this->Grasped.empty())
+  {
+    return;
+  }
+  // Each held point gets its share of the grasp force; one pulled further
+  // slips out of the jaws.
+  const InstrumentSettings& in = this->S.Instrument;
+  const double share = in.GraspForce / static_cast<double>(this->Grasped.size());
+  const auto& X = this->Model.Positions();
+  size_t kept = 0;
+  for (const Grasp& g : this->Grasped)
+  {
+    const dvec3 target = this->ToolPos + g.Offset;
+    if (in.GraspStiffness * glm::length(X[g.Vertex] - target) > share)
+    {
+      continue;
+    }
+    this->Grasped[kept++] = g;
+    hss::deform::Anchor a;
+    a.Vertex[0] = g.Vertex;
+    a.Weight[0] = 1;
+    a.Type = hss::deform::Anchor::ZeroLength;
+    a.Target = target;
+    a.Stiffness = in.GraspStiffness;
+    anchors.push_back(a);
+  }
+  this->Grasped.resize(kept);
 }
 } // namespace hss::response

@@ -180,3 +180,55 @@ TEST(SimulationInstrument, SceneFileErrorsNameTheKeyAndTheFile)
     }
   EXPECT_TRUE(found);
 }
+
+TEST(SimulationInstrument, TheGrasperHoldsWhatItClosesOnUnderItsForceLimit)
+{
+  Simulation sim;
+  Scene(sim);
+  std::string err;
+  ASSERT_TRUE(sim.Set("instrument.grasp_radius", "0.004", &err)) << err;
+  ASSERT_TRUE(sim.Set("instrument.grasp_force", "20", &err)) << err;
+  ASSERT_TRUE(sim.Initialize(&err)) << err;
+  EXPECT_EQ(sim.GetInstrumentKind(), "probe");
+  // Down onto the block's top (z = 0.04): the tool's centre 2 mm above it.
+  hss::port::Dof d = sim.GetInstrumentStart();
+  d.Insertion += 0.018;
+  sim.SetInstrument(d);
+  for (int i = 0; i < 300; ++i)
+    ASSERT_TRUE(sim.Step(1e-3)) << sim.GetLastError();
+  // The probe does not grasp.
+  EXPECT_EQ(sim.SetGrasp(true), 0);
+  ASSERT_TRUE(sim.SetInstrumentKind("grasper"));
+  EXPECT_FALSE(sim.SetInstrumentKind("laser"));
+  const int held = sim.SetGrasp(true);
+  ASSERT_GT(held, 0);
+  // The held points: within the tool's radius (2 sqrt 3 mm) + 4 mm of its centre.
+  double c[3];
+  sim.GetToolPosition(c);
+  const double* x = sim.GetOrganPoints(0);
+  std::vector<std::int64_t> ids;
+  for (std::int64_t v = 0; v < sim.GetOrganNumberOfPoints(0); ++v)
+    if (glm::length(dvec3(x[3 * v], x[3 * v + 1], x[3 * v + 2]) - dvec3(c[0], c[1], c[2])) <=
+      0.002 * std::sqrt(3.0) + 0.004)
+      ids.push_back(v);
+  EXPECT_EQ(static_cast<size_t>(held), ids.size());
+  const double z0 = x[3 * ids[0] + 2];
+  // Lift 3 mm slowly: the held points follow.
+  d.Insertion -= 0.003;
+  sim.SetInstrument(d);
+  for (int i = 0; i < 500; ++i)
+    ASSERT_TRUE(sim.Step(1e-3)) << sim.GetLastError();
+  EXPECT_GT(sim.GetNumberOfGraspedPoints(), 0);
+  EXPECT_GT(sim.GetOrganPoints(0)[3 * ids[0] + 2] - z0, 0.0015);
+  // A jerk of 5 cm asks for more than the grasp force: everything slips.
+  d.Insertion -= 0.05;
+  sim.SetInstrument(d);
+  ASSERT_TRUE(sim.Step(1e-3));
+  ASSERT_TRUE(sim.Step(1e-3));
+  EXPECT_EQ(sim.GetNumberOfGraspedPoints(), 0);
+  // Opening lets go; Reset lets go.
+  EXPECT_EQ(sim.SetGrasp(false), 0);
+  sim.SetGrasp(true);
+  sim.Reset();
+  EXPECT_EQ(sim.GetNumberOfGraspedPoints(), 0);
+}
