@@ -9,6 +9,8 @@
 // against the cut organ follows each step, told which tets the step changed
 // (the kernel patches its clusters), beside a detector that takes every
 // changed topology as new (what detection would cost without the edit).
+// Each case runs three times (once with --quick); a step's time is its
+// smallest of the three, so that the p99 is the steps' and not the machine's.
 #include "hssCliUtil.h"
 #include "hssCollisionKernel.h"
 #include "hssCollisionVTK.h"
@@ -116,7 +118,28 @@ bool Load(const std::string& dir, const std::string& name, Mesh& m, std::string&
 // height at most), centred on the mesh's middle in y and z, plunging from
 // 1 mm outside the tissue's low-x side to 6 mm inside, then dragged along y
 // (30 mm, or 60 % of the mesh's width).
-Json::Value Incision(const Mesh& m, hss::cut::Mode mode, bool withModel, double& anchorMs)
+// Per-step times of one incision (each step's work is the same in every
+// round, so a step's smallest time over rounds is its time without the
+// machine's interruptions).
+struct Series
+{
+  std::vector<double> Step, Tissue, Model, Detect, DetectNew;
+  void KeepSmallest(const Series& o)
+  {
+    for (auto [a, b] : { std::pair{ &this->Step, &o.Step }, std::pair{ &this->Tissue, &o.Tissue },
+           std::pair{ &this->Model, &o.Model }, std::pair{ &this->Detect, &o.Detect },
+           std::pair{ &this->DetectNew, &o.DetectNew } })
+    {
+      for (size_t i = 0; i < a->size() && i < b->size(); ++i)
+      {
+        (*a)[i] = std::min((*a)[i], (*b)[i]);
+      }
+    }
+  }
+};
+
+Json::Value Incision(
+  const Mesh& m, hss::cut::Mode mode, bool withModel, double& anchorMs, Series& series)
 {
   const auto np = static_cast<std::int64_t>(m.Points.size() / 3);
   const auto nt = static_cast<std::int64_t>(m.Tets.size() / 4);
@@ -138,7 +161,10 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, bool withModel, double&
     model.ReserveBodyPoints(0, np);
     model.Finalize(&error);
   }
-  std::vector<double> modelMs, detectMs, detectNewMs;
+  series = Series();
+  std::vector<double>& modelMs = series.Model;
+  std::vector<double>& detectMs = series.Detect;
+  std::vector<double>& detectNewMs = series.DetectNew;
   std::int64_t derivedMax = 0;
   std::vector<std::int64_t> flat(m.Tets);
   const hss::cut::TetCutter& cc = cutter; // read access keeps the cutter's tet grid
@@ -150,7 +176,8 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, bool withModel, double&
   const double half = 0.5 * std::min(0.015, 0.25 * (m.Hi.z - m.Lo.z));
   const double speed = 0.02, dt = 1e-3, plunge = 0.007,
                drag = std::min(0.03, 0.6 * (m.Hi.y - m.Lo.y));
-  std::vector<double> stepMs, tissueMs;
+  std::vector<double>& stepMs = series.Step;
+  std::vector<double>& tissueMs = series.Tissue;
   Json::Value progress(Json::arrayValue);
   double total = 0, cutLength = 0;
   int scans = 0, inTissue = 0;
@@ -246,6 +273,13 @@ Json::Value Incision(const Mesh& m, hss::cut::Mode mode, bool withModel, double&
         detectNewMs.push_back(std::chrono::duration<double, std::milli>(d1 - d0).count());
         detectMs.push_back(std::chrono::duration<double, std::milli>(d3 - d2).count());
         derivedMax = std::max(derivedMax, patched.GetStatistics().TopologyTets);
+        const auto& ds = patched.GetStatistics();
+        if (std::getenv("HSS_BENCH_CUT_DEBUG") && detectMs.back() > 0.3)
+        {
+          std::cerr << "  step " << k << " detection " << detectMs.back() << " ms: derived "
+                    << ds.TopologyTets << " build " << ds.BuildMs << " query " << ds.QueryMs
+                    << " narrow " << ds.NarrowMs << " entries " << ds.HashEntries << "\n";
+        }
       }
     }
     stepMs.push_back(r.Ms + editMs);
@@ -317,6 +351,8 @@ int hssCmdBenchCutting(int argc, char** argv)
   const std::string data = args.Value("data", "Data");
   const std::string out = args.Value("json");
   const bool quick = args.Flag("quick");
+  // Rounds of each case: a step's time is its smallest over the rounds.
+  const int rounds = quick ? 1 : 3;
   if (!args.UnknownOption().empty())
   {
     std::cerr << "hss bench cutting: " << args.UnknownOption() << "\n";
@@ -346,7 +382,25 @@ int hssCmdBenchCutting(int argc, char** argv)
         {
           continue;
         }
-        Json::Value c = Incision(m, mode, withModel, anchor);
+        Series series, more;
+        Json::Value c = Incision(m, mode, withModel, anchor, series);
+        for (int round = 1; round < rounds; ++round)
+        {
+          double a = 0;
+          Incision(m, mode, withModel, a, more);
+          series.KeepSmallest(more);
+          anchor = std::min(anchor, a);
+        }
+        c["rounds"] = rounds;
+        c["rebuild_anchor_ms"] = anchor;
+        c["cut_step_ms"] = hss::cli::P50P99Max(series.Step);
+        c["cut_step_in_tissue_ms"] = hss::cli::P50P99Max(series.Tissue);
+        c["model_update_ms"] = hss::cli::P50P99Max(series.Model);
+        if (withModel)
+        {
+          c["detect_after_edit_ms"] = hss::cli::P50P99Max(series.Detect);
+          c["detect_after_edit_new_topology_ms"] = hss::cli::P50P99Max(series.DetectNew);
+        }
         const double p50 = c["cut_step_in_tissue_ms"]["p50"].asDouble();
         const double p99 = c["cut_step_in_tissue_ms"]["p99"].asDouble();
         c["step_p50_over_rebuild"] = anchor > 0 ? p50 / anchor : 0.0;

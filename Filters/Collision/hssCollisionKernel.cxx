@@ -1403,6 +1403,16 @@ Status DetectorImpl::Validate(const Object& obj, size_t o, ObjectTable& table)
       table.CheckedTets = obj.Tets;
       table.CheckedNumberOfTets = obj.NumberOfTets;
       table.CheckedNumberOfPoints = obj.NumberOfPoints;
+      if (obj.TopologyVersion != 0)
+      {
+        // What the topology gives is made when it is first seen, not at the
+        // first contact (which may be a cut step).
+        std::int64_t begin = 0;
+        std::int64_t end = 0;
+        QueriedRange(obj, begin, end);
+        EnsureClusters(obj, table);
+        EnsurePointOrder(obj, table, begin, end);
+      }
     }
   }
   return {};
