@@ -37,7 +37,8 @@ const Command Commands[] = {
   { "collide", "collide [--method M] [--cell-size H] [--self] [--repeat N] [--csv F] OBJ.vtu...",
     hssCmdCollide, true },
   { "simulate",
-    "simulate [SCENE.json] --steps N [--dt S] [--set K=V]... [--data DIR] [--out DIR] [--json]",
+    "simulate [SCENE.json] --steps N [--dt S] [--set K=V]... [--data DIR] [--out DIR] [--json]\n"
+    "      [--script TRAJ.csv]: the tool follows the offsets from its start",
     hssCmdSimulate },
   { "cut",
     "cut MESH.vtu --blade BLADE.csv [--mode split|remove] [--out OUT.vtu] [--json]:\n"
@@ -61,7 +62,10 @@ const Command Benches[] = {
     "      the paper's scenes A-D and 'mixed' (very different tet sizes), every method,\n"
     "      error against time, and the speed targets met or missed",
     hssCmdBenchCollision },
-  { "response", "bench response [--data DIR] [--json OUT] [--png DIR] [--quick]",
+  { "response",
+    "bench response [--data DIR] [--json OUT] [--png DIR] [--quick] [--only SECTION]\n"
+    "      error against run time of the response options; 'scaling': step cost against\n"
+    "      mesh size on one and two threads",
     hssCmdBenchResponse },
   { "haptic", "bench haptic [--seconds S] [--rate HZ] [--json] [--out F]", hssCmdBenchHaptic },
   { "cutting",

@@ -1,8 +1,9 @@
-// hss bench response [--data DIR] [--json OUT] [--png DIR] [--quick]
+// hss bench response [--data DIR] [--json OUT] [--png DIR] [--quick] [--only SECTION]
 // Error against run time of the collision response on the training scene:
 // backtracking steps, integrators, deformation and feedback options, the
 // force map and smoothing (the paper's Figures 8 and 9), the clinical step,
-// and the FEM tissue laws' refinement studies against analytic solutions.
+// the FEM tissue laws' refinement studies against analytic solutions, and
+// the step cost against mesh size on one and two threads.
 #include "hssCliUtil.h"
 #include "hssCommands.h"
 
@@ -14,21 +15,32 @@
 #include "hssSimulation.h"
 #include "hssTetModel.h"
 
+#include "vtkCellType.h"
+#include "vtkDataArray.h"
+#include "vtkIdList.h"
 #include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkSmartPointer.h"
+#include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
 #include "vtkXMLUnstructuredGridReader.h"
+#include "vtkXMLUnstructuredGridWriter.h"
 #include <vtk_jsoncpp.h>
 
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <random>
 #include <sys/stat.h>
+#include <unistd.h>
 
 namespace
 {
@@ -39,6 +51,7 @@ using Sets = std::vector<std::pair<std::string, std::string>>;
 struct Options
 {
   std::string Data, Scene, Png;
+  std::string Only; ///< one section (the JSON key), or all
   bool Quick = false;
 };
 
@@ -622,6 +635,183 @@ Json::Value BenchClinical(const Options& o)
     Median(fb));
   return out;
 }
+// ---- 8. Step cost against mesh size ----------------------------------------
+/// The kidney refined 1:8 (each edge halved, each tet into 8; "Fixed" where
+/// both ends are), written as DIR/NAME.vtu. Returns the point count (0: failed).
+std::int64_t RefineKidney(
+  vtkUnstructuredGrid* in, const std::string& file, vtkSmartPointer<vtkUnstructuredGrid>& out)
+{
+  const vtkIdType np = in->GetNumberOfPoints();
+  vtkDataArray* fixedIn = in->GetPointData()->GetArray("Fixed");
+  std::vector<dvec3> x(np);
+  for (vtkIdType i = 0; i < np; ++i)
+    in->GetPoint(i, &x[i].x);
+  std::vector<double> fixed(np, 0.0);
+  for (vtkIdType i = 0; fixedIn && i < np; ++i)
+    fixed[i] = fixedIn->GetTuple1(i);
+  std::map<std::pair<vtkIdType, vtkIdType>, vtkIdType> mid;
+  auto middle = [&](vtkIdType a, vtkIdType b)
+  {
+    const auto key = std::minmax(a, b);
+    auto it = mid.find(key);
+    if (it != mid.end())
+      return it->second;
+    const vtkIdType id = static_cast<vtkIdType>(x.size());
+    x.push_back(0.5 * (x[a] + x[b]));
+    fixed.push_back(fixed[a] != 0 && fixed[b] != 0 ? 1.0 : 0.0);
+    mid.emplace(key, id);
+    return id;
+  };
+  std::vector<std::array<vtkIdType, 4>> tets;
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < in->GetNumberOfCells(); ++c)
+  {
+    if (in->GetCellType(c) != VTK_TETRA)
+      continue;
+    in->GetCellPoints(c, ids);
+    const vtkIdType v0 = ids->GetId(0), v1 = ids->GetId(1), v2 = ids->GetId(2), v3 = ids->GetId(3);
+    const vtkIdType m01 = middle(v0, v1), m02 = middle(v0, v2), m03 = middle(v0, v3),
+                    m12 = middle(v1, v2), m13 = middle(v1, v3), m23 = middle(v2, v3);
+    const std::array<vtkIdType, 4> kids[8] = { { v0, m01, m02, m03 }, { m01, v1, m12, m13 },
+      { m02, m12, v2, m23 }, { m03, m13, m23, v3 }, { m01, m02, m03, m13 }, { m01, m02, m12, m13 },
+      { m02, m03, m13, m23 }, { m02, m12, m13, m23 } };
+    for (std::array<vtkIdType, 4> t : kids)
+    {
+      const dvec3 a = x[t[1]] - x[t[0]], b = x[t[2]] - x[t[0]], d = x[t[3]] - x[t[0]];
+      if (glm::dot(a, glm::cross(b, d)) < 0)
+        std::swap(t[1], t[2]);
+      tets.push_back(t);
+    }
+  }
+  out = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  vtkNew<vtkPoints> pts;
+  pts->SetDataTypeToDouble();
+  for (const dvec3& p : x)
+    pts->InsertNextPoint(p.x, p.y, p.z);
+  out->SetPoints(pts);
+  vtkNew<vtkUnsignedCharArray> f;
+  f->SetName("Fixed");
+  for (double v : fixed)
+    f->InsertNextValue(v != 0 ? 1 : 0);
+  out->GetPointData()->AddArray(f);
+  out->Allocate(static_cast<vtkIdType>(tets.size()));
+  for (const auto& t : tets)
+    out->InsertNextCell(VTK_TETRA, 4, t.data());
+  vtkNew<vtkXMLUnstructuredGridWriter> w;
+  w->SetInputData(out);
+  w->SetFileName(file.c_str());
+  return w->Write() ? static_cast<std::int64_t>(x.size()) : 0;
+}
+
+/// Step cost (wall median and p99, CPU, phases) of the training scene in
+/// contact against the kidney's size: kidney, kidney_fine and 1:8
+/// refinements of both (about 2k, 7k, 12k, 45k, 88k points), on one and two
+/// threads of the XPBD sweep. The tool moves at 5 cm/s and touches at ~0.1 s;
+/// only steps in contact count.
+Json::Value BenchScaling(const Options& o)
+{
+  Json::Value out(Json::arrayValue);
+  char dirTemplate[] = "/tmp/hss-bench-scaling-XXXXXX";
+  if (!::mkdtemp(dirTemplate))
+  {
+    std::fprintf(stderr, "hss bench response: cannot make a temporary directory\n");
+    return out;
+  }
+  const std::string dir = dirTemplate;
+  for (const char* name : { "tumour", "tool", "kidney", "kidney_fine" })
+    ::symlink((o.Data + "/" + name + ".vtu").c_str(), (dir + "/" + name + ".vtu").c_str());
+  // Refinements: kidney x8, kidney_fine x8, kidney x64.
+  struct Mesh
+  {
+    std::string Name;
+    std::int64_t Points = 0;
+  };
+  std::vector<Mesh> meshes = { { "kidney" }, { "kidney_fine" } };
+  {
+    auto read = [&](const std::string& name)
+    {
+      vtkNew<vtkXMLUnstructuredGridReader> r;
+      r->SetFileName((o.Data + "/" + name + ".vtu").c_str());
+      r->Update();
+      return vtkSmartPointer<vtkUnstructuredGrid>(r->GetOutput());
+    };
+    vtkSmartPointer<vtkUnstructuredGrid> k8, f8, k64;
+    if (RefineKidney(read("kidney"), dir + "/kidney_x8.vtu", k8) > 0)
+      meshes.push_back({ "kidney_x8" });
+    if (!o.Quick && RefineKidney(read("kidney_fine"), dir + "/kidney_fine_x8.vtu", f8) > 0)
+      meshes.push_back({ "kidney_fine_x8" });
+    if (!o.Quick && k8 && RefineKidney(k8, dir + "/kidney_x64.vtu", k64) > 0)
+      meshes.push_back({ "kidney_x64" });
+  }
+  const int steps = o.Quick ? 250 : 500;
+  std::printf("\nStep cost against mesh size (training scene, tool in contact, 1 ms steps)\n"
+              "%15s %7s %7s %8s %8s %8s %8s %8s %8s %9s\n",
+    "kidney", "points", "threads", "p50 ms", "p99 ms", "detect", "preproc", "deform", "cpu",
+    "us/kpoint");
+  for (Mesh& m : meshes)
+  {
+    for (int threads : { 1, 2 })
+    {
+      Simulation sim;
+      std::string error;
+      const Sets sets = { { "data.dir", dir }, { "meshes.organs", m.Name + ",tumour" },
+        { "meshes.attach_to", m.Name }, { "tool.speed", "0.05" },
+        { "integrator.threads", std::to_string(threads) } };
+      Options local = o;
+      local.Data = dir;
+      if (!MakeSim(sim, local, sets, error))
+      {
+        std::fprintf(stderr, "hss bench response: %s: %s\n", m.Name.c_str(), error.c_str());
+        continue;
+      }
+      m.Points = sim.GetOrganNumberOfPoints(0);
+      std::vector<double> wall, cpu, det, pre, def;
+      for (int s = 0; s < steps; ++s)
+      {
+        const auto t0 = std::chrono::steady_clock::now();
+        sim.Step(0.001);
+        const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        const auto& st = sim.GetStatistics();
+        if (st.Contacts == 0)
+          continue;
+        wall.push_back(ms);
+        cpu.push_back(st.CpuMs);
+        det.push_back(st.DetectMs);
+        pre.push_back(st.PreprocessMs);
+        def.push_back(st.DeformMs);
+      }
+      std::size_t parallel = 0, serial = 0;
+      sim.GetModel().GetXpbdSchedule(parallel, serial);
+      Json::Value j;
+      j["kidney"] = m.Name;
+      j["points"] = static_cast<Json::Int64>(m.Points);
+      j["model_points"] = static_cast<Json::Int64>(sim.GetModel().GetNumberOfPoints());
+      j["threads"] = threads;
+      j["contact_steps"] = static_cast<int>(wall.size());
+      j["step_ms_median"] = Median(wall);
+      j["step_ms_p99"] = hss::cli::Percentile(wall, 0.99);
+      j["step_cpu_ms_median"] = Median(cpu);
+      j["phase_ms_median"]["detect"] = Median(det);
+      j["phase_ms_median"]["preprocess"] = Median(pre);
+      j["phase_ms_median"]["deform"] = Median(def);
+      j["xpbd_constraints_parallel"] = static_cast<Json::UInt64>(parallel);
+      j["xpbd_constraints_serial"] = static_cast<Json::UInt64>(serial);
+      const double perK = m.Points > 0 ? 1000.0 * Median(wall) / (m.Points / 1000.0) : 0.0;
+      j["us_per_kpoint"] = perK;
+      out.append(j);
+      std::printf("%15s %7lld %7d %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %9.1f\n", m.Name.c_str(),
+        static_cast<long long>(m.Points), threads, Median(wall), hss::cli::Percentile(wall, 0.99),
+        Median(det), Median(pre), Median(def), Median(cpu), perK);
+    }
+  }
+  for (const char* name :
+    { "tumour", "tool", "kidney", "kidney_fine", "kidney_x8", "kidney_fine_x8", "kidney_x64" })
+    ::unlink((dir + "/" + name + ".vtu").c_str());
+  ::rmdir(dir.c_str());
+  return out;
+}
+
 // ---- 7. FEM validation against analytic solutions ---------------------------
 Json::Value BenchValidation(const Options& o, Json::Value& pngs)
 {
@@ -689,6 +879,7 @@ int hssCmdBenchResponse(int argc, char** argv)
   o.Quick = args.Flag("quick");
   const std::string jsonOut = args.Value("json");
   o.Png = args.Value("png");
+  o.Only = args.Value("only");
   o.Data = args.Value("data");
   const std::string unknown = args.UnknownOption();
   if (!unknown.empty())
@@ -720,14 +911,35 @@ int hssCmdBenchResponse(int argc, char** argv)
   Json::Value pngs(Json::arrayValue);
   r["quick"] = o.Quick;
   r["scene"] = o.Scene;
-  r["clinical"] = BenchClinical(o);
-  r["backtracking"] = BenchBacktracking(o, pngs);
-  r["integrators"] = BenchIntegrators(o, pngs);
-  Json::Value feedback;
-  r["deformation"] = BenchOptions(o, pngs, feedback);
-  r["feedback"] = feedback;
-  r["figures"] = BenchFigures(o, pngs);
-  r["validation"] = BenchValidation(o, pngs);
+  auto want = [&](const char* section) { return o.Only.empty() || o.Only == section; };
+  if (!o.Only.empty() && o.Only != "clinical" && o.Only != "backtracking" &&
+    o.Only != "integrators" && o.Only != "deformation" && o.Only != "figures" &&
+    o.Only != "validation" && o.Only != "scaling")
+  {
+    std::fprintf(stderr,
+      "hss bench response: --only takes clinical, backtracking, integrators, deformation, "
+      "figures, validation or scaling, got '%s'\n",
+      o.Only.c_str());
+    return 2;
+  }
+  if (want("clinical"))
+    r["clinical"] = BenchClinical(o);
+  if (want("backtracking"))
+    r["backtracking"] = BenchBacktracking(o, pngs);
+  if (want("integrators"))
+    r["integrators"] = BenchIntegrators(o, pngs);
+  if (want("deformation"))
+  {
+    Json::Value feedback;
+    r["deformation"] = BenchOptions(o, pngs, feedback);
+    r["feedback"] = feedback;
+  }
+  if (want("figures"))
+    r["figures"] = BenchFigures(o, pngs);
+  if (want("validation"))
+    r["validation"] = BenchValidation(o, pngs);
+  if (want("scaling"))
+    r["scaling"] = BenchScaling(o);
   r["png"] = pngs;
   Json::StreamWriterBuilder w;
   w["indentation"] = "  ";

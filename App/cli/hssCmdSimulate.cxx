@@ -1,8 +1,10 @@
 // hss simulate [SCENE.json] --steps N [--dt S] [--set KEY=VALUE ...] [--data DIR] [--out DIR]
+// [--script TRAJ.csv]
 // --json
 #include "hssCliUtil.h"
 #include "hssCommands.h"
 
+#include "hssHapticDevice.h"
 #include "hssSimulation.h"
 
 #include <vtk_jsoncpp.h>
@@ -61,6 +63,7 @@ int hssCmdSimulate(int argc, char** argv)
   const std::string outDir = args.Value("out");
   const std::string dataDir = args.Value("data");
   const auto sets = args.Values("set");
+  const std::string scriptFile = args.Value("script");
   const std::string unknown = args.UnknownOption();
   if (!unknown.empty())
   {
@@ -112,11 +115,25 @@ int hssCmdSimulate(int argc, char** argv)
       return 2;
     }
   }
+  // --script: the tool follows offsets (t, x, y, z in s and m) from its
+  // start, as hss-app --script drives it (e.g. Data/scenes/incision-demo.csv).
+  hss::haptic::Trajectory script;
+  if (!scriptFile.empty())
+  {
+    if (!script.Load(scriptFile, error))
+    {
+      std::fprintf(stderr, "hss simulate: script '%s': %s\n", scriptFile.c_str(), error.c_str());
+      return 2;
+    }
+    sim.Set("tool.scripted", "false", &error);
+  }
   if (!sim.Initialize(&error))
   {
     std::fprintf(stderr, "hss simulate: %s\n", error.c_str());
     return 1;
   }
+  double toolStart[3] = { 0, 0, 0 };
+  sim.GetToolPosition(toolStart);
   std::ofstream csv;
   std::ostringstream pvd;
   if (!outDir.empty())
@@ -159,6 +176,13 @@ int hssCmdSimulate(int argc, char** argv)
   }
   for (long s = 0; s < steps; ++s)
   {
+    if (!script.Rows().empty())
+    {
+      double p[3], v[3];
+      script.Evaluate((s + 1) * dt, p, v);
+      const double target[3] = { toolStart[0] + p[0], toolStart[1] + p[1], toolStart[2] + p[2] };
+      sim.SetToolTarget(target);
+    }
     const auto t0 = std::chrono::steady_clock::now();
     // A diverged model is contained (state of the step before, zero force)
     // and stops; `finite` is about what the simulation hands out.
@@ -257,7 +281,12 @@ int hssCmdSimulate(int argc, char** argv)
   r["work_done_J"] = sim.GetWorkDone();
   r["feedback_force_max_N"] = fmax;
   r["device_force_max_N"] = dmax;
+  // Wall clock of the whole step (with the XPBD sweep on two threads the
+  // CPU time of the calling thread is not the step's duration), and the
+  // calling thread's CPU time.
   r["step_ms_median"] = hss::cli::Median(ms);
+  r["step_ms_p99"] = hss::cli::Percentile(ms, 0.99);
+  r["threads"] = st.Integrator.Threads;
   r["step_cpu_ms_median"] = hss::cli::Median(cpu);
   {
     std::vector<double> sorted = cpu;
