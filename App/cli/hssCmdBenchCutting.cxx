@@ -160,6 +160,7 @@ Json::Value Incision(
     model.AddBody(m.Points.data(), np, m.Tets.data(), nt, hss::deform::Material());
     model.ReserveBodyPoints(0, np);
     model.Finalize(&error);
+    model.PrepareEdits(0); // as the simulation does before its physics thread starts
   }
   series = Series();
   std::vector<double>& modelMs = series.Model;
@@ -283,9 +284,10 @@ Json::Value Incision(
       }
     }
     stepMs.push_back(r.Ms + editMs);
-    if (std::getenv("HSS_BENCH_CUT_DEBUG") && r.Ms > 0.5)
+    if (std::getenv("HSS_BENCH_CUT_DEBUG") && r.Ms + editMs > 0.5)
     {
-      std::cerr << "  step " << k << " " << r.Ms << " ms visited " << r.Visited << " scan "
+      std::cerr << "  step " << k << " " << r.Ms << " ms, model " << editMs << " ms, changed "
+                << r.ChangedTets.size() << " visited " << r.Visited << " scan "
                 << r.Scanned << " split " << r.EdgesSplit << " dup " << r.NodesDuplicated
                 << " faces " << r.CutFaces << " frag " << r.Fragments << "\n";
     }

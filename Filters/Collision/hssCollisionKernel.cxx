@@ -1530,6 +1530,19 @@ bool DetectorImpl::EnsureClusters(const Object& obj, ObjectTable& tab)
   }
   tab.ClustersMade = tab.ClusterTetStart.size();
   tab.ClusterCheck = tab.TopologyChecks;
+  // Room for topology edits (PatchClusters), so that the first ones move no
+  // large array (a fresh megabyte costs milliseconds on a virtual machine).
+  const size_t more = keys.size() + keys.size() / 2 + 64;
+  tab.ClusterTet.reserve(more);
+  tab.ClusterConn.reserve(4 * more);
+  tab.ClusterOf.reserve(more);
+  tab.TetPos.reserve(more);
+  tab.ClusterPoint.reserve(tab.ClusterPoint.size() + tab.ClusterPoint.size() / 2 + 64);
+  tab.TetBoxes.reserve(more);
+  tab.TetLevel.reserve(more);
+  tab.TetDegenerate.reserve(more);
+  tab.TetCells.reserve(more);
+  tab.PointOrder.reserve(static_cast<size_t>(obj.NumberOfPoints + obj.NumberOfPoints / 2 + 64));
   return true;
 }
 

@@ -181,6 +181,13 @@ bool TetCutter::SetMesh(const double* rest, const double* current, std::int64_t 
   this->X0 = std::move(x0);
   this->X = std::move(x);
   this->T = std::move(t);
+  // Room to grow, so that the first cuts move no large array (on this
+  // machine's virtual memory a fresh megabyte costs milliseconds).
+  const auto morePoints = static_cast<size_t>(numberOfPoints + numberOfPoints / 2 + 64);
+  const auto moreTets = static_cast<size_t>(numberOfTets + numberOfTets / 2 + 64);
+  this->X0.reserve(morePoints);
+  this->X.reserve(morePoints);
+  this->T.reserve(moreTets);
   this->MeanEdge = edgeSum / (6.0 * static_cast<double>(numberOfTets));
   this->FaceMask.assign(numberOfTets, 0);
   this->On.assign(numberOfPoints, 0);
@@ -197,6 +204,13 @@ bool TetCutter::SetMesh(const double* rest, const double* current, std::int64_t 
   this->Front.clear();
   this->Mark.assign(numberOfTets, 0);
   this->TouchMark.assign(numberOfTets, 0);
+  this->FaceMask.reserve(moreTets);
+  this->Mark.reserve(moreTets);
+  this->TetOrigin.reserve(moreTets);
+  this->TouchMark.reserve(moreTets);
+  this->On.reserve(morePoints);
+  this->PointParent.reserve(morePoints);
+  this->Star.reserve(morePoints);
   this->BuildGrid();
   return true;
 }

@@ -378,7 +378,17 @@ void TetModel::BuildIncidence()
     const std::int64_t room = !editable ? 0 : (c == 0 ? 48 : 8 + c / 3);
     this->IncidenceStart[i + 1] = this->IncidenceStart[i] + c + room;
   }
+  this->IncidenceRoom.resize(n);
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    this->IncidenceRoom[i] = this->IncidenceStart[i + 1] - this->IncidenceStart[i];
+  }
   this->Incidence.assign(this->IncidenceStart[n], -1);
+  if (editable)
+  {
+    // Ranges that fill up move to the end: room for a tenth of them.
+    this->Incidence.reserve(this->Incidence.size() + this->Incidence.size() / 10 + 1024);
+  }
   std::fill(this->IncidenceCount.begin(), this->IncidenceCount.end(), 0);
   each([&](std::int64_t v, std::int64_t e)
     { this->Incidence[this->IncidenceStart[v] + this->IncidenceCount[v]++] = e; });

@@ -292,7 +292,7 @@ private:
   static constexpr std::int64_t TetCode = std::int64_t(1) << 40;
   static constexpr std::int64_t TriCode = std::int64_t(1) << 41;
   std::vector<std::int64_t> IncidenceCount;
-  bool IncAdd(std::int64_t v, std::int64_t code);
+  void IncAdd(std::int64_t v, std::int64_t code);
   void IncRemove(std::int64_t v, std::int64_t code);
   void IncReplace(std::int64_t v, std::int64_t from, std::int64_t to);
   struct Edge
@@ -379,8 +379,10 @@ private:
   std::vector<double> PendingAttachK;
   std::int64_t Degenerate = 0;
   bool Finalized = false;
-  // Vertex -> incident element codes (see TetCode), built by Finalize().
-  std::vector<std::int64_t> IncidenceStart, Incidence;
+  // Vertex -> incident element codes (see TetCode), built by Finalize():
+  // vertex v's codes at Incidence[IncidenceStart[v] + 0 .. IncidenceCount[v]),
+  // with room up to IncidenceRoom[v] (a full range moves to the end).
+  std::vector<std::int64_t> IncidenceStart, Incidence, IncidenceRoom;
   double ElementEnergy(std::int64_t e) const;
   void BuildIncidence();
   // scratch

@@ -145,6 +145,29 @@ void TetModel::BuildEditIndex(int body)
     }
   }
   this->EditIndices[body] = idx;
+  // Room for the elements and packed entries cuts add, so that the first
+  // cuts move no large array and rehash no large map (on a virtual machine a
+  // fresh megabyte costs milliseconds: the first cut of kidney_fine took
+  // 11-20 ms without this).
+  auto grow = [](auto& v) { v.reserve(v.size() + v.size() / 2 + 64); };
+  grow(this->Tets);
+  grow(this->Edges);
+  grow(this->Tris);
+  grow(this->TetFem);
+  grow(this->TetHot);
+  grow(this->EdgeHot);
+  grow(this->TriHot);
+  grow(this->TetStamp);
+  grow(this->EdgeStamp);
+  grow(this->TriStamp);
+  grow(this->HotEdges);
+  grow(this->HotTets);
+  grow(this->HotTris);
+  grow(this->HotEdgeOf);
+  grow(this->HotTetOf);
+  grow(this->HotTriOf);
+  grow(idx->SlotTet);
+  idx->Edges.reserve(idx->Edges.size() + idx->Edges.size() / 2 + 64);
 }
 
 bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
@@ -303,13 +326,12 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
 
   // Tets: rewrite the records of the slots, append new ones, drop removed;
   // the vertex -> element index follows each change.
-  bool overflow = false;
   auto tetCode = [](std::int64_t t) { return TetCode + t; };
   auto attachTet = [&](std::int64_t t)
   {
     for (std::int64_t v : this->Tets[t].V)
     {
-      overflow = !this->IncAdd(v, tetCode(t)) || overflow;
+      this->IncAdd(v, tetCode(t));
     }
   };
   auto detachTet = [&](std::int64_t t)
@@ -431,8 +453,8 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
         this->Edges.push_back({ i, j, d0, 0.0, body });
         this->EdgeHot.push_back(-1);
         this->EdgeStamp.push_back(0);
-        overflow = !this->IncAdd(i, c) || overflow;
-        overflow = !this->IncAdd(j, c) || overflow;
+        this->IncAdd(i, c);
+        this->IncAdd(j, c);
       }
     }
   }
@@ -510,7 +532,7 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
         this->TriStamp.push_back(0);
         for (std::int64_t v : want)
         {
-          overflow = !this->IncAdd(v, TriCode + c) || overflow;
+          this->IncAdd(v, TriCode + c);
         }
       }
     }
@@ -599,12 +621,6 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
                          [&](std::int64_t v) { return v >= b.Offset + b.NumberOfPoints; }),
       touchedVerts.end());
   }
-  // A vertex whose index ran out of room: the index is built again (rare:
-  // each range has room for a third more, a reserve point for 48).
-  if (overflow)
-  {
-    this->BuildIncidence();
-  }
   // Masses of the touched vertices from their tets now (lumped, a quarter
   // of each tet's rest mass); a vertex left in no tet is held still.
   std::sort(touchedVerts.begin(), touchedVerts.end());
@@ -669,14 +685,24 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
   this->LambdaH = 0; // the multipliers belong to the old constraints
   return true;
 }
-bool TetModel::IncAdd(std::int64_t v, std::int64_t code)
+void TetModel::IncAdd(std::int64_t v, std::int64_t code)
 {
-  if (this->IncidenceStart[v] + this->IncidenceCount[v] >= this->IncidenceStart[v + 1])
+  if (this->IncidenceCount[v] >= this->IncidenceRoom[v])
   {
-    return false;
+    // Full: the range moves to the end with twice the room (its old place
+    // stays unused), so that an edit never rebuilds the whole index.
+    const std::int64_t from = this->IncidenceStart[v];
+    const std::int64_t room = 2 * this->IncidenceRoom[v] + 8;
+    const auto to = static_cast<std::int64_t>(this->Incidence.size());
+    this->Incidence.resize(static_cast<size_t>(to + room), -1);
+    std::copy(this->Incidence.begin() + from,
+      this->Incidence.begin() + from + this->IncidenceCount[v], this->Incidence.begin() + to);
+    std::fill(
+      this->Incidence.begin() + from, this->Incidence.begin() + from + this->IncidenceRoom[v], -1);
+    this->IncidenceStart[v] = to;
+    this->IncidenceRoom[v] = room;
   }
   this->Incidence[this->IncidenceStart[v] + this->IncidenceCount[v]++] = code;
-  return true;
 }
 
 void TetModel::IncRemove(std::int64_t v, std::int64_t code)
