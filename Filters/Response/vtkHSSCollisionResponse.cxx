@@ -205,18 +205,24 @@ int vtkHSSCollisionResponse::RequestData(
     grids[i] = vtkUnstructuredGrid::GetData(inputVector[0], i);
   }
   // The key of what the simulation was built for: settings and topology.
+  // Each grid's topology is named by its cell array's modification time (a
+  // global counter: another grid, or new cells in the same one, give another
+  // value), so a different mesh of the same size builds a new simulation.
+  auto topology = [](vtkUnstructuredGrid* g) -> vtkMTimeType
+  { return g && g->GetCells() ? g->GetCells()->GetMTime() : 0; };
   std::ostringstream key;
   key.precision(17);
   key << this->Deformation << '|' << this->Feedback << '|' << this->Integrator << '|'
       << this->SceneFile << '|' << this->TissueStiffness << '|' << this->ForceThreshold << '|'
-      << tool->GetNumberOfPoints() << '/' << tool->GetNumberOfCells();
+      << tool->GetNumberOfPoints() << '/' << tool->GetNumberOfCells() << '@' << topology(tool);
   for (const auto& kv : this->Parameters)
   {
     key << '|' << kv.first << '=' << kv.second;
   }
   for (vtkUnstructuredGrid* g : grids)
   {
-    key << '|' << (g ? g->GetNumberOfPoints() : -1) << '/' << (g ? g->GetNumberOfCells() : -1);
+    key << '|' << (g ? g->GetNumberOfPoints() : -1) << '/' << (g ? g->GetNumberOfCells() : -1)
+        << '@' << topology(g);
   }
   if (!this->Sim || key.str() != this->BuiltKey)
   {

@@ -141,6 +141,57 @@ TEST(CollisionResponse, ToolPushesOrgan)
   }
 }
 
+TEST(CollisionResponse, AnotherMeshOfTheSameSizeStartsAfresh)
+{
+  // Organ A, then organ B: as many points and cells, its points 5 cm over
+  // (another grid object); then A again with its tets rewritten in place
+  // (the same object, new cells). Each time the simulation starts from the
+  // new input's rest (time of one update) and puts the organ where it is.
+  const auto meshA = hss::test::CubeOfTets(3, 0.005);
+  auto meshB = meshA;
+  for (size_t i = 0; i < meshB.Points.size(); i += 3)
+    meshB.Points[i] += 0.05;
+  const auto toolMesh = hss::test::CubeOfTets(1, 0.004, 0.2, 0.2, 0.2); // far away
+  auto a = Grid(meshA, true), b = Grid(meshB, true), tool = Grid(toolMesh, false);
+  vtkNew<vtkHSSCollisionResponse> f;
+  f->SetToolData(tool);
+  f->SetTimeStep(0.001);
+  f->SetNumberOfSteps(3);
+  auto firstPointX = [&]()
+  {
+    auto* g = vtkUnstructuredGrid::SafeDownCast(f->GetOutput()->GetBlock(0));
+    double p[3];
+    g->GetPoint(0, p);
+    return p[0];
+  };
+  f->SetInputData(0, a);
+  for (int u = 0; u < 4; ++u)
+  {
+    tool->Modified();
+    f->Update();
+  }
+  EXPECT_NEAR(f->GetSimulationTime(), 4 * 3 * 0.001, 1e-12);
+  EXPECT_NEAR(firstPointX(), meshA.Points[0], 1e-6);
+  f->SetInputData(0, b);
+  f->Update();
+  EXPECT_NEAR(f->GetSimulationTime(), 3 * 0.001, 1e-12) << "B kept A's simulation";
+  EXPECT_NEAR(firstPointX(), meshB.Points[0], 1e-6);
+  // A again, its cells replaced by the same tets with their first two
+  // corners swapped and the last two (same volume sign, new cell array).
+  f->SetInputData(0, a);
+  f->Update();
+  vtkNew<vtkCellArray> cells;
+  for (std::int64_t t = 0; t < meshA.NumberOfTets(); ++t)
+  {
+    const vtkIdType ids[4] = { meshA.Tets[4 * t + 1], meshA.Tets[4 * t], meshA.Tets[4 * t + 3],
+      meshA.Tets[4 * t + 2] };
+    cells->InsertNextCell(4, ids);
+  }
+  a->SetCells(VTK_TETRA, cells);
+  f->Update();
+  EXPECT_NEAR(f->GetSimulationTime(), 3 * 0.001, 1e-12) << "new cells kept the old simulation";
+}
+
 TEST(CollisionResponse, BadInputNamesTheProblem)
 {
   const auto organMesh = hss::test::CubeOfTets(2, 0.005);
