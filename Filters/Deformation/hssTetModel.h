@@ -256,6 +256,10 @@ public:
   /// The XPBD schedule (hssXpbdKernels.h): packed constraints in the two
   /// parallel parts and in the serial group (holes left by edits included).
   void GetXpbdSchedule(std::size_t& parallel, std::size_t& serial) const;
+  /// The invariant the parallel sweep rests on: every constraint in part p
+  /// has all its vertices in part p (so the parts share no vertex), and the
+  /// packed <-> element maps agree. False with the first violation named.
+  bool CheckXpbdSchedule(std::string* why = nullptr) const;
   /// Elements skipped because their rest measure was (near) zero.
   std::int64_t GetNumberOfDegenerateElements() const { return this->Degenerate; }
 

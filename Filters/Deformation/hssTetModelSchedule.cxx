@@ -2,6 +2,8 @@
 // parallel parts and a serial group, each coloured (hssXpbdKernels.h).
 #include "hssTetModel.h"
 
+#include <string>
+
 namespace hss::deform
 {
 namespace
@@ -33,6 +35,60 @@ void TetModel::GetXpbdSchedule(std::size_t& parallel, std::size_t& serial) const
   parallel =
     this->EdgeGroups[xpbd::Parts] + this->TetGroups[xpbd::Parts] + this->TriGroups[xpbd::Parts];
   serial = this->HotEdges.size() + this->HotTets.size() + this->HotTris.size() - parallel;
+}
+
+bool TetModel::CheckXpbdSchedule(std::string* why) const
+{
+  auto fail = [&](const std::string& m)
+  {
+    if (why)
+    {
+      *why = m;
+    }
+    return false;
+  };
+  auto check = [&](const char* kind, const xpbd::Groups& g, size_t size,
+                 const std::vector<std::int32_t>& of, const std::vector<std::int32_t>& at,
+                 auto&& ids, int k) -> bool
+  {
+    if (g[xpbd::Parts] > size || of.size() != size)
+    {
+      return fail(std::string(kind) + ": groups or map do not match the packed array");
+    }
+    for (size_t h = 0; h < size; ++h)
+    {
+      const std::int32_t* v = ids(h);
+      if (v[0] < 0)
+      {
+        if (of[h] >= 0)
+        {
+          return fail(std::string(kind) + " " + std::to_string(h) + ": a hole with an element");
+        }
+        continue;
+      }
+      if (of[h] < 0 || static_cast<size_t>(of[h]) >= at.size() ||
+        at[of[h]] != static_cast<std::int32_t>(h))
+      {
+        return fail(
+          std::string(kind) + " " + std::to_string(h) + ": packed <-> element maps differ");
+      }
+      if (!this->FitsPart(h, g, v, k))
+      {
+        return fail(std::string(kind) + " " + std::to_string(h) + " in part " +
+          std::to_string(xpbd::GroupOf(g, h)) + " has a vertex outside it");
+      }
+    }
+    return true;
+  };
+  return check(
+           "edge", this->EdgeGroups, this->HotEdges.size(), this->HotEdgeOf, this->EdgeHot,
+           [&](size_t h) { return &this->HotEdges[h].I; }, 2) &&
+    check(
+      "tet", this->TetGroups, this->HotTets.size(), this->HotTetOf, this->TetHot,
+      [&](size_t h) { return this->HotTets[h].V; }, 4) &&
+    check(
+      "triangle", this->TriGroups, this->HotTris.size(), this->HotTriOf, this->TriHot,
+      [&](size_t h) { return this->HotTris[h].V; }, 3);
 }
 
 bool TetModel::FitsPart(std::size_t h, const xpbd::Groups& g, const std::int32_t* v, int k) const

@@ -1,6 +1,8 @@
 // XPBD's two-part sweep (hssXpbdKernels.h): two threads give the same
 // result as one, bit for bit, before and after topology edits; the parts
-// hold most of the constraints. Runs under ThreadSanitizer (label threads).
+// hold most of the constraints and share no vertex (CheckXpbdSchedule: why
+// the two threads cannot race). Label threads; CMake runs it on vtkSMPTools'
+// STDThread backend, whose locking ThreadSanitizer sees.
 #include "hssTestMeshes.h"
 #include "hssTetModel.h"
 
@@ -122,6 +124,8 @@ TEST(XpbdParallel, TwoThreadsGiveTheBitsOfOne)
   // The plane between the parts crosses one layer of cubes: most
   // constraints are in the parts.
   EXPECT_GT(parallel, 8 * serial) << parallel << " parallel, " << serial << " serial";
+  std::string why;
+  EXPECT_TRUE(two.CheckXpbdSchedule(&why)) << why;
   Push(one, 120, 0.004);
   Push(two, 120, 0.004);
   ASSERT_TRUE(one.IsFinite());
@@ -199,6 +203,8 @@ TEST(XpbdParallel, EditedModelTwoThreadsGiveTheBitsOfOne)
   std::string error;
   ASSERT_TRUE(one.EditBody(0, e, &error)) << error;
   ASSERT_TRUE(two.EditBody(0, e, &error)) << error;
+  // The parts still share no vertex (what makes the two threads race-free).
+  EXPECT_TRUE(two.CheckXpbdSchedule(&error)) << error;
   ExpectSameBits(one, two);
   Push(one, 60, 0.004);
   Push(two, 60, 0.004);
