@@ -77,6 +77,20 @@ vtk_module_build(
   VERSION             "${PROJECT_VERSION}"
   SOVERSION           "1")
 
+# The package for projects outside the tree: find_package(HSS) with the
+# installed prefix on CMAKE_PREFIX_PATH (Testing/Install builds one).
+set(hss_config_vtk_components ${hss_vtk_components})
+list(FILTER hss_config_vtk_components EXCLUDE REGEX "^Testing|^GUISupportQt$|^Python$|^WrappingPythonCore$")
+list(JOIN hss_config_vtk_components " " hss_config_vtk_components)
+configure_file("${CMAKE_CURRENT_SOURCE_DIR}/cmake/HSSConfig.cmake.in"
+  "${CMAKE_BINARY_DIR}/HSSConfig.cmake" @ONLY)
+include(CMakePackageConfigHelpers)
+write_basic_package_version_file("${CMAKE_BINARY_DIR}/HSSConfigVersion.cmake"
+  VERSION "${PROJECT_VERSION}" COMPATIBILITY SameMajorVersion)
+install(FILES "${CMAKE_BINARY_DIR}/HSSConfig.cmake" "${CMAKE_BINARY_DIR}/HSSConfigVersion.cmake"
+  "${CMAKE_CURRENT_SOURCE_DIR}/cmake/HSSThirdParty.cmake"
+  DESTINATION "lib/cmake/hss")
+
 if(BUILD_TESTING AND TARGET HSSTestData)
   ExternalData_add_target(HSSTestData)
 endif()

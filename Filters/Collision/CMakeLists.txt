@@ -1,9 +1,8 @@
 set(classes
   vtkHSSCollisionDetection)
-# Plain C++ kernel headers: not Python-wrapped, used by the CLI and by other
-# modules' kernels (the haptic thread calls them without a pipeline).
+# The plain C++ kernel's header is installed (hssSimulation.h includes it),
+# not Python-wrapped; the VTK conversion helpers stay private to the tree.
 set(private_headers
-  hssCollisionKernel.h
   hssCollisionVTK.h)
 set(sources
   hssCollisionKernel.cxx
@@ -12,6 +11,7 @@ set(sources
 vtk_module_add_module(HSS::FiltersCollision
   CLASSES ${classes}
   SOURCES ${sources}
+  NOWRAP_HEADERS hssCollisionKernel.h
   PRIVATE_HEADERS ${private_headers})
 vtk_module_link(HSS::FiltersCollision PRIVATE glm::glm)
 # The narrow phase's face rule needs every evaluation of a face's plane test
