@@ -1,5 +1,5 @@
 // Helpers shared by the haptic CLI commands (hss bench haptic, device-monitor,
-// haptic-server): number options and error lines. JSON: hssHapticJson.h.
+// haptic-server): number options and error lines (their JSON goes through jsoncpp).
 #ifndef hssHapticCli_h
 #define hssHapticCli_h
 

@@ -1,6 +1,7 @@
 #include "hssCliUtil.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace hss::cli
 {
@@ -104,5 +105,51 @@ Json::Value P50P99Max(const std::vector<double>& v)
   j["p99"] = Percentile(v, 0.99);
   j["max"] = v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
   return j;
+}
+
+Json::Value JsonNumber(double v)
+{
+  if (!std::isfinite(v))
+  {
+    return Json::Value(); // null
+  }
+  if (v == std::floor(v) && std::fabs(v) < 9.0e15)
+  {
+    return Json::Value(static_cast<Json::Int64>(v));
+  }
+  return Json::Value(v);
+}
+
+Json::Value JsonArray(const double* v, size_t n)
+{
+  Json::Value a(Json::arrayValue);
+  for (size_t i = 0; i < n; ++i)
+  {
+    a.append(JsonNumber(v[i]));
+  }
+  return a;
+}
+
+Json::Value JsonArray(const std::vector<double>& v)
+{
+  return JsonArray(v.data(), v.size());
+}
+
+Json::Value JsonObject(std::initializer_list<std::pair<std::string, Json::Value>> kv)
+{
+  Json::Value o(Json::objectValue);
+  for (const auto& [k, v] : kv)
+  {
+    o[k] = v;
+  }
+  return o;
+}
+
+std::string JsonText(const Json::Value& v, bool indented)
+{
+  Json::StreamWriterBuilder w;
+  w["indentation"] = indented ? "  " : "";
+  w["precision"] = 15; // 0.05, not 0.050000000000000003
+  return Json::writeString(w, v);
 }
 } // namespace hss::cli

@@ -4,7 +4,9 @@
 
 #include <vtk_jsoncpp.h>
 
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hss::cli
@@ -35,6 +37,16 @@ double Median(std::vector<double> v);
 double Percentile(std::vector<double> v, double q);
 /// {"p50", "p99", "max"} of a list of times, the JSON the benches report.
 Json::Value P50P99Max(const std::vector<double>& v);
+
+// JSON values for the commands' output (all of it goes through jsoncpp).
+/// A number: an integer when it is one, null when not finite.
+Json::Value JsonNumber(double v);
+Json::Value JsonArray(const double* v, size_t n);
+Json::Value JsonArray(const std::vector<double>& v);
+/// An object from (key, value) pairs.
+Json::Value JsonObject(std::initializer_list<std::pair<std::string, Json::Value>> kv);
+/// The text of a value: on one line, or indented.
+std::string JsonText(const Json::Value& v, bool indented = false);
 } // namespace hss::cli
 
 #endif

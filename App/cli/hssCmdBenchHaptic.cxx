@@ -7,7 +7,6 @@
 
 #include "hssHapticBench.h"
 #include "hssHapticCli.h"
-#include "hssHapticJson.h"
 
 #include <atomic>
 #include <chrono>
@@ -19,7 +18,6 @@
 
 namespace
 {
-namespace json = hss::haptic::json;
 using namespace hss::haptic;
 
 int Fail(const std::string& msg)
@@ -102,33 +100,38 @@ int hssCmdBenchHaptic(int argc, char** argv)
   const double kInterp = WallStabilityLimit(ForceMode::Interpolate, wp);
   const double p2p100 = WallPeakToPeak(ForceMode::Interpolate, 100.0, wp);
 
-  const std::string out = json::Object({
-    { "seconds", json::Num(st.Seconds) },
-    { "nominal_rate_hz", json::Num(rate) },
-    { "rate_hz", json::Num(st.RateHz) },
-    { "ticks", json::Num(double(st.Ticks)) },
-    { "period_us",
-      json::Object({ { "p50", json::Num(st.PeriodP50Us) }, { "p99", json::Num(st.PeriodP99Us) },
-        { "p99.9", json::Num(st.PeriodP999Us) }, { "max", json::Num(st.PeriodMaxUs) } }) },
-    { "overruns", json::Num(double(st.Overruns)) },
-    { "overrun_definition", json::Str("period > 1.5 x nominal") },
-    { "realtime_priority", json::Bool(st.RealTime) },
-    { "simulation_frames", json::Num(double(frames.load())) },
-    { "watchdog_trips", json::Num(double(st.WatchdogTrips)) },
-    { "tick_ns", json::Num(std::round(tickNs)) },
-    { "filter", json::Str(DefaultFilterIsForceMap() ? "force-map" : "clamp") },
-    { "wall",
-      json::Object({ { "mass_kg", json::Num(wp.Mass) },
-        { "damping_ns_per_m", json::Num(wp.Damping) }, { "user_force_n", json::Num(wp.UserForce) },
-        { "haptic_rate_hz", json::Num(wp.LoopRateHz) },
-        { "simulation_rate_hz", json::Num(wp.SimRateHz) },
-        { "passivity_bound_n_per_m", json::Num(2 * wp.Damping * wp.LoopRateHz) },
-        { "max_stable_stiffness_n_per_m",
-          json::Object({ { "local", json::Num(std::round(kLocal)) },
-            { "interpolate", json::Num(std::round(kInterp)) } }) },
-        { "interpolate_peak_to_peak_mm_at_100_n_per_m",
-          json::Num(std::round(p2p100 * 1e4) / 10) } }) },
-  });
+  const std::string out = hss::cli::JsonText(
+    hss::cli::JsonObject({
+      { "seconds", hss::cli::JsonNumber(st.Seconds) },
+      { "nominal_rate_hz", hss::cli::JsonNumber(rate) },
+      { "rate_hz", hss::cli::JsonNumber(st.RateHz) },
+      { "ticks", hss::cli::JsonNumber(double(st.Ticks)) },
+      { "period_us",
+        hss::cli::JsonObject({ { "p50", hss::cli::JsonNumber(st.PeriodP50Us) },
+          { "p99", hss::cli::JsonNumber(st.PeriodP99Us) },
+          { "p99.9", hss::cli::JsonNumber(st.PeriodP999Us) },
+          { "max", hss::cli::JsonNumber(st.PeriodMaxUs) } }) },
+      { "overruns", hss::cli::JsonNumber(double(st.Overruns)) },
+      { "overrun_definition", Json::Value("period > 1.5 x nominal") },
+      { "realtime_priority", Json::Value(st.RealTime) },
+      { "simulation_frames", hss::cli::JsonNumber(double(frames.load())) },
+      { "watchdog_trips", hss::cli::JsonNumber(double(st.WatchdogTrips)) },
+      { "tick_ns", hss::cli::JsonNumber(std::round(tickNs)) },
+      { "filter", Json::Value(DefaultFilterIsForceMap() ? "force-map" : "clamp") },
+      { "wall",
+        hss::cli::JsonObject({ { "mass_kg", hss::cli::JsonNumber(wp.Mass) },
+          { "damping_ns_per_m", hss::cli::JsonNumber(wp.Damping) },
+          { "user_force_n", hss::cli::JsonNumber(wp.UserForce) },
+          { "haptic_rate_hz", hss::cli::JsonNumber(wp.LoopRateHz) },
+          { "simulation_rate_hz", hss::cli::JsonNumber(wp.SimRateHz) },
+          { "passivity_bound_n_per_m", hss::cli::JsonNumber(2 * wp.Damping * wp.LoopRateHz) },
+          { "max_stable_stiffness_n_per_m",
+            hss::cli::JsonObject({ { "local", hss::cli::JsonNumber(std::round(kLocal)) },
+              { "interpolate", hss::cli::JsonNumber(std::round(kInterp)) } }) },
+          { "interpolate_peak_to_peak_mm_at_100_n_per_m",
+            hss::cli::JsonNumber(std::round(p2p100 * 1e4) / 10) } }) },
+    }),
+    true);
   if (!outPath.empty())
   {
     std::ofstream f(outPath);

@@ -11,7 +11,6 @@
 
 #include "hssHapticCli.h"
 #include "hssHapticDevice.h"
-#include "hssHapticJson.h"
 #include "hssHapticLoop.h"
 #include "hssWoodenHaptics.h"
 #ifdef HSS_HAVE_HIDAPI
@@ -27,30 +26,30 @@
 
 namespace
 {
-namespace json = hss::haptic::json;
 using namespace hss::haptic;
 
-std::string Sample(double t, const DevicePose& p, DeviceStatus status,
+Json::Value Sample(double t, const DevicePose& p, DeviceStatus status,
   const std::vector<double>* raw, const double* deviceForce = nullptr,
   const std::vector<double>* currents = nullptr)
 {
-  std::vector<std::pair<std::string, std::string>> kv = { { "t", json::Num(t) },
-    { "status", json::Str(ToString(status)) }, { "position", json::Array(p.Position, 3) },
-    { "orientation", json::Array(p.Orientation, 4) }, { "buttons", json::Num(p.Buttons) } };
+  Json::Value kv = hss::cli::JsonObject({ { "t", hss::cli::JsonNumber(t) },
+    { "status", Json::Value(ToString(status)) }, { "position", hss::cli::JsonArray(p.Position, 3) },
+    { "orientation", hss::cli::JsonArray(p.Orientation, 4) },
+    { "buttons", hss::cli::JsonNumber(p.Buttons) } });
   if (raw)
   {
-    kv.emplace_back("raw", json::Array(*raw));
-    kv.emplace_back("raw_axes", json::Array(*raw)); // the name before "raw"
+    kv["raw"] = hss::cli::JsonArray(*raw);
+    kv["raw_axes"] = hss::cli::JsonArray(*raw); // the name before "raw"
   }
   if (deviceForce)
   {
-    kv.emplace_back("device_force", json::Array(deviceForce, 3));
+    kv["device_force"] = hss::cli::JsonArray(deviceForce, 3);
   }
   if (currents)
   {
-    kv.emplace_back("currents_ma", json::Array(*currents));
+    kv["currents_ma"] = hss::cli::JsonArray(*currents);
   }
-  return json::Object(kv);
+  return kv;
 }
 
 /// "FX,FY,FZ": three finite numbers.
@@ -90,11 +89,11 @@ SimulationState ForceState(const double f[3])
   return s;
 }
 
-std::string LimitsJson(const DeviceLimits& l)
+Json::Value LimitsJson(const DeviceLimits& l)
 {
-  return json::Object(
-    { { "max_force", json::Num(l.MaxForce) }, { "workspace_radius", json::Num(l.WorkspaceRadius) },
-      { "max_stiffness", json::Num(l.MaxStiffness) } });
+  return hss::cli::JsonObject({ { "max_force", hss::cli::JsonNumber(l.MaxForce) },
+    { "workspace_radius", hss::cli::JsonNumber(l.WorkspaceRadius) },
+    { "max_stiffness", hss::cli::JsonNumber(l.MaxStiffness) } });
 }
 
 int Fail(const std::string& msg)
@@ -147,9 +146,9 @@ int hssCmdDeviceMonitor(int argc, char** argv)
       return Fail(error);
     }
   }
-  std::vector<std::string> samples;
-  std::string deviceJson;
-  std::string countersJson = "null";
+  std::vector<Json::Value> samples;
+  Json::Value deviceJson;
+  Json::Value countersJson; // null without a HID device
   const int n = int(seconds * rate) + 1;
   if (!virt.empty())
   {
@@ -190,8 +189,8 @@ int hssCmdDeviceMonitor(int argc, char** argv)
         samples.push_back(Sample(t, p, st, nullptr));
       }
     }
-    deviceJson = json::Object({ { "driver", json::Str("virtual") }, { "path", json::Str(virt) },
-      { "limits", LimitsJson(dev.Limits()) } });
+    deviceJson = hss::cli::JsonObject({ { "driver", Json::Value("virtual") },
+      { "path", Json::Value(virt) }, { "limits", LimitsJson(dev.Limits()) } });
   }
   else
   {
@@ -210,10 +209,10 @@ int hssCmdDeviceMonitor(int argc, char** argv)
       return Fail("--force: the " + info.Driver + " device '" + info.Name + "' at " + info.Path +
         " has no actuators (it cannot output force)");
     }
-    deviceJson = json::Object(
-      { { "driver", json::Str(info.Driver) }, { "vendor_id", json::Num(info.VendorId) },
-        { "product_id", json::Num(info.ProductId) }, { "path", json::Str(info.Path) },
-        { "name", json::Str(info.Name) }, { "limits", LimitsJson(dev->Limits()) } });
+    deviceJson = hss::cli::JsonObject({ { "driver", Json::Value(info.Driver) },
+      { "vendor_id", hss::cli::JsonNumber(info.VendorId) },
+      { "product_id", hss::cli::JsonNumber(info.ProductId) }, { "path", Json::Value(info.Path) },
+      { "name", Json::Value(info.Name) }, { "limits", LimitsJson(dev->Limits()) } });
     auto* wooden = dynamic_cast<WoodenHapticsDevice*>(dev.get());
     std::unique_ptr<HapticLoop> loop;
     std::atomic<bool> publishStop{ false };
@@ -267,9 +266,10 @@ int hssCmdDeviceMonitor(int argc, char** argv)
       publisher.join();
     }
     const HidCounters c = dev->Counters();
-    countersJson = json::Object({ { "reports", json::Num(double(c.Reports)) },
-      { "rejected", json::Num(double(c.Rejected)) }, { "ignored", json::Num(double(c.Ignored)) },
-      { "read_errors", json::Num(double(c.ReadErrors)) } });
+    countersJson = hss::cli::JsonObject({ { "reports", hss::cli::JsonNumber(double(c.Reports)) },
+      { "rejected", hss::cli::JsonNumber(double(c.Rejected)) },
+      { "ignored", hss::cli::JsonNumber(double(c.Ignored)) },
+      { "read_errors", hss::cli::JsonNumber(double(c.ReadErrors)) } });
     dev->Close();
 #else
     return Fail("built without hidapi: only --virtual is available");
@@ -277,21 +277,24 @@ int hssCmdDeviceMonitor(int argc, char** argv)
   }
   if (asJson)
   {
-    std::string out = "{\"device\": " + deviceJson + ", \"rate_hz\": " + json::Num(rate) +
-      (withForce ? ", \"commanded_force\": " + json::Array(force, 3) : std::string()) +
-      ", \"counters\": " + countersJson + ", \"samples\": [";
-    for (size_t i = 0; i < samples.size(); ++i)
+    Json::Value out = hss::cli::JsonObject({ { "device", deviceJson },
+      { "rate_hz", hss::cli::JsonNumber(rate) }, { "counters", countersJson } });
+    if (withForce)
     {
-      out += (i ? ",\n  " : "\n  ") + samples[i];
+      out["commanded_force"] = hss::cli::JsonArray(force, 3);
     }
-    out += "]}";
-    std::printf("%s\n", out.c_str());
+    out["samples"] = Json::Value(Json::arrayValue);
+    for (const Json::Value& sample : samples)
+    {
+      out["samples"].append(sample);
+    }
+    std::printf("%s\n", hss::cli::JsonText(out, true).c_str());
   }
   else
   {
     for (const auto& s : samples)
     {
-      std::printf("%s\n", s.c_str());
+      std::printf("%s\n", hss::cli::JsonText(s).c_str()); // one sample per line
     }
   }
   return 0;

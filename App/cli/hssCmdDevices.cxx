@@ -3,7 +3,6 @@
 #include "hssCommands.h"
 
 #include "hssHapticCli.h"
-#include "hssHapticJson.h"
 #ifdef HSS_HAVE_HIDAPI
 #include "hssHidDevice.h"
 #endif
@@ -12,7 +11,6 @@
 
 int hssCmdDevices(int argc, char** argv)
 {
-  namespace json = hss::haptic::json;
   hss::cli::Args args(argc, argv);
   const bool asJson = args.Flag("json");
   if (!args.UnknownOption().empty() || !args.Rest().empty())
@@ -30,16 +28,15 @@ int hssCmdDevices(int argc, char** argv)
 #endif
   if (asJson)
   {
-    std::string out = "{\"devices\": [";
-    for (size_t i = 0; i < list.size(); ++i)
+    Json::Value devices(Json::arrayValue);
+    for (const auto& d : list)
     {
-      const auto& d = list[i];
-      out += (i ? ", " : "") +
-        json::Object({ { "driver", json::Str(d.Driver) }, { "vendor_id", json::Num(d.VendorId) },
-          { "product_id", json::Num(d.ProductId) }, { "path", json::Str(d.Path) },
-          { "name", json::Str(d.Name) }, { "force_output", json::Bool(d.ForceOutput) } });
+      devices.append(hss::cli::JsonObject(
+        { { "driver", Json::Value(d.Driver) }, { "vendor_id", hss::cli::JsonNumber(d.VendorId) },
+          { "product_id", hss::cli::JsonNumber(d.ProductId) }, { "path", Json::Value(d.Path) },
+          { "name", Json::Value(d.Name) }, { "force_output", Json::Value(d.ForceOutput) } }));
     }
-    out += "]}";
+    const std::string out = hss::cli::JsonText(hss::cli::JsonObject({ { "devices", devices } }));
     std::printf("%s\n", out.c_str());
     return 0;
   }

@@ -11,7 +11,6 @@
 
 #include "hssHapticCli.h"
 #include "hssHapticDevice.h"
-#include "hssHapticJson.h"
 #include "hssHapticLoop.h"
 #include "hssHapticShm.h"
 #include "hssWoodenHaptics.h"
@@ -31,7 +30,6 @@
 
 namespace
 {
-namespace json = hss::haptic::json;
 using namespace hss::haptic;
 
 volatile std::sig_atomic_t StopRequested = 0;
@@ -218,21 +216,24 @@ int hssCmdHapticServer(int argc, char** argv)
   if (asJson)
   {
     const std::string out =
-      json::Object({ { "name", json::Str(shmName) }, { "driver", json::Str(info.Driver) },
-        { "stopped_by", json::Str(why) }, { "seconds", json::Num(ran) },
-        { "rate_hz", json::Num(cfg.RateHz) }, { "achieved_rate_hz", json::Num(st.RateHz) },
-        { "watchdog_timeout_s", json::Num(cfg.WatchdogTimeout) },
-        { "watchdog_ramp_s", json::Num(cfg.WatchdogRampDown) },
-        { "ticks", json::Num(double(st.Ticks)) }, { "period_p50_us", json::Num(st.PeriodP50Us) },
-        { "period_p99_us", json::Num(st.PeriodP99Us) },
-        { "period_p999_us", json::Num(st.PeriodP999Us) },
-        { "period_max_us", json::Num(st.PeriodMaxUs) },
-        { "overruns", json::Num(double(st.Overruns)) }, { "realtime", json::Bool(st.RealTime) },
-        { "watchdog_trips", json::Num(double(st.WatchdogTrips)) },
-        { "device_errors", json::Num(double(st.DeviceErrors)) },
-        { "non_finite_forces", json::Num(double(st.NonFiniteForces)) },
-        { "stalled_simulation_reads", json::Num(double(st.StalledSimulationReads)) },
-        { "last_error", json::Str(lastError) } });
+      hss::cli::JsonText(hss::cli::JsonObject({ { "name", Json::Value(shmName) },
+        { "driver", Json::Value(info.Driver) }, { "stopped_by", Json::Value(why) },
+        { "seconds", hss::cli::JsonNumber(ran) }, { "rate_hz", hss::cli::JsonNumber(cfg.RateHz) },
+        { "achieved_rate_hz", hss::cli::JsonNumber(st.RateHz) },
+        { "watchdog_timeout_s", hss::cli::JsonNumber(cfg.WatchdogTimeout) },
+        { "watchdog_ramp_s", hss::cli::JsonNumber(cfg.WatchdogRampDown) },
+        { "ticks", hss::cli::JsonNumber(double(st.Ticks)) },
+        { "period_p50_us", hss::cli::JsonNumber(st.PeriodP50Us) },
+        { "period_p99_us", hss::cli::JsonNumber(st.PeriodP99Us) },
+        { "period_p999_us", hss::cli::JsonNumber(st.PeriodP999Us) },
+        { "period_max_us", hss::cli::JsonNumber(st.PeriodMaxUs) },
+        { "overruns", hss::cli::JsonNumber(double(st.Overruns)) },
+        { "realtime", Json::Value(st.RealTime) },
+        { "watchdog_trips", hss::cli::JsonNumber(double(st.WatchdogTrips)) },
+        { "device_errors", hss::cli::JsonNumber(double(st.DeviceErrors)) },
+        { "non_finite_forces", hss::cli::JsonNumber(double(st.NonFiniteForces)) },
+        { "stalled_simulation_reads", hss::cli::JsonNumber(double(st.StalledSimulationReads)) },
+        { "last_error", Json::Value(lastError) } }));
     std::printf("%s\n", out.c_str());
   }
   std::fprintf(stderr, "hss haptic-server: stopped by %s after %.3f s, %llu ticks (%.1f Hz)\n", why,

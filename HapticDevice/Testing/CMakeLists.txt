@@ -42,7 +42,7 @@ endforeach()
 # The haptic server: shared memory exchange in one process and with the real
 # `hss haptic-server` process.
 add_executable(hssHapticShmTest hssHapticShmTest.cxx)
-target_link_libraries(hssHapticShmTest PRIVATE hssHaptic GTest::gtest)
+target_link_libraries(hssHapticShmTest PRIVATE hssHaptic GTest::gtest PkgConfig::JSONCPP)
 add_test(NAME hssHapticShmTest COMMAND hssHapticShmTest --hss $<TARGET_FILE:hss>)
 set_tests_properties(hssHapticShmTest PROPERTIES LABELS "haptic" TIMEOUT 300)
 # Tests that run threads: scripts/test.sh runs them again under ThreadSanitizer.
@@ -53,7 +53,8 @@ set_property(TEST hssHapticExchangeTest hssHapticLoopTest hssHapticShmTest
 pkg_check_modules(UMOCKDEV IMPORTED_TARGET umockdev-1.0)
 if(TARGET PkgConfig::UMOCKDEV AND TARGET PkgConfig::HIDAPI AND TARGET GTest::gtest)
   add_executable(hssHapticUmockdevTest hssHapticUmockdevTest.cxx)
-  target_link_libraries(hssHapticUmockdevTest PRIVATE hssHaptic PkgConfig::UMOCKDEV GTest::gtest)
+  target_link_libraries(hssHapticUmockdevTest PRIVATE hssHaptic PkgConfig::UMOCKDEV GTest::gtest
+    PkgConfig::JSONCPP)
   target_compile_definitions(hssHapticUmockdevTest PRIVATE
     HSS_FF_REPORT_DESCRIPTOR="${HSS_FF_REPORT_DESCRIPTOR}"
     HSS_UMOCKDEV_DIR="${CMAKE_CURRENT_SOURCE_DIR}/umockdev")

@@ -1332,9 +1332,10 @@ TEST(HapticServerProcess, ServesTrajectoryWatchdogAndSigterm)
   EXPECT_NE(client.LastError().find("stopped"), std::string::npos) << client.LastError();
   EXPECT_EQ(client.Latest().DeviceForce[2], 0.0);
   const std::string out = server.Stdout();
-  EXPECT_NE(out.find("\"stopped_by\": \"signal\""), std::string::npos) << out;
-  EXPECT_NE(out.find("\"driver\": \"virtual\""), std::string::npos) << out;
-  EXPECT_NE(out.find("\"non_finite_forces\": 0,"), std::string::npos) << out;
+  const Json::Value j = hss::haptic::test::ParseJson(out);
+  EXPECT_EQ(j["stopped_by"].asString(), "signal") << out;
+  EXPECT_EQ(j["driver"].asString(), "virtual") << out;
+  EXPECT_TRUE(j["non_finite_forces"].isNumeric() && j["non_finite_forces"].asDouble() == 0) << out;
 }
 
 // --seconds ends the server by itself; a second server refuses the live
@@ -1380,7 +1381,8 @@ TEST(HapticServerProcess, TimeoutLiveNameAndKilledServer)
   ASSERT_TRUE(c.Wait(60.0, status));
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << c.Stderr();
   EXPECT_NE(c.Stderr().find("replaced the stale segment"), std::string::npos) << c.Stderr();
-  EXPECT_NE(c.Stdout().find("\"stopped_by\": \"time\""), std::string::npos) << c.Stdout();
+  EXPECT_EQ(hss::haptic::test::ParseJson(c.Stdout())["stopped_by"].asString(), "time")
+    << c.Stdout();
   EXPECT_FALSE(SegmentExists(name));
 
   // Bad arguments name the problem.
@@ -1468,8 +1470,9 @@ TEST(HapticServerProcess, WatchdogOptions)
     ASSERT_TRUE(a.Spawn({ "--virtual", traj, "--seconds", "0.2", "--json" }));
     ASSERT_TRUE(a.Wait(60.0, status));
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << a.Stderr();
-    EXPECT_NE(a.Stdout().find("\"watchdog_timeout_s\": 0.005,"), std::string::npos) << a.Stdout();
-    EXPECT_NE(a.Stdout().find("\"watchdog_ramp_s\": 0.005,"), std::string::npos) << a.Stdout();
+    const Json::Value ja = hss::haptic::test::ParseJson(a.Stdout());
+    EXPECT_EQ(ja["watchdog_timeout_s"].asDouble(), 0.005) << a.Stdout();
+    EXPECT_EQ(ja["watchdog_ramp_s"].asDouble(), 0.005) << a.Stdout();
     EXPECT_NE(
       a.Stderr().find("watchdog 5 ms + 5 ms ramp: publish at 250 Hz or more"), std::string::npos)
       << a.Stderr();
@@ -1481,8 +1484,9 @@ TEST(HapticServerProcess, WatchdogOptions)
       "0.02", "--watchdog-ramp", "0.01" }));
     ASSERT_TRUE(b.Wait(60.0, status));
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << b.Stderr();
-    EXPECT_NE(b.Stdout().find("\"watchdog_timeout_s\": 0.02,"), std::string::npos) << b.Stdout();
-    EXPECT_NE(b.Stdout().find("\"watchdog_ramp_s\": 0.01,"), std::string::npos) << b.Stdout();
+    const Json::Value jb = hss::haptic::test::ParseJson(b.Stdout());
+    EXPECT_EQ(jb["watchdog_timeout_s"].asDouble(), 0.02) << b.Stdout();
+    EXPECT_EQ(jb["watchdog_ramp_s"].asDouble(), 0.01) << b.Stdout();
     EXPECT_NE(
       b.Stderr().find("warning: --watchdog-timeout + --watchdog-ramp = 30 ms"), std::string::npos)
       << b.Stderr();

@@ -745,6 +745,21 @@ std::string ReadFile(const std::string& path)
   return text;
 }
 
+/// `hss devices --json` found exactly this device, with force output.
+void ExpectOneDevice(const std::string& text, const std::string& driver, int vendor, int product,
+  const std::string& name)
+{
+  const Json::Value j = hss::haptic::test::ParseJson(text);
+  ASSERT_EQ(j["devices"].size(), 1u) << text;
+  const Json::Value& d = j["devices"][0];
+  EXPECT_EQ(d["driver"].asString(), driver) << text;
+  EXPECT_EQ(d["vendor_id"].asInt(), vendor) << text;
+  EXPECT_EQ(d["product_id"].asInt(), product) << text;
+  EXPECT_EQ(d["path"].asString(), "/dev/hidraw0") << text;
+  EXPECT_EQ(d["name"].asString(), name) << text;
+  EXPECT_TRUE(d["force_output"].asBool()) << text;
+}
+
 /// Runs the client scenario against the emulated device described by
 /// `description`. Returns the host state for checks.
 void RunScenario(Host& h, const std::string& description, const std::string& scenario)
@@ -988,23 +1003,22 @@ TEST(HidEmulated, CommandLineListsAndMonitorsTheDevice)
   ASSERT_FALSE(h.TimedOut);
   EXPECT_TRUE(WIFEXITED(h.ExitStatus) && WEXITSTATUS(h.ExitStatus) == 0) << h.ExitStatus;
   const std::string devices = ReadFile(CliOutDir + "/devices.json");
-  EXPECT_EQ(devices,
-    "{\"devices\": [{\"driver\": \"hss-ff\", \"vendor_id\": 4617, \"product_id\": 1, "
-    "\"path\": \"/dev/hidraw0\", \"name\": \"HSS Research haptic device\", "
-    "\"force_output\": true}]}\n");
+  ExpectOneDevice(devices, "hss-ff", 4617, 1, "HSS Research haptic device");
   const std::string monitor = ReadFile(CliOutDir + "/monitor.json");
-  EXPECT_NE(monitor.find("\"driver\": \"hss-ff\""), std::string::npos) << monitor;
-  EXPECT_NE(monitor.find("\"position\": [0.001, 0.002, -0.003]"), std::string::npos) << monitor;
-  EXPECT_NE(monitor.find("\"raw_axes\": [1000, 2000, -3000, 32767, 0, 0, 0]"), std::string::npos)
-    << monitor;
-  EXPECT_NE(monitor.find("\"buttons\": 5"), std::string::npos) << monitor;
-  size_t samples = 0;
-  for (size_t at = monitor.find("\"t\": "); at != std::string::npos;
-       at = monitor.find("\"t\": ", at + 1))
+  const Json::Value mj = hss::haptic::test::ParseJson(monitor);
+  EXPECT_EQ(mj["device"]["driver"].asString(), "hss-ff") << monitor;
+  const Json::Value& ss = mj["samples"];
+  EXPECT_EQ(ss.size(), 6u) << "0.1 s at 50 Hz, both ends included";
+  int seen = 0;
+  for (const Json::Value& x : ss)
   {
-    ++samples;
+    seen += hss::haptic::test::JsonNumbers(x["position"], { 0.001, 0.002, -0.003 }, 1e-15) &&
+        hss::haptic::test::JsonNumbers(x["raw_axes"], { 1000, 2000, -3000, 32767, 0, 0, 0 }) &&
+        x["buttons"].asInt() == 5
+      ? 1
+      : 0;
   }
-  EXPECT_EQ(samples, 6u) << "0.1 s at 50 Hz, both ends included";
+  EXPECT_GT(seen, 0) << monitor;
   std::remove((CliOutDir + "/devices.json").c_str());
   std::remove((CliOutDir + "/monitor.json").c_str());
   g_rmdir(dir);
@@ -1327,26 +1341,29 @@ TEST(HidEmulated, WoodenHapticsCommandLine)
   RunScenario(h, HSS_UMOCKDEV_DIR "/woodenhaptics.umockdev", "wh-cli");
   ASSERT_FALSE(h.TimedOut);
   EXPECT_TRUE(WIFEXITED(h.ExitStatus) && WEXITSTATUS(h.ExitStatus) == 0) << h.ExitStatus;
-  EXPECT_EQ(ReadFile(devices),
-    "{\"devices\": [{\"driver\": \"woodenhaptics\", \"vendor_id\": 4660, \"product_id\": 6, "
-    "\"path\": \"/dev/hidraw0\", \"name\": \"WoodenHaptics (mbed.org HID DEVICE)\", "
-    "\"force_output\": true}]}\n");
+  ExpectOneDevice(
+    ReadFile(devices), "woodenhaptics", 4660, 6, "WoodenHaptics (mbed.org HID DEVICE)");
   const std::string m = ReadFile(monitor);
-  EXPECT_NE(m.find("\"driver\": \"woodenhaptics\""), std::string::npos) << m;
-  EXPECT_NE(m.find("\"max_force\": 1.5"), std::string::npos) << m;
-  EXPECT_NE(m.find("\"commanded_force\": [0, 0, 2]"), std::string::npos) << m;
-  EXPECT_NE(m.find("\"raw\": [8192, 3000, 6000]"), std::string::npos) << m;
-  EXPECT_NE(m.find("\"position\": [0.243921356"), std::string::npos) << m;
-  // Ramped in over 0.5 s, then held at the clamp.
-  EXPECT_NE(m.find("\"device_force\": [0, 0, 1.5]"), std::string::npos) << m;
-  EXPECT_EQ(m.find("\"device_force\": [0, 0, 2]"), std::string::npos) << m;
-  size_t samples = 0;
-  for (size_t at = m.find("\"device_force\": "); at != std::string::npos;
-       at = m.find("\"device_force\": ", at + 1))
+  const Json::Value mj = hss::haptic::test::ParseJson(m);
+  EXPECT_EQ(mj["device"]["driver"].asString(), "woodenhaptics") << m;
+  EXPECT_EQ(mj["device"]["limits"]["max_force"].asDouble(), 1.5) << m;
+  EXPECT_TRUE(hss::haptic::test::JsonNumbers(mj["commanded_force"], { 0, 0, 2 })) << m;
+  const Json::Value& ss = mj["samples"];
+  EXPECT_EQ(ss.size(), 17u) << "0.8 s at 20 Hz, both ends included";
+  int raw = 0, held = 0, over = 0;
+  for (const Json::Value& x : ss)
   {
-    ++samples;
+    raw += hss::haptic::test::JsonNumbers(x["raw"], { 8192, 3000, 6000 }) &&
+        std::abs(x["position"][0].asDouble() - 0.243921356) < 1e-9
+      ? 1
+      : 0;
+    // Ramped in over 0.5 s, then held at the clamp.
+    held += hss::haptic::test::JsonNumbers(x["device_force"], { 0, 0, 1.5 }) ? 1 : 0;
+    over += x["device_force"][2].asDouble() > 1.5 ? 1 : 0;
   }
-  EXPECT_EQ(samples, 17u) << "0.8 s at 20 Hz, both ends included";
+  EXPECT_GT(raw, 0) << m;
+  EXPECT_GT(held, 0) << m;
+  EXPECT_EQ(over, 0) << m;
   // What went to the device for 1.5 N, and zero last.
   wh::Config cfg = wh::DefaultConfig();
   cfg.GConstant = 0;
@@ -1358,8 +1375,9 @@ TEST(HidEmulated, WoodenHapticsCommandLine)
   ASSERT_TRUE(WhCurrents(h.Writes.back(), mA));
   EXPECT_TRUE(AllZero(mA));
   const std::string srv = ReadFile(server);
-  EXPECT_NE(srv.find("\"driver\": \"woodenhaptics\""), std::string::npos) << srv;
-  EXPECT_NE(srv.find("\"stopped_by\": \"time\""), std::string::npos) << srv;
+  const Json::Value sj = hss::haptic::test::ParseJson(srv);
+  EXPECT_EQ(sj["driver"].asString(), "woodenhaptics") << srv;
+  EXPECT_EQ(sj["stopped_by"].asString(), "time") << srv;
   const std::string err = ReadFile(badOut);
   EXPECT_NE(err.find("unknown key 'max_linear_forse'"), std::string::npos) << err;
   EXPECT_NE(err.find(bad), std::string::npos) << err;
