@@ -14,6 +14,7 @@ add_library(hssAppCore STATIC
   hssAppData.cxx
   hssAppView.cxx
   hssDeviceSession.cxx
+  hssExcisionTracker.cxx
   hssHeadless.cxx
   hssSceneController.cxx
   hssSessionScript.cxx

@@ -10,8 +10,10 @@ const char* AppUsage()
 {
   return "usage: hss-app [--scene S.json] [--data DIR] [--no-hardware] [--set KEY=VALUE]...\n"
          "               [--quit-after N [--screenshot OUT.png]]\n"
-         "       hss-app --headless [--scene S.json] [--script TRAJ.csv] [--frames N]\n"
+         "               [--record SESSION.csv] (writes the session in --script's format)\n"
+         "       hss-app --headless [--scene S.json] [--script SESSION.csv|TRAJ.csv] [--frames N]\n"
          "               [--screenshot OUT.png] [--force-log OUT.csv] [--metrics OUT.csv]\n"
+         "               [--score-json OUT.json] [--score-csv OUT.csv] (the task's score)\n"
          "               [--compare BASELINE.png [--threshold T]] [--size WxH]\n"
          "               [--realtime] [--seconds S] [--render-hz R] [--stats-json OUT.json]\n"
          "               [--gui-stall T [--gui-stall-seconds S]] [--physics-paused]\n"
@@ -110,7 +112,8 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
                                          : a.Seconds) = x;
     }
     else if (arg == "--scene" || arg == "--script" || arg == "--data" || arg == "--screenshot" ||
-      arg == "--force-log" || arg == "--metrics" || arg == "--compare")
+      arg == "--force-log" || arg == "--metrics" || arg == "--compare" || arg == "--score-json" ||
+      arg == "--score-csv" || arg == "--record")
     {
       if (!value(v))
       {
@@ -122,6 +125,9 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
         : arg == "--screenshot"           ? &a.Screenshot
         : arg == "--force-log"            ? &a.ForceLog
         : arg == "--metrics"              ? &a.MetricsOut
+        : arg == "--score-json"           ? &a.ScoreJson
+        : arg == "--score-csv"            ? &a.ScoreCsv
+        : arg == "--record"               ? &a.Record
                                           : &a.Compare;
       *dst = v;
     }
@@ -139,6 +145,7 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
         return false;
       }
       a.Frames = static_cast<int>(n);
+      a.FramesGiven = true;
     }
     else if (arg == "--quit-after")
     {

@@ -11,8 +11,13 @@ struct AppArgs
 {
   bool Headless = false;
   bool Help = false;
-  std::string Scene;             ///< --scene S.json
-  std::string Script;            ///< --script TRAJ.csv (t,x,y,z in the device frame)
+  std::string Scene; ///< --scene S.json
+  /// --script SESSION.csv (hssSessionScript.h) or TRAJ.csv (t,x,y,z in the device frame)
+  std::string Script;
+  std::string ScoreJson;         ///< --score-json OUT.json: the task's score
+  std::string ScoreCsv;          ///< --score-csv OUT.csv
+  std::string Record;            ///< --record SESSION.csv (window mode): the session as a script
+  bool FramesGiven = false;      ///< --frames was given (else a session script sets the length)
   std::string DataDir;           ///< --data DIR
   int Frames = 75;               ///< --frames N (visual steps of 1/30 s)
   std::string Screenshot;        ///< --screenshot OUT.png

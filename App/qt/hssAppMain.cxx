@@ -102,6 +102,11 @@ int main(int argc, char** argv)
   {
     window.quitAfter(args.QuitAfter, args.Screenshot);
   }
+  if (!args.Record.empty() && !window.record(args.Record, error))
+  {
+    std::fprintf(stderr, "hss-app: %s\n", error.c_str());
+    return 1;
+  }
   window.start();
   return app.exec();
 }

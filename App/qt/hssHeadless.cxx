@@ -1,5 +1,7 @@
 #include "hssHeadless.h"
 
+#include "hssSessionScript.h"
+
 #include "hssAppView.h"
 
 #include "vtkHSSForceGaugeRepresentation.h"
@@ -22,6 +24,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 namespace hss::app
@@ -141,20 +144,44 @@ int RunHeadless(const AppArgs& a)
     std::fprintf(stderr, "hss-app: --haptic-server runs against the wall clock: add --realtime\n");
     return 1;
   }
-  hss::haptic::Trajectory script;
+  // A session script (hssSessionScript.h: the instrument's DOF or the
+  // device's pose, its kind and jaw) or a plain device trajectory (t,x,y,z).
+  double scriptSeconds = 0;
   if (!a.Script.empty())
   {
-    if (!script.Load(a.Script, error))
+    std::ifstream in(a.Script, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    if (!in)
     {
-      std::fprintf(stderr, "hss-app: script '%s': %s\n", a.Script.c_str(), error.c_str());
+      std::fprintf(stderr, "hss-app: cannot read the script '%s'\n", a.Script.c_str());
       return 1;
+    }
+    if (SessionScript::LooksLikeSession(text.str()))
+    {
+      SessionScript session_;
+      if (!session_.Parse(text.str(), error) || !session.SetSessionScript(session_, error))
+      {
+        std::fprintf(stderr, "hss-app: session script '%s': %s\n", a.Script.c_str(), error.c_str());
+        return 1;
+      }
+      scriptSeconds = session_.Duration();
+    }
+    else
+    {
+      hss::haptic::Trajectory script;
+      if (!script.Parse(text.str(), error))
+      {
+        std::fprintf(stderr, "hss-app: script '%s': %s\n", a.Script.c_str(), error.c_str());
+        return 1;
+      }
+      session.Device().SetTrajectory(script);
     }
   }
   else
   {
-    script = session.DefaultScript();
+    session.Device().SetTrajectory(session.DefaultScript());
   }
-  session.Device().SetTrajectory(script);
 
   std::ofstream forceLog;
   if (!a.ForceLog.empty())
@@ -183,7 +210,11 @@ int RunHeadless(const AppArgs& a)
   }
 
   const double frameDt = 1.0 / 30.0;
-  const double seconds = a.Seconds > 0 ? a.Seconds : a.Frames * frameDt;
+  // A session script runs to its end unless --frames or --seconds says otherwise.
+  const double seconds = a.Seconds > 0      ? a.Seconds
+    : (scriptSeconds > 0 && !a.FramesGiven) ? scriptSeconds
+                                            : a.Frames * frameDt;
+  const double wallStart = WallNow();
   const double renderHz = a.RenderHz > 0 ? a.RenderHz : 0.0;
   double maxForce = 0;
   long rendered = 0;
@@ -367,6 +398,31 @@ int RunHeadless(const AppArgs& a)
     {
       std::fprintf(stderr, "hss-app: force log exceeds the device limit\n");
       return 3;
+    }
+  }
+  if (!a.ScoreJson.empty() || !a.ScoreCsv.empty())
+  {
+    const hss::score::ExcisionScore score = session.Score(elapsed);
+    std::printf("hss-app: score (%s): done %s, margin %.3f mm, breach %.3f mm2, healthy removed "
+                "%.1f mm3; %.2f s simulated in %.2f s wall\n",
+      score.Task.c_str(), score.Geometry.Done() ? "yes" : "no", 1e3 * score.Geometry.Margin,
+      1e6 * score.Geometry.BreachArea, 1e9 * score.Geometry.HealthyRemoved, elapsed,
+      WallNow() - wallStart);
+    for (const auto& [path, json] :
+      { std::make_pair(a.ScoreJson, true), std::make_pair(a.ScoreCsv, false) })
+    {
+      if (path.empty())
+        continue;
+      std::ofstream out(path);
+      if (json)
+        hss::score::WriteScoreJson(out, score);
+      else
+        hss::score::WriteScoreCsv(out, score);
+      if (!out)
+      {
+        std::fprintf(stderr, "hss-app: cannot write the score '%s'\n", path.c_str());
+        return 1;
+      }
     }
   }
   if (!a.MetricsOut.empty() && !session.Metrics().Export(a.MetricsOut, error))

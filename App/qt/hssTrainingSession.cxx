@@ -87,6 +87,10 @@ bool TrainingSession::Setup(const SessionOptions& o, std::string& error)
     {
       // Real time without a loop: the virtual device's pose at the time
       // since Start (its trajectory's clock); else the loop's latest pose.
+      if (this->Script)
+      {
+        return this->ScriptedTool(this->RealTime ? stamp - this->StartStamp : stamp, target);
+      }
       const double poseTime = this->RealTime ? stamp - this->StartStamp : -1.0;
       const hss::haptic::LoopState st = this->Dev.Latest(poseTime);
       if (st.Status != hss::haptic::DeviceStatus::Ok)
@@ -110,7 +114,106 @@ bool TrainingSession::Setup(const SessionOptions& o, std::string& error)
   this->Metric.SetHealthyForceLimit(
     settings.Task.Type != "free" ? settings.Task.HealthyForceLimit : o.HealthyForceLimit);
   this->Metric.Reset();
+  this->Tracker.Setup(this->SceneCtl.GetSimulation());
+  this->Script.reset();
+  this->GuiKind = this->SceneCtl.GetSimulation().GetInstrumentKind();
   return true;
+}
+
+bool TrainingSession::ScriptedTool(double t, double target[3])
+{
+  // On the physics thread: the simulation is this thread's.
+  hss::response::Simulation& sim = this->SceneCtl.GetSimulation();
+  const SessionScript::Row r = this->Script->Sample(t);
+  if (r.Instrument != sim.GetInstrumentKind())
+  {
+    sim.SetInstrumentKind(r.Instrument);
+  }
+  if (this->Script->GetKind() == SessionScript::Kind::Instrument)
+  {
+    hss::port::Dof d;
+    d.Pitch = r.V[0];
+    d.Yaw = r.V[1];
+    d.Insertion = r.V[2];
+    d.Roll = r.V[3];
+    d.Jaw = r.Jaw;
+    sim.SetInstrument(d);
+    const glm::dvec3 tip =
+      hss::port::InstrumentPose(this->PortGeometry, sim.GetInstrument(), this->Limits).Tip;
+    target[0] = tip.x;
+    target[1] = tip.y;
+    target[2] = tip.z;
+  }
+  else
+  {
+    this->DeviceToWorld(r.V, target);
+  }
+  sim.SetGrasp(r.Jaw >= 0.5);
+  return true;
+}
+
+bool TrainingSession::SetSessionScript(const SessionScript& script, std::string& error)
+{
+  if (script.GetKind() == SessionScript::Kind::Instrument && !this->PortInUse)
+  {
+    error = "the session script gives the instrument's DOF (pitch, yaw, insertion, roll), but the "
+            "scene has no port for it (instrument.port)";
+    return false;
+  }
+  this->Script = std::make_unique<SessionScript>(script);
+  // The virtual device follows the handle (its rows, in the device frame).
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "t,x,y,z\n";
+  for (const SessionScript::Row& r : script.Rows())
+  {
+    double d[3] = { r.V[0], r.V[1], r.V[2] };
+    if (script.GetKind() == SessionScript::Kind::Instrument)
+    {
+      hss::port::Dof dof;
+      dof.Pitch = r.V[0];
+      dof.Yaw = r.V[1];
+      dof.Insertion = r.V[2];
+      const glm::dvec3 h = hss::port::InstrumentPose(this->PortGeometry, dof, this->Limits).Handle;
+      d[0] = h.x - this->HandleStart[0];
+      d[1] = h.y - this->HandleStart[1];
+      d[2] = h.z - this->HandleStart[2];
+    }
+    csv << r.T << "," << d[0] << "," << d[1] << "," << d[2] << "\n";
+  }
+  hss::haptic::Trajectory t;
+  if (!t.Parse(csv.str(), error))
+  {
+    error = "the session script's handle path: " + error;
+    return false;
+  }
+  this->Dev.SetTrajectory(t);
+  return true;
+}
+
+hss::score::ExcisionScore TrainingSession::Score(double t)
+{
+  if (this->Runner && this->Runner->Running())
+  {
+    return this->Tracker.Score(this->SceneCtl, t);
+  }
+  return this->Tracker.Score(this->SceneCtl.GetSimulation(), t);
+}
+
+std::string TrainingSession::InstrumentAt(double t) const
+{
+  return this->Script ? this->Script->Sample(t).Instrument : this->GuiKind;
+}
+
+void TrainingSession::SetInstrument(const std::string& kind)
+{
+  this->GuiKind = kind;
+  this->Runner->Post([kind](hss::response::Simulation& s) { s.SetInstrumentKind(kind); });
+}
+
+void TrainingSession::SetJaw(bool closed)
+{
+  this->Runner->Post([closed](hss::response::Simulation& s) { s.SetGrasp(closed); });
 }
 
 void TrainingSession::PublishToHaptics(const hss::response::PhysicsSnapshot& s)
@@ -314,6 +417,7 @@ bool TrainingSession::Frame(double t)
   m.ToolInTumour = this->SceneCtl.GetToolInTumour();
   m.Contacts = this->SceneCtl.GetNumberOfContacts();
   this->Metric.Add(m);
+  this->Tracker.AddFrame(t, this->SceneCtl, m.HealthyForce, this->InstrumentAt(t));
   return fresh;
 }
 
@@ -321,6 +425,7 @@ void TrainingSession::Restart()
 {
   this->Runner->Restart();
   this->Metric.Reset();
+  this->Tracker.Reset();
 }
 
 std::string TrainingSession::PhysicsFailure() const

@@ -15,9 +15,11 @@
 #define hssTrainingSession_h
 
 #include "hssDeviceSession.h"
+#include "hssExcisionTracker.h"
 #include "hssPhysicsRunner.h"
 #include "hssPort.h"
 #include "hssSceneController.h"
+#include "hssSessionScript.h"
 #include "hssTrainingMetrics.h"
 
 #include <memory>
@@ -49,6 +51,11 @@ public:
   SceneController& Scene() { return this->SceneCtl; }
   DeviceSession& Device() { return this->Dev; }
   TrainingMetrics& Metrics() { return this->Metric; }
+  ExcisionTracker& Excision() { return this->Tracker; }
+  /// The task's score now (GUI thread). With the physics thread running,
+  /// from the meshes as last shown (current positions); else from the
+  /// simulation in the tissue's rest positions (ExcisionTracker::Score).
+  hss::score::ExcisionScore Score(double t);
   hss::response::PhysicsRunner& Physics() { return *this->Runner; }
   const std::string& DeviceDescription() const { return this->DeviceText; }
 
@@ -73,6 +80,20 @@ public:
   /// The default scripted push (device frame): approach the tissue along the
   /// push direction, press `depth` m in, hold, retract.
   hss::haptic::Trajectory DefaultScript(double depth = 0.006) const;
+
+  /// Replays a session script (before Start or Advance): each physics step
+  /// takes the instrument (its DOF through the port, or the device pose),
+  /// its kind and its jaw from the script at that step's time; the virtual
+  /// device follows the matching handle positions. False with a message
+  /// when the script needs a port the scene lacks.
+  bool SetSessionScript(const SessionScript& script, std::string& error);
+  /// The instrument in use at session time t (the script's, else the GUI's).
+  std::string InstrumentAt(double t) const;
+  /// The GUI's choice of instrument (probe, scalpel, grasper) and jaw
+  /// (interactive sessions): reaches the physics before its next step.
+  void SetInstrument(const std::string& kind);
+  void SetJaw(bool closed);
+  const std::string& GuiInstrument() const { return this->GuiKind; }
 
   /// Real time: the haptic loop's thread (in-process loop) and the physics
   /// thread. Stop() joins both (the loop's last act is a zero force).
@@ -115,6 +136,7 @@ public:
 private:
   void PinGuiThread();
   void PublishToHaptics(const hss::response::PhysicsSnapshot& s);
+  bool ScriptedTool(double t, double target[3]); ///< physics thread
 
   SceneController SceneCtl;
   DeviceSession Dev;
@@ -127,6 +149,9 @@ private:
   int PhysicsCpu = -1; ///< the physics thread's CPU (-1: not pinned)
   int GuiCpus = 0;     ///< the GUI thread's CPUs are 0 .. GuiCpus-1 (0: not pinned)
   unsigned long long LastFrameStep = ~0ull;
+  ExcisionTracker Tracker;
+  std::unique_ptr<SessionScript> Script; ///< set before the threads run, read-only after
+  std::string GuiKind;                   ///< GUI thread
   // The port (set in Setup, read-only after: any thread).
   bool PortInUse = false;
   hss::port::Port PortGeometry;

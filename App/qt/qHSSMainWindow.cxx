@@ -2,6 +2,10 @@
 
 #include "qHSSForcePlot.h"
 
+#include "hssExcisionTracker.h"
+#include "hssSceneController.h"
+#include "hssSimulation.h"
+
 #include "QVTKOpenGLNativeWidget.h"
 #include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
@@ -16,13 +20,20 @@
 #include "vtkWindowToImageFilter.h"
 
 #include <QApplication>
+#include <QCheckBox>
 #include <QComboBox>
+#include <QCoreApplication>
+#include <QDir>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QFileDialog>
+#include <QFileInfo>
 #include <QFormLayout>
 #include <QLabel>
+#include <QMenu>
+#include <QMenuBar>
 #include <QMessageBox>
+#include <QProcess>
 #include <QPushButton>
 #include <QStatusBar>
 #include <QTimer>
@@ -31,6 +42,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 
 namespace
 {
@@ -45,7 +57,6 @@ qHSSMainWindow::qHSSMainWindow(hss::app::TrainingSession* session, QWidget* pare
   : QMainWindow(parent)
   , Session(session)
 {
-  this->setWindowTitle("HSS training: kidney, tumour and sphere tool");
   this->resize(1200, 860);
 
   this->VTKWidget = new QVTKOpenGLNativeWidget(this);
@@ -97,6 +108,21 @@ qHSSMainWindow::qHSSMainWindow(hss::app::TrainingSession* session, QWidget* pare
   this->CommonForce->setSingleStep(0.5);
   this->CommonForce->setSuffix(" N");
   this->CommonForce->setValue(o.CommonForce);
+  // The instrument (switched live) and the grasper's jaws.
+  this->Instrument = new QComboBox;
+  this->Instrument->addItems({ "probe", "scalpel", "grasper" });
+  this->Instrument->setCurrentText(QString::fromStdString(session->GuiInstrument()));
+  auto* jaws = new QCheckBox("close the jaws (grasper)");
+  form->addRow("instrument", this->Instrument);
+  form->addRow(jaws);
+  connect(this->Instrument, &QComboBox::currentTextChanged, this,
+    [this](const QString& k) { this->Session->SetInstrument(k.toStdString()); });
+  connect(jaws, &QCheckBox::toggled, this,
+    [this](bool on)
+    {
+      this->JawClosed = on;
+      this->Session->SetJaw(on);
+    });
   form->addRow("deformation", this->Deformation);
   form->addRow("feedback", this->Feedback);
   form->addRow("filter threshold", this->Threshold);
@@ -139,6 +165,20 @@ qHSSMainWindow::qHSSMainWindow(hss::app::TrainingSession* session, QWidget* pare
   auto* plotDock = new QDockWidget("Device force (N)", this);
   plotDock->setWidget(this->Plot);
   this->addDockWidget(Qt::BottomDockWidgetArea, plotDock);
+
+  // The scene menu: every scene of Data/scenes; choosing one starts the app
+  // again on it (the session's threads and meshes are the scene's).
+  QMenu* scenes = this->menuBar()->addMenu("&Scene");
+  const QString dir =
+    QFileInfo(QString::fromStdString(hss::app::SceneController::DefaultSceneFile())).absolutePath();
+  for (const QString& f : QDir(dir).entryList({ "*.json" }, QDir::Files, QDir::Name))
+  {
+    const QString path = dir + "/" + f;
+    scenes->addAction(QFileInfo(f).baseName(), this, [this, path] { this->openScene(path); });
+  }
+  this->setWindowTitle(QString::fromStdString(
+    "HSS training: " + session->Scene().GetSimulation().Settings().Task.Type + " (" +
+    session->Scene().GetObjectName(0) + ", " + session->Scene().GetObjectName(1) + ")"));
 
   this->Status = new QLabel;
   this->statusBar()->addWidget(this->Status, 1);
@@ -189,6 +229,16 @@ void qHSSMainWindow::step()
   this->LastT = t;
 
   const hss::haptic::LoopState ls = this->Session->Device().Latest();
+  if (this->Recorder.IsOpen())
+  {
+    hss::app::SessionScript::Row r;
+    r.T = t;
+    std::copy(ls.Pose.Position, ls.Pose.Position + 3, r.V);
+    std::copy(ls.Pose.Orientation, ls.Pose.Orientation + 4, r.V + 3);
+    r.Jaw = this->JawClosed ? 1 : 0;
+    r.Instrument = this->Session->GuiInstrument();
+    this->Recorder.Write(r);
+  }
   this->Plot->addSample(t, ls.ModelForce, ls.FilteredForce);
   this->View.Update(ls.FilteredForce);
   this->Window->Render();
@@ -299,29 +349,90 @@ void qHSSMainWindow::applyOptions()
 void qHSSMainWindow::finishSession()
 {
   this->Timer->stop();
-  const std::string text = this->Session->Metrics().SummaryText();
+  // The results: the task's score (docs/training.md) and the metrics.
+  const double t = 1e-3 * static_cast<double>(this->Clock.elapsed());
+  const hss::score::ExcisionScore score = this->Session->Score(t);
+  const bool task = score.Task != "free";
+  const std::string text = (task ? hss::app::ExcisionTracker::Text(score) + "\n" : std::string()) +
+    this->Session->Metrics().SummaryText();
   QMessageBox box(this);
-  box.setWindowTitle("Training summary");
+  box.setWindowTitle("Results");
   box.setText(QString::fromStdString(text));
   QPushButton* save = box.addButton("Export CSV...", QMessageBox::ActionRole);
+  QPushButton* json =
+    task ? box.addButton("Export score JSON...", QMessageBox::ActionRole) : nullptr;
   box.addButton(QMessageBox::Close);
   box.exec();
+  std::string error;
   if (box.clickedButton() == save)
   {
     const QString path = QFileDialog::getSaveFileName(
       this, "Export training metrics", "training-metrics.csv", "CSV (*.csv)");
-    std::string error;
     if (!path.isEmpty() && !this->Session->Metrics().Export(path.toStdString(), error))
     {
       QMessageBox::warning(this, "Export failed", QString::fromStdString(error));
+    }
+    if (!path.isEmpty() && task)
+    {
+      std::ofstream out(path.toStdString() + ".score.csv");
+      hss::score::WriteScoreCsv(out, score);
+    }
+  }
+  else if (json && box.clickedButton() == json)
+  {
+    const QString path =
+      QFileDialog::getSaveFileName(this, "Export score", "score.json", "JSON (*.json)");
+    if (!path.isEmpty())
+    {
+      std::ofstream out(path.toStdString());
+      hss::score::WriteScoreJson(out, score);
+      if (!out)
+      {
+        QMessageBox::warning(this, "Export failed", "cannot write " + path);
+      }
     }
   }
   this->Timer->start(16);
 }
 
+bool qHSSMainWindow::record(const std::string& path, std::string& error)
+{
+  return this->Recorder.Open(path, hss::app::SessionScript::Kind::Device, error);
+}
+
+void qHSSMainWindow::openScene(const QString& path)
+{
+  // The same command line with this scene.
+  QStringList args = QCoreApplication::arguments();
+  args.removeFirst();
+  for (int i = 0; i < args.size(); ++i)
+  {
+    if (args[i] == "--scene" && i + 1 < args.size())
+    {
+      args.removeAt(i);
+      args.removeAt(i);
+      --i;
+    }
+  }
+  args << "--scene" << path;
+  this->Timer->stop();
+  this->Session->Stop();
+  this->Recorder.Close();
+  if (!QProcess::startDetached(QCoreApplication::applicationFilePath(), args))
+  {
+    QMessageBox::warning(this, "Scene", "could not start hss-app on " + path);
+    this->Session->Start();
+    this->Timer->start(16);
+    return;
+  }
+  QApplication::quit();
+}
+
 void qHSSMainWindow::resetSession()
 {
-  this->Session->Restart(); // tissue, tool and a failed physics back to the start
+  // Tissue (cuts undone), tool, grasp and a failed physics back to the start,
+  // and a fresh record.
+  this->Session->Restart();
   this->FailureShown = false;
   this->FailureLabel->hide();
   this->ToolRep->SetCenter(this->Session->Scene().GetToolStart());

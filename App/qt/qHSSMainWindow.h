@@ -7,6 +7,7 @@
 #define qHSSMainWindow_h
 
 #include "hssAppView.h"
+#include "hssSessionScript.h"
 #include "hssTrainingSession.h"
 
 #include "vtkSmartPointer.h"
@@ -39,12 +40,16 @@ public:
   void start();
   /// Closes the window after `frames` frames, saving the 3D view to `screenshot` if given.
   void quitAfter(int frames, const std::string& screenshot);
+  /// --record FILE: every frame's device pose, instrument and jaw as a
+  /// session script (hssSessionScript.h); false with a message.
+  bool record(const std::string& path, std::string& error);
 
 public slots:
   void step();
   void applyOptions();
   void finishSession();
   void resetSession();
+  void openScene(const QString& path);
 
   /// The virtual device's position follows the tool handle (world center).
   void toolMoved(const double center[3]);
@@ -62,6 +67,9 @@ private:
   qHSSForcePlot* Plot = nullptr;
   QComboBox* Deformation = nullptr;
   QComboBox* Feedback = nullptr;
+  QComboBox* Instrument = nullptr;
+  hss::app::SessionWriter Recorder;
+  bool JawClosed = false;
   QDoubleSpinBox* Threshold = nullptr;
   QDoubleSpinBox* CommonForce = nullptr;
   QLabel* Status = nullptr;

@@ -1,5 +1,7 @@
 #include "hssExcisionScore.h"
 
+#include "hssTetCut.h"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -156,6 +158,92 @@ bool Finite(const dvec3& v)
 }
 } // namespace
 
+std::vector<std::array<std::int64_t, 3>> BoundaryTriangles(const std::vector<std::int64_t>& tets)
+{
+  struct Face
+  {
+    std::array<std::int64_t, 3> Key, Tri;
+  };
+  std::vector<Face> faces;
+  faces.reserve(tets.size());
+  static const int F[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
+  for (size_t t = 0; t + 3 < tets.size(); t += 4)
+    for (const auto& f : F)
+    {
+      Face x;
+      x.Tri = { tets[t + f[0]], tets[t + f[1]], tets[t + f[2]] };
+      x.Key = x.Tri;
+      std::sort(x.Key.begin(), x.Key.end());
+      faces.push_back(x);
+    }
+  std::sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) { return a.Key < b.Key; });
+  std::vector<std::array<std::int64_t, 3>> out;
+  for (size_t i = 0; i < faces.size();)
+  {
+    size_t j = i + 1;
+    while (j < faces.size() && faces[j].Key == faces[i].Key)
+      ++j;
+    if (j == i + 1)
+      out.push_back(faces[i].Tri);
+    i = j;
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> CutSurfaceFlags(
+  const hss::cut::TetCutter* cutter, const std::vector<std::array<std::int64_t, 3>>& surface)
+{
+  std::vector<std::uint8_t> flags(surface.size(), 0);
+  if (!cutter)
+    return flags;
+  // The cut faces as sorted point triples (bit f of a tet's mask: the face
+  // opposite its vertex f), looked up for each surface triangle.
+  static const int F[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
+  std::vector<std::array<std::int64_t, 3>> cut;
+  for (std::int64_t t = 0; t < cutter->GetNumberOfTets(); ++t)
+  {
+    const std::uint8_t mask = cutter->CutFaceMask()[t];
+    for (int f = 0; f < 4 && mask; ++f)
+      if ((mask >> f) & 1u)
+      {
+        const auto& v = cutter->Tets()[t];
+        std::array<std::int64_t, 3> k = { v[F[f][0]], v[F[f][1]], v[F[f][2]] };
+        std::sort(k.begin(), k.end());
+        cut.push_back(k);
+      }
+  }
+  std::sort(cut.begin(), cut.end());
+  for (size_t i = 0; i < surface.size(); ++i)
+  {
+    std::array<std::int64_t, 3> k = surface[i];
+    std::sort(k.begin(), k.end());
+    flags[i] = std::binary_search(cut.begin(), cut.end(), k) ? 1 : 0;
+  }
+  return flags;
+}
+
+double MeshVolume(const OrganState& m)
+{
+  double v = 0;
+  for (size_t t = 0; t + 3 < m.Tets.size(); t += 4)
+    v += TetVolume(P(m, m.Tets[t]), P(m, m.Tets[t + 1]), P(m, m.Tets[t + 2]), P(m, m.Tets[t + 3]));
+  return v;
+}
+
+double MeanEdge(const OrganState& m)
+{
+  double sum = 0;
+  std::int64_t n = 0;
+  for (size_t t = 0; t + 3 < m.Tets.size(); t += 4)
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b)
+      {
+        sum += glm::length(P(m, m.Tets[t + a]) - P(m, m.Tets[t + b]));
+        ++n;
+      }
+  return n ? sum / static_cast<double>(n) : 0.0;
+}
+
 double TriangleDistance(const dvec3 a[3], const dvec3 b[3])
 {
   for (int i = 0; i < 3; ++i)
@@ -203,17 +291,27 @@ bool InsideTets(const OrganState& m, const dvec3& p)
 std::vector<std::int64_t> AttachedHostPoints(
   const OrganState& host, const OrganState& tumour, double reach)
 {
+  // As the simulation attaches them: each tumour point to its nearest host
+  // point (the first of equals), when that is within reach.
   std::vector<std::int64_t> out;
   const std::int64_t nh = NumberOfPoints(host), nt = NumberOfPoints(tumour);
-  for (std::int64_t h = 0; h < nh; ++h)
+  for (std::int64_t t = 0; t < nt; ++t)
   {
-    const dvec3 x = P(host, h);
-    bool near = false;
-    for (std::int64_t t = 0; t < nt && !near; ++t)
-      near = glm::length(P(tumour, t) - x) <= reach;
-    if (near || InsideTets(tumour, x))
-      out.push_back(h);
+    const dvec3 x = P(tumour, t);
+    double best = 1e300;
+    std::int64_t id = -1;
+    for (std::int64_t h = 0; h < nh; ++h)
+    {
+      const dvec3 d = P(host, h) - x;
+      const double d2 = glm::dot(d, d);
+      if (d2 < best)
+        best = d2, id = h;
+    }
+    if (id >= 0 && std::sqrt(best) <= reach)
+      out.push_back(id);
   }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 
@@ -313,7 +411,7 @@ ExcisionGeometry MeasureExcision(const ExcisionInput& in)
       margin = std::min(margin, TriangleDistance(a, b));
     }
   }
-  g.Margin = margin;
+  g.Margin = g.MarginMeshes = margin;
   // Lifted: the tumour's centroid (of its loaded points) against its rest.
   const std::int64_t n = std::min(NumberOfPoints(tum), in.TumourRestPoints);
   if (n > 0)
@@ -402,6 +500,8 @@ void WriteScoreJson(std::ostream& os, const ExcisionScore& s)
   Number(os, 1e6 * g.BreachArea);
   os << ",\n  \"margin_mm\": ";
   Number(os, 1e3 * g.Margin);
+  os << ",\n  \"margin_meshes_mm\": ";
+  Number(os, 1e3 * g.MarginMeshes);
   os << ",\n  \"healthy_removed_mm3\": ";
   Number(os, 1e9 * g.HealthyRemoved);
   os << ",\n  \"fragments\": " << g.Fragments << ",\n";

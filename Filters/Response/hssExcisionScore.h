@@ -22,6 +22,11 @@
 #include <string>
 #include <vector>
 
+namespace hss::cut
+{
+class TetCutter;
+}
+
 namespace hss::score
 {
 /// A tet mesh with its boundary (ids into Points), as the simulation has it.
@@ -62,18 +67,34 @@ struct ExcisionGeometry
   int Fragments = 0;                                       ///< host pieces holding no fixed point
   double HealthyRemoved = 0;                               ///< m^3, see docs/training.md
   double Margin = std::numeric_limits<double>::infinity(); ///< m; inf: no host cut
+  /// m: the host's cut faces to the tumour's surface in the meshes given
+  /// (Margin's value from MeasureExcision; the app's score replaces Margin
+  /// by the edge's closest approach while cutting and keeps this).
+  double MarginMeshes = std::numeric_limits<double>::infinity();
   int HostCutFaces = 0;
   bool Breached = false;
   double BreachArea = 0; ///< m^2
 };
 
-/// The host points within `reach` of the tumour's points or inside it (the
-/// points the scene's attachment springs hold: hssSimulation attaches each
-/// tumour point to its nearest host point within one mean edge).
+/// The host points the scene's attachment springs hold: hssSimulation
+/// attaches each tumour point to its nearest host point when that is within
+/// one mean edge of the host (`reach`).
 HSSFILTERSRESPONSE_EXPORT std::vector<std::int64_t> AttachedHostPoints(
   const OrganState& host, const OrganState& tumour, double reach);
 
 HSSFILTERSRESPONSE_EXPORT ExcisionGeometry MeasureExcision(const ExcisionInput& in);
+
+/// The boundary triangles of a tet mesh (faces of one tet only), as the
+/// tets list them.
+HSSFILTERSRESPONSE_EXPORT std::vector<std::array<std::int64_t, 3>> BoundaryTriangles(
+  const std::vector<std::int64_t>& tets);
+/// Per surface triangle (local ids of the cutter's mesh): 1 when it is a
+/// face the cutter marked as a cut face. All 0 without a cutter.
+HSSFILTERSRESPONSE_EXPORT std::vector<std::uint8_t> CutSurfaceFlags(
+  const hss::cut::TetCutter* cutter, const std::vector<std::array<std::int64_t, 3>>& surface);
+/// Sum of |tet volumes| (m^3) and the mean edge length (m) of a mesh.
+HSSFILTERSRESPONSE_EXPORT double MeshVolume(const OrganState& m);
+HSSFILTERSRESPONSE_EXPORT double MeanEdge(const OrganState& m);
 
 /// Exact distance between two triangles (0 when they meet).
 HSSFILTERSRESPONSE_EXPORT double TriangleDistance(const glm::dvec3 a[3], const glm::dvec3 b[3]);

@@ -21,3 +21,14 @@ target_include_directories(hssExcisionScoreTest PRIVATE
   "${PROJECT_SOURCE_DIR}/Filters/Cutting/Testing/Cxx")
 target_link_libraries(hssExcisionScoreTest PRIVATE HSS::FiltersResponse GTest::gtest_main)
 add_test(NAME hss.laparoscopy.ExcisionScore COMMAND hssExcisionScoreTest)
+
+# The scripted excision, headless, against facts computed without the app
+# (needs X: run under xvfb-run, like the app's other rendering tests).
+if(TARGET hss-app AND TARGET hss AND HSS_RENDERING_TESTS)
+  add_test(NAME hss.laparoscopy.excision_demo
+    COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/check_excision_demo.py"
+            "$<TARGET_FILE:hss-app>" "$<TARGET_FILE:hss>" "${HSS_TEST_DATA_DIR}"
+            "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/excision")
+  set_tests_properties(hss.laparoscopy.excision_demo PROPERTIES
+    LABELS "rendering;python" FIXTURES_REQUIRED HSSData TIMEOUT 900)
+endif()

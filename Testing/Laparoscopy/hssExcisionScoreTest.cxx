@@ -173,14 +173,30 @@ TEST(ExcisionScore, LiftedWhenTheTumourMovedFarEnough)
   EXPECT_FALSE(MeasureExcision(in).Lifted);
 }
 
-TEST(ExcisionScore, AttachedPointsAreThoseNearOrInsideTheTumour)
+TEST(ExcisionScore, BoundaryVolumeAndEdge)
+{
+  // A 2 x 2 x 2 block of 6 tets a cube: 6 faces x 4 squares x 2 triangles.
+  const OrganState o = Organ(2, 0.01, dvec3(0.0));
+  const auto b = BoundaryTriangles(o.Tets);
+  EXPECT_EQ(b.size(), 48u);
+  EXPECT_EQ(b.size(), o.Surface.size()); // the test's own count of faces used once
+  EXPECT_NEAR(MeshVolume(o), 1e-6, 1e-18);
+  // Kuhn tets of a 5 mm cube: edges 5 mm (3 of 6), 5 sqrt 2 (2), 5 sqrt 3 (1).
+  EXPECT_NEAR(MeanEdge(o), 0.005 * (3 + 2 * std::sqrt(2.0) + std::sqrt(3.0)) / 6, 1e-15);
+}
+
+TEST(ExcisionScore, AttachedPointsAreEachTumourPointsNearestWithinReach)
 {
   const ExcisionInput in = TwoPieces();
-  // Within 2.9 mm of the tumour's corners (x 33..37, y 3..7, z 10..14 mm):
-  // only B's top middle point (35, 5, 10) is (2.83 mm from four corners).
-  const auto a = AttachedHostPoints(in.Host, in.Tumour, 0.0029);
+  // The tumour's corners (x 33..37, y 3..7, z 10..14 mm): the nearest host
+  // point of each bottom corner is B's top middle point (35, 5, 10), 2.83 mm
+  // away; the top corners' nearest (the same point) is 4.9 mm away.
+  auto a = AttachedHostPoints(in.Host, in.Tumour, 0.0029);
   ASSERT_EQ(a.size(), 1u);
   EXPECT_EQ(a[0], in.Attached[0]);
+  EXPECT_TRUE(AttachedHostPoints(in.Host, in.Tumour, 0.0028).empty());
+  a = AttachedHostPoints(in.Host, in.Tumour, 0.005);
+  EXPECT_EQ(a.size(), 1u); // still only the nearest point of each
 }
 
 TEST(ExcisionScore, TriangleDistanceAgainstDenseSampling)
