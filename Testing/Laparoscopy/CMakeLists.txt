@@ -32,3 +32,10 @@ if(TARGET hss-app AND TARGET hss AND HSS_RENDERING_TESTS)
   set_tests_properties(hss.laparoscopy.excision_demo PROPERTIES
     LABELS "rendering;python" FIXTURES_REQUIRED HSSData TIMEOUT 900)
 endif()
+
+add_executable(hssScenesTest hssScenesTest.cxx)
+target_compile_definitions(hssScenesTest PRIVATE HSS_SCENES_DIR="${PROJECT_SOURCE_DIR}/Data/scenes")
+target_link_libraries(hssScenesTest PRIVATE HSS::FiltersResponse GTest::gtest_main)
+add_test(NAME hss.laparoscopy.Scenes COMMAND hssScenesTest)
+set_tests_properties(hss.laparoscopy.Scenes PROPERTIES FIXTURES_REQUIRED HSSData
+  ENVIRONMENT "HSS_TEST_DATA_DIR=${HSS_TEST_DATA_DIR}")
