@@ -2,6 +2,7 @@
 
 #include "hssPhysicsRunner.h"
 #include "hssSceneController.h"
+#include "hssSimulation.h"
 
 #include "vtkActor.h"
 #include "vtkCamera.h"
@@ -25,6 +26,34 @@
 
 namespace hss::app
 {
+namespace
+{
+/// A two-point line drawn as a tube of `width` pixels; its points set later.
+vtkSmartPointer<vtkPolyData> AddLine(
+  vtkRenderer* renderer, double r, double g, double b, double width)
+{
+  auto line = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPoints> points;
+  points->SetNumberOfPoints(2);
+  points->SetPoint(0, 0, 0, 0);
+  points->SetPoint(1, 0, 0, 0);
+  line->SetPoints(points);
+  vtkNew<vtkCellArray> cells;
+  const vtkIdType ids[2] = { 0, 1 };
+  cells->InsertNextCell(2, ids);
+  line->SetLines(cells);
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(line);
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(r, g, b);
+  actor->GetProperty()->SetLineWidth(width);
+  actor->GetProperty()->SetRenderLinesAsTubes(true);
+  renderer->AddActor(actor);
+  return line;
+}
+} // namespace
+
 namespace
 {
 /// The boundary triangles of a tet grid as a polydata on the grid's own
@@ -102,22 +131,17 @@ void AppView::Build(vtkRenderer* renderer, SceneController* scene, double forceL
   }
   if (scene->GetBlade(this->BladeA, this->BladeB))
   {
-    this->Blade = vtkSmartPointer<vtkPolyData>::New();
-    vtkNew<vtkPoints> bp;
-    bp->SetNumberOfPoints(2);
-    this->Blade->SetPoints(bp);
-    vtkNew<vtkCellArray> line;
-    const vtkIdType ids[2] = { 0, 1 };
-    line->InsertNextCell(2, ids);
-    this->Blade->SetLines(line);
-    auto bm = vtkSmartPointer<vtkPolyDataMapper>::New();
-    bm->SetInputData(this->Blade);
-    auto ba = vtkSmartPointer<vtkActor>::New();
-    ba->SetMapper(bm);
-    ba->GetProperty()->SetColor(0.85, 0.9, 1.0);
-    ba->GetProperty()->SetLineWidth(4);
-    ba->GetProperty()->SetRenderLinesAsTubes(true);
-    renderer->AddActor(ba);
+    this->Blade = AddLine(renderer, 0.85, 0.9, 1.0, 4);
+  }
+  // The instrument's shaft from the tip toward its port (a scene with a port).
+  hss::response::Simulation& sim = scene->GetSimulation();
+  if (sim.HasPort())
+  {
+    const auto& port = sim.GetPort().Position;
+    this->Port[0] = port.x;
+    this->Port[1] = port.y;
+    this->Port[2] = port.z;
+    this->Shaft = AddLine(renderer, 0.55, 0.57, 0.6, 7);
   }
   this->Gauge->SetForceLimit(forceLimit);
   this->Gauge->SetArrowScale(0.01); // 1 cm per newton
@@ -204,6 +228,18 @@ void AppView::Update(const double deviceForce[3])
     bp->SetPoint(0, c[0] + this->BladeA[0], c[1] + this->BladeA[1], c[2] + this->BladeA[2]);
     bp->SetPoint(1, c[0] + this->BladeB[0], c[1] + this->BladeB[1], c[2] + this->BladeB[2]);
     bp->Modified();
+  }
+  if (this->Shaft)
+  {
+    // Drawn 8 cm from the tip toward the port (the port itself is out of view).
+    const double* c = this->Scene->GetToolCenter();
+    double d[3] = { this->Port[0] - c[0], this->Port[1] - c[1], this->Port[2] - c[2] };
+    const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    const double shown = len > 0 ? std::min(0.08, len) / len : 0.0;
+    vtkPoints* sp = this->Shaft->GetPoints();
+    sp->SetPoint(0, c);
+    sp->SetPoint(1, c[0] + shown * d[0], c[1] + shown * d[1], c[2] + shown * d[2]);
+    sp->Modified();
   }
   this->Gauge->SetOrigin(this->Scene->GetToolCenter());
   this->Gauge->SetForce(deviceForce);

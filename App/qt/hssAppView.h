@@ -1,5 +1,6 @@
 // What the app draws: kidney and tumour with their contacts highlighted, the
-// sphere tool, the force arrow and gauge. Shared by the window and headless runs.
+// sphere tool (its blade, its shaft toward the port), the force arrow and gauge. Shared by the
+// window and headless runs.
 #ifndef hssAppView_h
 #define hssAppView_h
 
@@ -43,6 +44,9 @@ private:
   /// The blade (scenes that cut): a line from the tool's centre offsets.
   vtkSmartPointer<vtkPolyData> Blade;
   double BladeA[3] = { 0, 0, 0 }, BladeB[3] = { 0, 0, 0 };
+  /// The instrument's shaft toward its port (scenes with instrument.port).
+  vtkSmartPointer<vtkPolyData> Shaft;
+  double Port[3] = { 0, 0, 0 };
   vtkSmartPointer<vtkHSSForceGaugeRepresentation> Gauge;
 };
 } // namespace hss::app
