@@ -15,6 +15,7 @@ add_library(hssAppCore STATIC
   hssAppView.cxx
   hssDeviceSession.cxx
   hssExcisionTracker.cxx
+  hssFigure7.cxx
   hssHeadless.cxx
   hssSceneController.cxx
   hssSessionScript.cxx

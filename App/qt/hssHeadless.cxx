@@ -1,5 +1,6 @@
 #include "hssHeadless.h"
 
+#include "hssFigure7.h"
 #include "hssSessionScript.h"
 
 #include "hssAppView.h"
@@ -130,6 +131,10 @@ Json::Value SessionStats(
 
 int RunHeadless(const AppArgs& a)
 {
+  if (IsFigure7Scene(a.Scene))
+  {
+    return RunFigure7(a); // three sessions side by side
+  }
   TrainingSession session;
   SessionOptions o;
   std::string error;

@@ -101,7 +101,9 @@ struct InstrumentSettings
 /// The trainee's task (read by the app's scoring; the physics ignores it).
 struct TaskSettings
 {
-  std::string Type = "free";      ///< [task.type] free | palpation | excision
+  /// [task.type] free | palpation | excision | figure7 (the app compares the
+  /// three deformation responses side by side)
+  std::string Type = "free";
   std::string Tumour = "tumour";  ///< [task.tumour] the organ to palpate or excise
   double HealthyForceLimit = 1.0; ///< [task.healthy_force_limit] N, an error above it
   double LiftDistance = 0.005;    ///< [task.lift] m the excised tumour must move to count as lifted

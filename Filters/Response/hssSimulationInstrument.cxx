@@ -128,9 +128,9 @@ bool SetInstrumentKey(
     std::string l;
     for (char c : value)
       l += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (l != "free" && l != "palpation" && l != "excision")
+    if (l != "free" && l != "palpation" && l != "excision" && l != "figure7")
     {
-      why = "expected free, palpation or excision";
+      why = "expected free, palpation, excision or figure7";
       return false;
     }
     s.Task.Type = l;

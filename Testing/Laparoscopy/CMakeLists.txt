@@ -31,6 +31,15 @@ if(TARGET hss-app AND TARGET hss AND HSS_RENDERING_TESTS)
             "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/excision")
   set_tests_properties(hss.laparoscopy.excision_demo PROPERTIES
     LABELS "rendering;python" FIXTURES_REQUIRED HSSData TIMEOUT 900)
+  # Figure 7: the three deformation responses side by side in one image,
+  # each pressing the tumour (contacts at the end) within the device limit.
+  add_test(NAME hss.laparoscopy.figure7
+    COMMAND hss-app --headless --scene "${PROJECT_SOURCE_DIR}/Data/scenes/figure7.json"
+            --data "${HSS_TEST_DATA_DIR}" --size 1200x400
+            --screenshot "${CMAKE_CURRENT_BINARY_DIR}/figure7.png")
+  set_tests_properties(hss.laparoscopy.figure7 PROPERTIES LABELS rendering
+    FIXTURES_REQUIRED HSSData TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "figure7 penalty: contacts at the end [1-9][0-9]*.*figure7 contact: contacts at the end [1-9][0-9]*.*figure7 spring: contacts at the end [1-9][0-9]*.*screenshot")
 endif()
 
 add_executable(hssScenesTest hssScenesTest.cxx)

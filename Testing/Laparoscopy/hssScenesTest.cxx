@@ -41,7 +41,9 @@ TEST(Scenes, EverySceneLoadsAndInitialises)
       EXPECT_NE(sim.GetOrganCutter(0), nullptr);
       EXPECT_EQ(sim.GetInstrumentKind(), "scalpel");
     }
+    if (name == "figure7")
+      EXPECT_EQ(s.Task.Type, "figure7");
   }
-  for (const char* required : { "training", "incision", "palpation", "excision" })
+  for (const char* required : { "training", "incision", "palpation", "excision", "figure7" })
     EXPECT_EQ(names.count(required), 1u) << required;
 }
