@@ -5,6 +5,7 @@
 // trajectory to this process.
 #include "hssHapticShm.h"
 #include "hssHapticReconnect.h"
+#include "hssHapticTestJson.h"
 #include "hssHapticTestUtil.h"
 
 #include <gtest/gtest.h>

@@ -7,6 +7,7 @@
 // (hidapi-hidraw, unmodified): enumerate, open, read reports, run the haptic
 // loop and write force reports; the host checks the bytes it receives.
 #include "hssHapticLoop.h"
+#include "hssHapticTestJson.h"
 #include "hssHapticTestUtil.h"
 #include "hssHidDevice.h"
 #include "hssHidReports.h"
