@@ -88,6 +88,13 @@ set_tests_properties(hss.app.window PROPERTIES
   PASS_REGULAR_EXPRESSION "window ran 20 frames")
 list(APPEND hss_app_tests hss.app.window)
 
+# --record in the window writes a session script the headless app replays.
+add_test(NAME hss.app.record
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/check_record.py" "$<TARGET_FILE:hss-app>"
+          "${HSS_TEST_DATA_DIR}" "${PROJECT_SOURCE_DIR}/Data/scenes/palpation.json"
+          "${hss_app_out}/record")
+list(APPEND hss_app_tests hss.app.record)
+
 set_tests_properties(${hss_app_tests} PROPERTIES
   LABELS rendering FIXTURES_REQUIRED HSSData TIMEOUT 300)
 

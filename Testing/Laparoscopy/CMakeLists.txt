@@ -28,7 +28,8 @@ if(TARGET hss-app AND TARGET hss AND HSS_RENDERING_TESTS)
   add_test(NAME hss.laparoscopy.excision_demo
     COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/check_excision_demo.py"
             "$<TARGET_FILE:hss-app>" "$<TARGET_FILE:hss>" "${HSS_TEST_DATA_DIR}"
-            "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/excision")
+            "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/excision"
+            "${PROJECT_SOURCE_DIR}/Testing/Data/Baseline/hssAppExcisionLifted.png")
   set_tests_properties(hss.laparoscopy.excision_demo PROPERTIES
     LABELS "rendering;python" FIXTURES_REQUIRED HSSData TIMEOUT 900)
   # Figure 7: the three deformation responses side by side in one image,

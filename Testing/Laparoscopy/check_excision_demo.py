@@ -13,7 +13,10 @@ its score JSON must agree with facts computed here without the app:
   the scalpel is in use;
 - time_s: the script's length.
 
-usage: check_excision_demo.py HSS_APP HSS DATA_DIR SOURCE_DIR WORK_DIR"""
+The last frame (the tumour lifted free on its piece of kidney) is compared
+with BASELINE.png when given.
+
+usage: check_excision_demo.py HSS_APP HSS DATA_DIR SOURCE_DIR WORK_DIR [BASELINE.png]"""
 import json
 import math
 import os
@@ -25,6 +28,7 @@ import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
 app, hss, data, source, work = sys.argv[1:6]
+baseline = sys.argv[6] if len(sys.argv) > 6 else None
 os.makedirs(work, exist_ok=True)
 scene_path = os.path.join(source, "Data/scenes/excision.json")
 script_path = os.path.join(source, "Data/scenes/excision-demo.csv")
@@ -135,7 +139,8 @@ score_json = os.path.join(work, "excision-score.json")
 shot = os.path.join(work, "excision-demo.png")
 run = subprocess.run([app, "--headless", "--scene", scene_path, "--data", data, "--script",
                       script_path, "--render-hz", str(HZ), "--score-json", score_json,
-                      "--screenshot", shot], capture_output=True, text=True)
+                      "--screenshot", shot] + (["--compare", baseline] if baseline else []),
+                     capture_output=True, text=True)
 print(run.stdout[-1500:])
 if run.returncode != 0:
     print(run.stderr)
