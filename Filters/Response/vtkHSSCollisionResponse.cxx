@@ -9,6 +9,7 @@
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
+#include "vtkIdList.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
@@ -205,16 +206,39 @@ int vtkHSSCollisionResponse::RequestData(
     grids[i] = vtkUnstructuredGrid::GetData(inputVector[0], i);
   }
   // The key of what the simulation was built for: settings and topology.
-  // Each grid's topology is named by its cell array's modification time (a
+  // Each organ's topology is named by its cell array's modification time (a
   // global counter: another grid, or new cells in the same one, give another
   // value), so a different mesh of the same size builds a new simulation.
   auto topology = [](vtkUnstructuredGrid* g) -> vtkMTimeType
   { return g && g->GetCells() ? g->GetCells()->GetMTime() : 0; };
+  // The tool is named by its tets themselves (a hash of their point ids): a
+  // pipeline that moves it hands over a new grid of the same tets each
+  // update, which must not start the simulation again.
+  auto tets = [](vtkUnstructuredGrid* g)
+  {
+    std::uint64_t h = 1469598103934665603ULL; // FNV-1a
+    vtkCellArray* cells = g ? g->GetCells() : nullptr;
+    if (!cells)
+    {
+      return h;
+    }
+    vtkNew<vtkIdList> ids;
+    for (vtkIdType c = 0; c < cells->GetNumberOfCells(); ++c)
+    {
+      cells->GetCellAtId(c, ids);
+      for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k)
+      {
+        h = (h ^ static_cast<std::uint64_t>(ids->GetId(k))) * 1099511628211ULL;
+      }
+      h = (h ^ 0xffULL) * 1099511628211ULL;
+    }
+    return h;
+  };
   std::ostringstream key;
   key.precision(17);
   key << this->Deformation << '|' << this->Feedback << '|' << this->Integrator << '|'
       << this->SceneFile << '|' << this->TissueStiffness << '|' << this->ForceThreshold << '|'
-      << tool->GetNumberOfPoints() << '/' << tool->GetNumberOfCells() << '@' << topology(tool);
+      << tool->GetNumberOfPoints() << '/' << tool->GetNumberOfCells() << '#' << tets(tool);
   for (const auto& kv : this->Parameters)
   {
     key << '|' << kv.first << '=' << kv.second;

@@ -172,6 +172,10 @@ TEST(CollisionResponse, AnotherMeshOfTheSameSizeStartsAfresh)
   }
   EXPECT_NEAR(f->GetSimulationTime(), 4 * 3 * 0.001, 1e-12);
   EXPECT_NEAR(firstPointX(), meshA.Points[0], 1e-6);
+  // A new grid of the same tool tets (a pipeline moving the tool) keeps it.
+  f->SetToolData(Grid(toolMesh, false));
+  f->Update();
+  EXPECT_NEAR(f->GetSimulationTime(), 5 * 3 * 0.001, 1e-12) << "a moved tool restarted it";
   f->SetInputData(0, b);
   f->Update();
   EXPECT_NEAR(f->GetSimulationTime(), 3 * 0.001, 1e-12) << "B kept A's simulation";
