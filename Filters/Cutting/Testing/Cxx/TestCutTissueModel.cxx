@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <set>
 
@@ -101,7 +102,8 @@ void CompareWithRebuild(
     ASSERT_NEAR(glm::length(fm[i] - fr[i]), 0.0, 1e-9 * scale) << "vertex " << i;
   // The packed constraint arrays XPBD runs on: one tiny step from rest
   // speed moves each vertex by about h^2 f / m whatever the constraints'
-  // order (which differs between the two models), so both must move alike.
+  // order (which differs between the two models: two Gauss-Seidel orders
+  // differ by a part in 1e6 at 1e-6 s, less as h^2), so both must move alike.
   hss::deform::IntegratorSettings it;
   it.Method = hss::deform::Integrator::XPBD;
   it.Iterations = 1;
@@ -110,8 +112,8 @@ void CompareWithRebuild(
   std::vector<glm::dvec3> before(ref.Positions().begin(), ref.Positions().begin() + n);
   for (std::int64_t i = 0; i < n; ++i)
     model.Velocities()[i] = ref.Velocities()[i] = glm::dvec3(0.0);
-  model.Step(1e-6);
-  ref.Step(1e-6);
+  model.Step(1e-7);
+  ref.Step(1e-7);
   double moved = 0, diff = 0;
   for (std::int64_t i = 0; i < n; ++i)
   {
@@ -169,6 +171,75 @@ TEST(CutTissueModel, IncrementalEditEqualsRebuild)
       EXPECT_GT(dup + (mode == hss::cut::Mode::Remove ? 1 : 0), 0);
     }
   }
+}
+
+// Six through cuts, each 0.4 of a cell from the centre node, box it in:
+// every edge at the centre is split (none snaps, and the centre is on no
+// cut, so it is never duplicated), and the elements at it outgrow the room
+// its index range had (a third more, plus 8), so the range moves; the
+// edited model still equals the rebuilt one after every cut.
+TEST(CutTissueModel, CutsAroundANodeOutgrowItsIndexRange)
+{
+  const Mesh m = Block(4, 0.04); // cells of 10 mm
+  const auto np = static_cast<std::int64_t>(m.Points.size() / 3);
+  const auto nt = static_cast<std::int64_t>(m.Tets.size() / 4);
+  hss::deform::Material mat;
+  hss::deform::TetModel model;
+  model.AddBody(m.Points.data(), np, m.Tets.data(), nt, mat);
+  model.ReserveBodyPoints(0, 4000);
+  std::string err;
+  ASSERT_TRUE(model.Finalize(&err)) << err;
+  hss::cut::TetCutter c;
+  ASSERT_TRUE(c.SetMesh(m.Points.data(), nullptr, np, m.Tets.data(), nt, &err));
+  // The centre node (2, 2, 2) of the 5^3 grid, and the elements at it: its
+  // edges and tets (it is inside: no surface triangle).
+  const std::int64_t centre = (2 * 5 + 2) * 5 + 2;
+  auto incidences = [&](std::int64_t v)
+  {
+    std::set<std::int64_t> nodes;
+    std::int64_t tets = 0;
+    for (const auto& t : c.Tets())
+    {
+      if (std::find(t.begin(), t.end(), v) != t.end())
+      {
+        ++tets;
+        nodes.insert(t.begin(), t.end());
+      }
+    }
+    return tets + static_cast<std::int64_t>(nodes.size()) - 1;
+  };
+  const std::int64_t before = incidences(centre);
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    for (double offset : { 0.004, -0.004 })
+    {
+      // The plane {x_axis = 0.02 + offset}: the blade spans the next axis,
+      // and sweeps along the third, in 10 steps across the block.
+      const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+      auto blade = [&](double s)
+      {
+        glm::dvec3 a(0.0), b(0.0);
+        a[axis] = b[axis] = 0.02 + offset;
+        a[u] = -0.005;
+        b[u] = 0.045;
+        a[w] = b[w] = -0.005 + 0.05 * s;
+        return hss::cut::Blade{ a, b };
+      };
+      for (int k = 0; k < 10; ++k)
+      {
+        const auto r = c.Cut(blade(k / 10.0), blade((k + 1) / 10.0));
+        ASSERT_TRUE(r.Ok) << r.Error;
+        Apply(model, c, r);
+      }
+      c.EndStroke();
+      SCOPED_TRACE("after the cut at axis " + std::to_string(axis));
+      std::string why;
+      EXPECT_TRUE(model.CheckXpbdSchedule(&why)) << why;
+      CompareWithRebuild(model, c, mat);
+    }
+  }
+  const std::int64_t after = incidences(centre);
+  EXPECT_GT(after, before + 8 + before / 3) << before << " -> " << after;
 }
 
 TEST(CutTissueModel, ThroughCutLetsTheSidesSeparate)
