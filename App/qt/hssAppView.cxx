@@ -5,6 +5,7 @@
 #include "hssSimulation.h"
 
 #include "vtkActor.h"
+#include "vtkActorCollection.h"
 #include "vtkCamera.h"
 #include "vtkCellArray.h"
 #include "vtkDataArray.h"
@@ -12,6 +13,7 @@
 #include "vtkHSSContactHighlight.h"
 #include "vtkHSSForceGaugeRepresentation.h"
 #include "vtkIdList.h"
+#include "vtkLight.h"
 #include "vtkMath.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
@@ -19,6 +21,7 @@
 #include "vtkPolyData.h"
 #include "vtkPolyDataMapper.h"
 #include "vtkProperty.h"
+#include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkUnstructuredGrid.h"
 
@@ -178,8 +181,76 @@ void AppView::Build(vtkRenderer* renderer, SceneController* scene, double forceL
   cam->SetViewUp(-push[0], -push[1], -push[2]);
   cam->SetViewAngle(30);
   renderer->ResetCameraClippingRange();
+  this->BuildScope(renderer, scene);
   const double zero[3] = { 0, 0, 0 };
   this->Update(zero);
+}
+
+void AppView::BuildScope(vtkRenderer* renderer, SceneController* scene)
+{
+  const hss::response::SimulationSettings& s = scene->GetSimulation().Settings();
+  const hss::response::PortSettings* port = nullptr;
+  for (const auto& p : s.Instrument.Ports)
+    if (!s.Scope.Port.empty() && p.Name == s.Scope.Port && p.HasPosition)
+      port = &p;
+  vtkRenderWindow* window = renderer->GetRenderWindow();
+  if (!port || !window)
+  {
+    return;
+  }
+  // The overview for the instructor: the view built so far, in a corner,
+  // the same props (not the gauge).
+  this->Overview = vtkSmartPointer<vtkRenderer>::New();
+  this->Overview->SetViewport(0.68, 0.68, 1.0, 1.0);
+  this->Overview->SetBackground(0.16, 0.17, 0.2);
+  vtkActorCollection* actors = renderer->GetActors();
+  actors->InitTraversal();
+  while (vtkActor* a = actors->GetNextActor())
+    this->Overview->AddActor(a);
+  this->Overview->GetActiveCamera()->DeepCopy(renderer->GetActiveCamera());
+  this->Overview->ResetCameraClippingRange();
+  window->AddRenderer(this->Overview);
+  // The scope: its tip `insertion` along the port's axis; 0 degree optics
+  // look along the axis, 30 degree optics 30 degrees toward the tool's start.
+  double axis[3] = { port->Axis[0], port->Axis[1], port->Axis[2] };
+  vtkMath::Normalize(axis);
+  double tip[3], dir[3] = { axis[0], axis[1], axis[2] };
+  for (int k = 0; k < 3; ++k)
+    tip[k] = port->Position[k] + s.Scope.Insertion * axis[k];
+  const double* target = scene->GetToolStart();
+  double toTarget[3] = { target[0] - tip[0], target[1] - tip[1], target[2] - tip[2] };
+  double across[3];
+  vtkMath::Cross(axis, toTarget, across);
+  double up[3];
+  if (s.Scope.Angle != 0 && vtkMath::Normalize(across) > 1e-9)
+  {
+    // Turn the axis about `across` by the optics' angle (toward the target).
+    double perp[3];
+    vtkMath::Cross(across, axis, perp);
+    const double a = vtkMath::RadiansFromDegrees(s.Scope.Angle);
+    for (int k = 0; k < 3; ++k)
+      dir[k] = std::cos(a) * axis[k] + std::sin(a) * perp[k];
+  }
+  // View up: the push's opposite made perpendicular to the view.
+  const double* push = scene->GetPushDirection();
+  for (int k = 0; k < 3; ++k)
+    up[k] = -push[k] - vtkMath::Dot(push, dir) * -dir[k];
+  vtkCamera* cam = renderer->GetActiveCamera();
+  cam->SetPosition(tip);
+  cam->SetFocalPoint(tip[0] + 0.05 * dir[0], tip[1] + 0.05 * dir[1], tip[2] + 0.05 * dir[2]);
+  cam->SetViewUp(up);
+  cam->OrthogonalizeViewUp();
+  cam->SetViewAngle(s.Scope.ViewAngle);
+  renderer->ResetCameraClippingRange();
+  // The light at the scope's tip: a positional headlight with a cone.
+  vtkNew<vtkLight> light;
+  light->SetLightTypeToHeadlight();
+  light->SetPositional(true);
+  light->SetConeAngle(0.75 * s.Scope.ViewAngle + 10);
+  light->SetAttenuationValues(1, 0, 0);
+  renderer->RemoveAllLights();
+  renderer->AddLight(light);
+  renderer->SetAutomaticLightCreation(false);
 }
 
 void AppView::SetForceLimit(double limit)

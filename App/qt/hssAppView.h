@@ -48,6 +48,10 @@ private:
   vtkSmartPointer<vtkPolyData> Shaft;
   double Port[3] = { 0, 0, 0 };
   vtkSmartPointer<vtkHSSForceGaugeRepresentation> Gauge;
+  /// A scene with a laparoscope (scope.port): the main view is the scope's
+  /// camera with the light at its tip, the overview a corner of the window.
+  void BuildScope(vtkRenderer* renderer, SceneController* scene);
+  vtkSmartPointer<vtkRenderer> Overview;
 };
 } // namespace hss::app
 

@@ -98,6 +98,17 @@ struct InstrumentSettings
   double GraspForce = 4.0;
 };
 
+/// The laparoscope (read by the app's view; the physics ignores it): its
+/// camera looks from its tip, `insertion` along its port's axis, along the
+/// axis (0 degree optics) or tilted toward the tool's start (30 degrees).
+struct ScopeSettings
+{
+  std::string Port;       ///< [scope.port] the port the scope goes through ("": no scope)
+  double Insertion = 0.1; ///< [scope.insertion] m, port to the scope's tip
+  double Angle = 0;       ///< [scope.angle] degrees, 0 or 30: the optics' tilt
+  double ViewAngle = 40;  ///< [scope.view_angle] degrees, the camera's field of view
+};
+
 /// The trainee's task (read by the app's scoring; the physics ignores it).
 struct TaskSettings
 {
@@ -156,6 +167,7 @@ struct SimulationSettings
   CutSettings Cut;               ///< [cut.*]
   InstrumentSettings Instrument; ///< [ports.*], [instrument.*]
   TaskSettings Task;             ///< [task.*]
+  ScopeSettings Scope;           ///< [scope.*]
 };
 
 /// One contact after preprocessing, as the responses use it.

@@ -83,7 +83,8 @@ bool IsInstrumentKey(const std::string& key)
     key == "instrument.max_force" || key == "task.type" || key == "task.tumour" ||
     key == "task.healthy_force_limit" || key == "task.lift" || key == "instrument.grasp_radius" ||
     key == "instrument.grasp_stiffness" || key == "instrument.grasp_force" ||
-    key == "instrument.kind";
+    key == "instrument.kind" || key == "scope.port" || key == "scope.insertion" ||
+    key == "scope.angle" || key == "scope.view_angle";
 }
 
 bool IsInstrumentList(const std::string& key)
@@ -146,6 +147,14 @@ bool SetInstrumentKey(
     s.Instrument.Kind = value;
     return true;
   }
+  if (key == "scope.port")
+  {
+    std::string l;
+    for (char c : value)
+      l += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    s.Scope.Port = l == "none" ? std::string() : l;
+    return true;
+  }
   if (key == "task.tumour")
   {
     s.Task.Tumour = value;
@@ -185,6 +194,33 @@ bool SetInstrumentKey(
         : key == "instrument.grasp_stiffness" ? in.GraspStiffness
                                               : in.GraspForce) = d;
   }
+  else if (key == "scope.insertion")
+  {
+    if (!(d > 0))
+    {
+      why = "expected a finite number > 0 (m)";
+      return false;
+    }
+    s.Scope.Insertion = d;
+  }
+  else if (key == "scope.angle")
+  {
+    if (d != 0 && d != 30)
+    {
+      why = "expected 0 or 30 (degrees)";
+      return false;
+    }
+    s.Scope.Angle = d;
+  }
+  else if (key == "scope.view_angle")
+  {
+    if (!(d >= 5 && d <= 120))
+    {
+      why = "expected a field of view in [5, 120] degrees";
+      return false;
+    }
+    s.Scope.ViewAngle = d;
+  }
   else if (key == "instrument.length")
   {
     if (!(d > 0))
@@ -218,6 +254,18 @@ bool SetInstrumentKey(
 bool Simulation::InitializeInstrument(std::string& error)
 {
   const InstrumentSettings& in = this->S.Instrument;
+  if (!this->S.Scope.Port.empty())
+  {
+    bool found = false;
+    for (const PortSettings& p : in.Ports)
+      found = found || (p.Name == this->S.Scope.Port && p.HasPosition);
+    if (!found)
+    {
+      error = "scope.port names '" + this->S.Scope.Port +
+        "', which is not a port of the scene (give ports." + this->S.Scope.Port + ".position)";
+      return false;
+    }
+  }
   this->CutWanted = this->S.Cut.Enabled;
   this->SetInstrumentKind(in.Kind.empty() ? (this->CutWanted ? "scalpel" : "probe") : in.Kind);
   this->PortInUse = false;

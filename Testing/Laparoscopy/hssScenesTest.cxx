@@ -41,6 +41,11 @@ TEST(Scenes, EverySceneLoadsAndInitialises)
       EXPECT_NE(sim.GetOrganCutter(0), nullptr);
       EXPECT_EQ(sim.GetInstrumentKind(), "scalpel");
     }
+    if (name == "palpation")
+    {
+      EXPECT_EQ(s.Scope.Port, "scope");
+      EXPECT_EQ(s.Scope.Angle, 30);
+    }
     if (name == "figure7")
       EXPECT_EQ(s.Task.Type, "figure7");
   }

@@ -129,6 +129,17 @@ TEST(SimulationInstrument, BadPortsAreNamed)
     EXPECT_FALSE(sim.Initialize(&err));
     EXPECT_NE(err.find("more than instrument.length"), std::string::npos) << err;
   }
+  {
+    // A scope through a port the scene lacks; optics other than 0 or 30.
+    Simulation sim;
+    Scene(sim);
+    std::string err;
+    ASSERT_TRUE(sim.Set("scope.port", "umbilical", &err));
+    EXPECT_FALSE(sim.Set("scope.angle", "45", &err));
+    EXPECT_NE(err.find("0 or 30"), std::string::npos) << err;
+    EXPECT_FALSE(sim.Initialize(&err));
+    EXPECT_NE(err.find("scope.port names 'umbilical'"), std::string::npos) << err;
+  }
   Simulation sim;
   std::string err;
   EXPECT_FALSE(sim.Set("ports.right.position", "1,2", &err));
