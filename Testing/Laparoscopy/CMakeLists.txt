@@ -32,6 +32,16 @@ if(TARGET hss-app AND TARGET hss AND HSS_RENDERING_TESTS)
             "${PROJECT_SOURCE_DIR}/Testing/Data/Baseline/hssAppExcisionLifted.png")
   set_tests_properties(hss.laparoscopy.excision_demo PROPERTIES
     LABELS "rendering;python" FIXTURES_REQUIRED HSSData TIMEOUT 900)
+  # A session script on the wall clock: the physics thread takes the
+  # instrument from the script while the GUI thread renders and scores
+  # (labelled threads: scripts/test.sh runs it under ThreadSanitizer).
+  add_test(NAME hss.laparoscopy.threads.session_script
+    COMMAND hss-app --headless --realtime --scene "${PROJECT_SOURCE_DIR}/Data/scenes/palpation.json"
+            --data "${HSS_TEST_DATA_DIR}" --script "${PROJECT_SOURCE_DIR}/Data/scenes/excision-demo.csv"
+            --seconds 3 --score-json "${CMAKE_CURRENT_BINARY_DIR}/threads-score.json")
+  set_tests_properties(hss.laparoscopy.threads.session_script PROPERTIES
+    LABELS "rendering;threads" FIXTURES_REQUIRED HSSData TIMEOUT 600 RESOURCE_LOCK hss_realtime_cpu
+    PASS_REGULAR_EXPRESSION "score \\(palpation\\)")
   # Figure 7: the three deformation responses side by side in one image,
   # each pressing the tumour (contacts at the end) within the device limit.
   add_test(NAME hss.laparoscopy.figure7
