@@ -58,9 +58,10 @@ const Command Commands[] = {
 
 const Command Benches[] = {
   { "collision",
-    "bench collision [--data DIR] [--json OUT] [--quick] [--scenes A,B,C,D,mixed]\n"
+    "bench collision [--data DIR] [--json OUT] [--quick] [--scenes A,B,C,D,mixed|dense]\n"
     "      the paper's scenes A-D and 'mixed' (very different tet sizes), every method,\n"
-    "      error against time, and the speed targets met or missed",
+    "      error against time, and the speed targets met or missed; 'dense': the two rotated\n"
+    "      cubes (16 and 24 cells a side), a pile of organs and the liver's self-collision",
     hssCmdBenchCollision },
   { "response",
     "bench response [--data DIR] [--json OUT] [--png DIR] [--quick] [--only SECTION]\n"
