@@ -10,6 +10,7 @@
 #include "vtkCellArray.h"
 #include "vtkDataArray.h"
 #include "vtkDataSetSurfaceFilter.h"
+#include "vtkFloatArray.h"
 #include "vtkHSSContactHighlight.h"
 #include "vtkHSSForceGaugeRepresentation.h"
 #include "vtkIdList.h"
@@ -26,6 +27,7 @@
 #include "vtkUnstructuredGrid.h"
 
 #include <cmath>
+#include <vector>
 
 namespace hss::app
 {
@@ -251,6 +253,57 @@ void AppView::BuildScope(vtkRenderer* renderer, SceneController* scene)
   renderer->RemoveAllLights();
   renderer->AddLight(light);
   renderer->SetAutomaticLightCreation(false);
+  // Smooth shading of the deforming surfaces in the scope's view.
+  this->Smooth = true;
+}
+
+void AppView::SmoothNormals(int i)
+{
+  // Area-weighted point normals of the surface as it is now (deforming
+  // tissue: recomputed every frame).
+  vtkPolyData* pd = this->Surfaces[i];
+  vtkPoints* pts = pd->GetPoints();
+  const vtkIdType n = pts->GetNumberOfPoints();
+  vtkFloatArray* normals = vtkFloatArray::SafeDownCast(pd->GetPointData()->GetNormals());
+  if (!normals || normals->GetNumberOfTuples() != n)
+  {
+    vtkNew<vtkFloatArray> fresh;
+    fresh->SetName("Normals");
+    fresh->SetNumberOfComponents(3);
+    fresh->SetNumberOfTuples(n);
+    pd->GetPointData()->SetNormals(fresh);
+    normals = fresh;
+  }
+  std::vector<double> sum(static_cast<size_t>(3 * n), 0.0);
+  vtkCellArray* polys = pd->GetPolys();
+  vtkIdType count = 0;
+  const vtkIdType* ids = nullptr;
+  for (polys->InitTraversal(); polys->GetNextCell(count, ids);)
+  {
+    if (count != 3)
+      continue;
+    double a[3], b[3], c[3], u[3], v[3], w[3];
+    pts->GetPoint(ids[0], a);
+    pts->GetPoint(ids[1], b);
+    pts->GetPoint(ids[2], c);
+    for (int k = 0; k < 3; ++k)
+    {
+      u[k] = b[k] - a[k];
+      v[k] = c[k] - a[k];
+    }
+    vtkMath::Cross(u, v, w); // twice the area, along the face's normal
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k)
+        sum[3 * ids[j] + k] += w[k];
+  }
+  for (vtkIdType p = 0; p < n; ++p)
+  {
+    double* x = &sum[3 * p];
+    const double len = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    const double f = len > 0 ? 1.0 / len : 0.0;
+    normals->SetTuple3(p, x[0] * f, x[1] * f, x[2] * f);
+  }
+  normals->Modified();
 }
 
 void AppView::SetForceLimit(double limit)
@@ -290,6 +343,10 @@ void AppView::Update(const double deviceForce[3])
   }
   for (int i = 0; i < 3; ++i)
   {
+    if (this->Smooth)
+    {
+      this->SmoothNormals(i);
+    }
     this->Surfaces[i]->Modified(); // its points and flags are the grid's
   }
   if (this->Blade)

@@ -52,6 +52,9 @@ private:
   /// camera with the light at its tip, the overview a corner of the window.
   void BuildScope(vtkRenderer* renderer, SceneController* scene);
   vtkSmartPointer<vtkRenderer> Overview;
+  /// Point normals recomputed every frame (scenes with a scope).
+  bool Smooth = false;
+  void SmoothNormals(int i);
 };
 } // namespace hss::app
 
