@@ -1,6 +1,7 @@
 #include "hssAppView.h"
 
 #include "hssPhysicsRunner.h"
+#include "hssPort.h"
 #include "hssSceneController.h"
 #include "hssSimulation.h"
 
@@ -26,6 +27,7 @@
 #include "vtkRenderer.h"
 #include "vtkUnstructuredGrid.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -212,38 +214,13 @@ void AppView::BuildScope(vtkRenderer* renderer, SceneController* scene)
   this->Overview->GetActiveCamera()->DeepCopy(renderer->GetActiveCamera());
   this->Overview->ResetCameraClippingRange();
   window->AddRenderer(this->Overview);
-  // The scope: its tip `insertion` along the port's axis; 0 degree optics
-  // look along the axis, 30 degree optics 30 degrees toward the tool's start.
-  double axis[3] = { port->Axis[0], port->Axis[1], port->Axis[2] };
-  vtkMath::Normalize(axis);
-  double tip[3], dir[3] = { axis[0], axis[1], axis[2] };
-  for (int k = 0; k < 3; ++k)
-    tip[k] = port->Position[k] + s.Scope.Insertion * axis[k];
-  const double* target = scene->GetToolStart();
-  double toTarget[3] = { target[0] - tip[0], target[1] - tip[1], target[2] - tip[2] };
-  double across[3];
-  vtkMath::Cross(axis, toTarget, across);
-  double up[3];
-  if (s.Scope.Angle != 0 && vtkMath::Normalize(across) > 1e-9)
-  {
-    // Turn the axis about `across` by the optics' angle (toward the target).
-    double perp[3];
-    vtkMath::Cross(across, axis, perp);
-    const double a = vtkMath::RadiansFromDegrees(s.Scope.Angle);
-    for (int k = 0; k < 3; ++k)
-      dir[k] = std::cos(a) * axis[k] + std::sin(a) * perp[k];
-  }
-  // View up: the push's opposite made perpendicular to the view.
-  const double* push = scene->GetPushDirection();
-  for (int k = 0; k < 3; ++k)
-    up[k] = -push[k] - vtkMath::Dot(push, dir) * -dir[k];
-  vtkCamera* cam = renderer->GetActiveCamera();
-  cam->SetPosition(tip);
-  cam->SetFocalPoint(tip[0] + 0.05 * dir[0], tip[1] + 0.05 * dir[1], tip[2] + 0.05 * dir[2]);
-  cam->SetViewUp(up);
-  cam->OrthogonalizeViewUp();
-  cam->SetViewAngle(s.Scope.ViewAngle);
-  renderer->ResetCameraClippingRange();
+  this->ScopePort.Position = glm::dvec3(port->Position[0], port->Position[1], port->Position[2]);
+  this->ScopePort.Axis = glm::dvec3(port->Axis[0], port->Axis[1], port->Axis[2]);
+  this->ScopeInsertion = s.Scope.Insertion;
+  this->ScopeAngle = s.Scope.Angle;
+  this->ScopeViewAngle = s.Scope.ViewAngle;
+  this->HasScope = true;
+  this->PlaceScope();
   // The light at the scope's tip: a positional headlight with a cone.
   vtkNew<vtkLight> light;
   light->SetLightTypeToHeadlight();
@@ -255,6 +232,61 @@ void AppView::BuildScope(vtkRenderer* renderer, SceneController* scene)
   renderer->SetAutomaticLightCreation(false);
   // Smooth shading of the deforming surfaces in the scope's view.
   this->Smooth = true;
+}
+
+void AppView::PlaceScope()
+{
+  // The scope's shaft through its port (hssPort.h: pitch, yaw, insertion);
+  // 0 degree optics look along it, 30 degree optics 30 degrees toward the
+  // tool's start.
+  hss::port::Dof d;
+  d.Pitch = this->ScopePitch;
+  d.Yaw = this->ScopeYaw;
+  d.Insertion = this->ScopeInsertion;
+  hss::port::Limits l;
+  l.Length = 0.4;
+  const hss::port::Pose pose = hss::port::InstrumentPose(this->ScopePort, d, l);
+  const double axis[3] = { pose.Shaft.x, pose.Shaft.y, pose.Shaft.z };
+  const double tip[3] = { pose.Tip.x, pose.Tip.y, pose.Tip.z };
+  double dir[3] = { axis[0], axis[1], axis[2] };
+  const double* target = this->Scene->GetToolStart();
+  double toTarget[3] = { target[0] - tip[0], target[1] - tip[1], target[2] - tip[2] };
+  double across[3];
+  vtkMath::Cross(axis, toTarget, across);
+  if (this->ScopeAngle != 0 && vtkMath::Normalize(across) > 1e-9)
+  {
+    // Turn the axis about `across` by the optics' angle (toward the target).
+    double perp[3];
+    vtkMath::Cross(across, axis, perp);
+    const double a = vtkMath::RadiansFromDegrees(this->ScopeAngle);
+    for (int k = 0; k < 3; ++k)
+      dir[k] = std::cos(a) * axis[k] + std::sin(a) * perp[k];
+  }
+  // View up: the push's opposite made perpendicular to the view.
+  const double* push = this->Scene->GetPushDirection();
+  double up[3];
+  for (int k = 0; k < 3; ++k)
+    up[k] = -push[k] + vtkMath::Dot(push, dir) * dir[k];
+  vtkCamera* cam = this->Renderer->GetActiveCamera();
+  cam->SetPosition(tip);
+  cam->SetFocalPoint(tip[0] + 0.05 * dir[0], tip[1] + 0.05 * dir[1], tip[2] + 0.05 * dir[2]);
+  cam->SetViewUp(up);
+  cam->OrthogonalizeViewUp();
+  cam->SetViewAngle(this->ScopeViewAngle);
+  this->Renderer->ResetCameraClippingRange();
+}
+
+bool AppView::MoveScope(double dyaw, double dpitch, double dinsertion)
+{
+  if (!this->HasScope)
+  {
+    return false;
+  }
+  this->ScopeYaw = std::clamp(this->ScopeYaw + dyaw, -1.2, 1.2);
+  this->ScopePitch = std::clamp(this->ScopePitch + dpitch, -1.2, 1.2);
+  this->ScopeInsertion = std::clamp(this->ScopeInsertion + dinsertion, 0.01, 0.3);
+  this->PlaceScope();
+  return true;
 }
 
 void AppView::SmoothNormals(int i)

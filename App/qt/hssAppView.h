@@ -4,6 +4,8 @@
 #ifndef hssAppView_h
 #define hssAppView_h
 
+#include "hssPort.h"
+
 #include "vtkSmartPointer.h"
 
 #include <cstdint>
@@ -29,6 +31,10 @@ public:
   void SetForceLimit(double limit);
   vtkHSSForceGaugeRepresentation* GetGauge();
   vtkRenderer* GetRenderer() { return this->Renderer; }
+  /// Scenes with a laparoscope: turns its shaft about its port (rad) and
+  /// inserts it (m), and moves the main view with it; false without a scope.
+  bool MoveScope(double dyaw, double dpitch, double dinsertion);
+  bool HasLaparoscope() const { return this->HasScope; }
 
 private:
   SceneController* Scene = nullptr;
@@ -52,6 +58,10 @@ private:
   /// camera with the light at its tip, the overview a corner of the window.
   void BuildScope(vtkRenderer* renderer, SceneController* scene);
   vtkSmartPointer<vtkRenderer> Overview;
+  void PlaceScope();
+  bool HasScope = false;
+  hss::port::Port ScopePort;
+  double ScopeYaw = 0, ScopePitch = 0, ScopeInsertion = 0.1, ScopeAngle = 0, ScopeViewAngle = 40;
   /// Point normals recomputed every frame (scenes with a scope).
   bool Smooth = false;
   void SmoothNormals(int i);

@@ -35,6 +35,7 @@
 #include <QMessageBox>
 #include <QProcess>
 #include <QPushButton>
+#include <QShortcut>
 #include <QStatusBar>
 #include <QTimer>
 #include <QVBoxLayout>
@@ -165,6 +166,25 @@ qHSSMainWindow::qHSSMainWindow(hss::app::TrainingSession* session, QWidget* pare
   auto* plotDock = new QDockWidget("Device force (N)", this);
   plotDock->setWidget(this->Plot);
   this->addDockWidget(Qt::BottomDockWidgetArea, plotDock);
+
+  // The laparoscope from the keyboard (scenes with a scope): Ctrl+arrows turn
+  // it about its port, Ctrl+PgUp / PgDn insert and withdraw it.
+  if (this->View.HasLaparoscope())
+  {
+    const struct
+    {
+      int Key;
+      double Yaw, Pitch, Insertion;
+    } keys[] = { { Qt::CTRL | Qt::Key_Left, -0.02, 0, 0 }, { Qt::CTRL | Qt::Key_Right, 0.02, 0, 0 },
+      { Qt::CTRL | Qt::Key_Up, 0, 0.02, 0 }, { Qt::CTRL | Qt::Key_Down, 0, -0.02, 0 },
+      { Qt::CTRL | Qt::Key_PageUp, 0, 0, 0.002 }, { Qt::CTRL | Qt::Key_PageDown, 0, 0, -0.002 } };
+    for (const auto& k : keys)
+    {
+      auto* shortcut = new QShortcut(QKeySequence(k.Key), this);
+      connect(shortcut, &QShortcut::activated, this,
+        [this, k] { this->View.MoveScope(k.Yaw, k.Pitch, k.Insertion); });
+    }
+  }
 
   // The scene menu: every scene of Data/scenes; choosing one starts the app
   // again on it (the session's threads and meshes are the scene's).

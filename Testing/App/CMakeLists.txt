@@ -23,7 +23,8 @@ if(GTest_FOUND)
   target_link_libraries(hssTrainingMetricsTest PRIVATE hssAppCore GTest::gtest_main)
   add_test(NAME hss.app.metrics COMMAND hssTrainingMetricsTest)
   add_executable(hssTrainingSessionTest hssTrainingSessionTest.cxx)
-  target_link_libraries(hssTrainingSessionTest PRIVATE hssAppCore GTest::gtest_main)
+  target_link_libraries(hssTrainingSessionTest PRIVATE hssAppCore GTest::gtest_main
+    VTK::InteractionStyle VTK::RenderingFreeType VTK::RenderingOpenGL2)
   target_compile_definitions(hssTrainingSessionTest PRIVATE
     HSS_SCENES_DIR="${PROJECT_SOURCE_DIR}/Data/scenes")
   add_test(NAME hss.app.session COMMAND hssTrainingSessionTest)

@@ -3,9 +3,15 @@
 // ways, never above the device's own limit; option changes reach the
 // simulation through the physics side; the snapshot is what the scene shows.
 #include "hssTrainingSession.h"
+#include "hssAppView.h"
 #include "hssSimulation.h"
 
 #include <gtest/gtest.h>
+
+#include "vtkCamera.h"
+#include "vtkNew.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -120,4 +126,42 @@ TEST(TrainingSession, ThroughThePortTheHandHoldsTheHandle)
     });
   EXPECT_GT(maxForce, 0.1);
   EXPECT_LE(maxForce, s.Device().MaxForce() + 1e-9);
+}
+
+TEST(TrainingSession, TheLaparoscopeTurnsAboutItsPort)
+{
+  hss::app::SessionOptions o = Options();
+  o.SceneFile = HSS_SCENES_DIR "/palpation.json";
+  hss::app::TrainingSession s;
+  std::string error;
+  ASSERT_TRUE(s.Setup(o, error)) << error;
+  vtkNew<vtkRenderWindow> window;
+  vtkNew<vtkRenderer> renderer;
+  window->AddRenderer(renderer);
+  hss::app::AppView view;
+  view.Build(renderer, &s.Scene(), 2.0);
+  ASSERT_TRUE(view.HasLaparoscope());
+  const auto& scope = s.Scene().GetSimulation().Settings().Scope;
+  const hss::response::PortSettings* port = nullptr;
+  for (const auto& p : s.Scene().GetSimulation().Settings().Instrument.Ports)
+    if (p.Name == scope.Port)
+      port = &p;
+  ASSERT_NE(port, nullptr);
+  const glm::dvec3 P(port->Position[0], port->Position[1], port->Position[2]);
+  const glm::dvec3 A = glm::normalize(glm::dvec3(port->Axis[0], port->Axis[1], port->Axis[2]));
+  auto eye = [&]
+  {
+    double e[3];
+    renderer->GetActiveCamera()->GetPosition(e);
+    return glm::dvec3(e[0], e[1], e[2]);
+  };
+  // At the start the camera is at the scope's tip on the port's axis.
+  EXPECT_NEAR(glm::length(eye() - (P + scope.Insertion * A)), 0, 1e-9);
+  EXPECT_NEAR(renderer->GetActiveCamera()->GetViewAngle(), scope.ViewAngle, 1e-12);
+  // Turned 0.1 rad and 1 cm deeper: the tip on a shaft 0.1 rad off the axis,
+  // insertion + 1 cm from the port.
+  ASSERT_TRUE(view.MoveScope(0.1, 0, 0.01));
+  const glm::dvec3 w = eye() - P;
+  EXPECT_NEAR(glm::length(w), scope.Insertion + 0.01, 1e-9);
+  EXPECT_NEAR(std::acos(glm::dot(glm::normalize(w), A)), 0.1, 1e-9);
 }
