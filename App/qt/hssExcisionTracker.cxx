@@ -97,8 +97,6 @@ void ExcisionTracker::AddFrame(
 {
   const double* c = scene.GetToolCenter();
   const glm::dvec3 tip(c[0], c[1], c[2]);
-  this->Tracks[instrument].Add(tip, scene.GetNumberOfContacts() > 0);
-  this->Forces.Add(t, healthyForce, this->Limit);
   // A cut since the last frame: the edge swept the quad from its last
   // position to this one; its distance to the tumour as it is now.
   bool cut = false;
@@ -108,6 +106,10 @@ void ExcisionTracker::AddFrame(
     cut = cut || v != this->LastVersion[i];
     this->LastVersion[i] = v;
   }
+  // The instrument works on tissue while it touches it or cuts it: the
+  // events of its economy of motion.
+  this->Tracks[instrument].Add(tip, scene.GetNumberOfContacts() > 0 || cut);
+  this->Forces.Add(t, healthyForce, this->Limit);
   if (cut && this->HasBlade && this->HaveTip && !this->TumourTets.empty())
   {
     const hss::score::OrganState tumour = Shown(scene, 1, this->TumourTets);

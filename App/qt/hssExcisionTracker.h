@@ -30,7 +30,8 @@ public:
   void Setup(hss::response::Simulation& sim);
   /// A fresh record (the rest state is kept).
   void Reset();
-  /// One frame of the scene as shown (GUI thread): the tip's motion, the
+  /// One frame of the scene as shown (GUI thread): the tip's motion (working
+  /// on tissue: in contact, or the meshes' topology changed: a cut), the
   /// force on healthy tissue and, when the meshes' topology changed since
   /// the last frame (a cut), the distance from the blade's sweep since then
   /// to the tumour (the margin at the moment of cutting).
