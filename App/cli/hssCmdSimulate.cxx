@@ -160,6 +160,8 @@ int hssCmdSimulate(int argc, char** argv)
   double newtonSum = 0, residualMax = 0;
   bool finite = sim.IsFinite();
   int iterMax = 0, contactsMax = 0;
+  double contactResidualMax = 0;
+  int contactUnconverged = 0;
   double maxPen = 0, emax = sim.GetEnergy(), fmax = 0, dmax = 0, maxDisp = 0;
   double nominalMax = sim.GetNominalEnergy();
   bool diverged = false;
@@ -208,6 +210,8 @@ int hssCmdSimulate(int argc, char** argv)
     sim.GetToolPosition(p);
     maxPen = std::max(maxPen, stats.PenetrationAfter);
     iterMax = std::max(iterMax, stats.ContactIterations);
+    contactResidualMax = std::max(contactResidualMax, stats.ContactResidual);
+    contactUnconverged += stats.ContactUnconverged;
     contactsMax = std::max(contactsMax, stats.Contacts);
     const double energy = sim.GetEnergy(), nominal = sim.GetNominalEnergy();
     emax = std::max(emax, energy);
@@ -328,6 +332,17 @@ int hssCmdSimulate(int argc, char** argv)
   r["contact_tolerance_m"] = sim.GetContactTolerance();
   r["contact_iterations_max"] = iterMax;
   r["contact_iterations_limit"] = st.ContactIterations;
+  // The contact solve's residual (its largest violation left, m) and the
+  // sub-steps that stopped at the iteration limit above the tolerance.
+  r["contact_residual_max_m"] = contactResidualMax;
+  r["contact_unconverged_steps"] = contactUnconverged;
+  if (contactUnconverged > 0)
+  {
+    std::cerr << "hss simulate: warning: the contact solve stopped at " << st.ContactIterations
+              << " iterations above its tolerance " << sim.GetContactTolerance() << " m in "
+              << contactUnconverged << " step(s), largest violation " << contactResidualMax
+              << " m (raise response.contact_iterations)\n";
+  }
   r["substeps_per_step"] = sim.GetStatistics().Substeps; // response.max_substep
   r["contacts_max"] = contactsMax;
   r["contacts_final"] = sim.GetStatistics().Contacts;

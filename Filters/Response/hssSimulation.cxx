@@ -1470,6 +1470,7 @@ void Simulation::SolveContacts(double dt)
   // Projected Gauss-Seidel on the contacts' normal impulses (lambda >= 0),
   // until no contact is violated by more than the tolerance after a sweep.
   int it = 0;
+  double worst = 0;
   while (it < this->S.ContactIterations)
   {
     ++it;
@@ -1498,13 +1499,16 @@ void Simulation::SolveContacts(double dt)
           moved[c.Ids[k]] += dx;
         }
     }
-    double worst = 0;
+    worst = 0;
     for (const ContactPoint& c : this->Contacts)
       worst = std::max(worst, -this->Violation(c));
     if (worst <= this->Tolerance)
       break;
   }
   this->Stats.ContactIterations = it;
+  this->Stats.ContactResidual = worst;
+  this->Stats.ContactConverged = worst <= this->Tolerance;
+  this->Stats.ContactUnconverged = this->Stats.ContactConverged ? 0 : 1;
   for (std::int64_t i : this->ContactIds)
   {
     V[i] += moved[i] / dt;
@@ -1546,6 +1550,9 @@ bool Simulation::Step(double dt)
     sum.Tunnelled += st.Tunnelled;
     sum.Springs = st.Springs;
     sum.ContactIterations = std::max(sum.ContactIterations, st.ContactIterations);
+    sum.ContactResidual = std::max(sum.ContactResidual, st.ContactResidual);
+    sum.ContactConverged = sum.ContactConverged && st.ContactConverged;
+    sum.ContactUnconverged += st.ContactUnconverged;
     sum.NearRegionRebuilt = sum.NearRegionRebuilt || st.NearRegionRebuilt;
     sum.PenetrationBefore = std::max(sum.PenetrationBefore, st.PenetrationBefore);
     sum.PenetrationAfter = std::max(sum.PenetrationAfter, st.PenetrationAfter);
@@ -1712,7 +1719,12 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
       std::max(0.0, this->Model.LocalEnergy(this->ContactIds.data(), this->ContactIds.size()) - e0);
   }
   else
+  {
     this->Stats.ContactIterations = 0;
+    this->Stats.ContactResidual = 0;
+    this->Stats.ContactConverged = true;
+    this->Stats.ContactUnconverged = 0;
+  }
   // A vertex the response moved out (an organ vertex out of the tool, an
   // organ surface past a tool vertex) is collision-free again: its next
   // backtracking starts here, not at its old entry.

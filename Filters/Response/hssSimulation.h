@@ -203,6 +203,12 @@ struct StepStatistics
   double DetectMs = 0, PreprocessMs = 0, DeformMs = 0, FeedbackMs = 0, TotalMs = 0;
   double CpuMs = 0; ///< CPU time of the calling thread in the whole step (one core)
   int Contacts = 0, Tunnelled = 0, Springs = 0, ContactIterations = 0;
+  /// The contact solve (response.deformation contact) of this step: the
+  /// largest violation it left (m), and whether that met the tolerance
+  /// (false: it stopped at response.contact_iterations without converging).
+  double ContactResidual = 0;
+  bool ContactConverged = true;
+  int ContactUnconverged = 0;     ///< sub-steps whose solve did not converge
   bool NearRegionRebuilt = false; ///< the near-tool element lists were rebuilt this step
   bool ExternalContacts = false;  ///< the step used contacts given by SetExternalContacts
   int Substeps = 1; ///< sub-steps of the last Step() (response.max_substep); times are sums

@@ -424,6 +424,16 @@ int vtkHSSCollisionResponse::RequestData(
   // Accuracy next to cost: what the response left, and what the last step took.
   const auto& st = sim.GetStatistics();
   fd->AddArray(Scalar("PenetrationAfter", st.PenetrationAfter));
+  fd->AddArray(Scalar("ContactIterations", st.ContactIterations));
+  fd->AddArray(Scalar("ContactResidual", st.ContactResidual));
+  fd->AddArray(Scalar("ContactConverged", st.ContactConverged ? 1.0 : 0.0));
+  if (!st.ContactConverged)
+  {
+    vtkWarningMacro(<< "the contact solve stopped at " << st.ContactIterations
+                    << " iterations with a violation of " << st.ContactResidual
+                    << " m, above its tolerance " << sim.GetContactTolerance()
+                    << " m (raise response.contact_iterations)");
+  }
   fd->AddArray(Scalar("DetectMs", st.DetectMs));
   fd->AddArray(Scalar("PreprocessMs", st.PreprocessMs));
   fd->AddArray(Scalar("DeformMs", st.DeformMs));

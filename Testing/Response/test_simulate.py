@@ -85,6 +85,14 @@ def check_run(r, label, volume, energy=True):
         check(r["max_penetration_m"] <= r["contact_tolerance_m"] * (1 + 1e-9),
               "%s: contact left %.4g m, tolerance %.4g m"
               % (label, r["max_penetration_m"], r["contact_tolerance_m"]))
+        # The solve says it converged in every step, and its residual is
+        # the penetration it left.
+        check(r.get("contact_unconverged_steps") == 0,
+              "%s: %r steps stopped above the contact tolerance"
+              % (label, r.get("contact_unconverged_steps")))
+        check(abs(r.get("contact_residual_max_m", -1) - r["max_penetration_m"]) <= 1e-15,
+              "%s: contact residual %r is not the penetration left %r"
+              % (label, r.get("contact_residual_max_m"), r["max_penetration_m"]))
 
 
 def kidney_volume(data):

@@ -21,6 +21,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 namespace
 {
@@ -114,6 +115,17 @@ TEST(CollisionResponse, ToolPushesOrgan)
       fb->GetTuple(0, fv);
       dev->GetTuple(0, dv);
       EXPECT_DOUBLE_EQ(fv[2], f->GetFeedbackForce()[2]);
+      // The contact solve's report: converged (the default 100 sweeps), and
+      // its residual is the penetration it left.
+      vtkDataArray* conv = out->GetFieldData()->GetArray("ContactConverged");
+      vtkDataArray* res = out->GetFieldData()->GetArray("ContactResidual");
+      vtkDataArray* pen = out->GetFieldData()->GetArray("PenetrationAfter");
+      ASSERT_TRUE(conv && res && pen && out->GetFieldData()->GetArray("ContactIterations"));
+      EXPECT_EQ(conv->GetTuple1(0), 1.0);
+      if (std::string(deformation) == "contact" && f->GetNumberOfContacts() > 0)
+      {
+        EXPECT_NEAR(res->GetTuple1(0), pen->GetTuple1(0), 1e-15);
+      }
       feltMax = std::max(feltMax, Norm(fv));
       deviceMax = std::max(deviceMax, Norm(dv));
       contactUpdates += f->GetNumberOfContacts() > 0;

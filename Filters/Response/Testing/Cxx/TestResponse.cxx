@@ -191,6 +191,49 @@ TEST(Simulation, EachDeformationOption)
   }
 }
 
+TEST(Simulation, ContactSolveReportsWhetherItConverged)
+{
+  // The same push with the contact solve held to one sweep and a tolerance
+  // no solve meets (1e-300 m), then with the defaults (100 sweeps, 1e-3
+  // tool edge): the first stops above its tolerance and says so, the second
+  // meets it every step. The residual is the
+  // penetration the step leaves (the largest violation of the contact set).
+  int unconverged[2] = { 0, 0 }, contactSteps[2] = { 0, 0 };
+  for (int run = 0; run < 2; ++run)
+  {
+    Simulation sim;
+    MakeScene(sim);
+    if (run == 0)
+    {
+      ASSERT_NO_FATAL_FAILURE(InitializeWith(sim,
+        { { "response.deformation", "contact" }, { "response.contact_tolerance", "1e-300" },
+          { "response.contact_iterations", "1" } }));
+    }
+    else
+    {
+      ASSERT_NO_FATAL_FAILURE(InitializeWith(sim, { { "response.deformation", "contact" } }));
+    }
+    const double tol = sim.GetContactTolerance();
+    for (int s = 0; s < 160; ++s)
+    {
+      ASSERT_TRUE(sim.Step(0.001));
+      const StepStatistics& st = sim.GetStatistics();
+      EXPECT_EQ(st.ContactConverged, st.ContactResidual <= tol) << "step " << s;
+      EXPECT_EQ(st.ContactUnconverged, st.ContactConverged ? 0 : 1) << "step " << s;
+      EXPECT_LE(st.ContactIterations, run == 0 ? 1 : 100);
+      if (st.Contacts > 0)
+      {
+        EXPECT_NEAR(st.ContactResidual, st.PenetrationAfter, 1e-15) << "step " << s;
+        ++contactSteps[run];
+      }
+      unconverged[run] += st.ContactUnconverged;
+    }
+  }
+  ASSERT_GT(contactSteps[0], 10);
+  EXPECT_GT(unconverged[0], 10); // (a step whose projection is exact leaves 0)
+  EXPECT_EQ(unconverged[1], 0);
+}
+
 TEST(Simulation, StabilitySweep)
 {
   for (const char* def : { "penalty", "contact", "spring" })
