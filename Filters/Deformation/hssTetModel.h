@@ -229,10 +229,15 @@ public:
       this->BuildEditIndex(body);
     }
   }
-  /// Surface triangles of body b added and removed by the last EditBody().
+  /// Surface triangles of body b added and removed by the last EditBody()
+  /// (global ids; a removed one as it was, an added one outward).
   const std::vector<std::array<std::int64_t, 3>>& LastSurfaceAdded() const
   {
     return this->SurfaceAdded;
+  }
+  const std::vector<std::array<std::int64_t, 3>>& LastSurfaceRemoved() const
+  {
+    return this->SurfaceRemoved;
   }
 
   std::int64_t GetNumberOfPoints() const { return static_cast<std::int64_t>(this->X.size()); }
@@ -275,7 +280,7 @@ private:
   };
   struct EditIndex; ///< per-body maps for EditBody (hssTetModelEdit.cxx)
   std::vector<std::shared_ptr<EditIndex>> EditIndices;
-  std::vector<std::array<std::int64_t, 3>> SurfaceAdded;
+  std::vector<std::array<std::int64_t, 3>> SurfaceAdded, SurfaceRemoved;
   void BuildEditIndex(int body);
   // Element upkeep shared by UpdateStiffness() and EditBody(): one element's
   // stiffness fields, and its entry in the packed arrays (added, rewritten or

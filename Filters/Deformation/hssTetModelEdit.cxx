@@ -496,6 +496,7 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
   std::sort(touchedFaces.begin(), touchedFaces.end());
   touchedFaces.erase(std::unique(touchedFaces.begin(), touchedFaces.end()), touchedFaces.end());
   this->SurfaceAdded.clear();
+  this->SurfaceRemoved.clear();
   std::vector<std::int64_t> dropTris, dropSurface;
   for (const auto& k : touchedFaces)
   {
@@ -508,6 +509,7 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
     if (has && (!onSurface || !same))
     {
       dropSurface.push_back(u.Surface);
+      this->SurfaceRemoved.push_back(b.Surface[u.Surface]);
       u.Surface = -1;
       if (u.Tri >= 0)
       {
