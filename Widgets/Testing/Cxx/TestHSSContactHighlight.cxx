@@ -9,17 +9,17 @@
 #include "vtkNew.h"
 #include "vtkPolyDataMapper.h"
 #include "vtkProperty.h"
-#include "vtkRegressionTestImage.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderWindowInteractor.h"
 #include "vtkRenderer.h"
 #include "vtkSphereSource.h"
+#include "vtkTesting.h"
 #include "vtkUnstructuredGrid.h"
+#include <gtest/gtest.h>
 
-#include <cstdio>
-
-int TestHSSContactHighlight(int argc, char* argv[])
+TEST(ContactHighlight, RegressionImage)
 {
+  hss::widgets::test::UseTestingInteractor();
   const double center[3] = { 0.06, 0.04, 0.03 };
   const double radius = 0.025;
   auto grid = hss::widgets::test::FlaggedBlock(center, radius);
@@ -27,11 +27,8 @@ int TestHSSContactHighlight(int argc, char* argv[])
   vtkNew<vtkHSSContactHighlight> hl;
   hl->SetInputData(grid);
   hl->Update();
-  if (hl->GetNumberOfContactPoints() == 0 || hl->GetNumberOfContactCells() == 0)
-  {
-    std::printf("FAILED: no contacts highlighted\n");
-    return EXIT_FAILURE;
-  }
+  ASSERT_TRUE(hl->GetNumberOfContactPoints() != 0 && hl->GetNumberOfContactCells() != 0)
+    << "no contacts highlighted";
   vtkNew<vtkDataSetSurfaceFilter> surface;
   surface->SetInputConnection(hl->GetOutputPort());
 
@@ -78,10 +75,7 @@ int TestHSSContactHighlight(int argc, char* argv[])
   }
   win->Render();
 
-  const int result = vtkRegressionTestImage(win);
-  if (result == vtkRegressionTester::DO_INTERACTOR)
-  {
-    iren->Start();
-  }
-  return result == vtkRegressionTester::FAILED ? EXIT_FAILURE : EXIT_SUCCESS;
+  EXPECT_EQ(
+    hss::widgets::test::CompareWithBaseline(win, "TestHSSContactHighlight"), vtkTesting::PASSED)
+    << "the image differs from Widgets/Testing/Data/Baseline/TestHSSContactHighlight.png";
 }

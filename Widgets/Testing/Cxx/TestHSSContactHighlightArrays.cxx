@@ -10,19 +10,9 @@
 #include "vtkTestErrorObserver.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
+#include <gtest/gtest.h>
 
-#include <cstdio>
-
-namespace
-{
-int Fail(const char* what)
-{
-  std::printf("FAILED: %s\n", what);
-  return EXIT_FAILURE;
-}
-}
-
-int TestHSSContactHighlightArrays(int, char*[])
+TEST(ContactHighlight, Arrays)
 {
   const double center[3] = { 0.06, 0.04, 0.03 };
   auto grid = hss::widgets::test::FlaggedBlock(center, 0.025);
@@ -38,10 +28,9 @@ int TestHSSContactHighlightArrays(int, char*[])
   {
     flaggedCells += cflags->GetComponent(i, 0) != 0;
   }
-  if (flaggedPoints == 0 || flaggedPoints == grid->GetNumberOfPoints() || flaggedCells == 0)
-  {
-    return Fail("fixture should flag some but not all points and cells");
-  }
+  ASSERT_FALSE(
+    flaggedPoints == 0 || flaggedPoints == grid->GetNumberOfPoints() || flaggedCells == 0)
+    << "fixture should flag some but not all points and cells";
 
   vtkNew<vtkHSSContactHighlight> hl;
   hl->SetInputData(grid);
@@ -49,40 +38,28 @@ int TestHSSContactHighlightArrays(int, char*[])
   hl->SetContactColor(1.0, 0.5, 0.0);
   hl->Update();
   auto* out = vtkUnstructuredGrid::SafeDownCast(hl->GetOutput());
-  if (!out || out->GetNumberOfPoints() != grid->GetNumberOfPoints())
-  {
-    return Fail("output is not the input mesh");
-  }
-  if (hl->GetNumberOfContactPoints() != flaggedPoints ||
-    hl->GetNumberOfContactCells() != flaggedCells)
-  {
-    std::printf("points %lld/%lld cells %lld/%lld\n",
-      static_cast<long long>(hl->GetNumberOfContactPoints()), static_cast<long long>(flaggedPoints),
-      static_cast<long long>(hl->GetNumberOfContactCells()), static_cast<long long>(flaggedCells));
-    return Fail("contact counts");
-  }
+  ASSERT_FALSE(!out || out->GetNumberOfPoints() != grid->GetNumberOfPoints())
+    << "output is not the input mesh";
+  ASSERT_TRUE(hl->GetNumberOfContactPoints() == flaggedPoints &&
+    hl->GetNumberOfContactCells() == flaggedCells)
+    << "contact counts: points " << hl->GetNumberOfContactPoints() << "/" << flaggedPoints
+    << " cells " << hl->GetNumberOfContactCells() << "/" << flaggedCells;
   auto* pc = vtkUnsignedCharArray::SafeDownCast(out->GetPointData()->GetArray("ContactColors"));
   auto* cc = vtkUnsignedCharArray::SafeDownCast(out->GetCellData()->GetArray("ContactColors"));
-  if (!pc || !cc || pc->GetNumberOfComponents() != 3 || cc->GetNumberOfComponents() != 3)
-  {
-    return Fail("RGB colour arrays missing");
-  }
+  ASSERT_FALSE(!pc || !cc || pc->GetNumberOfComponents() != 3 || cc->GetNumberOfComponents() != 3)
+    << "RGB colour arrays missing";
   for (vtkIdType i = 0; i < out->GetNumberOfPoints(); ++i)
   {
     const bool on = pflags->GetComponent(i, 0) != 0;
     const unsigned char* c = pc->GetPointer(3 * i);
-    if (on ? (c[0] != 255 || c[1] != 128 || c[2] != 0) : (c[0] != 0 || c[1] != 0 || c[2] != 255))
-    {
-      return Fail("point colour");
-    }
+    ASSERT_FALSE(
+      on ? (c[0] != 255 || c[1] != 128 || c[2] != 0) : (c[0] != 0 || c[1] != 0 || c[2] != 255))
+      << "point colour";
   }
   for (vtkIdType i = 0; i < out->GetNumberOfCells(); ++i)
   {
     const bool on = cflags->GetComponent(i, 0) != 0;
-    if ((cc->GetValue(3 * i) == 255) != on)
-    {
-      return Fail("cell colour");
-    }
+    ASSERT_FALSE((cc->GetValue(3 * i) == 255) != on) << "cell colour";
   }
 
   // A mesh that touches nothing carries no flags: all base colour, no error.
@@ -92,10 +69,8 @@ int TestHSSContactHighlightArrays(int, char*[])
   plain->GetCellData()->RemoveArray("CollidingTet");
   hl->SetInputData(plain);
   hl->Update();
-  if (hl->GetNumberOfContactPoints() != 0 || hl->GetNumberOfContactCells() != 0)
-  {
-    return Fail("unflagged mesh reports contacts");
-  }
+  ASSERT_FALSE(hl->GetNumberOfContactPoints() != 0 || hl->GetNumberOfContactCells() != 0)
+    << "unflagged mesh reports contacts";
 
   // A 3-component "Colliding" array is rejected with a message naming it.
   vtkNew<vtkDoubleArray> bad;
@@ -109,10 +84,7 @@ int TestHSSContactHighlightArrays(int, char*[])
   hl->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, errors);
   hl->SetInputData(plain);
   hl->Update();
-  if (!errors->GetError() ||
+  ASSERT_FALSE(!errors->GetError() ||
     errors->GetErrorMessage().find("'Colliding' must have 1 component") == std::string::npos)
-  {
-    return Fail("malformed flag array not reported");
-  }
-  return EXIT_SUCCESS;
+    << "malformed flag array not reported";
 }

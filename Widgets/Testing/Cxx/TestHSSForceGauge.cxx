@@ -1,20 +1,23 @@
 // Regression image of vtkHSSForceGaugeRepresentation: left a 1.2 N force
 // (green, under the 2 N limit), right a 2.4 N force (red, over the limit),
 // each as an arrow at the tool and a gauge bar with the limit tick.
+#include "hssWidgetsTestScene.h"
 #include "vtkActor.h"
 #include "vtkCamera.h"
 #include "vtkHSSForceGaugeRepresentation.h"
 #include "vtkNew.h"
 #include "vtkPolyDataMapper.h"
 #include "vtkProperty.h"
-#include "vtkRegressionTestImage.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderWindowInteractor.h"
 #include "vtkRenderer.h"
 #include "vtkSphereSource.h"
+#include "vtkTesting.h"
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 namespace
 {
@@ -24,8 +27,9 @@ bool Near(double a, double b)
 }
 }
 
-int TestHSSForceGauge(int argc, char* argv[])
+TEST(ForceGauge, RegressionImage)
 {
+  hss::widgets::test::UseTestingInteractor();
   const double forces[2][3] = { { 0.72, 0.96, 0.0 }, { -1.2, -1.2, 1.6 * std::sqrt(1.5) } };
   const double magnitudes[2] = { 1.2, std::sqrt(1.44 + 1.44 + 2.56 * 1.5) };
 
@@ -63,13 +67,10 @@ int TestHSSForceGauge(int argc, char* argv[])
     ren->AddViewProp(gauge);
 
     const bool over = side == 1;
-    if (!Near(gauge->GetMagnitude(), magnitudes[side]) || gauge->GetOverLimit() != over ||
-      !Near(gauge->GetFillFraction(), std::min(1.0, magnitudes[side] / 2.5)))
-    {
-      std::printf("FAILED: gauge %d: |F| %g over %d fill %g\n", side, gauge->GetMagnitude(),
-        gauge->GetOverLimit(), gauge->GetFillFraction());
-      return EXIT_FAILURE;
-    }
+    ASSERT_TRUE(Near(gauge->GetMagnitude(), magnitudes[side]) && gauge->GetOverLimit() == over &&
+      Near(gauge->GetFillFraction(), std::min(1.0, magnitudes[side] / 2.5)))
+      << "gauge " << side << ": |F| " << gauge->GetMagnitude() << " over " << gauge->GetOverLimit()
+      << " fill " << gauge->GetFillFraction();
     vtkCamera* cam = ren->GetActiveCamera();
     cam->SetFocalPoint(0, 0, 0.003);
     cam->SetPosition(0.05, -0.08, 0.05);
@@ -78,10 +79,6 @@ int TestHSSForceGauge(int argc, char* argv[])
   }
   win->Render();
 
-  const int result = vtkRegressionTestImage(win);
-  if (result == vtkRegressionTester::DO_INTERACTOR)
-  {
-    iren->Start();
-  }
-  return result == vtkRegressionTester::FAILED ? EXIT_FAILURE : EXIT_SUCCESS;
+  EXPECT_EQ(hss::widgets::test::CompareWithBaseline(win, "TestHSSForceGauge"), vtkTesting::PASSED)
+    << "the image differs from Widgets/Testing/Data/Baseline/TestHSSForceGauge.png";
 }

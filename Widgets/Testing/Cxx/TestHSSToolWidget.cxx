@@ -3,6 +3,7 @@
 // each move reports the new center in InteractionEvent, a press beside the
 // tool leaves it alone, the wheel pushes it along the view direction, and the
 // workspace clamps it. The final image shows the tool where it was dragged.
+#include "hssWidgetsTestScene.h"
 #include "vtkActor.h"
 #include "vtkCallbackCommand.h"
 #include "vtkCamera.h"
@@ -15,10 +16,12 @@
 #include "vtkNew.h"
 #include "vtkPolyDataMapper.h"
 #include "vtkProperty.h"
-#include "vtkRegressionTestImage.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderWindowInteractor.h"
 #include "vtkRenderer.h"
+#include "vtkTesting.h"
+
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
@@ -47,16 +50,11 @@ void Mouse(vtkRenderWindowInteractor* iren, int x, int y, unsigned long event)
   iren->SetEventInformation(x, y, 0, 0);
   iren->InvokeEvent(event);
 }
-
-int Fail(const char* what)
-{
-  std::printf("FAILED: %s\n", what);
-  return EXIT_FAILURE;
-}
 }
 
-int TestHSSToolWidget(int argc, char* argv[])
+TEST(ToolWidget, DragWheelWorkspaceAndImage)
 {
+  hss::widgets::test::UseTestingInteractor();
   vtkNew<vtkRenderWindow> win;
   win->SetMultiSamples(0);
   win->SetSize(400, 400);
@@ -108,17 +106,13 @@ int TestHSSToolWidget(int argc, char* argv[])
   Mouse(iren, x0 + 120, y0, vtkCommand::LeftButtonPressEvent);
   Mouse(iren, x0 + 150, y0 + 30, vtkCommand::MouseMoveEvent);
   Mouse(iren, x0 + 150, y0 + 30, vtkCommand::LeftButtonReleaseEvent);
-  if (seen.Moves != 0 || rep->GetCenter()[0] != 0 || rep->GetCenter()[1] != 0)
-  {
-    return Fail("a press beside the tool moved it");
-  }
+  ASSERT_FALSE(seen.Moves != 0 || rep->GetCenter()[0] != 0 || rep->GetCenter()[1] != 0)
+    << "a press beside the tool moved it";
 
   // Drag the tool 60 px right and 40 px up in two moves.
   Mouse(iren, x0, y0, vtkCommand::LeftButtonPressEvent);
-  if (widget->GetWidgetState() != vtkHSSToolWidget::Active)
-  {
-    return Fail("a press on the tool did not grab it");
-  }
+  ASSERT_FALSE(widget->GetWidgetState() != vtkHSSToolWidget::Active)
+    << "a press on the tool did not grab it";
   Mouse(iren, x0 + 30, y0 + 20, vtkCommand::MouseMoveEvent);
   Mouse(iren, x0 + 60, y0 + 40, vtkCommand::MouseMoveEvent);
   Mouse(iren, x0 + 60, y0 + 40, vtkCommand::LeftButtonReleaseEvent);
@@ -127,41 +121,31 @@ int TestHSSToolWidget(int argc, char* argv[])
   const double* c = rep->GetCenter();
   std::printf(
     "after drag: (%g, %g, %g), expected (%g, %g, 0)\n", c[0], c[1], c[2], 60 * pixel, 40 * pixel);
-  if (std::fabs(c[0] - 60 * pixel) > 0.5 * pixel || std::fabs(c[1] - 40 * pixel) > 0.5 * pixel ||
-    std::fabs(c[2]) > 1e-9)
-  {
-    return Fail("the drag did not follow the cursor");
-  }
-  if (seen.Moves != 2 || seen.Last[0] != c[0] || seen.Last[1] != c[1] || seen.Last[2] != c[2])
-  {
-    return Fail("InteractionEvent did not report each move with the new center");
-  }
+  ASSERT_FALSE(std::fabs(c[0] - 60 * pixel) > 0.5 * pixel ||
+    std::fabs(c[1] - 40 * pixel) > 0.5 * pixel || std::fabs(c[2]) > 1e-9)
+    << "the drag did not follow the cursor";
+  ASSERT_FALSE(
+    seen.Moves != 2 || seen.Last[0] != c[0] || seen.Last[1] != c[1] || seen.Last[2] != c[2])
+    << "InteractionEvent did not report each move with the new center";
 
   // The wheel over the tool pushes it away from the camera (-z here) by one step.
   vtkInteractorObserver::ComputeWorldToDisplay(ren, c[0], c[1], c[2], d);
   const double before[3] = { c[0], c[1], c[2] };
   Mouse(iren, static_cast<int>(std::lround(d[0])), static_cast<int>(std::lround(d[1])),
     vtkCommand::MouseWheelBackwardEvent);
-  if (std::fabs(c[2] - (before[2] - 0.002)) > 1e-12 || c[0] != before[0] || seen.Moves != 3)
-  {
-    return Fail("the wheel did not push the tool along the view direction");
-  }
+  ASSERT_FALSE(
+    std::fabs(c[2] - (before[2] - 0.002)) > 1e-12 || c[0] != before[0] || seen.Moves != 3)
+    << "the wheel did not push the tool along the view direction";
 
   // The workspace clamps the center.
   rep->SetWorkspaceBounds(-0.01, 0.01, -0.01, 0.01, -0.01, 0.01);
   rep->SetCenter(0.5, -0.5, 0.0);
-  if (rep->GetCenter()[0] != 0.01 || rep->GetCenter()[1] != -0.01)
-  {
-    return Fail("the workspace did not clamp the center");
-  }
+  ASSERT_FALSE(rep->GetCenter()[0] != 0.01 || rep->GetCenter()[1] != -0.01)
+    << "the workspace did not clamp the center";
   rep->SetWorkspaceBounds(1, -1, 1, -1, 1, -1);
   rep->SetCenter(before[0], before[1], before[2] - 0.002);
   win->Render();
 
-  const int result = vtkRegressionTestImage(win);
-  if (result == vtkRegressionTester::DO_INTERACTOR)
-  {
-    iren->Start();
-  }
-  return result == vtkRegressionTester::FAILED ? EXIT_FAILURE : EXIT_SUCCESS;
+  EXPECT_EQ(hss::widgets::test::CompareWithBaseline(win, "TestHSSToolWidget"), vtkTesting::PASSED)
+    << "the image differs from Widgets/Testing/Data/Baseline/TestHSSToolWidget.png";
 }

@@ -6,7 +6,12 @@
 #include "vtkImageData.h"
 #include "vtkIntArray.h"
 #include "vtkMath.h"
+#include "vtkObjectFactory.h"
 #include "vtkPointData.h"
+#include "vtkRenderWindow.h"
+#include "vtkSmartPointer.h"
+#include "vtkTesting.h"
+#include "vtkTestingObjectFactory.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
 
@@ -57,5 +62,29 @@ vtkSmartPointer<vtkUnstructuredGrid> FlaggedBlock(const double center[3], double
   }
   grid->GetCellData()->AddArray(collidingTet);
   return grid;
+}
+
+void UseTestingInteractor()
+{
+  static const bool registered = []
+  {
+    vtkObjectFactoryCollection* collection = vtkObjectFactory::GetRegisteredFactories();
+    collection->InitTraversal();
+    while (vtkObjectFactory* f = collection->GetNextItem())
+    {
+      f->Disable("vtkRenderWindowInteractor");
+    }
+    vtkObjectFactory::RegisterFactory(vtkSmartPointer<vtkTestingObjectFactory>::New());
+    return true;
+  }();
+  (void)registered;
+}
+
+int CompareWithBaseline(vtkRenderWindow* win, const std::string& name)
+{
+  const std::string baseline = std::string(HSS_WIDGETS_BASELINE_DIR) + "/" + name + ".png";
+  std::string args[] = { name, "-T", HSS_WIDGETS_TEMP_DIR, "-V", baseline };
+  char* argv[] = { args[0].data(), args[1].data(), args[2].data(), args[3].data(), args[4].data() };
+  return vtkTesting::Test(5, argv, win, 0.15);
 }
 }

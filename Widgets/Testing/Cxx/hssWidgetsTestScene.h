@@ -4,6 +4,9 @@
 
 #include "vtkSmartPointer.h"
 
+#include <string>
+
+class vtkRenderWindow;
 class vtkUnstructuredGrid;
 
 namespace hss::widgets::test
@@ -13,6 +16,16 @@ namespace hss::widgets::test
 /// array `Colliding` (unsigned char, 1 = inside the sphere) and cell array
 /// `CollidingTet` (int, 1 = tet centroid inside the sphere).
 vtkSmartPointer<vtkUnstructuredGrid> FlaggedBlock(const double center[3], double radius);
+
+/// Registers VTK's testing object factory once, as VTK's test driver does:
+/// render window interactors are vtkTestingInteractor (no event loop).
+void UseTestingInteractor();
+
+/// Compares the window's image with Widgets/Testing/Data/Baseline/<name>.png
+/// (vtkTesting, with vtkRegressionTestImage's threshold 0.15); the image and
+/// any difference image go to Testing/Temporary. Returns vtkTesting's
+/// result (PASSED, FAILED).
+int CompareWithBaseline(vtkRenderWindow* win, const std::string& name);
 }
 
 #endif

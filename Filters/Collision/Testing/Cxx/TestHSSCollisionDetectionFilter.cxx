@@ -1,8 +1,9 @@
 // vtkHSSCollisionDetection in a pipeline: outputs, arrays, field data, the
 // pair mask, pieces, and bad input (errors observed, outputs empty).
-#include "hssTestMeshes.h"
+#include "hssCollisionTestMeshes.h"
 #include "vtkHSSCollisionDetection.h"
 
+#include <gtest/gtest.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
@@ -21,7 +22,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iostream>
 #include <random>
 #include <vector>
 
@@ -75,7 +75,7 @@ std::vector<unsigned char> Flags(vtkMultiBlockDataSet* objs)
 }
 } // namespace
 
-int TestHSSCollisionDetectionFilter(int, char*[])
+TEST(CollisionDetectionFilter, OutputsPairsPiecesAndBadInput)
 {
   std::mt19937_64 rng(11);
   hss::test::Mesh a = hss::test::CubeMesh(4, 1.0);
@@ -94,20 +94,20 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   f->Update();
   vtkPolyData* out = f->GetOutput();
   const vtkIdType n = out->GetNumberOfPoints();
-  HSS_CHECK(n > 0, "overlapping cubes collide");
-  HSS_CHECK(f->GetNumberOfContacts() == n, "NumberOfContacts");
-  HSS_CHECK(out->GetNumberOfVerts() == n, "one vertex cell per contact");
+  EXPECT_TRUE(n > 0) << "overlapping cubes collide";
+  EXPECT_TRUE(f->GetNumberOfContacts() == n) << "NumberOfContacts";
+  EXPECT_TRUE(out->GetNumberOfVerts() == n) << "one vertex cell per contact";
   for (const char* name : { "VertexObject", "VertexId", "TetObject", "TetId", "Barycentric" })
   {
-    HSS_CHECK(out->GetPointData()->GetArray(name) != nullptr, "array " << name);
+    EXPECT_TRUE(out->GetPointData()->GetArray(name) != nullptr) << "array " << name;
   }
-  HSS_CHECK(
-    out->GetPointData()->GetArray("Barycentric")->GetNumberOfComponents() == 4, "4 weights");
+  EXPECT_TRUE(out->GetPointData()->GetArray("Barycentric")->GetNumberOfComponents() == 4)
+    << "4 weights";
   for (const char* name : { "BuildMs", "QueryMs", "NarrowMs", "TotalMs", "Contacts", "Candidates" })
   {
-    HSS_CHECK(out->GetFieldData()->GetArray(name) != nullptr, "field " << name);
+    EXPECT_TRUE(out->GetFieldData()->GetArray(name) != nullptr) << "field " << name;
   }
-  HSS_CHECK(out->GetFieldData()->GetArray("Contacts")->GetTuple1(0) == n, "Contacts field");
+  EXPECT_TRUE(out->GetFieldData()->GetArray("Contacts")->GetTuple1(0) == n) << "Contacts field";
   // Contact points sit at the vertex positions and weights reproduce them.
   vtkDataArray* vo = out->GetPointData()->GetArray("VertexObject");
   vtkDataArray* vid = out->GetPointData()->GetArray("VertexId");
@@ -123,7 +123,7 @@ int TestHSSCollisionDetectionFilter(int, char*[])
       static_cast<vtkIdType>(vid->GetTuple1(i)), p);
     double q[3];
     out->GetPoint(i, q);
-    HSS_CHECK(p[0] == q[0] && p[1] == q[1] && p[2] == q[2], "contact point is the vertex");
+    EXPECT_TRUE(p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) << "contact point is the vertex";
     vtkUnstructuredGrid* tg = grids[static_cast<int>(to->GetTuple1(i))];
     vtkIdType npts = 0;
     const vtkIdType* ids = nullptr;
@@ -141,21 +141,21 @@ int TestHSSCollisionDetectionFilter(int, char*[])
     worst =
       std::max({ worst, std::abs(r[0] - p[0]), std::abs(r[1] - p[1]), std::abs(r[2] - p[2]) });
   }
-  HSS_CHECK(worst < 1e-12, "barycentric weights reproduce the vertex (error " << worst << ")");
+  EXPECT_TRUE(worst < 1e-12) << "barycentric weights reproduce the vertex (error " << worst << ")";
 
   vtkMultiBlockDataSet* objs = f->GetCollidingObjects();
-  HSS_CHECK(objs && objs->GetNumberOfBlocks() == 3, "three colliding-object blocks");
+  EXPECT_TRUE(objs && objs->GetNumberOfBlocks() == 3) << "three colliding-object blocks";
   auto* b0 = vtkUnstructuredGrid::SafeDownCast(objs->GetBlock(0));
-  HSS_CHECK(
-    b0 && b0->GetPointData()->GetArray("Colliding") && b0->GetCellData()->GetArray("CollidingTet"),
-    "Colliding arrays on block 0");
+  EXPECT_TRUE(
+    b0 && b0->GetPointData()->GetArray("Colliding") && b0->GetCellData()->GetArray("CollidingTet"))
+    << "Colliding arrays on block 0";
 
   // Methods agree.
   const vtkIdType hier = RunCount(f);
   f->SetMethodToUniform();
-  HSS_CHECK(RunCount(f) == hier, "uniform = hierarchical");
+  EXPECT_TRUE(RunCount(f) == hier) << "uniform = hierarchical";
   f->SetMethodToBruteForce();
-  HSS_CHECK(RunCount(f) == hier, "brute force = hierarchical");
+  EXPECT_TRUE(RunCount(f) == hier) << "brute force = hierarchical";
   f->SetMethodToHierarchical();
 
   // Pair mask: only 0-1.
@@ -164,8 +164,8 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   f->EnableAllPairs();
   f->SetPairEnabled(0, 2, false);
   f->SetPairEnabled(1, 2, false);
-  HSS_CHECK(RunCount(f) == only01, "SetPairEnabled equals ObjectPairs 0-1");
-  HSS_CHECK(only01 < hier, "masking pairs removes contacts");
+  EXPECT_TRUE(RunCount(f) == only01) << "SetPairEnabled equals ObjectPairs 0-1";
+  EXPECT_TRUE(only01 < hier) << "masking pairs removes contacts";
   f->EnableAllPairs();
 
   // Pieces: the union over 3 pieces is the whole. Output 1 comes from piece
@@ -205,33 +205,33 @@ int TestHSSCollisionDetectionFilter(int, char*[])
       expected.insert(expected.end(), pts[i].begin(), pts[i].end());
       expected.insert(expected.end(), tets[i].begin(), tets[i].end());
     }
-    HSS_CHECK(wholeFlags == expected, "Colliding and CollidingTet are those of the contacts");
+    EXPECT_TRUE(wholeFlags == expected) << "Colliding and CollidingTet are those of the contacts";
   }
   const size_t flagged = static_cast<size_t>(std::count(wholeFlags.begin(), wholeFlags.end(), 1));
-  HSS_CHECK(flagged > 0 && flagged < wholeFlags.size(), "some flags set: " << flagged);
+  EXPECT_TRUE(flagged > 0 && flagged < wholeFlags.size()) << "some flags set: " << flagged;
   vtkIdType sum = 0;
   for (int piece = 0; piece < 3; ++piece)
   {
     f->UpdatePiece(piece, 3, 0);
     const vtkIdType part = f->GetOutput()->GetNumberOfPoints();
-    HSS_CHECK(part < hier, "piece " << piece << " finds part of the contacts: " << part);
+    EXPECT_TRUE(part < hier) << "piece " << piece << " finds part of the contacts: " << part;
     sum += part;
     vtkMultiBlockDataSet* po = f->GetCollidingObjects();
-    HSS_CHECK(po->GetNumberOfBlocks() == 3, "piece " << piece << ": three blocks");
+    EXPECT_TRUE(po->GetNumberOfBlocks() == 3) << "piece " << piece << ": three blocks";
     if (piece == 0)
     {
-      HSS_CHECK(Flags(po) == wholeFlags, "piece 0's flags are those of the whole");
+      EXPECT_TRUE(Flags(po) == wholeFlags) << "piece 0's flags are those of the whole";
       continue;
     }
     for (unsigned int i = 0; i < 3; ++i)
     {
       auto* ug = vtkUnstructuredGrid::SafeDownCast(po->GetBlock(i));
-      HSS_CHECK(ug && ug->GetNumberOfPoints() == 0 && ug->GetNumberOfCells() == 0 &&
-          ug->GetPointData()->GetArray("Colliding") && ug->GetCellData()->GetArray("CollidingTet"),
-        "piece " << piece << ", block " << i << ": an empty mesh with the arrays");
+      EXPECT_TRUE(ug && ug->GetNumberOfPoints() == 0 && ug->GetNumberOfCells() == 0 &&
+        ug->GetPointData()->GetArray("Colliding") && ug->GetCellData()->GetArray("CollidingTet"))
+        << "piece " << piece << ", block " << i << ": an empty mesh with the arrays";
     }
   }
-  HSS_CHECK(sum == hier, "three pieces sum to the whole: " << sum << " vs " << hier);
+  EXPECT_TRUE(sum == hier) << "three pieces sum to the whole: " << sum << " vs " << hier;
   f->UpdatePiece(0, 1, 0);
 
   // Bad input: a hexahedron among tets.
@@ -247,11 +247,11 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   g->AddInputData(mixed);
   g->AddInputData(gb);
   g->Update();
-  HSS_CHECK(obs->GetError(), "non-tetra input raises an error");
-  HSS_CHECK(obs->GetErrorMessage().find("vtkHexahedron") != std::string::npos &&
-      obs->GetErrorMessage().find("1 of") != std::string::npos,
-    "error names the cell type and count: " << obs->GetErrorMessage());
-  HSS_CHECK(g->GetOutput()->GetNumberOfPoints() == 0, "no partial output on bad input");
+  EXPECT_TRUE(obs->GetError()) << "non-tetra input raises an error";
+  EXPECT_TRUE(obs->GetErrorMessage().find("vtkHexahedron") != std::string::npos &&
+    obs->GetErrorMessage().find("1 of") != std::string::npos)
+    << "error names the cell type and count: " << obs->GetErrorMessage();
+  EXPECT_TRUE(g->GetOutput()->GetNumberOfPoints() == 0) << "no partial output on bad input";
   obs->Clear();
   execObs->Clear();
 
@@ -262,8 +262,8 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   g->AddInputData(ga);
   g->AddInputData(nan);
   g->Update();
-  HSS_CHECK(obs->GetError() && obs->GetErrorMessage().find("NaN") != std::string::npos,
-    "NaN point raises an error naming it");
+  EXPECT_TRUE(obs->GetError() && obs->GetErrorMessage().find("NaN") != std::string::npos)
+    << "NaN point raises an error naming it";
   obs->Clear();
   execObs->Clear();
 
@@ -279,11 +279,11 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   g->AddInputData(ga);
   g->AddInputData(flat);
   g->Update();
-  HSS_CHECK(!obs->GetError(), "zero-volume tet is not an error");
-  HSS_CHECK(
-    obs->GetWarning() && obs->GetWarningMessage().find("1 zero-volume") != std::string::npos,
-    "zero-volume tet warning: " << obs->GetWarningMessage());
-  HSS_CHECK(g->GetOutput()->GetNumberOfPoints() > 0, "the rest is still detected");
+  EXPECT_TRUE(!obs->GetError()) << "zero-volume tet is not an error";
+  EXPECT_TRUE(
+    obs->GetWarning() && obs->GetWarningMessage().find("1 zero-volume") != std::string::npos)
+    << "zero-volume tet warning: " << obs->GetWarningMessage();
+  EXPECT_TRUE(g->GetOutput()->GetNumberOfPoints() > 0) << "the rest is still detected";
   obs->Clear();
 
   // Empty inputs: empty outputs, no error.
@@ -291,12 +291,5 @@ int TestHSSCollisionDetectionFilter(int, char*[])
   g->AddInputData(vtkSmartPointer<vtkUnstructuredGrid>::New());
   g->AddInputData(ga);
   g->Update();
-  HSS_CHECK(!obs->GetError() && g->GetOutput()->GetNumberOfPoints() == 0, "empty input");
-
-  if (hss::test::Failures())
-  {
-    std::cerr << hss::test::Failures() << " check(s) failed\n";
-    return EXIT_FAILURE;
-  }
-  return EXIT_SUCCESS;
+  EXPECT_TRUE(!obs->GetError() && g->GetOutput()->GetNumberOfPoints() == 0) << "empty input";
 }

@@ -1,13 +1,13 @@
 // The collision kernel against brute force on randomised scenes, the face
 // rule on exact ties, the pair mask, re-hash skipping and bad input.
 #include "hssCollisionKernel.h"
-#include "hssTestMeshes.h"
+#include "hssCollisionTestMeshes.h"
 
+#include <gtest/gtest.h>
 #include <vtkSMPTools.h>
 
 #include <algorithm>
 #include <cmath>
-#include <iostream>
 #include <random>
 #include <set>
 #include <sstream>
@@ -19,6 +19,13 @@ using namespace hss::collision;
 using hss::test::Mesh;
 
 using Key = std::tuple<int, std::int64_t, int, std::int64_t>;
+
+/// The threaded passes run on two threads.
+class CollisionKernel : public ::testing::Test
+{
+protected:
+  static void SetUpTestSuite() { vtkSMPTools::Initialize(2); }
+};
 
 std::vector<Object> Views(const std::vector<Mesh>& meshes)
 {
@@ -46,17 +53,14 @@ std::vector<Key> KeysOf(const std::vector<Contact>& contacts)
   return keys;
 }
 
-std::vector<Key> Run(const std::vector<Object>& objects, Settings s, Statistics* stats = nullptr)
+std::vector<Key> RunDetector(
+  const std::vector<Object>& objects, Settings s, Statistics* stats = nullptr)
 {
   Detector d;
   d.SetSettings(s);
   std::vector<Contact> c;
   const Status st = d.Detect(objects, c);
-  if (!st.Ok)
-  {
-    std::cerr << "FAILED: detection error: " << st.Message << "\n";
-    ++hss::test::Failures();
-  }
+  EXPECT_TRUE(st.Ok) << "detection error: " << st.Message;
   if (stats)
   {
     *stats = d.GetStatistics();
@@ -64,11 +68,9 @@ std::vector<Key> Run(const std::vector<Object>& objects, Settings s, Statistics*
   for (const auto& x : c)
   {
     const double sum = x.Barycentric[0] + x.Barycentric[1] + x.Barycentric[2] + x.Barycentric[3];
-    if (std::abs(sum - 1.0) > 1e-9 || *std::min_element(x.Barycentric, x.Barycentric + 4) < -1e-12)
-    {
-      std::cerr << "FAILED: barycentric weights off (sum " << sum << ")\n";
-      ++hss::test::Failures();
-    }
+    EXPECT_TRUE(
+      !(std::abs(sum - 1.0) > 1e-9 || *std::min_element(x.Barycentric, x.Barycentric + 4) < -1e-12))
+      << "barycentric weights off (sum " << sum << ")";
   }
   return KeysOf(c);
 }
@@ -78,15 +80,16 @@ void Compare(const std::vector<Key>& ref, const std::vector<Key>& got, const std
 {
   std::set<Key> r(ref.begin(), ref.end());
   std::set<Key> g(got.begin(), got.end());
-  HSS_CHECK(r.size() == ref.size(), what << ": brute force reported duplicates");
-  HSS_CHECK(g.size() == got.size(), what << ": " << got.size() - g.size() << " duplicate contacts");
+  EXPECT_TRUE(r.size() == ref.size()) << what << ": brute force reported duplicates";
+  EXPECT_TRUE(g.size() == got.size())
+    << what << ": " << got.size() - g.size() << " duplicate contacts";
   std::vector<Key> missed;
   std::vector<Key> extra;
   std::set_difference(r.begin(), r.end(), g.begin(), g.end(), std::back_inserter(missed));
   std::set_difference(g.begin(), g.end(), r.begin(), r.end(), std::back_inserter(extra));
-  HSS_CHECK(missed.empty(), what << ": missed " << missed.size() << " of " << ref.size());
-  HSS_CHECK(extra.empty(), what << ": " << extra.size() << " extra contacts");
-  HSS_CHECK(std::is_sorted(got.begin(), got.end()), what << ": contacts not sorted");
+  EXPECT_TRUE(missed.empty()) << what << ": missed " << missed.size() << " of " << ref.size();
+  EXPECT_TRUE(extra.empty()) << what << ": " << extra.size() << " extra contacts";
+  EXPECT_TRUE(std::is_sorted(got.begin(), got.end())) << what << ": contacts not sorted";
 }
 
 void CheckAllMethods(
@@ -97,9 +100,9 @@ void CheckAllMethods(
   s.SelfCollision = self;
   s.Algorithm = Method::BruteForce;
   s.Threaded = false;
-  const auto ref = Run(objects, s);
-  HSS_CHECK(static_cast<std::int64_t>(ref.size()) >= minContacts,
-    what << ": scene has only " << ref.size() << " contacts");
+  const auto ref = RunDetector(objects, s);
+  EXPECT_TRUE(static_cast<std::int64_t>(ref.size()) >= minContacts)
+    << what << ": scene has only " << ref.size() << " contacts";
   // With a known topology the detector culls clusters of tets; without, it
   // tests every tet: both must equal brute force.
   auto known = objects;
@@ -113,32 +116,32 @@ void CheckAllMethods(
     const auto label = [&](const char* method)
     { return std::string(what).append(method).append(threaded ? " threaded" : " serial"); };
     s.Algorithm = Method::Hierarchical;
-    Compare(ref, Run(objects, s), label(": hierarchical"));
-    Compare(ref, Run(known, s), label(": hierarchical, known topology"));
+    Compare(ref, RunDetector(objects, s), label(": hierarchical"));
+    Compare(ref, RunDetector(known, s), label(": hierarchical, known topology"));
     s.Algorithm = Method::Uniform;
     s.CellSize = 0;
-    Compare(ref, Run(objects, s), label(": uniform"));
-    Compare(ref, Run(known, s), label(": uniform, known topology"));
+    Compare(ref, RunDetector(objects, s), label(": uniform"));
+    Compare(ref, RunDetector(known, s), label(": uniform, known topology"));
   }
   // Uniform at several cell sizes, hierarchical with a tiny table (forces
   // many hash collisions).
   Statistics st;
   s.Algorithm = Method::Uniform;
-  Run(objects, s, &st);
+  RunDetector(objects, s, &st);
   for (double f : { 0.3, 2.0, 5.0 })
   {
     s.CellSize = st.CellSize * f;
     std::ostringstream name;
     name << what << ": uniform x" << f;
-    Compare(ref, Run(objects, s), name.str());
+    Compare(ref, RunDetector(objects, s), name.str());
   }
   s.Algorithm = Method::Hierarchical;
   s.CellSize = 0;
   s.TableSize = 7;
-  Compare(ref, Run(objects, s), what + ": hierarchical, table size 7");
+  Compare(ref, RunDetector(objects, s), what + ": hierarchical, table size 7");
 }
 
-void RandomScenes()
+TEST_F(CollisionKernel, RandomScenes)
 {
   std::mt19937_64 rng(12345);
   std::uniform_int_distribution<int> res(2, 5);
@@ -166,7 +169,7 @@ void RandomScenes()
   }
 }
 
-void ManySmallAgainstOneBig()
+TEST_F(CollisionKernel, ManySmallAgainstOneBig)
 {
   std::mt19937_64 rng(7);
   std::vector<Mesh> meshes;
@@ -186,7 +189,7 @@ void ManySmallAgainstOneBig()
 
 /// Two large overlapping objects: tens of thousands of entries per table,
 /// split over many chunks of the threaded passes.
-void LargeTables()
+TEST_F(CollisionKernel, LargeTables)
 {
   std::vector<Mesh> meshes;
   meshes.push_back(hss::test::CubeMesh(14, 1.0));
@@ -218,7 +221,7 @@ Mesh Bar(int axis, const double shift[3])
 /// vertices reach has its full 64 cells along the bars (cell indices past
 /// 32 on that axis), for the outcode path (unknown topology) and the
 /// clusters alike.
-void LongBars()
+TEST_F(CollisionKernel, LongBars)
 {
   for (int axis = 0; axis < 3; ++axis)
   {
@@ -234,7 +237,7 @@ void LongBars()
 /// those at its two ends hold vertices. A tet at the far end whose cells
 /// were read wrongly (say, modulo 32) would be tested against empty cells
 /// and not hashed, and its contacts missed.
-void BarProbedAtItsEnds()
+TEST_F(CollisionKernel, BarProbedAtItsEnds)
 {
   for (int axis = 0; axis < 3; ++axis)
   {
@@ -260,7 +263,7 @@ void BarProbedAtItsEnds()
 
 /// One object whose tets are 1e-10 m and 1e10 m across: their levels lie
 /// more than 64 apart, so the build finds its levels by search.
-void LevelsFarApart()
+TEST_F(CollisionKernel, LevelsFarApart)
 {
   const auto twoTets = [](double shift)
   {
@@ -297,7 +300,7 @@ std::int64_t AddFarTet(Mesh& probe)
 /// rounds), with subnormal coordinates among them. The hierarchy's query
 /// takes most levels' cells and quantised positions from one fixed-point
 /// coordinate, and must agree with the build's exactly.
-void DyadicPointsAcrossLevels()
+TEST_F(CollisionKernel, DyadicPointsAcrossLevels)
 {
   Mesh levels;
   for (double size : { 4.0, 0.5, 1.0 / 32 })
@@ -350,7 +353,7 @@ void DyadicPointsAcrossLevels()
 /// floating point would round up to the step. A face point belongs to one
 /// of the two tets (whose AABB starts or ends at the face); both vertex
 /// labellings are tried, so that each tet gets the face once.
-void RoundingTiesBelowZero()
+TEST_F(CollisionKernel, RoundingTiesBelowZero)
 {
   const double c0 = -0x1p-16 - 0x1p-64;
   const double h = 0x1p-9;
@@ -401,7 +404,7 @@ void RoundingTiesBelowZero()
 /// Points exactly on the shared faces, edges and vertices of a cube mesh
 /// (dyadic coordinates: the plane tests are exact zeros) are inside exactly
 /// one tet.
-void FaceTies()
+TEST_F(CollisionKernel, FaceTies)
 {
   Mesh big = hss::test::CubeMesh(5, 4.0); // unit cells, integer vertices
   Mesh probe;
@@ -443,7 +446,7 @@ void FaceTies()
   {
     Settings s;
     s.Algorithm = m;
-    const auto keys = Run(objects, s);
+    const auto keys = RunDetector(objects, s);
     std::vector<int> count(static_cast<size_t>(probe.NumberOfPoints()), 0);
     for (const auto& k : keys)
     {
@@ -457,19 +460,19 @@ void FaceTies()
     {
       wrong += count[static_cast<size_t>(v)] != 1;
     }
-    HSS_CHECK(wrong == 0,
-      MethodName(m) << ": " << wrong << " of " << base
-                    << " points on faces not in exactly one tet");
+    EXPECT_TRUE(wrong == 0) << MethodName(m) << ": " << wrong << " of " << base
+                            << " points on faces not in exactly one tet";
   }
   // The same with the big mesh inverted.
   Mesh inv = big;
   hss::test::Invert(inv);
   const std::vector<Mesh> invMeshes = { inv, probe };
-  const auto keys = Run(Views(invMeshes), Settings());
-  HSS_CHECK(static_cast<std::int64_t>(keys.size()) >= base, "inverted mesh: points lost on faces");
+  const auto keys = RunDetector(Views(invMeshes), Settings());
+  EXPECT_TRUE(static_cast<std::int64_t>(keys.size()) >= base)
+    << "inverted mesh: points lost on faces";
 }
 
-void PairMaskAndRehash()
+TEST_F(CollisionKernel, PairMaskAndRehash)
 {
   std::mt19937_64 rng(3);
   std::vector<Mesh> meshes;
@@ -491,13 +494,13 @@ void PairMaskAndRehash()
   }
   Detector d;
   std::vector<Contact> all;
-  HSS_CHECK(d.Detect(objects, all).Ok, "detect");
-  HSS_CHECK(d.GetStatistics().RehashedObjects == 3, "first step hashes all objects");
+  EXPECT_TRUE(d.Detect(objects, all).Ok) << "detect";
+  EXPECT_TRUE(d.GetStatistics().RehashedObjects == 3) << "first step hashes all objects";
   d.SetPairEnabled(0, 1, false);
   d.SetPairEnabled(1, 2, false);
   std::vector<Contact> some;
-  HSS_CHECK(d.Detect(objects, some).Ok, "detect");
-  HSS_CHECK(d.GetStatistics().RehashedObjects == 0, "unchanged objects are not re-hashed");
+  EXPECT_TRUE(d.Detect(objects, some).Ok) << "detect";
+  EXPECT_TRUE(d.GetStatistics().RehashedObjects == 0) << "unchanged objects are not re-hashed";
   bool onlyPair02 = true;
   std::size_t expected = 0;
   for (const auto& c : all)
@@ -511,17 +514,17 @@ void PairMaskAndRehash()
     onlyPair02 &=
       std::min(c.VertexObject, c.TetObject) == 0 && std::max(c.VertexObject, c.TetObject) == 2;
   }
-  HSS_CHECK(onlyPair02, "pair mask leaves only pair 0-2");
-  HSS_CHECK(some.size() == expected && expected > 0,
-    "pair mask keeps all of pair 0-2's contacts: " << some.size() << " vs " << expected);
+  EXPECT_TRUE(onlyPair02) << "pair mask leaves only pair 0-2";
+  EXPECT_TRUE(some.size() == expected && expected > 0)
+    << "pair mask keeps all of pair 0-2's contacts: " << some.size() << " vs " << expected;
   // Move object 1: only it is re-hashed.
   for (auto& x : meshes[1].Points)
   {
     x += 0.01;
   }
   objects[1].Version = 999;
-  HSS_CHECK(d.Detect(objects, some).Ok, "detect");
-  HSS_CHECK(d.GetStatistics().RehashedObjects == 1, "only the moved object is re-hashed");
+  EXPECT_TRUE(d.Detect(objects, some).Ok) << "detect";
+  EXPECT_TRUE(d.GetStatistics().RehashedObjects == 1) << "only the moved object is re-hashed";
 }
 
 /// A static organ and a tool moving through it: the organ is hashed once
@@ -575,18 +578,18 @@ void StaticOrganMovingTool(Method method, double cellSize, std::uint64_t tableSi
     objects[0].Version = 1;
     objects[1].Version = 100 + static_cast<std::uint64_t>(step);
     std::vector<Contact> c;
-    HSS_CHECK(d.Detect(objects, c).Ok, "detect");
+    EXPECT_TRUE(d.Detect(objects, c).Ok) << "detect";
     organHashes += d.GetStatistics().RehashedObjects - 1;
     const std::vector<Key> got = KeysOf(c);
-    Compare(Run(objects, bs), got, "moving tool, step " + std::to_string(step) + table);
+    Compare(RunDetector(objects, bs), got, "moving tool, step " + std::to_string(step) + table);
   }
-  HSS_CHECK(organHashes <= 2, "static organ re-hashed " << organHashes << " times" << table);
+  EXPECT_TRUE(organHashes <= 2) << "static organ re-hashed " << organHashes << " times" << table;
 }
 
 /// Objects whose topology stays while their points move far from where the
 /// tets were first clustered (rigid motions, then the points shuffled):
 /// every step equals brute force, serial and threaded.
-void DeformingKnownTopology()
+TEST_F(CollisionKernel, DeformingKnownTopology)
 {
   std::mt19937_64 rng(77);
   std::vector<Mesh> rest = { hss::test::CubeMesh(6, 1.0), hss::test::CubeMesh(4, 0.6),
@@ -630,15 +633,15 @@ void DeformingKnownTopology()
         objects[i].Version = i == 0 ? 1 : 10 + static_cast<std::uint64_t>(step);
       }
       std::vector<Contact> c;
-      HSS_CHECK(d.Detect(objects, c).Ok, "detect");
+      EXPECT_TRUE(d.Detect(objects, c).Ok) << "detect";
       const std::vector<Key> got = KeysOf(c);
-      const auto ref = Run(objects, bs);
+      const auto ref = RunDetector(objects, bs);
       total += static_cast<std::int64_t>(ref.size());
       Compare(ref, got,
         std::string("deforming, known topology, step ") + std::to_string(step) +
           (threaded ? " threaded" : " serial"));
     }
-    HSS_CHECK(total > 100, "deforming scenes have contacts: " << total);
+    EXPECT_TRUE(total > 100) << "deforming scenes have contacts: " << total;
   }
 }
 
@@ -646,7 +649,7 @@ void DeformingKnownTopology()
 /// adds others, or rewrites some in place with the same array and count)
 /// and bumps TopologyVersion; its points' Version may stay. Every step of
 /// every method equals brute force.
-void ChangingTopology()
+TEST_F(CollisionKernel, ChangingTopology)
 {
   for (const Method method : { Method::Hierarchical, Method::Uniform })
   {
@@ -741,8 +744,8 @@ void ChangingTopology()
           }
           std::vector<Contact> c;
           const Status st = d.Detect(objects, c);
-          HSS_CHECK(st.Ok, "changing topology: " << st.Message);
-          const auto ref = Run(objects, bs);
+          EXPECT_TRUE(st.Ok) << "changing topology: " << st.Message;
+          const auto ref = RunDetector(objects, bs);
           total += static_cast<std::int64_t>(ref.size());
           std::ostringstream what;
           what << "changing topology, " << MethodName(method)
@@ -750,7 +753,7 @@ void ChangingTopology()
                << step;
           Compare(ref, KeysOf(c), what.str());
         }
-        HSS_CHECK(total > 100, "changing-topology scenes have contacts: " << total);
+        EXPECT_TRUE(total > 100) << "changing-topology scenes have contacts: " << total;
       }
     }
   }
@@ -758,7 +761,7 @@ void ChangingTopology()
 
 /// Unchanged objects, a query mask whose contents change between steps (as
 /// distributed pieces do): every step equals brute force with the same mask.
-void ChangingMaskOnUnchangedObjects()
+TEST_F(CollisionKernel, ChangingMaskOnUnchangedObjects)
 {
   std::mt19937_64 rng(21);
   std::vector<Mesh> meshes;
@@ -790,13 +793,13 @@ void ChangingMaskOnUnchangedObjects()
       }
     }
     std::vector<Contact> c;
-    HSS_CHECK(d.Detect(objects, c).Ok, "detect");
+    EXPECT_TRUE(d.Detect(objects, c).Ok) << "detect";
     const std::vector<Key> got = KeysOf(c);
-    Compare(Run(objects, bs), got, "changing mask, step " + std::to_string(step));
+    Compare(RunDetector(objects, bs), got, "changing mask, step " + std::to_string(step));
   }
 }
 
-void SurfaceOnlyMisses()
+TEST_F(CollisionKernel, SurfaceOnlyMisses)
 {
   // A big cube fully inside a bigger one: interior vertices are missed when
   // only surface vertices are queried.
@@ -808,7 +811,7 @@ void SurfaceOnlyMisses()
   }
   const std::vector<Mesh> meshes = { outer, inner };
   auto objects = Views(meshes);
-  const auto full = Run(objects, Settings());
+  const auto full = RunDetector(objects, Settings());
   const auto mask =
     SurfaceVertexMask(inner.Tets.data(), inner.NumberOfTets(), inner.NumberOfPoints());
   std::int64_t surface = 0;
@@ -816,10 +819,10 @@ void SurfaceOnlyMisses()
   {
     surface += m;
   }
-  HSS_CHECK(surface == 125 - 27, "surface vertices of a 5^3 cube: got " << surface);
+  EXPECT_TRUE(surface == 125 - 27) << "surface vertices of a 5^3 cube: got " << surface;
   objects[1].QueryMask = mask.data();
-  const auto partial = Run(objects, Settings());
-  HSS_CHECK(partial.size() < full.size(), "surface-only queries miss interior vertices");
+  const auto partial = RunDetector(objects, Settings());
+  EXPECT_TRUE(partial.size() < full.size()) << "surface-only queries miss interior vertices";
   // Vertex range restriction (distributed runs): union of pieces = whole.
   objects[1].QueryMask = nullptr;
   std::vector<Key> joined;
@@ -831,7 +834,7 @@ void SurfaceOnlyMisses()
       x.QueryBegin = x.NumberOfPoints * piece / 3;
       x.QueryEnd = x.NumberOfPoints * (piece + 1) / 3;
     }
-    const auto part = Run(o, Settings());
+    const auto part = RunDetector(o, Settings());
     joined.insert(joined.end(), part.begin(), part.end());
   }
   std::sort(joined.begin(), joined.end());
@@ -852,7 +855,7 @@ void SurfaceOnlyMisses()
         x.TopologyVersion = 3;
       }
       std::vector<Contact> c;
-      HSS_CHECK(d.Detect(o, c).Ok, "detect a piece");
+      EXPECT_TRUE(d.Detect(o, c).Ok) << "detect a piece";
       const std::vector<Key> part = KeysOf(c);
       joined.insert(joined.end(), part.begin(), part.end());
     }
@@ -864,12 +867,11 @@ void SurfaceOnlyMisses()
     twice.push_back(k);
     twice.push_back(k);
   }
-  HSS_CHECK(joined == twice,
-    "pieces through one detector, known topology, twice: " << joined.size() << " contacts against "
-                                                           << twice.size());
+  EXPECT_TRUE(joined == twice) << "pieces through one detector, known topology, twice: "
+                               << joined.size() << " contacts against " << twice.size();
 }
 
-void BadInput()
+TEST_F(CollisionKernel, BadInput)
 {
   Mesh m = hss::test::CubeMesh(3, 1.0);
   Mesh nan = m;
@@ -877,12 +879,13 @@ void BadInput()
   Detector d;
   std::vector<Contact> c;
   Status st = d.Detect(Views({ m, nan }), c);
-  HSS_CHECK(
-    !st.Ok && st.Message.find("NaN") != std::string::npos, "NaN point is an error: " << st.Message);
+  EXPECT_TRUE(!st.Ok && st.Message.find("NaN") != std::string::npos)
+    << "NaN point is an error: " << st.Message;
   Mesh bad = m;
   bad.Tets[7] = 1000;
   st = d.Detect(Views({ m, bad }), c);
-  HSS_CHECK(!st.Ok && st.Message.find("point") != std::string::npos, "bad tet index is an error");
+  EXPECT_TRUE(!st.Ok && st.Message.find("point") != std::string::npos)
+    << "bad tet index is an error";
   // Zero-volume tets are skipped and counted.
   Mesh flat = m;
   flat.Points.insert(
@@ -890,29 +893,29 @@ void BadInput()
   const std::int64_t b = flat.NumberOfPoints() - 4;
   flat.Tets.insert(flat.Tets.end(), { b, b + 1, b + 2, b + 3 });
   st = d.Detect(Views({ m, flat }), c);
-  HSS_CHECK(st.Ok && d.GetStatistics().DegenerateTets == 1, "one zero-volume tet skipped");
+  EXPECT_TRUE(st.Ok && d.GetStatistics().DegenerateTets == 1) << "one zero-volume tet skipped";
   // Empty objects give no contacts and no error.
   st = d.Detect(Views({ Mesh(), m }), c);
-  HSS_CHECK(st.Ok && c.empty(), "empty object");
+  EXPECT_TRUE(st.Ok && c.empty()) << "empty object";
   st = d.Detect({}, c);
-  HSS_CHECK(st.Ok && c.empty(), "no objects");
+  EXPECT_TRUE(st.Ok && c.empty()) << "no objects";
   // A cell size far too small for the scene: a clear error, not wrong cells.
   Settings s;
   s.Algorithm = Method::Uniform;
   s.CellSize = 1e-9;
   d.SetSettings(s);
   st = d.Detect(Views({ m, m }), c);
-  HSS_CHECK(!st.Ok && st.Message.find("cell size") != std::string::npos,
-    "uniform cell size too small is an error: " << st.Message);
+  EXPECT_TRUE(!st.Ok && st.Message.find("cell size") != std::string::npos)
+    << "uniform cell size too small is an error: " << st.Message;
   // Every tet fails: the message names the first one, whatever the threads.
-  HSS_CHECK(st.Message.find("object 0: tet 0 spans ") != std::string::npos &&
-      st.Message.find("cell size 1e-09 m") != std::string::npos,
-    "names object 0, tet 0 and the size: " << st.Message);
+  EXPECT_TRUE(st.Message.find("object 0: tet 0 spans ") != std::string::npos &&
+    st.Message.find("cell size 1e-09 m") != std::string::npos)
+    << "names object 0, tet 0 and the size: " << st.Message;
   s.Threaded = false;
   d.SetSettings(s);
   Status serial = d.Detect(Views({ m, m }), c);
-  HSS_CHECK(!serial.Ok && serial.Message == st.Message,
-    "same error threaded and serial: " << serial.Message);
+  EXPECT_TRUE(!serial.Ok && serial.Message == st.Message)
+    << "same error threaded and serial: " << serial.Message;
   // Micrometre tets a thousand kilometres from the origin.
   std::mt19937_64 rng(5);
   std::vector<Mesh> far;
@@ -928,35 +931,20 @@ void BadInput()
   }
   CheckAllMethods(far, false, "1e-6 m tets at 1e6 m");
 }
-} // namespace
-
-int TestHSSCollisionKernel(int, char*[])
+TEST_F(CollisionKernel, StaticOrganMovingTool)
 {
-  vtkSMPTools::Initialize(2);
-  RandomScenes();
-  ManySmallAgainstOneBig();
-  LargeTables();
-  LongBars();
-  BarProbedAtItsEnds();
-  LevelsFarApart();
-  FaceTies();
-  DyadicPointsAcrossLevels();
-  RoundingTiesBelowZero();
-  PairMaskAndRehash();
   StaticOrganMovingTool(Method::Hierarchical, 0, 0);
-  StaticOrganMovingTool(Method::Hierarchical, 0, 2);
-  // Cells smaller than the tets: a tet covers whole cells, whose entries
-  // pass for any vertex when their hashes collide with the vertex's cell.
-  StaticOrganMovingTool(Method::Uniform, 0.04, 2);
-  DeformingKnownTopology();
-  ChangingTopology();
-  ChangingMaskOnUnchangedObjects();
-  SurfaceOnlyMisses();
-  BadInput();
-  if (hss::test::Failures())
-  {
-    std::cerr << hss::test::Failures() << " check(s) failed\n";
-    return EXIT_FAILURE;
-  }
-  return EXIT_SUCCESS;
 }
+
+TEST_F(CollisionKernel, StaticOrganMovingToolTinyTable)
+{
+  StaticOrganMovingTool(Method::Hierarchical, 0, 2);
+}
+
+// Cells smaller than the tets: a tet covers whole cells, whose entries
+// pass for any vertex when their hashes collide with the vertex's cell.
+TEST_F(CollisionKernel, StaticOrganMovingToolSmallCells)
+{
+  StaticOrganMovingTool(Method::Uniform, 0.04, 2);
+}
+} // namespace

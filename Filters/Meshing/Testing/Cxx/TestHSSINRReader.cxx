@@ -3,6 +3,7 @@
 // files and on a failed allocation.
 #include "hssMeshingTestUtil.h"
 #include "vtkHSSINRReader.h"
+#include <gtest/gtest.h>
 
 #include "vtkDataArray.h"
 #include "vtkImageData.h"
@@ -19,6 +20,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -134,10 +136,10 @@ bool Contains(const std::string& s, const std::string& part)
 }
 }
 
-int TestHSSINRReader(int argc, char* argv[])
+TEST(INRReader, SyntheticFiles)
 {
-  std::string dir = hss::meshing::test::Arg(argc, argv, "-T");
-  HSS_CHECK(!dir.empty());
+  std::string dir = std::string(HSS_MESHING_TEST_DIR);
+  ASSERT_TRUE(!dir.empty());
   dir += "/TestHSSINRReader_";
 
   const std::string fields16 =
@@ -148,23 +150,23 @@ int TestHSSINRReader(int argc, char* argv[])
   {
     const std::string path = dir + "u16.inr";
     WriteFile(path, Header(fields16) + BigEndianShorts());
-    HSS_CHECK(vtkHSSINRReader::CanReadFile(path.c_str()) == 1);
+    ASSERT_TRUE(vtkHSSINRReader::CanReadFile(path.c_str()) == 1);
     vtkSmartPointer<vtkHSSINRReader> r = ReadOk(path);
-    HSS_CHECK(r != nullptr);
+    ASSERT_TRUE(r != nullptr);
     vtkImageData* im = r->GetOutput();
     int dims[3];
     im->GetDimensions(dims);
-    HSS_CHECK(dims[0] == 5 && dims[1] == 4 && dims[2] == 3);
+    ASSERT_TRUE(dims[0] == 5 && dims[1] == 4 && dims[2] == 3);
     double sp[3];
     im->GetSpacing(sp);
-    HSS_CHECK(sp[0] == 0.5 && sp[1] == 0.25 && sp[2] == 2.0);
-    HSS_CHECK(im->GetScalarType() == VTK_UNSIGNED_SHORT);
-    HSS_CHECK(r->GetHeaderSize() == 256);
+    ASSERT_TRUE(sp[0] == 0.5 && sp[1] == 0.25 && sp[2] == 2.0);
+    ASSERT_TRUE(im->GetScalarType() == VTK_UNSIGNED_SHORT);
+    ASSERT_TRUE(r->GetHeaderSize() == 256);
     for (int z = 0; z < 3; ++z)
       for (int y = 0; y < 4; ++y)
         for (int x = 0; x < 5; ++x)
         {
-          HSS_CHECK(im->GetScalarComponentAsDouble(x, y, z, 0) == x + 10 * y + 100 * z);
+          ASSERT_TRUE(im->GetScalarComponentAsDouble(x, y, z, 0) == x + 10 * y + 100 * z);
         }
   }
 
@@ -172,10 +174,10 @@ int TestHSSINRReader(int argc, char* argv[])
   {
     const std::string path = dir + "u16.inr.gz";
     WriteGz(path, Header(fields16) + BigEndianShorts());
-    HSS_CHECK(vtkHSSINRReader::CanReadFile(path.c_str()) == 1);
+    ASSERT_TRUE(vtkHSSINRReader::CanReadFile(path.c_str()) == 1);
     vtkSmartPointer<vtkHSSINRReader> r = ReadOk(path);
-    HSS_CHECK(r != nullptr);
-    HSS_CHECK(r->GetOutput()->GetScalarComponentAsDouble(4, 3, 2, 0) == 234.0);
+    ASSERT_TRUE(r != nullptr);
+    ASSERT_TRUE(r->GetOutput()->GetScalarComponentAsDouble(4, 3, 2, 0) == 234.0);
   }
 
   // 3. Little-endian float with two components and a 512-byte header.
@@ -195,15 +197,15 @@ int TestHSSINRReader(int argc, char* argv[])
         2) +
         voxels);
     vtkSmartPointer<vtkHSSINRReader> r = ReadOk(path);
-    HSS_CHECK(r != nullptr);
+    ASSERT_TRUE(r != nullptr);
     vtkImageData* im = r->GetOutput();
-    HSS_CHECK(r->GetHeaderSize() == 512);
-    HSS_CHECK(im->GetScalarType() == VTK_FLOAT);
-    HSS_CHECK(im->GetNumberOfScalarComponents() == 2);
-    HSS_CHECK(im->GetSpacing()[2] == 3.0);
+    ASSERT_TRUE(r->GetHeaderSize() == 512);
+    ASSERT_TRUE(im->GetScalarType() == VTK_FLOAT);
+    ASSERT_TRUE(im->GetNumberOfScalarComponents() == 2);
+    ASSERT_TRUE(im->GetSpacing()[2] == 3.0);
     // voxel (1, 2, 0) is voxel 5: components 10 and 11.
-    HSS_CHECK(im->GetScalarComponentAsDouble(1, 2, 0, 0) == 4.0);
-    HSS_CHECK(im->GetScalarComponentAsDouble(1, 2, 0, 1) == 4.5);
+    ASSERT_TRUE(im->GetScalarComponentAsDouble(1, 2, 0, 0) == 4.0);
+    ASSERT_TRUE(im->GetScalarComponentAsDouble(1, 2, 0, 1) == 4.5);
   }
 
   // 4. Signed 8-bit.
@@ -213,11 +215,11 @@ int TestHSSINRReader(int argc, char* argv[])
       Header("XDIM=2\nYDIM=1\nZDIM=1\nTYPE=signed fixed\nPIXSIZE=8 bits\nCPU=decm\n") +
         std::string("\xfe\x07", 2));
     vtkSmartPointer<vtkHSSINRReader> r = ReadOk(path);
-    HSS_CHECK(r != nullptr);
-    HSS_CHECK(r->GetOutput()->GetScalarType() == VTK_SIGNED_CHAR);
-    HSS_CHECK(r->GetOutput()->GetScalarComponentAsDouble(0, 0, 0, 0) == -2.0);
-    HSS_CHECK(r->GetOutput()->GetScalarComponentAsDouble(1, 0, 0, 0) == 7.0);
-    HSS_CHECK(r->GetOutput()->GetSpacing()[0] == 1.0); // VX absent: 1
+    ASSERT_TRUE(r != nullptr);
+    ASSERT_TRUE(r->GetOutput()->GetScalarType() == VTK_SIGNED_CHAR);
+    ASSERT_TRUE(r->GetOutput()->GetScalarComponentAsDouble(0, 0, 0, 0) == -2.0);
+    ASSERT_TRUE(r->GetOutput()->GetScalarComponentAsDouble(1, 0, 0, 0) == 7.0);
+    ASSERT_TRUE(r->GetOutput()->GetSpacing()[0] == 1.0); // VX absent: 1
   }
 
   // 5. Truncated voxels (plain and gzip): the error gives both sizes.
@@ -228,7 +230,7 @@ int TestHSSINRReader(int argc, char* argv[])
     for (const char* name : { "trunc.inr", "trunc.inr.gz" })
     {
       const std::string msg = ReadExpectingError(dir + name);
-      HSS_CHECK(Contains(msg, "truncated: expected 120 bytes of voxels, found 50"));
+      ASSERT_TRUE(Contains(msg, "truncated: expected 120 bytes of voxels, found 50"));
     }
   }
 
@@ -264,9 +266,9 @@ int TestHSSINRReader(int argc, char* argv[])
       WriteFile(dir + c.Name, c.Bytes);
       const std::string msg = ReadExpectingError(dir + c.Name);
       std::cout << c.Name << ": " << msg << "\n";
-      HSS_CHECK(Contains(msg, c.Expect));
+      ASSERT_TRUE(Contains(msg, c.Expect));
     }
-    HSS_CHECK(vtkHSSINRReader::CanReadFile((dir + "magic.inr").c_str()) == 0);
+    ASSERT_TRUE(vtkHSSINRReader::CanReadFile((dir + "magic.inr").c_str()) == 0);
   }
 
   // 7. Huge headers: the voxel byte count of XDIM*YDIM*ZDIM*VDIM*bytes is
@@ -300,8 +302,8 @@ int TestHSSINRReader(int argc, char* argv[])
       WriteFile(dir + c.Name, Header(c.Fields) + "abcdefgh");
       const std::string msg = ReadExpectingError(dir + c.Name);
       std::cout << c.Name << ": " << msg << "\n";
-      HSS_CHECK(Contains(msg, c.Expect));
-      HSS_CHECK(Contains(msg, "more than the reader's limit"));
+      ASSERT_TRUE(Contains(msg, c.Expect));
+      ASSERT_TRUE(Contains(msg, "more than the reader's limit"));
     }
   }
 
@@ -314,14 +316,14 @@ int TestHSSINRReader(int argc, char* argv[])
     WriteFile(path,
       Header("XDIM=1024\nYDIM=1024\nZDIM=512\nVDIM=1\nTYPE=float\nPIXSIZE=64 bits\n") + "abcdefgh");
     rlimit old{};
-    HSS_CHECK(getrlimit(RLIMIT_AS, &old) == 0);
+    ASSERT_TRUE(getrlimit(RLIMIT_AS, &old) == 0);
     rlimit lim = old;
     const std::uint64_t limit = VirtualMemoryBytes() + (std::uint64_t(512) << 20);
     if (old.rlim_cur == RLIM_INFINITY || old.rlim_cur > limit)
     {
       lim.rlim_cur = static_cast<rlim_t>(limit);
     }
-    HSS_CHECK(VirtualMemoryBytes() > 0 && setrlimit(RLIMIT_AS, &lim) == 0);
+    ASSERT_TRUE(VirtualMemoryBytes() > 0 && setrlimit(RLIMIT_AS, &lim) == 0);
     std::string msg;
     try
     {
@@ -331,21 +333,21 @@ int TestHSSINRReader(int argc, char* argv[])
     {
       msg = "(exception)";
     }
-    HSS_CHECK(setrlimit(RLIMIT_AS, &old) == 0);
+    ASSERT_TRUE(setrlimit(RLIMIT_AS, &old) == 0);
     std::cout << "alloc.inr: " << msg << "\n";
-    HSS_CHECK(Contains(msg, "cannot allocate 4294967296 bytes"));
-    HSS_CHECK(Contains(msg, "XDIM=1024 YDIM=1024 ZDIM=512 VDIM=1"));
+    ASSERT_TRUE(Contains(msg, "cannot allocate 4294967296 bytes"));
+    ASSERT_TRUE(Contains(msg, "XDIM=1024 YDIM=1024 ZDIM=512 VDIM=1"));
   }
 #endif
 
   // 9. Missing file and no file name.
   {
-    HSS_CHECK(vtkHSSINRReader::CanReadFile((dir + "absent.inr").c_str()) == 0);
-    HSS_CHECK(Contains(ReadExpectingError(dir + "absent.inr"), "cannot open"));
+    ASSERT_TRUE(vtkHSSINRReader::CanReadFile((dir + "absent.inr").c_str()) == 0);
+    ASSERT_TRUE(Contains(ReadExpectingError(dir + "absent.inr"), "cannot open"));
     vtkNew<vtkHSSINRReader> r;
     Errors e(r);
     r->Update();
-    HSS_CHECK(e.Any() && Contains(e.Message(), "no file name set"));
+    ASSERT_TRUE(e.Any() && Contains(e.Message(), "no file name set"));
   }
 
   // 10. Found by hss.meshing.fuzz.INRReader: a reader whose header fails
@@ -360,12 +362,12 @@ int TestHSSINRReader(int argc, char* argv[])
     Errors e(r);
     r->SetFileName((dir + "good.inr").c_str());
     r->Update();
-    HSS_CHECK(!e.Any() && r->GetOutput()->GetNumberOfPoints() == 60);
+    ASSERT_TRUE(!e.Any() && r->GetOutput()->GetNumberOfPoints() == 60);
     r->SetFileName((dir + "cpu.inr").c_str());
     r->Update();
-    HSS_CHECK(e.Any() && Contains(e.Message(), "unknown CPU=vax"));
-    HSS_CHECK(r->GetOutput()->GetNumberOfPoints() == 0);
-    HSS_CHECK(r->GetOutput()->GetPointData()->GetScalars() == nullptr);
+    ASSERT_TRUE(e.Any() && Contains(e.Message(), "unknown CPU=vax"));
+    ASSERT_TRUE(r->GetOutput()->GetNumberOfPoints() == 0);
+    ASSERT_TRUE(r->GetOutput()->GetPointData()->GetScalars() == nullptr);
   }
 
   // 11. From memory: the same image as the file, a truncated buffer an
@@ -379,23 +381,22 @@ int TestHSSINRReader(int argc, char* argv[])
     r->SetFileName((dir + "absent.inr").c_str()); // the buffer wins
     r->SetMemoryBuffer(bytes.data(), static_cast<vtkIdType>(bytes.size()));
     r->Update();
-    HSS_CHECK(!e.Any());
+    ASSERT_TRUE(!e.Any());
     vtkImageData* im = r->GetOutput();
-    HSS_CHECK(im->GetNumberOfPoints() == 60 && im->GetSpacing()[0] == 0.5);
-    HSS_CHECK(im->GetScalarComponentAsDouble(4, 3, 2, 0) == 234.0); // x + 10 y + 100 z
+    ASSERT_TRUE(im->GetNumberOfPoints() == 60 && im->GetSpacing()[0] == 0.5);
+    ASSERT_TRUE(im->GetScalarComponentAsDouble(4, 3, 2, 0) == 234.0); // x + 10 y + 100 z
     r->SetMemoryBuffer(bytes.data(), static_cast<vtkIdType>(bytes.size() - 1));
     r->Update();
-    HSS_CHECK(e.Any() && Contains(e.Message(), "memory buffer: truncated: expected 120 bytes"));
-    HSS_CHECK(Contains(e.Message(), "found 119"));
+    ASSERT_TRUE(e.Any() && Contains(e.Message(), "memory buffer: truncated: expected 120 bytes"));
+    ASSERT_TRUE(Contains(e.Message(), "found 119"));
     e.Clear();
     std::string nul = Header(std::string("XDIM=5\0\nYDIM=1\nZDIM=1\nTYPE=float\n", 33)) + "abcd";
     r->SetMemoryBuffer(nul.data(), static_cast<vtkIdType>(nul.size()));
     r->Update();
-    HSS_CHECK(e.Any() && Contains(e.Message(), "XDIM=5\\x00 is not a positive voxel count"));
+    ASSERT_TRUE(e.Any() && Contains(e.Message(), "XDIM=5\\x00 is not a positive voxel count"));
     e.Clear();
     r->SetMemoryBuffer(nullptr, 0); // back to the file
     r->Update();
-    HSS_CHECK(e.Any() && Contains(e.Message(), "cannot open"));
+    ASSERT_TRUE(e.Any() && Contains(e.Message(), "cannot open"));
   }
-  return EXIT_SUCCESS;
 }

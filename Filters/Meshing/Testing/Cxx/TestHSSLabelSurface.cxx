@@ -6,6 +6,7 @@
 #include "vtkHSSLabelSurface.h"
 #include "vtkHSSTetGenMesher.h"
 #include "vtkHSSTetQuality.h"
+#include <gtest/gtest.h>
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
@@ -18,6 +19,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 
 namespace
 {
@@ -96,7 +98,7 @@ int CountRegions(vtkPolyData* pd)
 }
 }
 
-int TestHSSLabelSurface(int, char*[])
+TEST(LabelSurface, SphereLabels)
 {
   vtkSmartPointer<vtkImageData> image = Labels();
 
@@ -108,28 +110,28 @@ int TestHSSLabelSurface(int, char*[])
   surface->SetSmoothingIterations(15);
   surface->SetPassBand(0.1);
   surface->Update();
-  HSS_CHECK(!e.Any());
+  ASSERT_TRUE(!e.Any());
   vtkPolyData* pd = surface->GetOutput();
   const vtkIdType np = pd->GetNumberOfPoints();
   std::cout << np << " points, " << pd->GetNumberOfPolys() << " triangles\n";
-  HSS_CHECK(std::abs(np - 300) <= 15);
-  HSS_CHECK(pd->GetNumberOfPolys() == 2 * (np - 2)); // closed genus-0 triangle surface
-  HSS_CHECK(surface->GetNumberOfBoundaryEdges() == 0);
-  HSS_CHECK(CountOpenEdges(pd) == 0);
-  HSS_CHECK(CountRegions(pd) == 1);
-  HSS_CHECK(surface->GetNumberOfIntersectingFaces() == 0);
+  ASSERT_TRUE(std::abs(np - 300) <= 15);
+  ASSERT_TRUE(pd->GetNumberOfPolys() == 2 * (np - 2)); // closed genus-0 triangle surface
+  ASSERT_TRUE(surface->GetNumberOfBoundaryEdges() == 0);
+  ASSERT_TRUE(CountOpenEdges(pd) == 0);
+  ASSERT_TRUE(CountRegions(pd) == 1);
+  ASSERT_TRUE(surface->GetNumberOfIntersectingFaces() == 0);
   // The big ball (centre (22, 10, 8) in world coordinates, radius 6): outward
   // orientation, about its volume, and around its centre.
   const double ball = 4.0 / 3.0 * 3.14159265358979 * 216.0;
   const double vol = SignedVolume(pd);
   std::cout << "volume " << vol << " (ball " << ball << ")\n";
-  HSS_CHECK(vol > 0.85 * ball && vol < 1.15 * ball);
+  ASSERT_TRUE(vol > 0.85 * ball && vol < 1.15 * ball);
   double b[6];
   pd->GetBounds(b);
-  HSS_CHECK(std::fabs(0.5 * (b[0] + b[1]) - 22.0) < 0.5);
-  HSS_CHECK(std::fabs(0.5 * (b[2] + b[3]) - 10.0) < 0.5);
-  HSS_CHECK(std::fabs(0.5 * (b[4] + b[5]) - 8.0) < 0.5);
-  HSS_CHECK(b[1] - b[0] > 10.0 && b[1] - b[0] < 13.0);
+  ASSERT_TRUE(std::fabs(0.5 * (b[0] + b[1]) - 22.0) < 0.5);
+  ASSERT_TRUE(std::fabs(0.5 * (b[2] + b[3]) - 10.0) < 0.5);
+  ASSERT_TRUE(std::fabs(0.5 * (b[4] + b[5]) - 8.0) < 0.5);
+  ASSERT_TRUE(b[1] - b[0] > 10.0 && b[1] - b[0] < 13.0);
 
   // It meshes.
   vtkNew<vtkHSSTetGenMesher> mesher;
@@ -137,22 +139,22 @@ int TestHSSLabelSurface(int, char*[])
   mesher->SetInputConnection(surface->GetOutputPort());
   mesher->SetRadiusEdgeRatio(2.0);
   mesher->Update();
-  HSS_CHECK(!me.Any());
+  ASSERT_TRUE(!me.Any());
   vtkNew<vtkHSSTetQuality> quality;
   quality->Compute(mesher->GetOutput());
   std::cout << quality->GetNumberOfTets() << " tets\n";
-  HSS_CHECK(quality->GetNumberOfTets() > 0);
-  HSS_CHECK(quality->GetInverted() == 0 && quality->GetDegenerate() == 0);
+  ASSERT_TRUE(quality->GetNumberOfTets() > 0);
+  ASSERT_TRUE(quality->GetInverted() == 0 && quality->GetDegenerate() == 0);
 
   // Scale (mm -> m) applies to the coordinates.
   surface->SetScale(0.001);
   surface->Update();
-  HSS_CHECK(!e.Any());
+  ASSERT_TRUE(!e.Any());
   double bs[6];
   surface->GetOutput()->GetBounds(bs);
   for (int i = 0; i < 6; ++i)
   {
-    HSS_CHECK(std::fabs(bs[i] - 0.001 * b[i]) < 1e-9);
+    ASSERT_TRUE(std::fabs(bs[i] - 0.001 * b[i]) < 1e-9);
   }
 
   // A label on the image border still closes; with all components kept, the
@@ -161,20 +163,19 @@ int TestHSSLabelSurface(int, char*[])
   surface->SetLabel(5);
   surface->SetTargetNumberOfPoints(0);
   surface->Update();
-  HSS_CHECK(!e.Any());
-  HSS_CHECK(CountOpenEdges(surface->GetOutput()) == 0);
-  HSS_CHECK(SignedVolume(surface->GetOutput()) > 0.0);
+  ASSERT_TRUE(!e.Any());
+  ASSERT_TRUE(CountOpenEdges(surface->GetOutput()) == 0);
+  ASSERT_TRUE(SignedVolume(surface->GetOutput()) > 0.0);
   surface->SetLabel(3);
   surface->LargestComponentOnlyOff();
   surface->Update();
-  HSS_CHECK(!e.Any());
-  HSS_CHECK(CountRegions(surface->GetOutput()) == 2);
+  ASSERT_TRUE(!e.Any());
+  ASSERT_TRUE(CountRegions(surface->GetOutput()) == 2);
 
   // A label that is not in the image.
   surface->SetLabel(7);
   surface->Update();
-  HSS_CHECK(e.Any());
-  HSS_CHECK(e.Message().find("label 7 does not occur") != std::string::npos);
-  HSS_CHECK(surface->GetOutput()->GetNumberOfPoints() == 0);
-  return EXIT_SUCCESS;
+  ASSERT_TRUE(e.Any());
+  ASSERT_TRUE(e.Message().find("label 7 does not occur") != std::string::npos);
+  ASSERT_TRUE(surface->GetOutput()->GetNumberOfPoints() == 0);
 }

@@ -6,6 +6,7 @@
 #include "vtkHSSLabelSurface.h"
 #include "vtkHSSTetGenMesher.h"
 #include "vtkHSSTetQuality.h"
+#include <gtest/gtest.h>
 
 #include "vtkDataArray.h"
 #include "vtkImageData.h"
@@ -16,30 +17,31 @@
 #include "vtkUnstructuredGrid.h"
 
 #include <cmath>
+#include <iostream>
 #include <map>
 
-int TestHSSLiverMesh(int argc, char* argv[])
+TEST(LiverMesh, CgalLiverImage)
 {
   using hss::meshing::test::Errors;
-  const std::string path = hss::meshing::test::Arg(argc, argv, "--liver");
-  HSS_CHECK(!path.empty());
-  HSS_CHECK(vtkHSSINRReader::CanReadFile(path.c_str()) == 1);
+  const std::string path = std::string(HSS_LIVER_INR);
+  ASSERT_TRUE(!path.empty());
+  ASSERT_TRUE(vtkHSSINRReader::CanReadFile(path.c_str()) == 1);
 
   vtkNew<vtkHSSINRReader> reader;
   Errors re(reader);
   reader->SetFileName(path.c_str());
   reader->Update();
-  HSS_CHECK(!re.Any());
+  ASSERT_TRUE(!re.Any());
   vtkImageData* image = reader->GetOutput();
   int dims[3];
   image->GetDimensions(dims);
-  HSS_CHECK(dims[0] == 438 && dims[1] == 353 && dims[2] == 165);
+  ASSERT_TRUE(dims[0] == 438 && dims[1] == 353 && dims[2] == 165);
   const double* sp = image->GetSpacing();
-  HSS_CHECK(std::fabs(sp[0] - 0.617) < 1e-3 && std::fabs(sp[1] - 0.617) < 1e-3);
-  HSS_CHECK(std::fabs(sp[2] - 1.333) < 1e-3);
-  HSS_CHECK(image->GetScalarType() == VTK_UNSIGNED_CHAR);
+  ASSERT_TRUE(std::fabs(sp[0] - 0.617) < 1e-3 && std::fabs(sp[1] - 0.617) < 1e-3);
+  ASSERT_TRUE(std::fabs(sp[2] - 1.333) < 1e-3);
+  ASSERT_TRUE(image->GetScalarType() == VTK_UNSIGNED_CHAR);
   auto* labels = vtkUnsignedCharArray::SafeDownCast(image->GetPointData()->GetScalars());
-  HSS_CHECK(labels != nullptr);
+  ASSERT_TRUE(labels != nullptr);
   std::map<int, long> count;
   for (vtkIdType i = 0; i < labels->GetNumberOfValues(); ++i)
   {
@@ -49,9 +51,9 @@ int TestHSSLiverMesh(int argc, char* argv[])
   {
     std::cout << "label " << c.first << ": " << c.second << " voxels\n";
   }
-  HSS_CHECK(count[255] > 1000000); // liver
-  HSS_CHECK(count[127] > 100000);  // right kidney
-  HSS_CHECK(count[85] > 10000);    // gallbladder
+  ASSERT_TRUE(count[255] > 1000000); // liver
+  ASSERT_TRUE(count[127] > 100000);  // right kidney
+  ASSERT_TRUE(count[85] > 10000);    // gallbladder
 
   vtkNew<vtkHSSLabelSurface> surface;
   Errors se(surface);
@@ -64,24 +66,23 @@ int TestHSSLiverMesh(int argc, char* argv[])
   mesher->SetInputConnection(surface->GetOutputPort());
   mesher->SetRadiusEdgeRatio(2.0);
   mesher->Update();
-  HSS_CHECK(!se.Any() && !me.Any());
+  ASSERT_TRUE(!se.Any() && !me.Any());
   std::cout << "surface " << surface->GetOutput()->GetNumberOfPoints() << " points; mesh "
             << mesher->GetOutput()->GetNumberOfPoints() << " points, "
             << mesher->GetOutput()->GetNumberOfCells() << " tets\n";
-  HSS_CHECK(std::abs(surface->GetOutput()->GetNumberOfPoints() - 400) <= 20);
+  ASSERT_TRUE(std::abs(surface->GetOutput()->GetNumberOfPoints() - 400) <= 20);
   vtkNew<vtkHSSTetQuality> q;
   q->Compute(mesher->GetOutput());
-  HSS_CHECK(q->GetNumberOfTets() > 400);
-  HSS_CHECK(q->GetInverted() == 0 && q->GetDegenerate() == 0);
+  ASSERT_TRUE(q->GetNumberOfTets() > 400);
+  ASSERT_TRUE(q->GetInverted() == 0 && q->GetDegenerate() == 0);
   // In metres: the mesh volume is about the kidney's voxel volume.
   const double voxels = static_cast<double>(count[127]) * sp[0] * sp[1] * sp[2] * 1e-9;
   std::cout << "mesh volume " << q->GetTotalVolume() << " m^3, voxels " << voxels << " m^3\n";
-  HSS_CHECK(std::fabs(q->GetTotalVolume() - voxels) < 0.1 * voxels);
+  ASSERT_TRUE(std::fabs(q->GetTotalVolume() - voxels) < 0.1 * voxels);
   double b[6];
   mesher->GetOutput()->GetBounds(b);
   for (int a = 0; a < 3; ++a)
   {
-    HSS_CHECK(b[2 * a] >= 0.0 && b[2 * a + 1] <= 0.001 * sp[a] * (dims[a] - 1));
+    ASSERT_TRUE(b[2 * a] >= 0.0 && b[2 * a + 1] <= 0.001 * sp[a] * (dims[a] - 1));
   }
-  return EXIT_SUCCESS;
 }

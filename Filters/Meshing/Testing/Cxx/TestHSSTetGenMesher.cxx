@@ -5,6 +5,7 @@
 #include "hssMeshingTestUtil.h"
 #include "vtkHSSTetGenMesher.h"
 #include "vtkHSSTetQuality.h"
+#include <gtest/gtest.h>
 
 #include "vtkAppendPolyData.h"
 #include "vtkCellArray.h"
@@ -26,6 +27,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <string>
 
@@ -95,7 +97,7 @@ bool ExpectError(vtkHSSTetGenMesher* m, vtkPolyData* surface, const std::string&
 }
 }
 
-int TestHSSTetGenMesher(int argc, char* argv[])
+TEST(TetGenMesher, SphereAndBadSurfaces)
 {
   vtkSmartPointer<vtkPolyData> sphere = Sphere(0.0, 1.0, 16);
 
@@ -106,28 +108,29 @@ int TestHSSTetGenMesher(int argc, char* argv[])
   mesher->SetRadiusEdgeRatio(1.5);
   mesher->SetTargetEdgeLength(0.3);
   mesher->Update();
-  HSS_CHECK(!e.Any());
-  HSS_CHECK(std::string(mesher->GetErrorMessage()).empty());
+  ASSERT_TRUE(!e.Any());
+  ASSERT_TRUE(std::string(mesher->GetErrorMessage()).empty());
   std::cout << "switches " << mesher->GetSwitches() << "\n";
-  HSS_CHECK(std::string(mesher->GetSwitches()).find("pzq1.5a") == 0);
-  HSS_CHECK(std::fabs(mesher->GetEffectiveMaxTetVolume() - 0.027 / (6.0 * std::sqrt(2.0))) < 1e-15);
+  ASSERT_TRUE(std::string(mesher->GetSwitches()).find("pzq1.5a") == 0);
+  ASSERT_TRUE(
+    std::fabs(mesher->GetEffectiveMaxTetVolume() - 0.027 / (6.0 * std::sqrt(2.0))) < 1e-15);
   vtkUnstructuredGrid* grid = mesher->GetOutput();
   const vtkIdType nt = grid->GetNumberOfCells();
   std::cout << grid->GetNumberOfPoints() << " points, " << nt << " tets\n";
-  HSS_CHECK(nt > 0);
+  ASSERT_TRUE(nt > 0);
   vtkNew<vtkCellTypes> types;
   grid->GetCellTypes(types);
-  HSS_CHECK(types->GetNumberOfTypes() == 1 && types->GetCellType(0) == VTK_TETRA);
+  ASSERT_TRUE(types->GetNumberOfTypes() == 1 && types->GetCellType(0) == VTK_TETRA);
 
   vtkNew<vtkHSSTetQuality> quality;
-  HSS_CHECK(quality->Compute(grid));
+  ASSERT_TRUE(quality->Compute(grid));
   std::cout << "dihedral " << quality->GetMinDihedralDeg() << " .. " << quality->GetMaxDihedralDeg()
             << "\n";
-  HSS_CHECK(quality->GetNumberOfTets() == nt);
-  HSS_CHECK(quality->GetInverted() == 0);
-  HSS_CHECK(quality->GetDegenerate() == 0);
-  HSS_CHECK(quality->GetMinVolume() > 0.0);
-  HSS_CHECK(quality->GetMinDihedralDeg() > 1.0 && quality->GetMaxDihedralDeg() < 179.0);
+  ASSERT_TRUE(quality->GetNumberOfTets() == nt);
+  ASSERT_TRUE(quality->GetInverted() == 0);
+  ASSERT_TRUE(quality->GetDegenerate() == 0);
+  ASSERT_TRUE(quality->GetMinVolume() > 0.0);
+  ASSERT_TRUE(quality->GetMinDihedralDeg() > 1.0 && quality->GetMaxDihedralDeg() < 179.0);
   // The volume bound holds for every tet.
   {
     double vmax = 0.0;
@@ -142,7 +145,7 @@ int TestHSSTetGenMesher(int argc, char* argv[])
       }
       vmax = std::max(vmax, hss::meshing::SignedTetVolume(p[0], p[1], p[2], p[3]));
     }
-    HSS_CHECK(vmax <= mesher->GetEffectiveMaxTetVolume() * (1.0 + 1e-9));
+    ASSERT_TRUE(vmax <= mesher->GetEffectiveMaxTetVolume() * (1.0 + 1e-9));
   }
   // The tets fill the surface exactly: same bounds, same volume.
   double sb[6], gb[6];
@@ -150,22 +153,22 @@ int TestHSSTetGenMesher(int argc, char* argv[])
   grid->GetBounds(gb);
   for (int i = 0; i < 6; ++i)
   {
-    HSS_CHECK(std::fabs(sb[i] - gb[i]) < 1e-9);
+    ASSERT_TRUE(std::fabs(sb[i] - gb[i]) < 1e-9);
   }
   vtkNew<vtkMassProperties> mass;
   mass->SetInputData(sphere);
   mass->Update();
-  HSS_CHECK(
+  ASSERT_TRUE(
     std::fabs(quality->GetTotalVolume() - mass->GetVolume()) < 1e-9 * mass->GetVolume() + 1e-12);
   // Boundary points are flagged; the sphere's own points are all on it.
   vtkDataArray* boundary = grid->GetPointData()->GetArray("Boundary");
-  HSS_CHECK(boundary != nullptr);
+  ASSERT_TRUE(boundary != nullptr);
   vtkIdType nb = 0;
   for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i)
   {
     nb += boundary->GetTuple1(i) != 0.0 ? 1 : 0;
   }
-  HSS_CHECK(nb >= sphere->GetNumberOfPoints() && nb < grid->GetNumberOfPoints());
+  ASSERT_TRUE(nb >= sphere->GetNumberOfPoints() && nb < grid->GetNumberOfPoints());
 
   // 2. Deterministic, in or out of a child process.
   {
@@ -176,14 +179,14 @@ int TestHSSTetGenMesher(int argc, char* argv[])
     again->UseSubprocessOff();
     again->Update();
     vtkUnstructuredGrid* g2 = again->GetOutput();
-    HSS_CHECK(g2->GetNumberOfPoints() == grid->GetNumberOfPoints());
-    HSS_CHECK(g2->GetNumberOfCells() == nt);
+    ASSERT_TRUE(g2->GetNumberOfPoints() == grid->GetNumberOfPoints());
+    ASSERT_TRUE(g2->GetNumberOfCells() == nt);
     for (vtkIdType i = 0; i < g2->GetNumberOfPoints(); ++i)
     {
       double a[3], b[3];
       grid->GetPoint(i, a);
       g2->GetPoint(i, b);
-      HSS_CHECK(a[0] == b[0] && a[1] == b[1] && a[2] == b[2]);
+      ASSERT_TRUE(a[0] == b[0] && a[1] == b[1] && a[2] == b[2]);
     }
     for (vtkIdType c = 0; c < nt; ++c)
     {
@@ -192,7 +195,7 @@ int TestHSSTetGenMesher(int argc, char* argv[])
       g2->GetCellPoints(c, b);
       for (int k = 0; k < 4; ++k)
       {
-        HSS_CHECK(a->GetId(k) == b->GetId(k));
+        ASSERT_TRUE(a->GetId(k) == b->GetId(k));
       }
     }
   }
@@ -200,8 +203,8 @@ int TestHSSTetGenMesher(int argc, char* argv[])
   // 3. Open surface: one triangle removed, three boundary edges.
   {
     vtkNew<vtkHSSTetGenMesher> m;
-    HSS_CHECK(ExpectError(m, Edit(sphere, true, nullptr, 0), "open surface: 3 boundary edges"));
-    HSS_CHECK(m->GetNumberOfBoundaryEdges() == 3);
+    ASSERT_TRUE(ExpectError(m, Edit(sphere, true, nullptr, 0), "open surface: 3 boundary edges"));
+    ASSERT_TRUE(m->GetNumberOfBoundaryEdges() == 3);
   }
   // 4. Non-manifold: a fin triangle on an edge of the sphere.
   {
@@ -216,8 +219,8 @@ int TestHSSTetGenMesher(int argc, char* argv[])
     vtkSmartPointer<vtkPolyData> fin = Edit(sphere, false, tri, 3);
     fin->SetPoints(pts);
     vtkNew<vtkHSSTetGenMesher> m;
-    HSS_CHECK(ExpectError(m, fin, "non-manifold surface: 1 non-manifold edges"));
-    HSS_CHECK(m->GetNumberOfNonManifoldEdges() == 1);
+    ASSERT_TRUE(ExpectError(m, fin, "non-manifold surface: 1 non-manifold edges"));
+    ASSERT_TRUE(m->GetNumberOfNonManifoldEdges() == 1);
   }
   // 5. Not triangles only.
   {
@@ -233,20 +236,20 @@ int TestHSSTetGenMesher(int argc, char* argv[])
     polys->InsertNextCell(4, q);
     square->SetPolys(polys);
     vtkNew<vtkHSSTetGenMesher> m;
-    HSS_CHECK(ExpectError(m, square, "not triangles only"));
+    ASSERT_TRUE(ExpectError(m, square, "not triangles only"));
   }
   // 6. NaN coordinates.
   {
     vtkSmartPointer<vtkPolyData> bad = Edit(sphere, false, nullptr, 0);
     bad->GetPoints()->SetPoint(5, std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);
     vtkNew<vtkHSSTetGenMesher> m;
-    HSS_CHECK(ExpectError(m, bad, "NaN or infinite"));
+    ASSERT_TRUE(ExpectError(m, bad, "NaN or infinite"));
   }
   // 7. Empty input.
   {
     vtkNew<vtkPolyData> empty;
     vtkNew<vtkHSSTetGenMesher> m;
-    HSS_CHECK(ExpectError(m, empty, "empty input"));
+    ASSERT_TRUE(ExpectError(m, empty, "empty input"));
   }
   // 8. Self-intersecting: two overlapping closed spheres in one polydata.
   vtkNew<vtkAppendPolyData> two;
@@ -255,30 +258,30 @@ int TestHSSTetGenMesher(int argc, char* argv[])
   two->Update();
   {
     vtkNew<vtkHSSTetGenMesher> m;
-    HSS_CHECK(ExpectError(m, two->GetOutput(), "self-intersecting surface"));
-    HSS_CHECK(m->GetNumberOfIntersectingFaces() > 0);
+    ASSERT_TRUE(ExpectError(m, two->GetOutput(), "self-intersecting surface"));
+    ASSERT_TRUE(m->GetNumberOfIntersectingFaces() > 0);
   }
   // 9. The same without the check: TetGen itself fails (it may crash), in
   //    the child process; this process goes on.
   {
     vtkNew<vtkHSSTetGenMesher> m;
     m->CheckSelfIntersectionsOff();
-    HSS_CHECK(ExpectError(m, two->GetOutput(), "TetGen"));
+    ASSERT_TRUE(ExpectError(m, two->GetOutput(), "TetGen"));
   }
   // 10. A quality bound below 1 is refused before TetGen runs.
   {
     vtkNew<vtkHSSTetGenMesher> m;
     m->SetRadiusEdgeRatio(0.5);
-    HSS_CHECK(ExpectError(m, sphere, "RadiusEdgeRatio"));
+    ASSERT_TRUE(ExpectError(m, sphere, "RadiusEdgeRatio"));
   }
   // 11. The first filter still works after all that.
   mesher->SetTargetEdgeLength(0.0);
   mesher->SetMaxTetVolume(0.05);
   mesher->SetExtraSwitches("O7/7");
   mesher->Update();
-  HSS_CHECK(!e.Any());
-  HSS_CHECK(std::string(mesher->GetSwitches()) == "pzq1.5a0.05O7/7Q");
-  HSS_CHECK(mesher->GetOutput()->GetNumberOfCells() > 0);
+  ASSERT_TRUE(!e.Any());
+  ASSERT_TRUE(std::string(mesher->GetSwitches()) == "pzq1.5a0.05O7/7Q");
+  ASSERT_TRUE(mesher->GetOutput()->GetNumberOfCells() > 0);
 
   // 12. The child process is the helper executable, started by posix_spawn
   //     (exec, not a fork of this process): stand-ins set by
@@ -286,7 +289,7 @@ int TestHSSTetGenMesher(int argc, char* argv[])
   //     with the last line they printed; the stand-in really ran (it wrote
   //     the request's first bytes, the magic "HSSTGRQ1", to a file).
   {
-    const std::string dir = hss::meshing::test::Arg(argc, argv, "-T") + "/TestHSSTetGenMesher_";
+    const std::string dir = std::string(HSS_MESHING_TEST_DIR) + "/TestHSSTetGenMesher_";
     struct Helper
     {
       const char* Name;
@@ -311,22 +314,21 @@ int TestHSSTetGenMesher(int argc, char* argv[])
         std::ofstream f(path);
         f << "#!/bin/sh\nhead -c 8 > '" << seen << "'\n" << h.Script;
       }
-      HSS_CHECK(::chmod(path.c_str(), 0755) == 0);
-      HSS_CHECK(::setenv("HSS_TETGEN_HELPER", path.c_str(), 1) == 0);
+      ASSERT_TRUE(::chmod(path.c_str(), 0755) == 0);
+      ASSERT_TRUE(::setenv("HSS_TETGEN_HELPER", path.c_str(), 1) == 0);
       vtkNew<vtkHSSTetGenMesher> m;
       m->SetTimeLimit(0.5);
-      HSS_CHECK(ExpectError(m, sphere, h.Expect));
+      ASSERT_TRUE(ExpectError(m, sphere, h.Expect));
       std::ifstream f(seen);
       std::string magic;
       f >> magic;
-      HSS_CHECK(magic == "HSSTGRQ1");
+      ASSERT_TRUE(magic == "HSSTGRQ1");
     }
-    HSS_CHECK(::unsetenv("HSS_TETGEN_HELPER") == 0);
+    ASSERT_TRUE(::unsetenv("HSS_TETGEN_HELPER") == 0);
     vtkNew<vtkHSSTetGenMesher> m; // the real helper again
     m->SetInputData(sphere);
     Errors e(m);
     m->Update();
-    HSS_CHECK(!e.Any() && m->GetOutput()->GetNumberOfCells() > 0);
+    ASSERT_TRUE(!e.Any() && m->GetOutput()->GetNumberOfCells() > 0);
   }
-  return EXIT_SUCCESS;
 }

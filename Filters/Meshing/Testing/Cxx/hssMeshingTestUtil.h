@@ -8,7 +8,6 @@
 #include "vtkNew.h"
 #include "vtkTestErrorObserver.h"
 
-#include <iostream>
 #include <string>
 
 namespace hss::meshing::test
@@ -32,29 +31,6 @@ struct Errors
     this->Executive->Clear();
   }
 };
-
-/// The value after `key` in argv, or "" if absent.
-inline std::string Arg(int argc, char* argv[], const std::string& key)
-{
-  for (int i = 0; i + 1 < argc; ++i)
-  {
-    if (key == argv[i])
-    {
-      return argv[i + 1];
-    }
-  }
-  return "";
-}
-
-#define HSS_CHECK(cond)                                                                            \
-  do                                                                                               \
-  {                                                                                                \
-    if (!(cond))                                                                                   \
-    {                                                                                              \
-      std::cerr << __FILE__ << ":" << __LINE__ << ": check failed: " #cond << std::endl;           \
-      return EXIT_FAILURE;                                                                         \
-    }                                                                                              \
-  } while (false)
 }
 
 #endif

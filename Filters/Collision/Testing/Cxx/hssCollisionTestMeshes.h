@@ -1,35 +1,16 @@
 // Small tetrahedral meshes for the collision tests.
-#ifndef hssTestMeshes_h
-#define hssTestMeshes_h
+#ifndef hssCollisionTestMeshes_h
+#define hssCollisionTestMeshes_h
 
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <cstdint>
-#include <iostream>
 #include <random>
 #include <vector>
 
 namespace hss::test
 {
-/// Number of failed checks in this test executable.
-inline int& Failures()
-{
-  static int n = 0;
-  return n;
-}
-
-#define HSS_CHECK(cond, what)                                                                      \
-  do                                                                                               \
-  {                                                                                                \
-    if (!(cond))                                                                                   \
-    {                                                                                              \
-      /* NOLINTNEXTLINE(bugprone-macro-parentheses): `what` is a chain of << operands */           \
-      std::cerr << "FAILED: " << what << " (" #cond ") at line " << __LINE__ << "\n";              \
-      ++hss::test::Failures();                                                                     \
-    }                                                                                              \
-  } while (0)
-
 struct Mesh
 {
   std::vector<double> Points;
