@@ -21,6 +21,8 @@ vtk_module_add_module(HSS::FiltersResponse
     hssSimulation.cxx
     hssSimulationCut.cxx
     hssSimulationInstrument.cxx
+    hssSimulationOptions.cxx
+    hssSimulationScene.cxx
   NOWRAP_HEADERS
     hssForceMap.h
     hssBacktrack.h

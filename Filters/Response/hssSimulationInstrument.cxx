@@ -6,6 +6,7 @@
 // starts where its mesh is: the start DOF are those of a shaft from the port
 // to the tool's centre.
 #include "hssSimulation.h"
+#include "hssSimulationKeys.h"
 
 #include <glm/geometric.hpp>
 
