@@ -1204,6 +1204,38 @@ public:
   /// (`sortBuckets`); one remade every step does not.
   Status Build(const Object& obj, ObjectTable& table, double uniformSize, const Box* roi,
     const Occupancy* occupied, bool sortBuckets);
+  // Build's passes, in order.
+  /// The tets Build looks at: `Considered[0, Count)` (slots), or all tets
+  /// with null; with `Outcode`, each point's region outcode (and cells).
+  struct Selection
+  {
+    const std::uint32_t* Considered;
+    const std::uint32_t* Outcode;
+    std::int64_t Count;
+  };
+  /// No vertex can reach the object: no entries, no bounds, no levels.
+  static void ClearTable(ObjectTable& tab);
+  /// Pass 0: the clusters, or the points' outcodes, against the region.
+  Selection SelectTets(const Object& obj, ObjectTable& tab, const Box* roi,
+    const Occupancy* occupied, bool clustered) const;
+  /// Pass 1: AABB, degeneracy, level and cell count of the selected tets;
+  /// an error names the smallest tet whose cells cannot be counted.
+  Status MeasureTets(const Object& obj, ObjectTable& tab, const Selection& sel, const Box* roi,
+    const Occupancy* occupied, bool clustered, const Grid& ugrid) const;
+  /// The hashed tets and their entry offsets; returns the entry count.
+  std::uint64_t ListHashed(ObjectTable& tab, const Selection& sel) const;
+  /// The hashed tets' bounds, the levels and their bounds, the fixed-point query.
+  void FindLevels(ObjectTable& tab, double uniformSize) const;
+  /// The near grid: the cells some hashed tet's AABB covers.
+  static void MarkNear(ObjectTable& tab);
+  /// The table's size (a prime) and its time stamp.
+  void SizeTable(ObjectTable& tab, std::uint64_t total) const;
+  /// Pass 2: every entry's bucket and quantised box.
+  void WriteEntries(ObjectTable& tab, const Grid& ugrid, bool clustered, std::uint64_t total) const;
+  /// Pass 3: the counting sort into buckets (MergeBuckets for a sorted table).
+  static void FillBuckets(ObjectTable& tab, std::uint64_t total);
+  /// A sorted table's buckets: a tet's entries merged, sorted by Lo.x.
+  static void MergeBuckets(ObjectTable& tab, std::uint64_t total);
   /// Looks vertex v of object a, at p, up in object b's table; appends the
   /// (vertex, tet) pairs whose boxes may hold it to `out`.
   void Probe(const std::vector<Object>& objects, int a, std::int64_t v, const double* p, int b,
@@ -1785,18 +1817,50 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   if (roi && roi->Lo[0] > roi->Hi[0])
   {
     // No vertex can reach this object: nothing to hash.
-    std::fill(tab.TetCells.begin(), tab.TetCells.end(), 0);
-    tab.Entries.Resize(0);
-    EmptyBox(tab.Bounds);
-    tab.Near.Reset(tab.Bounds, 0); // an empty region covers nothing
-    tab.Hashed.clear();
-    tab.HashedStart.assign(1, 0);
-    tab.Levels.clear();
-    tab.Degenerate = 0;
+    ClearTable(tab);
     return {};
   }
   const Grid ugrid = LevelGrid(UniformLevel, uniform ? uniformSize : 1.0);
+  const Selection sel = this->SelectTets(obj, tab, roi, occupied, clustered);
+  if (Status st = this->MeasureTets(obj, tab, sel, roi, occupied, clustered, ugrid); !st.Ok)
+  {
+    return st;
+  }
+  const std::uint64_t total = this->ListHashed(tab, sel);
+  if (total > std::numeric_limits<std::uint32_t>::max() / 2)
+  {
+    return { false, "more than 2^31 hash entries: choose a larger cell size" };
+  }
+  this->FindLevels(tab, uniformSize);
+  if (brute)
+  {
+    tab.Entries.Resize(0);
+    return {};
+  }
+  MarkNear(tab);
+  this->SizeTable(tab, total);
+  this->WriteEntries(tab, ugrid, clustered, total);
+  tab.SortedBuckets = sortBuckets;
+  FillBuckets(tab, total);
+  return {};
+}
 
+void DetectorImpl::ClearTable(ObjectTable& tab)
+{
+  std::fill(tab.TetCells.begin(), tab.TetCells.end(), 0);
+  tab.Entries.Resize(0);
+  EmptyBox(tab.Bounds);
+  tab.Near.Reset(tab.Bounds, 0); // an empty region covers nothing
+  tab.Hashed.clear();
+  tab.HashedStart.assign(1, 0);
+  tab.Levels.clear();
+  tab.Degenerate = 0;
+}
+
+DetectorImpl::Selection DetectorImpl::SelectTets(const Object& obj, ObjectTable& tab,
+  const Box* roi, const Occupancy* occupied, bool clustered) const
+{
+  const std::int64_t nt = obj.NumberOfTets;
   // Pass 0 (parallel), with a region of interest: a 6-bit outcode per point
   // (below / above the region on each axis). A tet's AABB misses the region
   // exactly when its four points share a bit, so those tets are rejected
@@ -1867,7 +1931,18 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
       });
     outcode = tab.Outcode.data();
   }
+  return { considered, outcode, nc };
+}
 
+Status DetectorImpl::MeasureTets(const Object& obj, ObjectTable& tab, const Selection& sel,
+  const Box* roi, const Occupancy* occupied, bool clustered, const Grid& ugrid) const
+{
+  const std::int64_t nt = obj.NumberOfTets;
+  const bool uniform = this->Config.Algorithm == Method::Uniform;
+  const bool brute = this->Config.Algorithm == Method::BruteForce;
+  const std::uint32_t* const outcode = sel.Outcode;
+  const std::uint32_t* const considered = sel.Considered;
+  const std::int64_t nc = sel.Count;
   // Pass 1 (parallel): AABB, degeneracy, level and number of cells of every
   // tet the region can reach.
   // The smallest id of a tet whose cells cannot be counted (nt: none). An
@@ -1964,7 +2039,14 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     CellCount(box, g, &why);
     return { false, "tet " + std::to_string(t) + why };
   }
+  return {};
+}
 
+std::uint64_t DetectorImpl::ListHashed(ObjectTable& tab, const Selection& sel) const
+{
+  const bool brute = this->Config.Algorithm == Method::BruteForce;
+  const std::uint32_t* const considered = sel.Considered;
+  const std::int64_t nc = sel.Count;
   // The tets that have entries (the rest lie outside the region of
   // interest or are degenerate), their entry offsets, the degenerate count.
   // Without branches: which considered tets are hashed follows no pattern.
@@ -1990,10 +2072,13 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   tab.Degenerate = degenerateCount;
   tab.Hashed.resize(hashedCount);
   tab.HashedStart.resize(hashedCount + 1);
-  if (total > std::numeric_limits<std::uint32_t>::max() / 2)
-  {
-    return { false, "more than 2^31 hash entries: choose a larger cell size" };
-  }
+  return total;
+}
+
+void DetectorImpl::FindLevels(ObjectTable& tab, double uniformSize) const
+{
+  const bool uniform = this->Config.Algorithm == Method::Uniform;
+  const bool brute = this->Config.Algorithm == Method::BruteForce;
   // Bounds of the hashed tets, levels and their bounds.
   EmptyBox(tab.Bounds);
   tab.Levels.clear();
@@ -2067,12 +2152,10 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     tab.FixedMax = Pow2(44 + l0);
     tab.FixedTiny = Pow2(l1 - 1000);
   }
-  if (brute)
-  {
-    tab.Entries.Resize(0);
-    return {};
-  }
+}
 
+void DetectorImpl::MarkNear(ObjectTable& tab)
+{
   // The cells of a grid over the hashed tets (NearCellShare) that some tet
   // AABB covers: a vertex in another cell looks nothing up.
   tab.Near.Reset(tab.Bounds,
@@ -2081,7 +2164,10 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   {
     tab.Near.MarkBox(tab.TetBoxes[t]);
   }
+}
 
+void DetectorImpl::SizeTable(ObjectTable& tab, std::uint64_t total) const
+{
   // Table size: a prime near the number of entries unless set. A
   // hierarchy's cell holds few entries, and its levels share the table, so
   // a smaller table makes a vertex's lookups at levels with nothing near it
@@ -2114,7 +2200,12 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     tab.Stamp = 1;
   }
   tab.BuiltTableSize = tableSize;
+}
 
+void DetectorImpl::WriteEntries(
+  ObjectTable& tab, const Grid& ugrid, bool clustered, std::uint64_t total) const
+{
+  const bool uniform = this->Config.Algorithm == Method::Uniform;
   // Pass 2 (parallel): the bucket and the quantised box of every (tet,
   // cell) entry.
   tab.EntryBucket.resize(total);
@@ -2208,11 +2299,13 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
         }
       }
     });
+}
 
+void DetectorImpl::FillBuckets(ObjectTable& tab, std::uint64_t total)
+{
   // Pass 3 (serial): counting sort into buckets, time-stamped; entries are
   // filled tet by tet, so one tet's entries in a bucket are adjacent.
   const std::uint32_t stamp = tab.Stamp;
-  tab.SortedBuckets = sortBuckets;
   tab.Touched.clear();
   for (std::uint64_t i = 0; i < total; ++i)
   {
@@ -2241,13 +2334,20 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   {
     const EntryArrays::Writer out = tab.Entries.Write();
     Bucket* const buckets = tab.Buckets.data();
+    const Entry* const entryOf = tab.EntryOf.data();
+    const std::uint32_t* const entryBucket = tab.EntryBucket.data();
     for (std::uint64_t i = 0; i < total; ++i)
     {
       Bucket& bk = buckets[entryBucket[i]];
       out.Set(bk.Begin + bk.Count++, entryOf[i]);
     }
-    return {};
+    return;
   }
+  MergeBuckets(tab, total);
+}
+
+void DetectorImpl::MergeBuckets(ObjectTable& tab, std::uint64_t total)
+{
   // A table hashed in full (its object did not change, so it is kept for
   // many steps): in each bucket a tet's entries (from cells whose hashes
   // collide) are merged into one with the union of their boxes (it holds
@@ -2300,7 +2400,6 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   {
     out.Set(i, ordered[i]);
   }
-  return {};
 }
 
 HSS_COLLISION_INLINE void DetectorImpl::Probe(const std::vector<Object>& objects, int a,
