@@ -4,6 +4,7 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -15,6 +16,10 @@ namespace
 {
 constexpr double kGravity = 9.81;
 constexpr double kDensity = 1000.0;
+// The Hertz block: L = kHertzSize x the core's half-width, kHertzShells
+// cells from the core to the block's edge (each about 1.45 x the last).
+constexpr double kHertzSize = 20.0;
+constexpr int kHertzShells = 8;
 
 Material FemMaterial(MaterialModel model, double E, double nu)
 {
@@ -51,6 +56,37 @@ bool Build(TetModel& m, const std::vector<double>& pts, const std::vector<std::i
     static_cast<std::int64_t>(tets.size() / 4), material, fixed.data());
   r.Tets = static_cast<std::int64_t>(tets.size() / 4);
   return m.Finalize();
+}
+
+/// A pair of opposite preloaded one-sided anchors holding vertex v's motion
+/// along n (they cancel at rest; stiffness 2 k within `preload` of it).
+void HoldAlong(std::vector<Anchor>& anchors, const dvec3& rest, std::int64_t v, const dvec3& n,
+  double k, double preload)
+{
+  for (double sign : { 1.0, -1.0 })
+  {
+    Anchor a;
+    a.Vertex[0] = v;
+    a.Weight[0] = 1;
+    a.Type = Anchor::Normal;
+    a.Direction = sign * n;
+    a.Target = rest + preload * a.Direction;
+    a.Stiffness = k;
+    anchors.push_back(a);
+  }
+}
+
+CaseResult NewCase(const std::string& name, const std::string& law, MaterialModel model, double E,
+  double nu, double tolerance)
+{
+  CaseResult c;
+  c.Case = name;
+  c.Law = law;
+  c.Model = model;
+  c.YoungsModulus = E;
+  c.PoissonRatio = nu;
+  c.ToleranceRel = tolerance;
+  return c;
 }
 
 void Finish(CaseResult& c)
@@ -103,13 +139,8 @@ void Box(
 CaseResult Uniaxial(
   MaterialModel model, double E, double nu, double strain, const std::vector<int>& resolutions)
 {
-  CaseResult c;
-  c.Case = strain < 0 ? "compression" : "extension";
-  c.Law = "uniaxial nominal stress P = E * strain (Hooke's law of E, nu)";
-  c.Model = model;
-  c.YoungsModulus = E;
-  c.PoissonRatio = nu;
-  c.ToleranceRel = 0.02;
+  CaseResult c = NewCase(strain < 0 ? "compression" : "extension",
+    "uniaxial nominal stress P = E * strain (Hooke's law of E, nu)", model, E, nu, 0.02);
   const double L = 0.01, P = E * strain;
   for (int n : resolutions)
   {
@@ -158,20 +189,7 @@ CaseResult Uniaxial(
     // vertex. Uniaxial stress moves none of them in those directions, so
     // the pairs cancel exactly at the solution.
     std::vector<Anchor> anchors;
-    auto hold = [&](std::int64_t v, dvec3 n)
-    {
-      for (double sign : { 1.0, -1.0 })
-      {
-        Anchor a;
-        a.Vertex[0] = v;
-        a.Weight[0] = 1;
-        a.Type = Anchor::Normal;
-        a.Direction = sign * n;
-        a.Target = x0[v] + 1e-3 * L * a.Direction;
-        a.Stiffness = E * L;
-        anchors.push_back(a);
-      }
-    };
+    auto hold = [&](std::int64_t v, dvec3 n) { HoldAlong(anchors, x0[v], v, n, E * L, 1e-3 * L); };
     for (std::int64_t i = 0; i < np; ++i)
     {
       const dvec3& p = x0[i];
@@ -210,14 +228,10 @@ CaseResult Uniaxial(
 
 CaseResult Cantilever(MaterialModel model, double E, double nu, const std::vector<int>& resolutions)
 {
-  CaseResult c;
-  c.Case = "cantilever";
-  c.Law = "Euler-Bernoulli tip deflection under own weight q L^4 / (8 E I), q = rho g h^2, "
-          "I = h^4 / 12";
-  c.Model = model;
-  c.YoungsModulus = E;
-  c.PoissonRatio = nu;
-  c.ToleranceRel = 0.05;
+  CaseResult c = NewCase("cantilever",
+    "Euler-Bernoulli tip deflection under own weight q L^4 / (8 E I), q = rho g h^2, "
+    "I = h^4 / 12",
+    model, E, nu, 0.05);
   const double h = 0.01, L = 10 * h;
   const double q = kDensity * kGravity * h * h, I = h * h * h * h / 12.0;
   for (int n : resolutions)
@@ -257,6 +271,178 @@ CaseResult Cantilever(MaterialModel model, double E, double nu, const std::vecto
     r.Measured = tip / count;
     r.Expected = q * L * L * L * L / (8 * E * I);
     r.ErrorRel = std::fabs(r.Measured - r.Expected) / r.Expected;
+    c.Meshes.push_back(r);
+  }
+  Finish(c);
+  return c;
+}
+
+void HertzBlock(int coreCells, int shellCells, double core, double size,
+  std::vector<double>& points, std::vector<std::int64_t>& tets)
+{
+  const int n = coreCells + shellCells;
+  Box(n, n, n, 1.0, points, tets);
+  const double growth = std::log(size / core) / std::max(1, shellCells);
+  for (size_t i = 0; i < points.size(); i += 3)
+  {
+    points[i + 2] -= n; // cell indices: [0, n]^2 x [-n, 0]
+    const double rho =
+      std::max({ std::fabs(points[i]), std::fabs(points[i + 1]), std::fabs(points[i + 2]) });
+    const double scale =
+      rho <= coreCells ? core / coreCells : core * std::exp(growth * (rho - coreCells)) / rho;
+    for (int d = 0; d < 3; ++d)
+    {
+      points[i + d] *= scale;
+    }
+  }
+}
+
+CaseResult Hertz(MaterialModel model, double E, double nu, const std::vector<int>& resolutions,
+  const std::vector<double>& depthsOverRadius)
+{
+  CaseResult c = NewCase("hertz",
+    "Hertz contact of a frictionless rigid sphere on an elastic half-space: "
+    "F = 4/3 E / (1 - nu^2) sqrt(R) d^(3/2)",
+    model, E, nu, 0.10);
+  const double R = 0.005;
+  c.Radius = R;
+  if (depthsOverRadius.empty())
+  {
+    return c;
+  }
+  const double dMax = depthsOverRadius.back() * R;
+  const double core = 1.35 * std::sqrt(R * dMax); // 1.35 x the deepest contact radius
+  const double L = core * kHertzSize;
+  const double eStar = E / (1 - nu * nu);
+  for (int n : resolutions)
+  {
+    if (n < 1)
+    {
+      continue;
+    }
+    bool allConverged = true;
+    MeshResult r;
+    r.Resolution = n;
+    r.HMin = core / n;
+    std::vector<double> pts;
+    std::vector<std::int64_t> tets;
+    HertzBlock(n, kHertzShells, core, L, pts, tets);
+    const std::int64_t np = static_cast<std::int64_t>(pts.size() / 3);
+    std::vector<std::uint8_t> fixed(np, 0);
+    for (std::int64_t i = 0; i < np; ++i)
+    {
+      fixed[i] = pts[3 * i + 2] < -L * (1 - 1e-9);
+    }
+    TetModel m;
+    if (!Build(m, pts, tets, fixed, FemMaterial(model, E, nu), r))
+    {
+      continue;
+    }
+    IntegratorSettings settings;
+    settings.Tolerance = 1e-4; // inexact Newton: each step's CG loosely, Newton to 1e-6
+    m.SetSettings(settings);
+    const auto& x0 = m.RestPositions();
+    // Symmetry planes x = 0 and y = 0: the normal displacement held, with a
+    // stiffness of 10 E times the vertex's own cell size (from its lumped volume).
+    std::vector<Anchor> symmetry;
+    std::vector<std::int64_t> contact; // top-surface vertices the sphere may touch
+    const double eps = 1e-9 * L;
+    for (std::int64_t i = 0; i < np; ++i)
+    {
+      if (fixed[i])
+      {
+        continue;
+      }
+      const double size = std::cbrt(4.0 * m.Masses()[i] / kDensity);
+      for (int axis = 0; axis < 2; ++axis)
+      {
+        if (std::fabs(x0[i][axis]) < eps)
+        {
+          dvec3 nrm(0.0);
+          nrm[axis] = 1;
+          HoldAlong(symmetry, x0[i], i, nrm, 10 * E * size, 0.1 * dMax);
+        }
+      }
+      if (std::fabs(x0[i].z) < eps && std::hypot(x0[i].x, x0[i].y) < core)
+      {
+        contact.push_back(i);
+      }
+    }
+    // Augmented Lagrangian: anchor j pushes along the sphere's normal at its
+    // vertex with max(0, lambda_j + k (R - |p - c|)), lambda_j its last force.
+    const double k = 10 * E * r.HMin;
+    std::vector<double> lambda(contact.size(), 0.0);
+    const auto t0 = std::chrono::steady_clock::now();
+    double last = 0; // the last depth solved
+    for (double dr : depthsOverRadius)
+    {
+      const double d = dr * R;
+      if (last > 0)
+      {
+        // Start from the last depth's solution scaled to this one (the
+        // Hertz displacements grow as d, the forces as d^1.5).
+        for (std::int64_t i = 0; i < np; ++i)
+        {
+          m.Positions()[i] = x0[i] + (d / last) * (m.Positions()[i] - x0[i]);
+        }
+        for (double& l : lambda)
+        {
+          l *= std::pow(d / last, 1.5);
+        }
+      }
+      last = d;
+      const dvec3 centre(0, 0, R - d);
+      double force = 0, previous = -1, penetration = 0;
+      bool settled = false;
+      for (int outer = 0; outer < 40 && !settled; ++outer)
+      {
+        std::vector<Anchor> anchors = symmetry;
+        for (size_t j = 0; j < contact.size(); ++j)
+        {
+          const dvec3 p = m.Positions()[contact[j]] - centre;
+          const double len = glm::length(p);
+          Anchor a;
+          a.Vertex[0] = contact[j];
+          a.Weight[0] = 1;
+          a.Type = Anchor::Normal;
+          a.Direction = len > 1e-12 * R ? p / len : dvec3(0, 0, -1);
+          a.Target = centre + (R + lambda[j] / k) * a.Direction;
+          a.Stiffness = k;
+          anchors.push_back(a);
+        }
+        m.SetAnchors(anchors);
+        SolveReport rep;
+        m.SolveStatic(nullptr, 30, 1e-4, 100000, &rep);
+        r.NewtonIterations += rep.NewtonIterations;
+        r.LinearIterations += rep.LinearIterations;
+        allConverged = allConverged && rep.Converged;
+        force = 0;
+        penetration = 0;
+        for (size_t j = 0; j < contact.size(); ++j)
+        {
+          const Anchor& a = anchors[symmetry.size() + j];
+          const dvec3 f = m.AnchorForce(a);
+          lambda[j] = glm::length(f);
+          force -= 4 * f.z; // the quarter's share: the sphere takes the opposite force
+          penetration = std::max(penetration, R - glm::length(m.Positions()[contact[j]] - centre));
+        }
+        settled = penetration <= 2e-3 * d && std::fabs(force - previous) <= 1e-3 * force;
+        previous = force;
+        ++r.ContactIterations;
+      }
+      allConverged = allConverged && settled;
+      HertzSample s;
+      s.Depth = d;
+      s.Force = force;
+      s.Expected = 4.0 / 3.0 * eStar * std::sqrt(R) * std::pow(d, 1.5);
+      r.Samples.push_back(s);
+      r.ErrorRel = std::max(r.ErrorRel, std::fabs(s.Force - s.Expected) / s.Expected);
+    }
+    r.CostMs =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    r.Converged = allConverged;
+    r.Measured = r.Samples.back().Force;
+    r.Expected = r.Samples.back().Expected;
     c.Meshes.push_back(r);
   }
   Finish(c);

@@ -12,6 +12,15 @@
 // * Cantilever: a slender square beam clamped at one end, bending under its
 //   own weight; the tip deflection against Euler-Bernoulli, q L^4 / (8 E I).
 //   Linear tets lock in bending: the error falls as the mesh is refined.
+// * Hertz: a frictionless rigid sphere of radius R pressed to depth d into a
+//   large block (fixed at its base), the force against
+//   F = 4/3 E / (1 - nu^2) sqrt(R) d^(3/2). One quarter of the block is
+//   meshed (the two symmetry planes hold their normal displacement), graded:
+//   a uniform core under the sphere, cells growing geometrically outside it
+//   (HertzBlock). The contact is an augmented-Lagrangian penalty on the top
+//   surface's vertices (one-sided anchors on the sphere's tangent planes,
+//   the multipliers and planes updated between static solves until the
+//   penetration left is below 1e-3 d).
 //
 // Plain C++; cost_ms is the wall time of the static solve (for the bench).
 #ifndef hssFemValidation_h
@@ -30,6 +39,14 @@ namespace hss::deform::validation
 void Box(
   int nx, int ny, int nz, double h, std::vector<double>& points, std::vector<std::int64_t>& tets);
 
+/// One indentation depth of the Hertz case: the sphere's force at it.
+struct HertzSample
+{
+  double Depth = 0; ///< m
+  double Force = 0; ///< N, on the sphere (whole block: 4 x the quarter's)
+  double Expected = 0;
+};
+
 struct MeshResult
 {
   int Resolution = 0; ///< cubes across the smallest dimension
@@ -41,16 +58,20 @@ struct MeshResult
   int NewtonIterations = 0;
   int LinearIterations = 0;
   bool Converged = false;
+  std::vector<HertzSample> Samples; ///< Hertz: one per depth, shallow to deep
+  double HMin = 0;                  ///< Hertz: the core's cell size (m)
+  int ContactIterations = 0;        ///< Hertz: static solves, all depths
 };
 
 struct CaseResult
 {
-  std::string Case; ///< "compression", "extension", "cantilever"
+  std::string Case; ///< "compression", "extension", "cantilever", "hertz"
   std::string Law;  ///< the formula in words
   MaterialModel Model = MaterialModel::Corotational;
   double YoungsModulus = 0, PoissonRatio = 0;
   double ToleranceRel = 0;        ///< pass: ErrorRel of the finest mesh below this
   std::vector<MeshResult> Meshes; ///< coarse to fine
+  double Radius = 0;              ///< Hertz: the sphere's radius (m)
   bool Pass = false;
 };
 
@@ -63,6 +84,22 @@ CaseResult Uniaxial(MaterialModel model, double youngsModulus, double poissonRat
 /// `resolutions` cubes across its thickness (10x along it).
 CaseResult Cantilever(MaterialModel model, double youngsModulus, double poissonRatio,
   const std::vector<int>& resolutions);
+/// The quarter block x, y in [0, L], z in [-L, 0] of the Hertz case
+/// (L = `size`), graded: a box of coreCells + shellCells cubes per axis mapped
+/// radially in the max norm, the inner coreCells uniform (a cube of
+/// half-width `core`), the shellCells outside it growing geometrically to
+/// the block's edge (radially stretched, up to about shellCells ln(L / core)
+/// : 1 at the edge). 6 tets per cube, as Box().
+void HertzBlock(int coreCells, int shellCells, double core, double size,
+  std::vector<double>& points, std::vector<std::int64_t>& tets);
+
+/// The Hertz indentation of a block by a sphere of radius R = 5 mm at the
+/// depths `depthsOverRadius` (each d / R, increasing), `resolutions` the
+/// HertzBlock core cells per axis (the core 1.35 x the deepest contact
+/// radius sqrt(R d) wide, the block 20 x the core, 8 shells of cells). ErrorRel: the largest
+/// relative force error over the depths; Measured / Expected: the deepest sample's.
+CaseResult Hertz(MaterialModel model, double youngsModulus, double poissonRatio,
+  const std::vector<int>& resolutions, const std::vector<double>& depthsOverRadius);
 } // namespace hss::deform::validation
 
 #endif

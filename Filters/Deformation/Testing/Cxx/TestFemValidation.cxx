@@ -2,12 +2,17 @@
 // meshes only (the bench runs the larger refinement studies): uniaxial
 // stress at 1 % strain within 2 % of Hooke's law and on the law's own
 // homogeneous solution (solved here by hand), and the cantilever's tip
-// deflection against Euler-Bernoulli, its error falling with refinement.
+// deflection against Euler-Bernoulli, its error falling with refinement;
+// the graded Hertz block tiles its box, and a rigid sphere's force on it is
+// within 10 % of Hertz's law at three depths.
 #include "hssFemValidation.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 using namespace hss::deform;
 
@@ -94,4 +99,66 @@ TEST(FemValidation, CantileverConvergesToEulerBernoulli)
         r.Expected, 100 * r.ErrorRel, r.NewtonIterations, r.LinearIterations);
     }
   }
+}
+
+TEST(FemValidation, HertzBlockFillsItsBox)
+{
+  // The graded quarter block tiles [0, L]^2 x [-L, 0] with positive tets.
+  std::vector<double> pts;
+  std::vector<std::int64_t> tets;
+  const double core = 1e-3, L = 20 * core;
+  validation::HertzBlock(3, 5, core, L, pts, tets);
+  EXPECT_EQ(tets.size(), 4u * 6 * 8 * 8 * 8);
+  double volume = 0, lo[3] = { 1, 1, 1 }, hi[3] = { -1, -1, -1 };
+  for (size_t t = 0; t < tets.size(); t += 4)
+  {
+    double e[3][3];
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d)
+        e[k][d] = pts[3 * tets[t + k + 1] + d] - pts[3 * tets[t] + d];
+    const double det = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
+      e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+      e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+    EXPECT_NE(det, 0.0);
+    volume += std::fabs(det) / 6;
+  }
+  for (size_t i = 0; i < pts.size(); ++i)
+  {
+    lo[i % 3] = std::min(lo[i % 3], pts[i]);
+    hi[i % 3] = std::max(hi[i % 3], pts[i]);
+  }
+  EXPECT_NEAR(lo[0], 0, 1e-15);
+  EXPECT_NEAR(hi[0], L, 1e-12 * L);
+  EXPECT_NEAR(hi[1], L, 1e-12 * L);
+  EXPECT_NEAR(lo[2], -L, 1e-12 * L);
+  EXPECT_NEAR(hi[2], 0, 1e-15);
+  // Mapped cubes are not parallelepipeds, but each tet is: they fill the box.
+  EXPECT_NEAR(volume, L * L * L, 1e-9 * L * L * L);
+}
+
+TEST(FemValidation, HertzIndentationWithinTenPercent)
+{
+  // A rigid sphere of R = 5 mm into the corotational block (E = 3 kPa,
+  // nu = 0.3) at d / R = 0.1, 0.15, 0.2 on the test's mesh (4 core cells
+  // across the deepest contact radius's 1.35x; the bench and `hss validate`
+  // run the refinement study), against Hertz's law computed here.
+  const double E = 3000, nu = 0.3, R = 0.005;
+  const auto c = validation::Hertz(MaterialModel::Corotational, E, nu, { 4 }, { 0.1, 0.15, 0.2 });
+  EXPECT_DOUBLE_EQ(c.Radius, R);
+  ASSERT_EQ(c.Meshes.size(), 1u);
+  const auto& r = c.Meshes.back();
+  EXPECT_TRUE(r.Converged);
+  ASSERT_EQ(r.Samples.size(), 3u);
+  double last = 0;
+  for (const auto& s : r.Samples)
+  {
+    const double hertz = 4.0 / 3.0 * E / (1 - nu * nu) * std::sqrt(R) * std::pow(s.Depth, 1.5);
+    EXPECT_NEAR(s.Expected, hertz, 1e-12 * hertz);
+    EXPECT_NEAR(s.Force, hertz, 0.10 * hertz) << "d = " << s.Depth;
+    EXPECT_GT(s.Force, last);
+    last = s.Force;
+    std::printf("hertz d/R %.2f: force %.5g N, Hertz %.5g N, error %.2f %%\n", s.Depth / R, s.Force,
+      hertz, 100 * (s.Force - hertz) / hertz);
+  }
+  EXPECT_TRUE(c.Pass);
 }
