@@ -164,6 +164,10 @@ struct SimulationSettings
   /// [haptic.server] POSIX shared-memory name of a running `hss haptic-server`
   /// whose device and loop the app uses ("" or "none": its own loop).
   std::string HapticServer;
+  /// [tool.trajectory] CSV t,x,y,z (s, m; in a scene file relative to the
+  /// file): the tool mesh's translation, linear between rows. Read by `hss
+  /// simulate`, where it replaces the scripted push ("": none).
+  std::string ToolTrajectory;
   CutSettings Cut;               ///< [cut.*]
   InstrumentSettings Instrument; ///< [ports.*], [instrument.*]
   TaskSettings Task;             ///< [task.*]
