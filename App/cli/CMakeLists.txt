@@ -17,10 +17,26 @@ hss_cli_part(hssData Data)
 hss_cli_part(HSS::FiltersCollision Collide BenchCollision)
 hss_cli_part(HSS::FiltersResponse Simulate BenchResponse)
 hss_cli_part(HSS::FiltersCutting Cut BenchCutting)
-hss_cli_part(HSS::FiltersDeformation)
+hss_cli_part(HSS::FiltersDeformation Validate)
 hss_cli_part(hssHaptic Devices DeviceMonitor BenchHaptic HapticServer BenchRealtime)
+
+# Plots (hssCliPlot.cxx) through VTK's charts where the build has them (the
+# sanitizer passes configure without: WritePlotPNG then says so).
+list(APPEND hss_cli_sources hssCliPlot.cxx)
+set(hss_cli_charts OFF)
+if(TARGET VTK::ChartsCore AND TARGET VTK::ViewsContext2D AND TARGET VTK::RenderingContextOpenGL2)
+  set(hss_cli_charts ON)
+  list(APPEND hss_cli_libs VTK::ChartsCore VTK::ViewsContext2D VTK::RenderingContext2D
+    VTK::RenderingContextOpenGL2 VTK::RenderingOpenGL2 VTK::RenderingFreeType VTK::InteractionStyle
+    VTK::IOImage)
+endif()
 
 add_executable(hss ${hss_cli_sources})
 target_include_directories(hss PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(hss PRIVATE ${hss_modules} ${hss_cli_libs})
+if(hss_cli_charts)
+  target_compile_definitions(hss PRIVATE HSS_CLI_CHARTS)
+  vtk_module_autoinit(TARGETS hss MODULES VTK::RenderingOpenGL2 VTK::RenderingContextOpenGL2
+    VTK::RenderingFreeType VTK::InteractionStyle)
+endif()
 install(TARGETS hss RUNTIME DESTINATION bin)

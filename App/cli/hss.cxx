@@ -19,6 +19,7 @@ HSS_WEAK int hssCmdHapticServer(int, char**);
 HSS_WEAK int hssCmdBenchRealtime(int, char**);
 HSS_WEAK int hssCmdCut(int, char**);
 HSS_WEAK int hssCmdBenchCutting(int, char**);
+HSS_WEAK int hssCmdValidate(int, char**);
 
 namespace
 {
@@ -44,6 +45,10 @@ const Command Commands[] = {
     "cut MESH.vtu --blade BLADE.csv [--mode split|remove] [--out OUT.vtu] [--json]:\n"
     "      cut a tet mesh along the blade's path",
     hssCmdCut, true },
+  { "validate",
+    "validate [--case compression|cantilever|hertz|all] [--model M] [--json OUT] [--png DIR]\n"
+    "      [--quick]: the FEM laws against analytic solutions (refinement studies)",
+    hssCmdValidate, true },
   { "devices", "devices [--json]: list supported HID devices", hssCmdDevices },
   { "device-monitor",
     "device-monitor [--path HIDPATH | --virtual TRAJ.csv] --seconds S [--rate HZ] [--json]",

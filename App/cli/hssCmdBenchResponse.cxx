@@ -4,14 +4,15 @@
 // force map and smoothing (the paper's Figures 8 and 9), the clinical step,
 // the FEM tissue laws' refinement studies against analytic solutions, and
 // the step cost against mesh size on one and two threads.
+#include "hssCliPlot.h"
 #include "hssCliUtil.h"
+#include "hssCmdValidate.h"
 #include "hssCommands.h"
 
 #include "hssBacktrack.h"
 #include "hssCollisionVTK.h"
 #include "hssFemValidation.h"
 #include "hssForceMap.h"
-#include "hssLinePlot.h"
 #include "hssSimulation.h"
 #include "hssTetModel.h"
 
@@ -174,13 +175,13 @@ bool LoadTool(const std::string& file, std::vector<double>& flat, std::vector<dv
   return true;
 }
 
-void Png(const Options& o, const hss::response::Plot& p, const std::string& name, Json::Value& out)
+void Png(const Options& o, const hss::cli::Plot& p, const std::string& name, Json::Value& out)
 {
   if (o.Png.empty())
     return;
   std::string error;
   const std::string file = o.Png + "/" + name + ".png";
-  if (hss::response::WritePlotPNG(p, file, &error))
+  if (hss::cli::WritePlotPNG(p, file, &error))
     out.append(file);
   else
     std::fprintf(stderr, "hss bench response: %s\n", error.c_str());
@@ -236,7 +237,7 @@ Json::Value BenchBacktracking(const Options& o, Json::Value& pngs)
     segs.emplace_back(a, b);
     exact.push_back(a + t * (b - a));
   }
-  hss::response::Plot p;
+  hss::cli::Plot p;
   p.Title = "BACKTRACKING: CONTACT-POINT ERROR AGAINST TIME";
   p.XLabel = "TIME PER VERTEX (US)";
   p.YLabel = "ERROR (M)";
@@ -318,7 +319,7 @@ Json::Value BenchIntegrators(const Options& o, Json::Value& pngs)
   out["reference"]["dt_s"] = dtRef;
   out["end_time_s"] = end;
   Json::Value rows(Json::arrayValue);
-  hss::response::Plot p;
+  hss::cli::Plot p;
   p.Title = "INTEGRATORS: DEVIATION FROM THE REFERENCE AGAINST COST";
   p.XLabel = "CPU MS PER STEP";
   p.YLabel = "RMS DEVIATION (M)";
@@ -384,7 +385,7 @@ Json::Value BenchOptions(const Options& o, Json::Value& pngs, Json::Value& feedb
   const int steps = o.Quick ? 450 : 800;
   const double dt = 0.001;
   std::string error;
-  hss::response::Plot pd;
+  hss::cli::Plot pd;
   pd.Title = "DEFORMATION OPTIONS: PENETRATION LEFT AGAINST COST";
   pd.XLabel = "DEFORMATION MS PER STEP (MEDIAN)";
   pd.YLabel = "MAX PENETRATION LEFT (M)";
@@ -427,7 +428,7 @@ Json::Value BenchOptions(const Options& o, Json::Value& pngs, Json::Value& feedb
   Png(o, pd, "deformation", pngs);
 
   Json::Value frows(Json::arrayValue);
-  hss::response::Plot pf, pc;
+  hss::cli::Plot pf, pc;
   pf.Title = "FEEDBACK OPTIONS: FORCE ON THE TOOL (CONTACT DEFORMATION, 1 MS)";
   pf.XLabel = "TIME (S)";
   pf.YLabel = "|F| RAW (N)";
@@ -489,7 +490,7 @@ Json::Value BenchFigures(const Options& o, Json::Value& pngs)
     return out;
   const Run r = Simulate(sim, steps, 0.001);
   const hss::response::ForceMapSettings base = sim.Settings().ForceMap;
-  hss::response::Plot p8;
+  hss::cli::Plot p8;
   p8.Title = "FIG. 8: FORCE BEFORE AND AFTER THE ARCTAN MAP";
   p8.XLabel = "TIME (S)";
   p8.YLabel = "|F| (N)";
@@ -531,7 +532,7 @@ Json::Value BenchFigures(const Options& o, Json::Value& pngs)
     return out;
   const double dtSim = 0.033;
   const Run rv = Simulate(vis, o.Quick ? 20 : 30, dtSim);
-  hss::response::Plot p9;
+  hss::cli::Plot p9;
   p9.Title = "FIG. 9: DEVICE FORCE BEFORE AND AFTER SMOOTHING (30 HZ TO 1 KHZ)";
   p9.XLabel = "TIME (S)";
   p9.YLabel = "|F DEVICE| (N)";
@@ -821,7 +822,7 @@ Json::Value BenchValidation(const Options& o, Json::Value& pngs)
   const std::vector<int> cubes = o.Quick ? std::vector<int>{ 2, 4 } : std::vector<int>{ 2, 4, 8 };
   const std::vector<int> beams =
     o.Quick ? std::vector<int>{ 1, 2 } : std::vector<int>{ 1, 2, 4, 6, 8 };
-  hss::response::Plot p;
+  hss::cli::Plot p;
   p.Title = "FEM VALIDATION: ERROR AGAINST COST";
   p.XLabel = "STATIC SOLVE MS";
   p.YLabel = "RELATIVE ERROR";
@@ -834,37 +835,17 @@ Json::Value BenchValidation(const Options& o, Json::Value& pngs)
       v::Uniaxial(law, 3000, 0.45, -0.01, cubes), v::Cantilever(law, 1e8, 0.3, beams) };
     for (const v::CaseResult& c : cases)
     {
-      Json::Value j;
-      j["case"] = c.Case;
-      j["model"] = hss::deform::MaterialModelName(c.Model);
-      j["youngs_modulus_pa"] = c.YoungsModulus;
-      j["poisson_ratio"] = c.PoissonRatio;
-      j["law"] = c.Law;
-      j["tolerance_rel"] = c.ToleranceRel;
-      j["pass"] = c.Pass;
-      j["meshes"] = Json::Value(Json::arrayValue);
+      out.append(hss::cli::ValidationCaseJson(c));
       auto& series =
         p.Add(std::string(hss::deform::MaterialModelName(c.Model)) + " " + c.Case, true, true);
       for (const v::MeshResult& r : c.Meshes)
       {
-        Json::Value m;
-        m["resolution"] = r.Resolution;
-        m["tets"] = static_cast<Json::Int64>(r.Tets);
-        m["cost_ms"] = r.CostMs;
-        m["error_rel"] = Num(r.ErrorRel);
-        m["measured"] = Num(r.Measured);
-        m["expected"] = Num(r.Expected);
-        m["newton_iterations"] = r.NewtonIterations;
-        m["cg_iterations"] = r.LinearIterations;
-        m["converged"] = r.Converged;
-        j["meshes"].append(m);
         series.X.push_back(std::max(r.CostMs, 1e-3));
         series.Y.push_back(std::max(r.ErrorRel, 1e-12));
         std::printf("%13s %12s %8lld %10.1f %12.3e %7d %6d\n",
           hss::deform::MaterialModelName(c.Model), c.Case.c_str(), static_cast<long long>(r.Tets),
           r.CostMs, r.ErrorRel, r.NewtonIterations, r.LinearIterations);
       }
-      out.append(j);
     }
   }
   Png(o, p, "validation", pngs);

@@ -16,5 +16,6 @@ int hssCmdHapticServer(int argc, char** argv);
 int hssCmdBenchRealtime(int argc, char** argv);
 int hssCmdCut(int argc, char** argv);
 int hssCmdBenchCutting(int argc, char** argv);
+int hssCmdValidate(int argc, char** argv);
 
 #endif

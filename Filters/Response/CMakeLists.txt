@@ -15,7 +15,6 @@ vtk_module_add_module(HSS::FiltersResponse
     hssBacktrack.cxx
     hssExcisionScore.cxx
     hssHapticPlanes.cxx
-    hssLinePlot.cxx
     hssPhysicsRunner.cxx
     hssPort.cxx
     hssSimulation.cxx
@@ -31,6 +30,5 @@ vtk_module_add_module(HSS::FiltersResponse
     hssPhysicsRunner.h
     hssPort.h
     hssTripleBuffer.h
-    hssLinePlot.h
     hssSimulation.h)
 vtk_module_link(HSS::FiltersResponse PUBLIC hssForceMap)

@@ -1,0 +1,14 @@
+# hss validate: the FEM refinement studies' JSON, exit code and errors.
+if(NOT TARGET hss OR NOT TARGET HSS::FiltersDeformation)
+  return()
+endif()
+# Sanitizer builds run 5-10x slower: the Hertz study is left to the C++ test
+# there (hss.deformation.FemValidation).
+set(hss_validate_light)
+if(HSS_SANITIZE OR HSS_TSAN)
+  set(hss_validate_light --light)
+endif()
+add_test(NAME hss.validate.quick
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_validate.py"
+          --hss "$<TARGET_FILE:hss>" --work "${CMAKE_CURRENT_BINARY_DIR}/validate" ${hss_validate_light})
+set_tests_properties(hss.validate.quick PROPERTIES TIMEOUT 600)
