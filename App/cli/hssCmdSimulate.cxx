@@ -1,6 +1,10 @@
 // hss simulate [SCENE.json] --steps N [--dt S] [--set KEY=VALUE ...] [--data DIR] [--out DIR]
 // [--script TRAJ.csv]
 // --json
+// The scene's meshes may be files (a name with '/' or ending in .vtu) and
+// its tool.trajectory a CSV the tool follows; --out DIR writes forces.csv,
+// tool.csv (t,x,y,z,fx,fy,fz: the tool's translation and the force on it)
+// and a .pvd series.
 #include "hssCliUtil.h"
 #include "hssCommands.h"
 
@@ -115,14 +119,19 @@ int hssCmdSimulate(int argc, char** argv)
       return 2;
     }
   }
-  // --script: the tool follows offsets (t, x, y, z in s and m) from its
-  // start, as hss-app --script drives it (e.g. Data/scenes/incision-demo.csv).
+  // --script, or the scene's tool.trajectory: the tool follows offsets (t,
+  // x, y, z in s and m) from its start, the translation of its mesh as given
+  // (hss-app --script drives it the same way, e.g. Data/scenes/incision-demo.csv).
   hss::haptic::Trajectory script;
-  if (!scriptFile.empty())
+  const std::string& trajectory = sim.Settings().ToolTrajectory;
+  if (!scriptFile.empty() || !trajectory.empty())
   {
-    if (!script.Load(scriptFile, error))
+    const bool option = !scriptFile.empty();
+    const std::string& file = option ? scriptFile : trajectory;
+    if (!script.Load(file, error))
     {
-      std::fprintf(stderr, "hss simulate: script '%s': %s\n", scriptFile.c_str(), error.c_str());
+      std::fprintf(stderr, "hss simulate: %s '%s': %s\n", option ? "script" : "tool.trajectory",
+        file.c_str(), error.c_str());
       return 2;
     }
     sim.Set("tool.scripted", "false", &error);
@@ -134,17 +143,23 @@ int hssCmdSimulate(int argc, char** argv)
   }
   double toolStart[3] = { 0, 0, 0 };
   sim.GetToolPosition(toolStart);
-  std::ofstream csv;
+  std::ofstream csv, toolCsv;
   std::ostringstream pvd;
   if (!outDir.empty())
   {
     ::mkdir(outDir.c_str(), 0755);
     csv.open(outDir + "/forces.csv");
-    if (!csv)
+    toolCsv.open(outDir + "/tool.csv");
+    if (!csv || !toolCsv)
     {
-      std::fprintf(stderr, "hss simulate: cannot write %s/forces.csv\n", outDir.c_str());
+      std::fprintf(stderr, "hss simulate: cannot write %s/%s\n", outDir.c_str(),
+        csv ? "tool.csv" : "forces.csv");
       return 1;
     }
+    // The tool's translation from its mesh as given and the force the
+    // tissue puts on it (the raw feedback force), one row per step.
+    toolCsv.precision(17);
+    toolCsv << "t,x,y,z,fx,fy,fz\n";
     csv
       << "time_s,tool_x,tool_y,tool_z,feedback_x,feedback_y,feedback_z,device_x,device_y,device_z,"
          "contacts,penetration_m,energy_J,work_J,energy_nominal_J,newton_iterations,cg_iterations,"
@@ -231,6 +246,11 @@ int hssCmdSimulate(int argc, char** argv)
       ++evaluated;
       converged += solve.Converged ? 1 : 0;
       residualMax = std::max(residualMax, residualRel);
+    }
+    if (toolCsv)
+    {
+      toolCsv << sim.GetTime() << ',' << p[0] - toolStart[0] << ',' << p[1] - toolStart[1] << ','
+              << p[2] - toolStart[2] << ',' << f[0] << ',' << f[1] << ',' << f[2] << '\n';
     }
     if (csv)
     {

@@ -19,6 +19,12 @@ bool IsSetting(const std::string& key, std::string& expected);
 bool IsShorthand(const std::string& key);
 /// Keys whose value is a list: a JSON array of scalars is a comma list.
 bool IsList(const std::string& key);
+/// A mesh name that contains '/' or ends in ".vtu" is a file path (in a
+/// scene file: absolute, or relative to the file); any other name is
+/// data.dir/NAME.vtu.
+bool IsMeshPath(const std::string& name);
+/// The organ's name for a mesh name: a path's file name without ".vtu".
+std::string MeshName(const std::string& name);
 
 // The instrument's keys (hssSimulationInstrument.cxx); `key` in lower case.
 bool IsInstrumentKey(const std::string& key);

@@ -354,6 +354,7 @@ const std::unordered_map<std::string, Setter>& Keys()
     k["tool.scripted"] = Flag(HSS_FIELD(ScriptedTool));
     k["tool.speed"] = NonNegative(HSS_FIELD(ToolSpeed));
     k["tool.travel"] = NonNegative(HSS_FIELD(ToolTravel));
+    k["tool.trajectory"] = Text(HSS_FIELD(ToolTrajectory));
     k["device"] = [](S& s, const std::string& v, std::string& why)
     {
       const std::string l = Lower(v);
@@ -461,6 +462,29 @@ bool IsList(const std::string& key)
 {
   const std::string k = Lower(key);
   return k == "meshes.organs" || k == "cut.organs" || k == "cut.blade" || IsInstrumentList(k);
+}
+
+namespace
+{
+bool EndsWithVtu(const std::string& name)
+{
+  const std::string ext = ".vtu";
+  return name.size() >= ext.size() && Lower(name.substr(name.size() - ext.size())) == ext;
+}
+} // namespace
+
+bool IsMeshPath(const std::string& name)
+{
+  return name.find('/') != std::string::npos || EndsWithVtu(name);
+}
+
+std::string MeshName(const std::string& name)
+{
+  if (!IsMeshPath(name))
+    return name;
+  const auto slash = name.find_last_of('/');
+  std::string file = slash == std::string::npos ? name : name.substr(slash + 1);
+  return EndsWithVtu(file) ? file.substr(0, file.size() - 4) : file;
 }
 
 bool Simulation::Set(const std::string& key, const std::string& value, std::string* error)

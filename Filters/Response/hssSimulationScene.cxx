@@ -179,6 +179,14 @@ bool Simulation::LoadScene(const std::string& path, std::string* error)
   // are overridden by explicit keys of the same file, whatever the order.
   std::stable_partition(
     items.begin(), items.end(), [](const SceneItem& item) { return IsShorthand(item.Key); });
+  // Paths in the file are relative to the file.
+  const auto slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
+  auto relative = [&dir](std::string& p)
+  {
+    if (!p.empty() && p[0] != '/')
+      p = dir + "/" + p;
+  };
   for (const SceneItem& item : items)
   {
     if (!this->Set(item.Key, item.Value, &msg))
@@ -187,13 +195,19 @@ bool Simulation::LoadScene(const std::string& path, std::string* error)
         *error = path + ": " + msg + " (found " + item.Found + ")";
       return false;
     }
+    const std::string k = Lower(item.Key);
+    if (k == "meshes.organs")
+    {
+      for (std::string& organ : this->S.Organs)
+        if (IsMeshPath(organ))
+          relative(organ);
+    }
+    else if (k == "meshes.tool" && IsMeshPath(this->S.Tool))
+      relative(this->S.Tool);
+    else if (k == "tool.trajectory")
+      relative(this->S.ToolTrajectory);
   }
-  if (!this->S.DataDir.empty() && this->S.DataDir[0] != '/')
-  {
-    const auto slash = path.find_last_of('/');
-    const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
-    this->S.DataDir = dir + "/" + this->S.DataDir;
-  }
+  relative(this->S.DataDir);
   return true;
 }
 
@@ -217,8 +231,9 @@ void Simulation::SetTool(const std::vector<double>& points, const std::vector<st
 bool Simulation::LoadMesh(const std::string& name, std::vector<double>& pts,
   std::vector<std::int64_t>& tets, std::vector<std::uint8_t>* fixed, std::string* error)
 {
-  const std::string file =
-    (this->S.DataDir.empty() ? std::string(".") : this->S.DataDir) + "/" + name + ".vtu";
+  const std::string file = IsMeshPath(name)
+    ? name
+    : (this->S.DataDir.empty() ? std::string(".") : this->S.DataDir) + "/" + name + ".vtu";
   std::ifstream probe(file);
   if (!probe)
   {
@@ -289,7 +304,7 @@ bool Simulation::Initialize(std::string* error)
     for (const std::string& name : this->S.Organs)
     {
       Organ o;
-      o.Name = name;
+      o.Name = MeshName(name);
       if (!this->LoadMesh(name, o.Points, o.Tets, &o.Fixed, &msg))
         return fail(msg);
       this->Organs.push_back(std::move(o));

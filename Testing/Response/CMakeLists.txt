@@ -15,6 +15,12 @@ foreach(mode options sweep out preset substep)
   set_tests_properties(hss.simulate.${mode} PROPERTIES FIXTURES_REQUIRED HSSData TIMEOUT 600)
 endforeach()
 
+# A scene of the test's own (block, probe, trajectory named by path): tool.csv.
+add_test(NAME hss.simulate.own_scene
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_simulate_own_scene.py"
+          --hss "$<TARGET_FILE:hss>" --work "${CMAKE_CURRENT_BINARY_DIR}/simulate-own-scene")
+set_tests_properties(hss.simulate.own_scene PROPERTIES TIMEOUT 300)
+
 add_test(NAME hss.bench.response.quick
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_bench_response.py"
           --hss "$<TARGET_FILE:hss>" --data "${HSS_TEST_DATA_DIR}" --out "${CMAKE_CURRENT_BINARY_DIR}/bench")
