@@ -13,6 +13,7 @@ add_library(hssAppCore STATIC
   hssAppArgs.cxx
   hssAppData.cxx
   hssAppView.cxx
+  hssCellPatch.cxx
   hssDeviceSession.cxx
   hssExcisionTracker.cxx
   hssFigure7.cxx

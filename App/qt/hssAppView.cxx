@@ -1,4 +1,5 @@
 #include "hssAppView.h"
+#include "hssCellPatch.h"
 
 #include "hssPhysicsRunner.h"
 #include "hssPort.h"
@@ -105,9 +106,21 @@ void AppView::Build(vtkRenderer* renderer, SceneController* scene, double forceL
   const double base[3][3] = { { 0.72, 0.36, 0.33 }, { 0.55, 0.45, 0.75 }, { 0.78, 0.78, 0.82 } };
   for (int i = 0; i < 3; ++i)
   {
-    // The boundary is found once (the topology does not change); every
-    // frame then only moves the points the surface shares with the grid.
-    this->Surfaces[i] = BoundaryOf(scene->GetObject(i));
+    // The boundary shares the grid's points: every frame only moves them.
+    // An organ's boundary is its shown topology's, which cuts patch; the
+    // tool's is found once.
+    if (i < 2)
+    {
+      vtkUnstructuredGrid* grid = scene->GetObject(i);
+      this->Surfaces[i] = vtkSmartPointer<vtkPolyData>::New();
+      this->Surfaces[i]->SetPoints(grid->GetPoints());
+      this->Surfaces[i]->SetPolys(vtkSmartPointer<vtkCellArray>::New());
+      this->Surfaces[i]->GetPointData()->ShallowCopy(grid->GetPointData());
+    }
+    else
+    {
+      this->Surfaces[i] = BoundaryOf(scene->GetObject(i));
+    }
     this->Highlight[i] = vtkSmartPointer<vtkHSSContactHighlight>::New();
     this->Highlight[i]->SetInputData(this->Surfaces[i]);
     this->Highlight[i]->SetBaseColor(base[i][0], base[i][1], base[i][2]);
@@ -134,6 +147,7 @@ void AppView::Build(vtkRenderer* renderer, SceneController* scene, double forceL
       this->CutActors[i]->GetProperty()->SetColor(0.62, 0.16, 0.14);
       this->CutActors[i]->GetProperty()->SetSpecular(0.05);
       renderer->AddActor(this->CutActors[i]);
+      this->FollowTopology(i);
     }
   }
   if (scene->GetBlade(this->BladeA, this->BladeB))
@@ -343,34 +357,40 @@ void AppView::SetForceLimit(double limit)
   this->Gauge->SetForceLimit(limit);
 }
 
-void AppView::Retopologize(int i)
+void AppView::FollowTopology(int i)
 {
-  // A cut changed the organ's tets: its outer surface and its cut faces
-  // from the published mesh, on the grid's (shared) points.
-  const hss::response::OrganMesh* mesh = this->Scene->GetOrganMesh(i);
-  vtkNew<vtkCellArray> outer, cut;
-  for (size_t t = 0; t < mesh->Surface.size(); ++t)
+  // The triangles the cuts since the last frame moved between, into or out
+  // of the outer surface and the cut faces; on the grid's (shared) points,
+  // which cuts extend.
+  using Topology = hss::response::OrganTopology;
+  Topology& topo = this->Scene->GetTopology(i);
+  vtkPolyData* shown[2] = { this->Surfaces[i], this->CutSurfaces[i] };
+  for (int l = 0; l < 2; ++l)
   {
-    const vtkIdType ids[3] = { mesh->Surface[t][0], mesh->Surface[t][1], mesh->Surface[t][2] };
-    (mesh->SurfaceCut[t] ? cut : outer)->InsertNextCell(3, ids);
+    const auto list = static_cast<Topology::List>(l);
+    const Topology::Changes changes = topo.TakeSurfaceChanges(list);
+    const auto& tris = topo.Surface(list);
+    const auto count = static_cast<std::int64_t>(tris.size());
+    vtkCellArray* polys = shown[l]->GetPolys();
+    if (changes.Whole || !changes.Indices.empty() || count != polys->GetNumberOfCells())
+    {
+      PatchCells(polys, 3, count ? tris[0].data() : nullptr, count, changes);
+      shown[l]->Modified();
+    }
   }
   vtkUnstructuredGrid* grid = this->Scene->GetObject(i);
-  this->Surfaces[i]->SetPoints(grid->GetPoints());
-  this->Surfaces[i]->SetPolys(outer);
-  this->Surfaces[i]->GetPointData()->ShallowCopy(grid->GetPointData());
-  this->CutSurfaces[i]->SetPoints(grid->GetPoints());
-  this->CutSurfaces[i]->SetPolys(cut);
-  this->Shown[i] = this->Scene->GetTopologyVersion(i);
+  if (this->Surfaces[i]->GetPoints() != grid->GetPoints())
+  {
+    this->Surfaces[i]->SetPoints(grid->GetPoints());
+    this->CutSurfaces[i]->SetPoints(grid->GetPoints());
+  }
 }
 
 void AppView::Update(const double deviceForce[3])
 {
   for (int i = 0; i < 2; ++i)
   {
-    if (this->Scene->GetTopologyVersion(i) != this->Shown[i] && this->Scene->GetOrganMesh(i))
-    {
-      this->Retopologize(i);
-    }
+    this->FollowTopology(i);
     this->CutSurfaces[i]->Modified();
   }
   for (int i = 0; i < 3; ++i)

@@ -45,8 +45,9 @@ private:
   /// Cut faces of the organs (drawn as cut tissue) and the topology they show.
   vtkSmartPointer<vtkPolyData> CutSurfaces[2];
   vtkSmartPointer<vtkActor> CutActors[2];
-  std::uint64_t Shown[2] = { 0, 0 };
-  void Retopologize(int organ);
+  /// The organ's outer surface and cut faces follow its shown topology:
+  /// only the triangles the cuts changed are rewritten.
+  void FollowTopology(int organ);
   /// The blade (scenes that cut): a line from the tool's centre offsets.
   vtkSmartPointer<vtkPolyData> Blade;
   double BladeA[3] = { 0, 0, 0 }, BladeB[3] = { 0, 0, 0 };

@@ -25,26 +25,23 @@ hss::score::OrganState Loaded(const hss::response::Simulation& sim, int i)
   return o;
 }
 
-/// Organ i as the GUI shows it: its points, and its mesh after cuts (else as loaded).
-hss::score::OrganState Shown(
-  const SceneController& scene, int i, const std::vector<std::int64_t>& loadedTets)
+/// Organ i as the GUI shows it: its points, and its tets and boundary
+/// after the cuts shown (the cut faces flagged).
+hss::score::OrganState Shown(const SceneController& scene, int i)
 {
   hss::score::OrganState o;
   vtkPoints* pts = scene.GetObject(i)->GetPoints();
   o.Points.resize(static_cast<size_t>(3 * pts->GetNumberOfPoints()));
   for (vtkIdType v = 0; v < pts->GetNumberOfPoints(); ++v)
     pts->GetPoint(v, o.Points.data() + 3 * v);
-  if (const hss::response::OrganMesh* m = scene.GetOrganMesh(i))
+  using Topology = hss::response::OrganTopology;
+  const Topology& topo = scene.GetTopology(i);
+  o.Tets = topo.Tets();
+  for (const Topology::List l : { Topology::Outer, Topology::Cut })
   {
-    o.Tets = m->Tets;
-    o.Surface = m->Surface;
-    o.SurfaceCut = m->SurfaceCut;
-  }
-  else
-  {
-    o.Tets = loadedTets;
-    o.Surface = hss::score::BoundaryTriangles(o.Tets);
-    o.SurfaceCut.assign(o.Surface.size(), 0);
+    const auto& tris = topo.Surface(l);
+    o.Surface.insert(o.Surface.end(), tris.begin(), tris.end());
+    o.SurfaceCut.insert(o.SurfaceCut.end(), tris.size(), l == Topology::Cut ? 1 : 0);
   }
   return o;
 }
@@ -112,7 +109,7 @@ void ExcisionTracker::AddFrame(
   this->Forces.Add(t, healthyForce, this->Limit);
   if (cut && this->HasBlade && this->HaveTip && !this->TumourTets.empty())
   {
-    const hss::score::OrganState tumour = Shown(scene, 1, this->TumourTets);
+    const hss::score::OrganState tumour = Shown(scene, 1);
     const glm::dvec3 a0 = this->LastTip + this->BladeA, b0 = this->LastTip + this->BladeB;
     const glm::dvec3 a1 = tip + this->BladeA, b1 = tip + this->BladeB;
     const glm::dvec3 quad[2][3] = { { a0, b0, b1 }, { a0, b1, a1 } };
@@ -191,8 +188,8 @@ hss::score::ExcisionScore ExcisionTracker::Score(const SceneController& scene, d
   if (this->HostTets.empty())
     return s;
   hss::score::ExcisionInput in;
-  in.Host = Shown(scene, 0, this->HostTets);
-  in.Tumour = Shown(scene, 1, this->TumourTets);
+  in.Host = Shown(scene, 0);
+  in.Tumour = Shown(scene, 1);
   in.HostFixed = this->HostFixed;
   in.Attached = this->Attached;
   in.TumourRestCentroid = this->RestCentroid;

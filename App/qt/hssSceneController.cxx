@@ -1,6 +1,7 @@
 #include "hssSceneController.h"
 
 #include "hssAppData.h"
+#include "hssCellPatch.h"
 #include "hssPhysicsRunner.h"
 #include "hssSimulation.h"
 
@@ -127,13 +128,17 @@ bool SceneController::Load(const std::string& sceneFile, const std::string& data
     pts->SetDataTypeToDouble();
     pts->SetNumberOfPoints(this->Sim->GetOrganNumberOfPoints(i));
     g->SetPoints(pts);
-    const auto& tets = this->Sim->GetOrganTets(i);
-    g->Allocate(static_cast<vtkIdType>(tets.size() / 4));
-    for (size_t t = 0; t + 3 < tets.size(); t += 4)
-    {
-      const vtkIdType ids[4] = { tets[t], tets[t + 1], tets[t + 2], tets[t + 3] };
-      g->InsertNextCell(VTK_TETRA, 4, ids);
-    }
+    // The shown topology starts as the simulation's; cuts then patch it
+    // and the grid's cells (FollowTopology).
+    this->Topo[i] = hss::response::OrganTopology();
+    this->Topo[i].Apply(this->Sim->GetOrganTopology(i));
+    const auto& tets = this->Topo[i].Tets();
+    vtkNew<vtkCellArray> cells;
+    PatchCells(cells, 4, tets.data(), static_cast<std::int64_t>(tets.size() / 4),
+      this->Topo[i].TakeTetChanges());
+    vtkNew<vtkUnsignedCharArray> types;
+    PatchCellTypes(types, cells->GetNumberOfCells(), VTK_TETRA);
+    g->SetCells(types, cells);
     auto flags = vtkSmartPointer<vtkUnsignedCharArray>::New();
     flags->SetName("Colliding");
     flags->SetNumberOfTuples(pts->GetNumberOfPoints());
@@ -236,23 +241,7 @@ void SceneController::Update(const hss::response::PhysicsSnapshot& snap)
         colliding->SetValue(v, 0);
       }
     }
-    const auto& mesh =
-      i < static_cast<int>(snap.OrganMeshes.size()) ? snap.OrganMeshes[i] : nullptr;
-    if (mesh && mesh->Version != this->MeshVersion[i])
-    {
-      vtkNew<vtkCellArray> cells;
-      cells->AllocateExact(
-        static_cast<vtkIdType>(mesh->Tets.size() / 4), static_cast<vtkIdType>(mesh->Tets.size()));
-      for (size_t t = 0; t + 3 < mesh->Tets.size(); t += 4)
-      {
-        const vtkIdType ids[4] = { mesh->Tets[t], mesh->Tets[t + 1], mesh->Tets[t + 2],
-          mesh->Tets[t + 3] };
-        cells->InsertNextCell(4, ids);
-      }
-      this->Grids[i]->SetCells(VTK_TETRA, cells);
-      this->Meshes[i] = mesh;
-      this->MeshVersion[i] = mesh->Version;
-    }
+    this->FollowTopology(i, snap);
     const vtkIdType n = std::min<vtkIdType>(pts->GetNumberOfPoints(), p.size() / 3);
     for (vtkIdType v = 0; v < n; ++v)
     {
@@ -298,6 +287,39 @@ void SceneController::Update(const hss::response::PhysicsSnapshot& snap)
   if (!snap.Error.empty())
   {
     this->LastError = snap.Error;
+  }
+}
+
+void SceneController::FollowTopology(int i, const hss::response::PhysicsSnapshot& snap)
+{
+  // The cuts since the shown version, edit by edit, then only the grid
+  // cells they wrote; the physics side is told which version is shown so
+  // that it can forget the edits before it.
+  if (i >= static_cast<int>(snap.OrganEdits.size()))
+  {
+    return;
+  }
+  hss::response::OrganTopology& topo = this->Topo[i];
+  for (const auto& e : snap.OrganEdits[i])
+  {
+    std::string why;
+    if (e->Version > topo.Version() && !topo.Apply(*e, &why))
+    {
+      this->LastError = "the cut mesh of " + this->Names[i] + " cannot be shown: " + why;
+      break;
+    }
+  }
+  if (snap.Acks && i < snap.Acks->Size())
+  {
+    snap.Acks->Store(i, topo.Version());
+  }
+  const hss::response::OrganTopology::Changes changes = topo.TakeTetChanges();
+  vtkUnstructuredGrid* g = this->Grids[i];
+  const auto count = static_cast<std::int64_t>(topo.Tets().size() / 4);
+  if (changes.Whole || !changes.Indices.empty() || count != g->GetNumberOfCells())
+  {
+    PatchCells(g->GetCells(), 4, topo.Tets().data(), count, changes);
+    PatchCellTypes(g->GetCellTypesArray(), count, VTK_TETRA);
   }
 }
 

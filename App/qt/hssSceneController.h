@@ -12,6 +12,8 @@
 #ifndef hssSceneController_h
 #define hssSceneController_h
 
+#include "hssTopologyEdit.h"
+
 #include "vtkSmartPointer.h"
 
 #include <cstdint>
@@ -105,9 +107,12 @@ public:
   /// The tool's cutting edge relative to its centre (m); false when the
   /// scene does not cut.
   bool GetBlade(double a[3], double b[3]) const;
-  /// Organ i's mesh after cuts (nullptr: as loaded) and its version (0: as loaded).
-  const hss::response::OrganMesh* GetOrganMesh(int i) const { return this->Meshes[i].get(); }
-  std::uint64_t GetTopologyVersion(int i) const { return this->MeshVersion[i]; }
+  /// Organ i's tets and boundary as shown (after the cuts the snapshots
+  /// reported), and its version (0: as loaded). The grid's cells follow
+  /// it; the view takes its surface changes (OrganTopology::Take...).
+  const hss::response::OrganTopology& GetTopology(int i) const { return this->Topo[i]; }
+  hss::response::OrganTopology& GetTopology(int i) { return this->Topo[i]; }
+  std::uint64_t GetTopologyVersion(int i) const { return this->Topo[i].Version(); }
 
 private:
   ResponseOptions Options;
@@ -128,8 +133,8 @@ private:
   double Time = 0;
   double LastStepMs = 0;
   std::string LastError;
-  std::shared_ptr<const hss::response::OrganMesh> Meshes[2];
-  std::uint64_t MeshVersion[2] = { 0, 0 };
+  hss::response::OrganTopology Topo[2];
+  void FollowTopology(int i, const hss::response::PhysicsSnapshot& snap);
 };
 } // namespace hss::app
 

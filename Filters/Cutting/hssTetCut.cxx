@@ -440,6 +440,37 @@ int TetCutter::FaceUses(std::int64_t a, std::int64_t b, std::int64_t c) const
   return uses;
 }
 
+bool TetCutter::IsCutFace(std::int64_t a, std::int64_t b, std::int64_t c) const
+{
+  if (a < 0 || a >= this->GetNumberOfPoints())
+  {
+    return false;
+  }
+  for (std::int64_t t : this->Star[a])
+  {
+    const auto& w = this->T[t];
+    for (int f = 0; f < 4; ++f)
+    {
+      // Face f is opposite w[f]: it is (a, b, c) when w[f] is none of them
+      // and the other three are.
+      if (w[f] == a || w[f] == b || w[f] == c)
+      {
+        continue;
+      }
+      int found = 0;
+      for (int k = 0; k < 4; ++k)
+      {
+        found += k != f && (w[k] == a || w[k] == b || w[k] == c) ? 1 : 0;
+      }
+      if (found == 3 && ((this->FaceMask[t] >> f) & 1u))
+      {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 bool TetCutter::Valid(const Blade& b, std::string& why) const
 {
   if (!Finite(b.A) || !Finite(b.B))

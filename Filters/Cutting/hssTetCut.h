@@ -167,6 +167,9 @@ public:
     std::vector<std::array<std::int64_t, 3>>& faces, std::vector<std::uint8_t>* cut) const;
   /// How many tets have the face (a, b, c) (any order): 1 on the boundary.
   int FaceUses(std::int64_t a, std::int64_t b, std::int64_t c) const;
+  /// Whether a tet with the face (a, b, c) (any order) marks it as a cut
+  /// face (CutFaceMask); false when no tet has it. Costs a's star.
+  bool IsCutFace(std::int64_t a, std::int64_t b, std::int64_t c) const;
   /// Connected pieces (tets sharing a node): the piece id of every tet.
   int Pieces(std::vector<int>* pieceOfTet) const;
 

@@ -20,6 +20,7 @@ vtk_module_add_module(HSS::FiltersResponse
     hssSimulation.cxx
     hssSimulationCut.cxx
     hssSimulationInstrument.cxx
+    hssTopologyEdit.cxx
     hssSimulationOptions.cxx
     hssSimulationScene.cxx
   NOWRAP_HEADERS
@@ -29,6 +30,7 @@ vtk_module_add_module(HSS::FiltersResponse
     hssHapticPlanes.h
     hssPhysicsRunner.h
     hssPort.h
+    hssTopologyEdit.h
     hssTripleBuffer.h
     hssSimulation.h)
 vtk_module_link(HSS::FiltersResponse PUBLIC hssForceMap)

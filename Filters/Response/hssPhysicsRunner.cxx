@@ -62,6 +62,21 @@ PhysicsRunner::PhysicsRunner(Simulation& sim, const PhysicsRunnerConfig& config)
     std::isfinite(this->Cfg.MinRateHz) ? this->Cfg.MinRateHz : 250.0, 1.0, this->Cfg.RateHz);
   this->RateNow = this->Cfg.RateHz;
   this->ResetStatistics();
+  // The renderer follows cuts by edits (FillTopology), from the versions
+  // the simulation has now (where a consumer's copy starts).
+  this->Sim.SetRecordTopologyEdits(true);
+  this->StartTopologyLog();
+}
+
+void PhysicsRunner::StartTopologyLog()
+{
+  const int organs = this->Sim.GetNumberOfOrgans();
+  this->Acks = std::make_shared<TopologyAcks>(organs);
+  for (int i = 0; i < organs; ++i)
+  {
+    this->Acks->Store(i, this->Sim.GetOrganTopologyVersion(i));
+  }
+  this->Edits.assign(static_cast<size_t>(organs), {});
 }
 
 PhysicsRunner::~PhysicsRunner()
@@ -130,57 +145,45 @@ void PhysicsRunner::RunCommands(bool block)
   this->Running_.clear();
 }
 
-void PhysicsRunner::FillMeshes(PhysicsSnapshot& s, double stamp)
+void PhysicsRunner::FillTopology(PhysicsSnapshot& s)
 {
-  // An organ whose cuts changed its topology: a new mesh for the renderer,
-  // at most every 15 ms (the display needs no more; the copy is the
-  // organ's size).
+  // The cuts' edits since the consumer's last acknowledgement: new ones
+  // join the log, acknowledged ones leave it; a log past its limit becomes
+  // one Reset. The work is the edits', never the organ's (but for that Reset).
   const Simulation& sim = this->Sim;
   const int organs = sim.GetNumberOfOrgans();
-  this->Meshes.resize(static_cast<size_t>(organs));
-  const bool due = stamp - this->MeshStamp >= 0.015;
-  for (int i = 0; i < organs && due; ++i)
+  if (this->Acks->Size() != organs)
   {
-    const std::uint64_t v = sim.GetOrganTopologyVersion(i);
-    if (v == 0 || (this->Meshes[i] && this->Meshes[i]->Version == v))
-    {
-      continue;
-    }
-    auto m = std::make_shared<OrganMesh>();
-    m->Version = v;
-    m->Tets = sim.GetOrganTets(i);
-    const std::int64_t off = sim.GetOrganOffset(i);
-    std::vector<std::array<std::int64_t, 3>> cut; // sorted keys of the cut faces
-    if (const hss::cut::TetCutter* c = sim.GetOrganCutter(i))
-    {
-      static const int F[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
-      for (std::int64_t t = 0; t < c->GetNumberOfTets(); ++t)
-      {
-        const std::uint8_t mask = c->CutFaceMask()[t];
-        for (int f = 0; f < 4 && mask; ++f)
-        {
-          if ((mask >> f) & 1u)
-          {
-            std::array<std::int64_t, 3> k = { c->Tets()[t][F[f][0]], c->Tets()[t][F[f][1]],
-              c->Tets()[t][F[f][2]] };
-            std::sort(k.begin(), k.end());
-            cut.push_back(k);
-          }
-        }
-      }
-    }
-    std::sort(cut.begin(), cut.end());
-    for (const auto& tri : sim.GetOrganSurface(i))
-    {
-      std::array<std::int64_t, 3> local = { tri[0] - off, tri[1] - off, tri[2] - off }, k = local;
-      std::sort(k.begin(), k.end());
-      m->Surface.push_back(local);
-      m->SurfaceCut.push_back(std::binary_search(cut.begin(), cut.end(), k) ? 1 : 0);
-    }
-    this->Meshes[i] = std::move(m);
-    this->MeshStamp = stamp;
+    this->StartTopologyLog(); // another scene
   }
-  s.OrganMeshes = this->Meshes;
+  for (int i = 0; i < organs; ++i)
+  {
+    auto& log = this->Edits[i];
+    this->Taken.clear();
+    this->Sim.TakeTopologyEdits(i, this->Taken);
+    for (TopologyEdit& e : this->Taken)
+    {
+      if (e.Reset)
+      {
+        log.clear();
+      }
+      log.push_back(std::make_shared<const TopologyEdit>(std::move(e)));
+    }
+    const std::uint64_t acked = this->Acks->Load(i);
+    size_t drop = 0;
+    while (drop < log.size() && log[drop]->Version <= acked)
+    {
+      ++drop;
+    }
+    log.erase(log.begin(), log.begin() + static_cast<std::ptrdiff_t>(drop));
+    if (log.size() > static_cast<size_t>(std::max(1, this->Cfg.TopologyLogLimit)))
+    {
+      log.clear();
+      log.push_back(std::make_shared<const TopologyEdit>(sim.GetOrganTopology(i)));
+    }
+  }
+  s.OrganEdits = this->Edits;
+  s.Acks = this->Acks;
 }
 
 void PhysicsRunner::Fill(PhysicsSnapshot& s, double stamp, double dt)
@@ -191,7 +194,7 @@ void PhysicsRunner::Fill(PhysicsSnapshot& s, double stamp, double dt)
   s.Time = sim.GetTime();
   s.Stamp = stamp;
   s.Dt = dt;
-  this->FillMeshes(s, stamp);
+  this->FillTopology(s);
   s.OrganPoints.resize(static_cast<size_t>(organs));
   s.OrganColliding.resize(static_cast<size_t>(organs));
   s.OrganContacts.assign(static_cast<size_t>(organs), 0);

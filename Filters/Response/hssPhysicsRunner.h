@@ -55,6 +55,10 @@ struct PhysicsRunnerConfig
   bool RealTimePriority = true;   ///< try SCHED_FIFO (quiet fallback)
   int RealTimePriorityLevel = 60; ///< below the haptic loop's 80
   int Cpu = -1;                   ///< pin the thread to this CPU (< 0: anywhere)
+  /// Unacknowledged topology edits kept per organ before they are replaced
+  /// by one Reset (a consumer that stalls costs one organ-sized copy per
+  /// this many cut steps).
+  int TopologyLogLimit = 256;
 };
 
 enum class PhysicsState : int
@@ -66,16 +70,6 @@ enum class PhysicsState : int
 HSSFILTERSRESPONSE_EXPORT const char* ToString(PhysicsState s);
 
 /// What one step leaves for the GUI and the haptic side.
-/// An organ's topology after cuts (local ids), for the renderer: published
-/// when it changed, at most every MeshPeriod of the runner's clock.
-struct OrganMesh
-{
-  std::uint64_t Version = 0;                        ///< Simulation::GetOrganTopologyVersion
-  std::vector<std::int64_t> Tets;                   ///< 4 per tet
-  std::vector<std::array<std::int64_t, 3>> Surface; ///< outward boundary triangles
-  std::vector<std::uint8_t> SurfaceCut;             ///< 1: the triangle is a cut face
-};
-
 struct PhysicsSnapshot
 {
   uint64_t Step = 0;                            ///< steps taken so far
@@ -91,8 +85,12 @@ struct PhysicsSnapshot
   double DeviceForce[3] = { 0, 0, 0 };   ///< N, the simulation's force filter
   int Contacts = 0;
   std::vector<HapticPlane> Planes; ///< the local contact model (world)
-  /// Per organ: its mesh after cuts, nullptr while it is the loaded one.
-  std::vector<std::shared_ptr<const OrganMesh>> OrganMeshes;
+  /// Per organ: the topology edits (cuts, undo) a consumer's copy may not
+  /// have yet, oldest first: every edit after the version it acknowledged
+  /// through TopologyAcks (or a Reset, when it fell too far behind). The
+  /// edits are shared and immutable; publishing them costs their number.
+  std::vector<std::vector<std::shared_ptr<const TopologyEdit>>> OrganEdits;
+  std::shared_ptr<TopologyAcks> Acks; ///< where the consumer acknowledges (TopologyAcks)
   StepStatistics Stats;
   PhysicsState State = PhysicsState::Running;
   std::string Error; ///< why the physics failed ("" when running)
@@ -196,9 +194,12 @@ private:
   double Iterate(double stamp, bool logical);
   void RunCommands(bool block);
   void Fill(PhysicsSnapshot& s, double stamp, double dt);
-  void FillMeshes(PhysicsSnapshot& s, double stamp);
-  std::vector<std::shared_ptr<const OrganMesh>> Meshes; ///< physics thread only
-  double MeshStamp = -1e300;
+  void FillTopology(PhysicsSnapshot& s);
+  void StartTopologyLog();
+  /// Per organ, the edits not yet acknowledged (physics thread only).
+  std::vector<std::vector<std::shared_ptr<const TopologyEdit>>> Edits;
+  std::vector<TopologyEdit> Taken; ///< scratch of FillTopology
+  std::shared_ptr<TopologyAcks> Acks;
   void Fail(const std::string& why, double stamp);
   void RecordStep(double seconds);
   void Adapt(double stepSeconds);

@@ -21,6 +21,7 @@
 #include "hssPort.h"
 #include "hssTetCut.h"
 #include "hssTetModel.h"
+#include "hssTopologyEdit.h"
 
 #include <glm/vec3.hpp>
 
@@ -320,6 +321,16 @@ public:
   const hss::cut::TetCutter* GetOrganCutter(int i) const { return this->Organs[i].Cutter.get(); }
   /// How many times cuts changed organ i's tets (0: as loaded).
   std::uint64_t GetOrganTopologyVersion(int i) const { return this->Organs[i].TopologyVersion; }
+  /// For a consumer that keeps its own copy of an organ's topology (the
+  /// renderer): with recording on, each cut step that changes organ i and
+  /// each undo of its cuts leaves one TopologyEdit (hssTopologyEdit.h), in
+  /// the edit's size; TakeTopologyEdits appends them to `out` and forgets
+  /// them. Off by default: a scene pays only when someone keeps a copy.
+  void SetRecordTopologyEdits(bool on);
+  void TakeTopologyEdits(int i, std::vector<TopologyEdit>& out);
+  /// Organ i's whole topology (tets, boundary and its cut faces) as a Reset
+  /// edit: where a copy starts, or starts over.
+  TopologyEdit GetOrganTopology(int i) const;
   /// Force (N) the last step's deformation response applied to each model
   /// vertex (organ i's vertices start at GetOrganOffset(i)); zero elsewhere.
   const std::vector<glm::dvec3>& GetContactForces() const { return this->ContactForce; }
@@ -382,6 +393,7 @@ private:
     std::uint64_t TopologyVersion = 0;           ///< cut steps that changed its tets
     std::vector<std::int64_t> InputTets;         ///< the tets as loaded (Reset undoes cuts)
     std::int64_t InputPoints = 0;
+    std::vector<TopologyEdit> Edits; ///< recorded, not yet taken
   };
   struct Spring
   {
@@ -402,6 +414,7 @@ private:
   void ApplyCut(Organ& o, const hss::cut::StepResult& r);
   void PatchNearRegion(Organ& o, const hss::cut::StepResult& r);
   void UndoCuts();
+  void RecordEdit(Organ& o, const hss::cut::StepResult* r);
   // The instrument through its port (hssSimulationInstrument.cxx).
   bool InitializeInstrument(std::string& error);
   bool PortInUse = false;
@@ -419,6 +432,7 @@ private:
   void AddGraspAnchors(std::vector<hss::deform::Anchor>& anchors);
   glm::dvec3 CutResistance = glm::dvec3(0.0); ///< this step's cutting force on the tool
   bool CutHappened = false;
+  bool RecordEdits = false;
   void Preprocess();
   bool CheckExternalContacts(const glm::dvec3& toolPos, std::string& error) const;
   void UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi);

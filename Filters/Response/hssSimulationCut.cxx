@@ -236,6 +236,7 @@ void Simulation::ApplyCut(Organ& o, const hss::cut::StepResult& r)
   }
   this->PatchNearRegion(o, r);
   ++o.TopologyVersion;
+  this->RecordEdit(o, &r);
   this->CutHappened = true;
   this->Stats.CutTetsChanged += static_cast<int>(r.ChangedTets.size());
 }
@@ -390,7 +391,105 @@ void Simulation::UndoCuts()
       o.Cutter->SetFixed(o.Fixed);
     }
     ++o.TopologyVersion;
+    this->RecordEdit(o, nullptr);
   }
   this->CutHappened = false;
+}
+
+void Simulation::SetRecordTopologyEdits(bool on)
+{
+  this->RecordEdits = on;
+  for (Organ& o : this->Organs)
+  {
+    o.Edits.clear();
+  }
+}
+
+void Simulation::TakeTopologyEdits(int i, std::vector<TopologyEdit>& out)
+{
+  auto& e = this->Organs[i].Edits;
+  out.insert(out.end(), std::make_move_iterator(e.begin()), std::make_move_iterator(e.end()));
+  e.clear();
+}
+
+TopologyEdit Simulation::GetOrganTopology(int i) const
+{
+  const Organ& o = this->Organs[i];
+  const std::int64_t off = this->Model.BodyOffset(o.Body);
+  TopologyEdit e;
+  e.Version = o.TopologyVersion;
+  e.Reset = true;
+  e.NumberOfTets = static_cast<std::int64_t>(o.Tets.size() / 4);
+  e.NumberOfPoints = this->Model.BodyNumberOfPoints(o.Body);
+  e.Tets = o.Tets;
+  for (const auto& t : this->Model.BodySurface(o.Body))
+  {
+    const Triangle local = { t[0] - off, t[1] - off, t[2] - off };
+    e.SurfaceAdded.push_back(local);
+    e.FlagFaces.push_back(local);
+    e.Flags.push_back(o.Cutter && o.Cutter->IsCutFace(local[0], local[1], local[2]) ? 1 : 0);
+  }
+  return e;
+}
+
+void Simulation::RecordEdit(Organ& o, const hss::cut::StepResult* r)
+{
+  // What the cut (r) or the undo (nullptr: all of it) did to the organ, in
+  // local ids. A consumer that never takes its edits costs a whole
+  // topology now and then, never more than one edit per change.
+  if (!this->RecordEdits)
+  {
+    return;
+  }
+  const int i = static_cast<int>(&o - this->Organs.data());
+  if (!r || o.Edits.size() >= 1024)
+  {
+    o.Edits.clear();
+    o.Edits.push_back(this->GetOrganTopology(i));
+    return;
+  }
+  const std::int64_t off = this->Model.BodyOffset(o.Body);
+  const hss::cut::TetCutter& c = *o.Cutter;
+  TopologyEdit e;
+  e.Version = o.TopologyVersion;
+  e.NumberOfTets = static_cast<std::int64_t>(o.Tets.size() / 4);
+  e.NumberOfPoints = this->Model.BodyNumberOfPoints(o.Body);
+  e.Slots = r->ChangedTets;
+  e.Tets.reserve(4 * e.Slots.size());
+  for (std::int64_t s : e.Slots)
+  {
+    e.Tets.insert(e.Tets.end(), o.Tets.begin() + 4 * s, o.Tets.begin() + 4 * s + 4);
+  }
+  auto local = [off](const std::array<std::int64_t, 3>& t) {
+    return Triangle{ t[0] - off, t[1] - off, t[2] - off };
+  };
+  for (const auto& t : this->Model.LastSurfaceRemoved())
+  {
+    e.SurfaceRemoved.push_back(local(t));
+  }
+  auto flag = [&](const Triangle& f)
+  {
+    e.FlagFaces.push_back(f);
+    e.Flags.push_back(c.IsCutFace(f[0], f[1], f[2]) ? 1 : 0);
+  };
+  for (const auto& t : this->Model.LastSurfaceAdded())
+  {
+    e.SurfaceAdded.push_back(local(t));
+    flag(e.SurfaceAdded.back());
+  }
+  // A written tet's boundary faces may have become cut faces in place.
+  static const int F[4][3] = { { 1, 2, 3 }, { 0, 3, 2 }, { 0, 1, 3 }, { 0, 2, 1 } };
+  for (size_t k = 0; k < e.Slots.size(); ++k)
+  {
+    const std::int64_t* v = e.Tets.data() + 4 * k;
+    for (const auto& f : F)
+    {
+      if (c.FaceUses(v[f[0]], v[f[1]], v[f[2]]) == 1)
+      {
+        flag(Triangle{ v[f[0]], v[f[1]], v[f[2]] });
+      }
+    }
+  }
+  o.Edits.push_back(std::move(e));
 }
 } // namespace hss::response

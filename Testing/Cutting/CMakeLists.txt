@@ -12,6 +12,13 @@ target_link_libraries(hssSimulationCutTest PRIVATE HSS::FiltersResponse HSS::Fil
   HSS::FiltersCollision GTest::gtest_main)
 add_test(NAME hss.cutting.Simulation COMMAND hssSimulationCutTest)
 
+add_executable(hssTopologyEditsTest TestTopologyEdits.cxx)
+target_include_directories(hssTopologyEditsTest PRIVATE
+  "${PROJECT_SOURCE_DIR}/Filters/Cutting/Testing/Cxx")
+target_link_libraries(hssTopologyEditsTest PRIVATE HSS::FiltersResponse HSS::FiltersCutting
+  GTest::gtest_main)
+add_test(NAME hss.cutting.TopologyEdits COMMAND hssTopologyEditsTest)
+
 if(NOT TARGET hss)
   return()
 endif()
