@@ -7,6 +7,7 @@
 // a named error; a scene without cutting builds none of it.
 #include "hssCollisionKernel.h"
 #include "hssCutTestMesh.h"
+#include "hssCutTestScene.h"
 #include "hssSimulation.h"
 
 #include <glm/geometric.hpp>
@@ -15,24 +16,13 @@
 namespace
 {
 using hss::cut::test::Block;
-using hss::cut::test::Mesh;
 
 void Scene(hss::response::Simulation& sim, bool cut, int cells = 5)
 {
-  const Mesh organ = Block(cells, 0.04, { 0, 0, 0 });
-  std::vector<std::uint8_t> fixed(organ.Points.size() / 3, 0);
-  for (size_t i = 0; i < fixed.size(); ++i)
-    fixed[i] = organ.Points[3 * i + 2] < 1e-12 ? 1 : 0;
-  sim.Settings().Organs = { "block" };
-  sim.AddOrgan("block", organ.Points, organ.Tets, fixed);
-  const Mesh tool = Block(1, 0.004, { 0.013, 0.018, 0.058 });
-  sim.SetTool(tool.Points, tool.Tets);
-  std::string err;
-  for (const auto& [k, v] :
-    std::vector<std::pair<std::string, std::string>>{ { "device", "virtual" },
-      { "cut.enabled", cut ? "true" : "false" }, { "cut.blade", "0,-0.008,-0.012, 0,0.008,-0.012" },
-      { "cut.start_force", "0.3" }, { "cut.toughness", "100" } })
-    ASSERT_TRUE(sim.Set(k, v, &err)) << k << ": " << err;
+  hss::cut::test::BlockAndTool(sim, cells,
+    { { "device", "virtual" }, { "cut.enabled", cut ? "true" : "false" },
+      { "cut.blade", "0,-0.008,-0.012, 0,0.008,-0.012" }, { "cut.start_force", "0.3" },
+      { "cut.toughness", "100" } });
 }
 
 double RestVolume(hss::response::Simulation& sim)

@@ -1,7 +1,7 @@
 // The simulation's tool through a port (ports.*, instrument.* keys): the tool
 // goes to the tip of the shaft, Reset brings the instrument back, and bad
 // scene keys are named errors with the file.
-#include "hssCutTestMesh.h"
+#include "hssCutTestScene.h"
 #include "hssPort.h"
 #include "hssSimulation.h"
 
@@ -14,8 +14,6 @@
 #include <unistd.h>
 
 using glm::dvec3;
-using hss::cut::test::Block;
-using hss::cut::test::Mesh;
 using hss::response::Simulation;
 
 namespace
@@ -24,20 +22,10 @@ namespace
 /// 0.020, 0.060); the port 0.1 m above the tool, its axis down.
 void Scene(Simulation& sim)
 {
-  const Mesh organ = Block(4, 0.04, { 0, 0, 0 });
-  std::vector<std::uint8_t> fixed(organ.Points.size() / 3, 0);
-  for (size_t i = 0; i < fixed.size(); ++i)
-    fixed[i] = organ.Points[3 * i + 2] < 1e-12 ? 1 : 0;
-  sim.Settings().Organs = { "block" };
-  sim.AddOrgan("block", organ.Points, organ.Tets, fixed);
-  const Mesh tool = Block(1, 0.004, { 0.013, 0.018, 0.058 });
-  sim.SetTool(tool.Points, tool.Tets);
-  std::string err;
-  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
-         { "ports.right.position", "0.015, 0.02, 0.16" }, { "ports.right.axis", "0,0,-1" },
-         { "ports.left.position", "-0.05,0,0.15" }, { "instrument.port", "right" },
-         { "instrument.length", "0.3" } })
-    ASSERT_TRUE(sim.Set(k, v, &err)) << k << ": " << err;
+  hss::cut::test::BlockAndTool(sim, 4,
+    { { "ports.right.position", "0.015, 0.02, 0.16" }, { "ports.right.axis", "0,0,-1" },
+      { "ports.left.position", "-0.05,0,0.15" }, { "instrument.port", "right" },
+      { "instrument.length", "0.3" } });
 }
 
 std::string LoadError(const std::string& json)
