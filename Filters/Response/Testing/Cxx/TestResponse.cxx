@@ -65,14 +65,81 @@ struct RunResult
   double EnergyMax = 0, Bound = 0, DisplacementMax = 0, DeviceMax = 0, PenetrationAfter = 0;
   double FeedbackMax = 0;
   int ContactSteps = 0;
+  // The energy balance computed here, independent of the step's own
+  // bookkeeping (GetEnergy, GetWorkDone): E(t) from the model's state
+  // (StateEnergy) against E(0) plus W(t), the tool's work summed step by
+  // step (ToolWork). Excess is the largest E(t) - E(0) - W(t) beyond the
+  // rounding allowance BalanceSlack; ExcessStep the step (-1: none).
+  double Excess = 0, StateEnergyMax = 0, WorkMax = 0;
+  int ExcessStep = -1;
 };
+
+/// Kinetic plus elastic energy of the organs (J) from the model's state:
+/// 1/2 sum m v^2 over the vertices from their masses and velocities, plus
+/// the material's energy function of the positions (TetModel::PotentialEnergy,
+/// at the nominal stiffness whatever the integrator).
+double StateEnergy(Simulation& sim)
+{
+  hss::deform::TetModel& model = sim.GetModel();
+  const std::vector<double>& m = model.Masses();
+  const std::vector<dvec3>& v = model.Velocities();
+  double kinetic = 0;
+  for (size_t i = 0; i < v.size(); ++i)
+    if (model.InverseMasses()[i] > 0) // fixed vertices do not move
+      kinetic += 0.5 * m[i] * glm::dot(v[i], v[i]);
+  return kinetic + model.PotentialEnergy();
+}
+
+/// The work (J) the tool did on the organs in the last step: the force the
+/// step applied to the organs (the sum of its contact forces on the organ
+/// vertices, Simulation::GetContactForces: the tool pushes with that force)
+/// times the tool's displacement over the step. With the force at the end of
+/// the step, a push whose force grows counts at least its work.
+double ToolWork(const Simulation& sim, const dvec3& toolBefore, const dvec3& toolAfter)
+{
+  dvec3 f(0.0);
+  for (const dvec3& fv : sim.GetContactForces())
+    f += fv;
+  return glm::dot(f, toolAfter - toolBefore);
+}
+
+/// Rounding allowance of the balance (J): both sides are sums of a few
+/// thousand double terms (kinetic energy of 125 vertices, the energy of 384
+/// tets, the work of every step), each good to a relative 1e-16, so a
+/// relative 1e-12 of the energies in play covers their rounding; the
+/// absolute 1e-24 J covers the first contact steps, where E and W are
+/// below 1e-12 J and their rounding is not relative to either.
+double BalanceSlack(double e0, double e, double work)
+{
+  return 1e-12 * (e0 + e + std::fabs(work)) + 1e-24;
+}
+
+dvec3 ToolPosition(const Simulation& sim)
+{
+  double p[3];
+  sim.GetToolPosition(p);
+  return dvec3(p[0], p[1], p[2]);
+}
 
 RunResult RunSteps(Simulation& sim, int steps, double dt)
 {
   RunResult r;
+  const double e0 = StateEnergy(sim);
+  double work = 0;
   for (int s = 0; s < steps; ++s)
   {
+    const dvec3 before = ToolPosition(sim);
     r.Finite = sim.Step(dt) && sim.IsFinite() && r.Finite;
+    work += ToolWork(sim, before, ToolPosition(sim));
+    const double e = StateEnergy(sim);
+    const double excess = e - (e0 + work) - BalanceSlack(e0, e, work);
+    if (excess > r.Excess)
+    {
+      r.Excess = excess;
+      r.ExcessStep = s;
+    }
+    r.StateEnergyMax = std::max(r.StateEnergyMax, e);
+    r.WorkMax = std::max(r.WorkMax, work);
     r.EnergyMax = std::max(r.EnergyMax, sim.GetEnergy());
     r.DisplacementMax = std::max(r.DisplacementMax, sim.GetMaxDisplacement());
     double d[3], f[3];
@@ -250,7 +317,16 @@ TEST(Simulation, StabilitySweep)
             { "integrator", "implicit" } }));
         const RunResult r = RunSteps(sim, dt > 0.01 ? 12 : 150, dt);
         ASSERT_TRUE(r.Finite) << def << " k " << k << " dt " << dt;
+        // The step's own bound (GetEnergy against GetInitialEnergy +
+        // GetWorkDone), a diagnostic; the independent balance holds for the
+        // spring response (EnergyNeverExceedsTheToolsWork). For penalty and
+        // contact the contact forces the step reports do not carry the
+        // energy the organ gains, and this bound is the only one checked.
         EXPECT_LE(r.EnergyMax, r.Bound * 1.05 + 1e-9) << def << " k " << k << " dt " << dt;
+        if (std::string(def) == "spring")
+          EXPECT_EQ(r.ExcessStep, -1)
+            << "k " << k << " dt " << dt << ": E(t) - E(0) - W(t) = " << r.Excess << " J at step "
+            << r.ExcessStep;
         EXPECT_LT(r.DisplacementMax, 0.02) << def << " k " << k << " dt " << dt;
         EXPECT_LE(r.DeviceMax, 2.0);
       }
@@ -262,7 +338,10 @@ TEST(Simulation, StabilitySweepXPBD)
 {
   // XPBD at every stiffness: finite, bounded, and its energy (kinetic plus
   // the energy of the forces its solve applied, Simulation::GetEnergy) never
-  // above the initial energy plus the work done on the organs.
+  // above the initial energy plus the work done on the organs, both the
+  // step's own figures (a diagnostic: at 10 iterations the nominal energy
+  // of a stiff solve exceeds the tool's work, so the independent balance,
+  // EnergyNeverExceedsTheToolsWork, runs the converged solve).
   for (const char* def : { "penalty", "contact", "spring" })
   {
     for (double k : { 1e2, 1e7 })
@@ -300,6 +379,57 @@ TEST(Simulation, XPBDEnergyIsTheNominalOneWhenConverged)
   const double nominal = sim.GetNominalEnergy();
   ASSERT_GT(nominal, 0.0);
   EXPECT_NEAR(sim.GetEnergy(), nominal, 0.1 * nominal);
+}
+
+TEST(Simulation, EnergyNeverExceedsTheToolsWork)
+{
+  // The organ's energy, computed here from the model's masses, velocities
+  // and energy function (StateEnergy), never exceeds its start plus the
+  // work the tool did on it, integrated here from the contact forces the
+  // steps applied and the tool's displacement (ToolWork): checked after
+  // every step, not against the step's own bound.
+  // Why it must hold: the spring response couples the organ to the tool by
+  // zero-length springs (their energy is not the organ's). A backward
+  // Euler step with the tool already moved by dp applies the end-of-step
+  // force F; for a convex elastic energy the organ's energy grows by at
+  // most F.dx and the springs' by at most F.(dp - dx), so organ and springs
+  // together by at most F.dp, the step's ToolWork. Implicit Euler is such
+  // a step (1 and 33 ms); so is XPBD when its solve converges, with one
+  // sub-step and 100 iterations at 1 ms. At its default 10 iterations the
+  // stiff solve leaves strain whose nominal energy exceeds the tool's work
+  // (0.026 J against 0.0036 J at 1e7 Pa, see GetEnergy); at 33 ms even
+  // 1000 iterations leave 0.44 J against 0.9 mJ at 1e7 Pa, so XPBD is
+  // checked at 1 ms. Stiffnesses 1e2, 1e4 and 1e7 Pa.
+  struct Case
+  {
+    const char* Integrator;
+    const char* Iterations;
+    double Dt;
+  };
+  for (const Case& c : { Case{ "implicit", "10", 0.001 }, Case{ "implicit", "10", 0.033 },
+         Case{ "xpbd", "100", 0.001 } })
+  {
+    for (double k : { 1e2, 1e4, 1e7 })
+    {
+      Simulation sim;
+      MakeScene(sim);
+      const std::string ks = std::to_string(k);
+      ASSERT_NO_FATAL_FAILURE(InitializeWith(sim,
+        { { "response.deformation", "spring" }, { "tissue.stiffness", ks.c_str() },
+          { "integrator", c.Integrator }, { "integrator.iterations", c.Iterations } }));
+      const RunResult r = RunSteps(sim, c.Dt > 0.01 ? 12 : 150, c.Dt);
+      const std::string what =
+        std::string(c.Integrator) + " k " + ks + " dt " + std::to_string(c.Dt);
+      ASSERT_TRUE(r.Finite) << what;
+      ASSERT_GT(r.ContactSteps, 0) << what;
+      EXPECT_GT(r.WorkMax, 0.0) << what << ": the tool pushed the organ";
+      EXPECT_GT(r.StateEnergyMax, 0.0) << what;
+      EXPECT_EQ(r.ExcessStep, -1) << what << ": E(t) - E(0) - W(t) = " << r.Excess
+                                  << " J above the slack at step " << r.ExcessStep;
+      // The energy computed here is the model's kinetic plus nominal energy.
+      EXPECT_NEAR(StateEnergy(sim), sim.GetNominalEnergy(), 1e-12 * sim.GetNominalEnergy()) << what;
+    }
+  }
 }
 
 TEST(Simulation, ExplicitDivergenceIsContained)
