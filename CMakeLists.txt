@@ -32,6 +32,10 @@ include(CTest)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(HSSDependencies)
 
+# ---- the VTK-free common library (Common/: numbers, CSV) --------------------
+# Always built: the VTK modules and the haptic layer link it.
+add_subdirectory(Common)
+
 # ---- VTK modules (Filters/*, Widgets) -------------------------------------
 set(hss_module_roots "${CMAKE_CURRENT_SOURCE_DIR}/Filters")
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/Widgets/vtk.module")

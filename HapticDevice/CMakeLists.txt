@@ -15,7 +15,7 @@ endif()
 add_library(hssHaptic ${hss_haptic_sources})
 target_include_directories(hssHaptic PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_features(hssHaptic PUBLIC cxx_std_17)
-target_link_libraries(hssHaptic PUBLIC Threads::Threads)
+target_link_libraries(hssHaptic PUBLIC Threads::Threads hssCommon)
 # The WoodenHaptics configuration file (JSON): Debian's libjsoncpp-dev, the
 # same library VTK's jsoncpp module uses.
 pkg_check_modules(JSONCPP REQUIRED IMPORTED_TARGET jsoncpp)

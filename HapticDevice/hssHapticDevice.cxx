@@ -1,9 +1,6 @@
 #include "hssHapticDevice.h"
 
-#include <cctype>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
 #include <sstream>
 
 namespace hss::haptic
@@ -24,54 +21,6 @@ const char* ToString(DeviceStatus s)
   return "unknown";
 }
 
-namespace
-{
-std::string Trim(const std::string& s)
-{
-  size_t b = 0, e = s.size();
-  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r'))
-  {
-    ++b;
-  }
-  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r'))
-  {
-    --e;
-  }
-  return s.substr(b, e - b);
-}
-
-std::vector<std::string> SplitComma(const std::string& line)
-{
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ','))
-  {
-    out.push_back(Trim(cell));
-  }
-  if (!line.empty() && line.back() == ',')
-  {
-    out.emplace_back();
-  }
-  return out;
-}
-
-} // namespace
-
-bool ParseFiniteNumber(const char* begin, const char* end, double& v)
-{
-  if (!begin || end <= begin || std::isspace(static_cast<unsigned char>(*begin)))
-  {
-    return false;
-  }
-  // strtod needs a terminated string: a copy (numbers are short; a long
-  // run of digits is copied once and still parsed exactly).
-  const std::string text(begin, end);
-  char* stop = nullptr;
-  v = std::strtod(text.c_str(), &stop); // ERANGE on underflow is fine: see the header
-  return stop == text.c_str() + text.size() && std::isfinite(v);
-}
-
 bool Trajectory::Parse(const std::string& text, std::string& error)
 {
   std::vector<Row> rows;
@@ -82,12 +31,12 @@ bool Trajectory::Parse(const std::string& text, std::string& error)
   while (std::getline(in, line))
   {
     ++lineNo;
-    const std::string t = Trim(line);
+    const std::string t = hss::TrimBlanks(line);
     if (t.empty() || t[0] == '#')
     {
       continue;
     }
-    const auto cells = SplitComma(t);
+    const auto cells = hss::SplitCsvLine(t);
     if (!header)
     {
       if (cells.size() != 4 || cells[0] != "t" || cells[1] != "x" || cells[2] != "y" ||
@@ -137,20 +86,6 @@ bool Trajectory::Parse(const std::string& text, std::string& error)
     return false;
   }
   this->Data = std::move(rows);
-  return true;
-}
-
-bool ReadTextFile(const std::string& path, std::string& text, std::string& error)
-{
-  std::ifstream f(path, std::ios::binary);
-  if (!f)
-  {
-    error = "cannot open '" + path + "'";
-    return false;
-  }
-  std::stringstream ss;
-  ss << f.rdbuf();
-  text = ss.str();
   return true;
 }
 

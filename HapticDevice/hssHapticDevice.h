@@ -3,6 +3,7 @@
 #define hssHapticDevice_h
 
 #include "hssHapticTypes.h"
+#include "hssParse.h"
 #include "hssSeqLock.h"
 
 #include <memory>
@@ -42,20 +43,12 @@ protected:
   DeviceLimits DefaultLimits;
 };
 
-/// Reads a whole file; false with "cannot open '<path>'" otherwise.
-bool ReadTextFile(const std::string& path, std::string& text, std::string& error);
-
-/// The number every reader of HapticDevice and the haptic CLI parses: the
-/// whole of [begin, end) as a finite decimal or hexadecimal floating-point
-/// number (strtod's syntax, C locale digits), nothing before or after it
-/// (no blank, no NUL). A value too small for a normal double reads as the
-/// subnormal or zero it rounds to (what the writers print reads back); one
-/// too large is not finite. False, and v unspecified, otherwise.
-bool ParseFiniteNumber(const char* begin, const char* end, double& v);
-inline bool ParseFiniteNumber(const std::string& text, double& v)
-{
-  return ParseFiniteNumber(text.data(), text.data() + text.size(), v);
-}
+/// The readers' text pieces (Common/hssParse.h): ReadTextFile (false with
+/// "cannot open '<path>'") and ParseFiniteNumber, the number every reader of
+/// HapticDevice and the haptic CLI parses: the whole of the text as a finite
+/// decimal or hexadecimal number, nothing before or after it.
+using hss::ParseFiniteNumber;
+using hss::ReadTextFile;
 
 /// A scripted trajectory: rows (t, x, y, z), linearly interpolated.
 class Trajectory

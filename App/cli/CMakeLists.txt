@@ -2,7 +2,7 @@
 # hssCmd*.cxx file, declared in hssCommands.h and listed in hss.cxx's table;
 # a subcommand is compiled only when the part it needs is built.
 set(hss_cli_sources hss.cxx hssCliUtil.cxx)
-set(hss_cli_libs VTK::jsoncpp VTK::CommonCore VTK::IOXML glm::glm)
+set(hss_cli_libs hssCommon VTK::jsoncpp VTK::CommonCore VTK::IOXML glm::glm)
 macro(hss_cli_part target)
   if(TARGET ${target})
     foreach(cmd ${ARGN})

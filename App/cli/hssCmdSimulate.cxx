@@ -9,6 +9,7 @@
 #include "hssCommands.h"
 
 #include "hssHapticDevice.h"
+#include "hssParse.h"
 #include "hssSimulation.h"
 
 #include <vtk_jsoncpp.h>
@@ -74,16 +75,17 @@ int hssCmdSimulate(int argc, char** argv)
     std::fprintf(stderr, "hss simulate: %s\n", unknown.c_str());
     return 2;
   }
-  char* end = nullptr;
-  const long steps = std::strtol(stepsText.c_str(), &end, 10);
-  if (!end || *end || steps < 0)
+  long long stepsParsed = 0;
+  const bool stepsOk = hss::ParseInteger(stepsText, stepsParsed) && stepsParsed >= 0;
+  const long steps = static_cast<long>(stepsParsed);
+  if (!stepsOk)
   {
     std::fprintf(
       stderr, "hss simulate: --steps must be an integer >= 0, got '%s'\n", stepsText.c_str());
     return 2;
   }
-  const double dt = std::strtod(dtText.c_str(), &end);
-  if (!end || *end || !(dt > 0) || !std::isfinite(dt))
+  double dt = 0;
+  if (!hss::ParseFiniteNumber(dtText, dt) || !(dt > 0))
   {
     std::fprintf(stderr, "hss simulate: --dt must be a number > 0, got '%s'\n", dtText.c_str());
     return 2;

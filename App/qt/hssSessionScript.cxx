@@ -1,8 +1,8 @@
 #include "hssSessionScript.h"
 
+#include "hssParse.h"
+
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
 #include <sstream>
 
 namespace hss::app
@@ -13,37 +13,6 @@ const char* const kInstrumentColumns[] = { "t", "pitch", "yaw", "insertion", "ro
   "instrument" };
 const char* const kDeviceColumns[] = { "t", "x", "y", "z", "qw", "qx", "qy", "qz", "jaw",
   "instrument" };
-
-std::string Trim(const std::string& s)
-{
-  size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r'))
-    ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r'))
-    --b;
-  return s.substr(a, b - a);
-}
-
-std::vector<std::string> Split(const std::string& line)
-{
-  std::vector<std::string> out;
-  std::string item;
-  std::stringstream ss(line);
-  while (std::getline(ss, item, ','))
-    out.push_back(Trim(item));
-  if (!line.empty() && line.back() == ',')
-    out.push_back("");
-  return out;
-}
-
-bool Number(const std::string& v, double& out)
-{
-  if (v.empty() || v.find('\0') != std::string::npos)
-    return false;
-  char* end = nullptr;
-  out = std::strtod(v.c_str(), &end);
-  return end == v.c_str() + v.size() && std::isfinite(out);
-}
 
 /// Printable, short form of a field for messages.
 std::string Shown(const std::string& v)
@@ -70,7 +39,7 @@ bool NextLine(const std::string& text, size_t& pos, std::string& line, int& numb
     line = text.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
     pos = end == std::string::npos ? text.size() : end + 1;
     ++number;
-    const std::string t = Trim(line);
+    const std::string t = hss::TrimBlanks(line);
     if (!t.empty() && t[0] != '#')
     {
       line = t;
@@ -89,7 +58,7 @@ bool SessionScript::LooksLikeSession(const std::string& text)
   if (!NextLine(text, pos, line, n))
     return false;
   std::string h;
-  for (const std::string& f : Split(line))
+  for (const std::string& f : hss::SplitCsvLine(line))
     h += (h.empty() ? "" : ",") + f;
   return h == InstrumentHeader() || h == DeviceHeader();
 }
@@ -107,7 +76,7 @@ bool SessionScript::Parse(const std::string& text, std::string& error)
     return false;
   }
   std::string header;
-  for (const std::string& f : Split(line))
+  for (const std::string& f : hss::SplitCsvLine(line))
     header += (header.empty() ? "" : ",") + f;
   Kind kind;
   if (header == InstrumentHeader())
@@ -126,7 +95,7 @@ bool SessionScript::Parse(const std::string& text, std::string& error)
   while (NextLine(text, pos, line, number))
   {
     const std::string at = "line " + std::to_string(number);
-    const std::vector<std::string> f = Split(line);
+    const std::vector<std::string> f = hss::SplitCsvLine(line);
     if (f.size() != count)
     {
       error = at + ": expected " + std::to_string(count) + " fields (" + header + "), found " +
@@ -137,7 +106,7 @@ bool SessionScript::Parse(const std::string& text, std::string& error)
     for (size_t c = 0; c + 1 < count; ++c)
     {
       double v = 0;
-      if (!Number(f[c], v))
+      if (!hss::ParseFiniteNumber(f[c], v))
       {
         error = at + ", column '" + columns[c] + "': " + Shown(f[c]) + " is not a finite number";
         return false;
@@ -198,15 +167,13 @@ bool SessionScript::Parse(const std::string& text, std::string& error)
 
 bool SessionScript::Load(const std::string& path, std::string& error)
 {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
+  std::string text;
+  if (!hss::ReadTextFile(path, text, error))
   {
     error = "cannot open the session script " + path;
     return false;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return this->Parse(ss.str(), error);
+  return this->Parse(text, error);
 }
 
 SessionScript::Row SessionScript::Sample(double t) const

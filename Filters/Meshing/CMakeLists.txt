@@ -9,7 +9,7 @@ vtk_module_add_module(HSS::FiltersMeshing
   SOURCES hssINRHeader.cxx hssMeshQuality.cxx hssTetGenProcess.cxx
   PRIVATE_HEADERS hssTetGenProcess.h
   HEADERS hssINRHeader.h hssMeshQuality.h)
-vtk_module_link(HSS::FiltersMeshing PRIVATE HSS::tetgen)
+vtk_module_link(HSS::FiltersMeshing PRIVATE HSS::tetgen hssCommon)
 
 # hss-tetgen: the helper executable that runs TetGen in a child process for
 # the filters (posix_spawn, hssTetGenProcess.h). The library finds it next to

@@ -1,12 +1,11 @@
 #include "hssINRHeader.h"
 
+#include "hssParse.h"
+
 #include "vtkType.h"
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
-#include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <sstream>
 
@@ -30,29 +29,6 @@ std::string Trim(const std::string& s)
     --e;
   }
   return s.substr(b, e - b);
-}
-
-bool ParseInt(const std::string& s, long long& v)
-{
-  if (s.empty())
-  {
-    return false;
-  }
-  char* end = nullptr;
-  errno = 0;
-  v = std::strtoll(s.c_str(), &end, 10);
-  return errno == 0 && end == s.c_str() + s.size(); // a NUL inside is not the end
-}
-
-bool ParseDouble(const std::string& s, double& v)
-{
-  if (s.empty())
-  {
-    return false;
-  }
-  char* end = nullptr;
-  v = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && std::isfinite(v);
 }
 
 /// The KEY=VALUE lines between the magic and the end marker into `h`.
@@ -86,7 +62,7 @@ bool ParseFields(const std::string& body, INRHeader& h, std::string& err)
     {
       if (key == dimKeys[a])
       {
-        if (!ParseInt(value, iv) || iv <= 0 || iv > (1 << 20))
+        if (!hss::ParseInteger(value, iv) || iv <= 0 || iv > (1 << 20))
         {
           err = "malformed header: " + key + "=" + value + " is not a positive voxel count";
           return false;
@@ -97,7 +73,7 @@ bool ParseFields(const std::string& body, INRHeader& h, std::string& err)
       }
       else if (key == voxKeys[a])
       {
-        if (!ParseDouble(value, dv) || dv <= 0.0)
+        if (!hss::ParseFiniteNumber(value, dv) || dv <= 0.0)
         {
           err = "malformed header: " + key + "=" + value + " is not a positive voxel size";
           return false;
@@ -112,7 +88,7 @@ bool ParseFields(const std::string& body, INRHeader& h, std::string& err)
     }
     if (key == "VDIM")
     {
-      if (!ParseInt(value, iv) || iv <= 0 || iv > 1024)
+      if (!hss::ParseInteger(value, iv) || iv <= 0 || iv > 1024)
       {
         err = "malformed header: VDIM=" + value + " is not a positive component count";
         return false;
@@ -160,7 +136,7 @@ bool ParseFields(const std::string& body, INRHeader& h, std::string& err)
   else
   {
     const size_t sp = pixsize.find(' ');
-    if (!ParseInt(Trim(pixsize.substr(0, sp)), bits) ||
+    if (!hss::ParseInteger(Trim(pixsize.substr(0, sp)), bits) ||
       (sp != std::string::npos && Trim(pixsize.substr(sp)) != "bits"))
     {
       err = "malformed header: PIXSIZE=" + pixsize + " (expected e.g. \"8 bits\")";

@@ -33,4 +33,4 @@ vtk_module_add_module(HSS::FiltersResponse
     hssTopologyEdit.h
     hssTripleBuffer.h
     hssSimulation.h)
-vtk_module_link(HSS::FiltersResponse PUBLIC hssForceMap)
+vtk_module_link(HSS::FiltersResponse PUBLIC hssForceMap PRIVATE hssCommon)

@@ -8,12 +8,13 @@
 #include "hssSimulation.h"
 #include "hssSimulationKeys.h"
 
+#include "hssParse.h"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstdlib>
 #include <sstream>
 
 namespace hss::response
@@ -22,32 +23,6 @@ using glm::dvec3;
 
 namespace
 {
-bool Number(const std::string& v, double& out)
-{
-  char* end = nullptr;
-  out = std::strtod(v.c_str(), &end);
-  return end == v.c_str() + v.size() && !v.empty() && std::isfinite(out);
-}
-
-/// "x,y,z" (spaces allowed) as three finite numbers.
-bool Triple(const std::string& value, double out[3])
-{
-  std::stringstream ss(value);
-  std::string item;
-  int n = 0;
-  while (std::getline(ss, item, ','))
-  {
-    std::string t;
-    for (char c : item)
-      if (c != ' ')
-        t += c;
-    if (n >= 3 || !Number(t, out[n]))
-      return false;
-    ++n;
-  }
-  return n == 3;
-}
-
 /// ports.NAME.FIELD: NAME (letters, digits, _ and -) and FIELD; false otherwise.
 bool PortKey(const std::string& key, std::string& name, std::string& field)
 {
@@ -103,7 +78,7 @@ bool SetInstrumentKey(
   if (PortKey(key, name, field))
   {
     double v[3];
-    if (!Triple(value, v))
+    if (!NumberList(value, 3, v))
     {
       why = "expected three finite numbers x,y,z (m)";
       return false;
@@ -169,7 +144,7 @@ bool SetInstrumentKey(
     in.Port = l == "none" ? std::string() : l;
     return true;
   }
-  if (!Number(value, d))
+  if (!hss::ParseFiniteNumber(value, d))
   {
     why = "expected a finite number";
     return false;

@@ -12,6 +12,8 @@
 namespace hss::response
 {
 std::string Lower(std::string s);
+/// "a,b,c,..." (spaces allowed) as exactly n finite numbers into out.
+bool NumberList(const std::string& value, int n, double* out);
 /// Whether `key` is a setting; if it is, what its value must be in `expected`.
 bool IsSetting(const std::string& key, std::string& expected);
 /// Keys that set several others: applied before every other key of a scene

@@ -5,10 +5,11 @@
 #include "hssSimulation.h"
 #include "hssSimulationKeys.h"
 
+#include "hssParse.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstdlib>
 #include <functional>
 #include <sstream>
 #include <unordered_map>
@@ -24,16 +25,23 @@ std::string Lower(std::string s)
   return s;
 }
 
-namespace
+bool NumberList(const std::string& value, int n, double* out)
 {
-/// The whole of v (a NUL inside is not its end) as a finite number.
-bool ToDouble(const std::string& v, double& out)
-{
-  char* end = nullptr;
-  out = std::strtod(v.c_str(), &end);
-  return end == v.c_str() + v.size() && !v.empty() && std::isfinite(out);
+  std::stringstream ss(value);
+  std::string item;
+  int i = 0;
+  while (std::getline(ss, item, ','))
+  {
+    item.erase(std::remove(item.begin(), item.end(), ' '), item.end());
+    if (i >= n || !hss::ParseFiniteNumber(item, out[i]))
+      return false;
+    ++i;
+  }
+  return i == n;
 }
 
+namespace
+{
 bool ToBool(const std::string& v, bool& out)
 {
   const std::string s = Lower(v);
@@ -130,7 +138,7 @@ Setter Number(Field field, bool positive)
   return [field, positive](S& s, const std::string& v, std::string& why)
   {
     double d = 0;
-    if (!ToDouble(v, d) || (positive && !(d > 0)) || d < 0)
+    if (!hss::ParseFiniteNumber(v, d) || (positive && !(d > 0)) || d < 0)
       return Fail(why, positive ? "expected a finite number > 0" : "expected a finite number >= 0");
     field(s) = d;
     return true;
@@ -154,7 +162,7 @@ Setter Range(Field field, double lo, double hi, const char* what)
   return [=](S& s, const std::string& v, std::string& why)
   {
     double d = 0;
-    if (!ToDouble(v, d) || !(d >= lo && d <= hi))
+    if (!hss::ParseFiniteNumber(v, d) || !(d >= lo && d <= hi))
       return Fail(why, what);
     field(s) = d;
     return true;
@@ -168,7 +176,7 @@ Setter Integer(Field field, int lo, int hi)
   return [=](S& s, const std::string& v, std::string& why)
   {
     double d = 0;
-    if (!ToDouble(v, d) || d < lo || d > hi || d != std::floor(d))
+    if (!hss::ParseFiniteNumber(v, d) || d < lo || d > hi || d != std::floor(d))
       return Fail(why, "expected an integer in " + std::to_string(lo) + ".." + std::to_string(hi));
     field(s) = static_cast<int>(d);
     return true;
@@ -242,19 +250,8 @@ bool SetPreset(S& s, const std::string& v, std::string& why)
 
 bool SetBlade(S& s, const std::string& value, std::string& why)
 {
-  std::stringstream ss(value);
-  std::string item;
-  int n = 0;
   double v[6];
-  while (std::getline(ss, item, ','))
-  {
-    item.erase(
-      std::remove_if(item.begin(), item.end(), [](char c) { return c == ' '; }), item.end());
-    if (n >= 6 || !ToDouble(item, v[n]))
-      return Fail(why, "expected six finite numbers x0,y0,z0,x1,y1,z1 (m)");
-    ++n;
-  }
-  if (n != 6)
+  if (!NumberList(value, 6, v))
     return Fail(why, "expected six finite numbers x0,y0,z0,x1,y1,z1 (m)");
   if (v[0] == v[3] && v[1] == v[4] && v[2] == v[5])
     return Fail(why, "expected a blade of non-zero length");
@@ -296,7 +293,7 @@ const std::unordered_map<std::string, Setter>& Keys()
     k["tissue.poisson_ratio"] = [](S& s, const std::string& v, std::string& why)
     {
       double d = 0;
-      if (!ToDouble(v, d) || !(d > -1.0) || !(d < 0.5))
+      if (!hss::ParseFiniteNumber(v, d) || !(d > -1.0) || !(d < 0.5))
         return Fail(why, "expected a Poisson's ratio in (-1, 0.5)");
       s.Tissue.PoissonRatio = d;
       return true;
@@ -338,7 +335,7 @@ const std::unordered_map<std::string, Setter>& Keys()
     k["response.contact_iterations"] = [](S& s, const std::string& v, std::string& why)
     {
       double d = 0;
-      if (!ToDouble(v, d) || d < 1 || d > 100000)
+      if (!hss::ParseFiniteNumber(v, d) || d < 1 || d > 100000)
         return Fail(why, "expected an integer >= 1");
       s.ContactIterations = static_cast<int>(d);
       return true;

@@ -21,6 +21,13 @@ add_test(NAME hss.simulate.own_scene
           --hss "$<TARGET_FILE:hss>" --work "${CMAKE_CURRENT_BINARY_DIR}/simulate-own-scene")
 set_tests_properties(hss.simulate.own_scene PROPERTIES TIMEOUT 300)
 
+# Numbers in settings: the whole value (hss::ParseFiniteNumber), no blank around it.
+if(TARGET GTest::gtest_main)
+  add_executable(hssSettingNumbersTest TestSettingNumbers.cxx)
+  target_link_libraries(hssSettingNumbersTest PRIVATE HSS::FiltersResponse GTest::gtest_main)
+  add_test(NAME hss.response.SettingNumbers COMMAND hssSettingNumbersTest)
+endif()
+
 add_test(NAME hss.bench.response.quick
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_bench_response.py"
           --hss "$<TARGET_FILE:hss>" --data "${HSS_TEST_DATA_DIR}" --out "${CMAKE_CURRENT_BINARY_DIR}/bench")

@@ -1,0 +1,6 @@
+if(NOT TARGET GTest::gtest_main)
+  return()
+endif()
+add_executable(hssParseTest hssParseTest.cxx)
+target_link_libraries(hssParseTest PRIVATE hssCommon GTest::gtest_main)
+add_test(NAME hss.common.Parse COMMAND hssParseTest)
