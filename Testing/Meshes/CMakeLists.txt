@@ -15,7 +15,8 @@ if(TARGET GTest::gtest_main)
       files:Files.*
       cache:Generate.CacheReusesAndRepairs
       determinism:Generate.DeterministicFromScratch
-      errors:Generate.BadInputIsAnError)
+      errors:Generate.BadInputIsAnError
+      refine:Surface.*)
     string(REPLACE ":" ";" parts "${t}")
     list(GET parts 0 name)
     list(GET parts 1 filter)
