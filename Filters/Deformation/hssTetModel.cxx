@@ -1436,6 +1436,19 @@ void TetModel::StepImplicit(double h, const glm::dvec3* external)
     this->Vs = this->V;
     this->Acc = dv;
     const double tol = this->Settings.NewtonTolerance * rep.InitialResidual;
+    // What rounding the positions leaves in the residual: (M + h^2 K) x / h
+    // at 1e-12 relative, so that a body at rest (a residual of rounding
+    // only, no motion to scale it) counts as converged.
+    double floor = 0;
+    for (size_t i = 0; i < n; ++i)
+    {
+      if (this->InvMass[i] > 0)
+      {
+        const double r = diag[i] * glm::length(this->X[i]) / h;
+        floor += r * r;
+      }
+    }
+    floor = 1e-12 * std::sqrt(floor);
     for (int k = 1;; ++k)
     {
       for (size_t i = 0; i < n; ++i)
@@ -1461,7 +1474,8 @@ void TetModel::StepImplicit(double h, const glm::dvec3* external)
           : dvec3(0.0);
       }
       rep.Residual = Norm(b);
-      rep.Converged = rep.Residual <= tol || rep.Residual <= 1e-12 * std::sqrt(scale);
+      rep.Converged =
+        rep.Residual <= tol || rep.Residual <= 1e-12 * std::sqrt(scale) || rep.Residual <= floor;
       if (rep.Converged || k >= newton || !std::isfinite(rep.Residual))
       {
         break;

@@ -103,7 +103,8 @@ struct SolveReport
   double InitialResidual = 0;
   double Residual = -1;
   /// Residual <= tolerance * InitialResidual (backward Euler: or below 1e-12
-  /// of |h f| + |M v+|, where it is rounding)
+  /// of |h f| + |M v+|, or of |(M + h^2 K) x| / h with K's diagonal, where it
+  /// is rounding: a body at rest converges)
   bool Converged = false;
 };
 

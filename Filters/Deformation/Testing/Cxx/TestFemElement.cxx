@@ -388,6 +388,32 @@ TEST(FemModel, BackwardEulerNewtonSolvesTheStepEquation)
   EXPECT_LT(worst, 1e-6 * scale);
 }
 
+TEST(FemModel, BackwardEulerAtRestConvergesAtOnce)
+{
+  // A body at rest with no load: its residual is rounding only (no motion
+  // to measure it against), so a tight Newton tolerance is met by the first
+  // step instead of spending every Newton step on noise; the body stays put.
+  for (MaterialModel law : kLaws)
+  {
+    TetModel m = FemBlock(law, 3e3, 0.45, 5.0);
+    IntegratorSettings s;
+    s.Method = Integrator::ImplicitEuler;
+    s.Iterations = 200;
+    s.Tolerance = 1e-8;
+    s.NewtonIterations = 20;
+    s.NewtonTolerance = 1e-8;
+    m.SetSettings(s);
+    for (int i = 0; i < 3; ++i)
+    {
+      m.Step(0.001);
+      const SolveReport& r = m.GetLastSolve();
+      EXPECT_TRUE(r.Converged) << MaterialModelName(law) << " residual " << r.Residual;
+      EXPECT_EQ(r.NewtonIterations, 1) << MaterialModelName(law);
+    }
+    EXPECT_LT(MaxDistance(m.Positions(), m.RestPositions()), 1e-15);
+  }
+}
+
 TEST(FemModel, IntegratorsSettleAtTheStaticEquilibrium)
 {
   for (MaterialModel law : kLaws)
