@@ -21,7 +21,8 @@ add_library(hssAppCore STATIC
   hssSceneController.cxx
   hssSessionScript.cxx
   hssTrainingMetrics.cxx
-  hssTrainingSession.cxx)
+  hssTrainingSession.cxx
+  hssViewShadows.cxx)
 target_include_directories(hssAppCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(hssAppCore PRIVATE
   HSS_APP_SCENES_DIR="${PROJECT_SOURCE_DIR}/Data/scenes")
@@ -38,6 +39,7 @@ target_link_libraries(hssAppCore
     VTK::FiltersGeometry
     VTK::IOImage
     VTK::IOXML
+    VTK::RenderingOpenGL2
     VTK::TestingRendering
     VTK::jsoncpp)
 

@@ -20,6 +20,7 @@ const char* AppUsage()
          "       both modes: [--haptic-server NAME] (the device and loop of a running\n"
          "               `hss haptic-server`; also the scene key haptic.server)\n"
          "               [--device-config FILE] (a WoodenHaptics device's JSON file)\n"
+         "               [--shadows on|off] (the instrument's shadow on the tissue; off)\n"
          "--realtime: threads against the wall clock (default headless: simulated time,\n"
          "  deterministic); --render-hz 0 renders as fast as it can\n"
          "--set keys: any key of the simulation's scene (e.g. response.deformation=penalty|"
@@ -130,6 +131,19 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
         : arg == "--record"               ? &a.Record
                                           : &a.Compare;
       *dst = v;
+    }
+    else if (arg == "--shadows")
+    {
+      if (!value(v))
+      {
+        return false;
+      }
+      if (v != "on" && v != "off")
+      {
+        error = "--shadows needs on or off, got '" + v + "'";
+        return false;
+      }
+      a.Shadows = v == "on";
     }
     else if (arg == "--frames")
     {

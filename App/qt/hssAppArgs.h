@@ -38,6 +38,8 @@ struct AppArgs
   double Seconds = 0;            ///< --seconds S: session length (default Frames / 30)
   std::string HapticServer;      ///< --haptic-server NAME
   std::string DeviceConfig;      ///< --device-config FILE (WoodenHaptics JSON)
+  /// --shadows on|off: the instrument's shadow on the tissue (hssViewShadows.h)
+  bool Shadows = false;
 };
 
 /// Parses argv; false with a message naming the bad argument.

@@ -98,6 +98,10 @@ int main(int argc, char** argv)
   }
   qHSSMainWindow window(&session);
   window.show();
+  if (args.Shadows)
+  {
+    window.enableShadows();
+  }
   if (args.QuitAfter > 0)
   {
     window.quitAfter(args.QuitAfter, args.Screenshot);

@@ -244,6 +244,10 @@ void AppView::BuildScope(vtkRenderer* renderer, SceneController* scene)
   renderer->RemoveAllLights();
   renderer->AddLight(light);
   renderer->SetAutomaticLightCreation(false);
+  // A second light fixed to the scope, above its lens (hssViewShadows.h):
+  // it casts the instrument's shadow when shadows are on.
+  this->Shadows.AddLight(renderer);
+  this->Shadows.Place(renderer->GetActiveCamera(), scene->GetToolStart());
   // Smooth shading of the deforming surfaces in the scope's view.
   this->Smooth = true;
 }
@@ -288,6 +292,17 @@ void AppView::PlaceScope()
   cam->OrthogonalizeViewUp();
   cam->SetViewAngle(this->ScopeViewAngle);
   this->Renderer->ResetCameraClippingRange();
+  this->Shadows.Place(cam, this->Scene->GetToolStart());
+}
+
+void AppView::EnableShadows()
+{
+  if (!this->Renderer)
+  {
+    return;
+  }
+  this->Shadows.Enable(this->Renderer);
+  this->Shadows.Place(this->Renderer->GetActiveCamera(), this->Scene->GetToolStart());
 }
 
 bool AppView::MoveScope(double dyaw, double dpitch, double dinsertion)

@@ -5,6 +5,7 @@
 #define hssAppView_h
 
 #include "hssPort.h"
+#include "hssViewShadows.h"
 
 #include "vtkSmartPointer.h"
 
@@ -35,6 +36,10 @@ public:
   /// inserts it (m), and moves the main view with it; false without a scope.
   bool MoveScope(double dyaw, double dpitch, double dinsertion);
   bool HasLaparoscope() const { return this->HasScope; }
+  /// The instrument's shadow on the tissue (hssViewShadows.h), after Build;
+  /// the light follows the main camera (the scope).
+  void EnableShadows();
+  const ViewShadows& GetShadows() const { return this->Shadows; }
 
 private:
   SceneController* Scene = nullptr;
@@ -66,6 +71,7 @@ private:
   /// Point normals recomputed every frame (scenes with a scope).
   bool Smooth = false;
   void SmoothNormals(int i);
+  ViewShadows Shadows;
 };
 } // namespace hss::app
 

@@ -149,6 +149,24 @@ void DeviceSession::SetVirtualPosition(const double p[3])
   }
 }
 
+void DeviceSession::SetVirtualPose(const hss::haptic::DevicePose& pose)
+{
+  if (this->Virtual)
+  {
+    this->Virtual->SetPose(pose);
+  }
+}
+
+bool DeviceSession::VirtualLastForce(double f[3]) const
+{
+  if (!this->Virtual)
+  {
+    return false;
+  }
+  this->Virtual->LastForce(f);
+  return true;
+}
+
 void DeviceSession::SetTrajectory(const hss::haptic::Trajectory& t)
 {
   if (this->Virtual)
@@ -265,6 +283,26 @@ std::string DeviceSession::LinkError() const
     return this->Client->LastError();
   }
   return {};
+}
+
+std::vector<std::string> DeviceSession::MissingParts()
+{
+#ifdef HSS_HAVE_HIDAPI
+  return {};
+#else
+  return { "hidapi (hardware haptic devices and the SpaceMouse; the virtual device only)" };
+#endif
+}
+
+double DeviceSession::Twist(const double q[4])
+{
+  if (!(std::isfinite(q[0]) && std::isfinite(q[2])) || (q[0] == 0 && q[2] == 0))
+  {
+    return 0;
+  }
+  // q and -q are one rotation: take w >= 0 so the angle lies in (-pi, pi].
+  const double sign = q[0] < 0 ? -1.0 : 1.0;
+  return 2.0 * std::atan2(sign * q[2], sign * q[0]);
 }
 
 void DeviceSession::Poll(double nowSeconds)

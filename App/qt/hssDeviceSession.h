@@ -16,6 +16,7 @@
 #include <atomic>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace hss::haptic
 {
@@ -61,6 +62,10 @@ public:
 
   /// Virtual device only: the pose it reports (device frame, m). Any thread.
   void SetVirtualPosition(const double p[3]);
+  /// Virtual device only: the whole pose it reports (position and orientation).
+  void SetVirtualPose(const hss::haptic::DevicePose& pose);
+  /// Virtual device only: the last force written to it (N); false for other devices.
+  bool VirtualLastForce(double f[3]) const;
   /// Virtual device only: follow a trajectory (t = loop time). Before Start.
   void SetTrajectory(const hss::haptic::Trajectory& t);
 
@@ -112,8 +117,19 @@ public:
   std::string LinkError() const;
   /// Server mode: retries a lost connection (with back-off). GUI thread.
   void Poll(double nowSeconds);
+  /// Parts of the project the device side would use but that this build
+  /// lacks: "hidapi" when the haptic layer was built without it (no
+  /// hardware devices, no SpaceMouse: the virtual device only); empty otherwise.
+  static std::vector<std::string> MissingParts();
   /// The loop's stamps' clock: CLOCK_MONOTONIC (real time).
   static double Now() { return hss::haptic::MonotonicSeconds(); }
+  /// The twist of a device orientation (w, x, y, z; any length > 0): the
+  /// angle (rad, in (-pi, pi]) of its rotation about the device frame's y
+  /// axis, the swing about the other axes taken out (swing-twist split:
+  /// 2 atan2(y, w)). The SpaceMouse's twist of its cap turns the pose about
+  /// the device's y (hssHidDevice.cxx maps its Rz there); through a port it
+  /// is the instrument's roll. 0 for a zero or non-finite quaternion.
+  static double Twist(const double q[4]);
 
 private:
   hss::haptic::HapticLink* Link() const;

@@ -5,6 +5,7 @@
 
 #include "hssAppView.h"
 
+#include "vtkCamera.h"
 #include "vtkHSSForceGaugeRepresentation.h"
 #include "vtkNew.h"
 #include "vtkPNGWriter.h"
@@ -81,6 +82,36 @@ Json::Value Percentiles(std::initializer_list<std::pair<const char*, double>> it
   for (const auto& kv : items)
   {
     v[kv.first] = kv.second;
+  }
+  return v;
+}
+} // namespace
+
+namespace
+{
+Json::Value ViewJson(AppView& view, const SceneController& scene)
+{
+  // Where the main view looks from and what lights it: enough to project
+  // a world point into the screenshot (Testing/Laparoscopy/check_shadows.py).
+  vtkCamera* cam = view.GetRenderer()->GetActiveCamera();
+  auto vec = [](const double* x)
+  {
+    Json::Value v(Json::arrayValue);
+    for (int k = 0; k < 3; ++k)
+      v.append(x[k]);
+    return v;
+  };
+  Json::Value v(Json::objectValue);
+  v["camera_position"] = vec(cam->GetPosition());
+  v["camera_focal_point"] = vec(cam->GetFocalPoint());
+  v["camera_view_up"] = vec(cam->GetViewUp());
+  v["camera_view_angle_deg"] = cam->GetViewAngle();
+  v["tool_center"] = vec(scene.GetToolCenter());
+  v["tool_radius"] = scene.GetToolRadius();
+  v["shadows"] = view.GetShadows().Enabled();
+  if (view.GetShadows().Enabled())
+  {
+    v["shadow_light_position"] = vec(view.GetShadows().GetLightPosition());
   }
   return v;
 }
@@ -209,6 +240,10 @@ int RunHeadless(const AppArgs& a)
   window->AddRenderer(renderer);
   AppView view;
   view.Build(renderer, &session.Scene(), session.Device().MaxForce());
+  if (a.Shadows)
+  {
+    view.EnableShadows();
+  }
   if (a.PhysicsPaused)
   {
     session.Physics().Pause(true);
@@ -329,7 +364,8 @@ int RunHeadless(const AppArgs& a)
     elapsed = WallNow() - t0;
     session.Stop();
   }
-  const Json::Value stats = SessionStats(session, a.RealTime, elapsed, rendered, stalled);
+  Json::Value stats = SessionStats(session, a.RealTime, elapsed, rendered, stalled);
+  stats["view"] = ViewJson(view, session.Scene());
   if (!a.StatsJson.empty())
   {
     std::ofstream out(a.StatsJson);
@@ -361,7 +397,7 @@ int RunHeadless(const AppArgs& a)
   std::printf("hss-app: %ld frames (%.2f s), device: %s\n", rendered, elapsed,
     session.DeviceDescription().c_str());
   std::printf("hss-app: %s\n", session.Scene().BackendDescription().c_str());
-  for (const std::string& missing : session.Scene().MissingParts())
+  for (const std::string& missing : DeviceSession::MissingParts())
   {
     std::printf("hss-app: not built: %s\n", missing.c_str());
   }

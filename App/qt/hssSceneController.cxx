@@ -348,9 +348,4 @@ std::string SceneController::BackendDescription() const
     hss::response::FeedbackName(s.Feedback) + ", integrator " +
     hss::deform::IntegratorName(s.Integrator.Method) + ", collision " + s.CollisionMethod;
 }
-
-std::vector<std::string> SceneController::MissingParts() const
-{
-  return {};
-}
 } // namespace hss::app

@@ -100,8 +100,6 @@ public:
   /// Snapshot step number of the last Update().
   unsigned long long GetStep() const { return this->StepCount; }
   std::string BackendDescription() const;
-  /// Parts of the project the app would use but that are not built.
-  std::vector<std::string> MissingParts() const;
   /// The simulation's last error ("" if none).
   const std::string& GetLastError() const { return this->LastError; }
   /// The tool's cutting edge relative to its centre (m); false when the

@@ -97,6 +97,12 @@ bool TrainingSession::Setup(const SessionOptions& o, std::string& error)
       {
         return false; // no pose: the tool stays where it is
       }
+      if (this->PortInUse)
+      {
+        const double jaw = this->SceneCtl.GetSimulation().GetInstrument().Jaw;
+        this->DeviceTool(st.Pose.Position, st.Pose.Orientation, jaw, target);
+        return true;
+      }
       this->DeviceToWorld(st.Pose.Position, target);
       return true;
     });
@@ -143,6 +149,10 @@ bool TrainingSession::ScriptedTool(double t, double target[3])
     target[0] = tip.x;
     target[1] = tip.y;
     target[2] = tip.z;
+  }
+  else if (this->PortInUse)
+  {
+    this->DeviceTool(r.V, r.V + 3, r.Jaw, target); // the twist of its quaternion is the roll
   }
   else
   {
@@ -276,6 +286,27 @@ bool TrainingSession::SetOptions(const ResponseOptions& o, std::string& error)
   return true;
 }
 
+hss::port::Dof TrainingSession::DeviceDof(
+  const double d[3], const double orientation[4], double jaw) const
+{
+  const glm::dvec3 handle(
+    this->HandleStart[0] + d[0], this->HandleStart[1] + d[1], this->HandleStart[2] + d[2]);
+  return hss::port::FromHandle(this->PortGeometry, handle, DeviceSession::Twist(orientation), jaw,
+    this->Limits, this->StartDof);
+}
+
+void TrainingSession::DeviceTool(
+  const double d[3], const double orientation[4], double jaw, double target[3])
+{
+  hss::response::Simulation& sim = this->SceneCtl.GetSimulation();
+  sim.SetInstrument(this->DeviceDof(d, orientation, jaw));
+  const glm::dvec3 tip =
+    hss::port::InstrumentPose(this->PortGeometry, sim.GetInstrument(), this->Limits).Tip;
+  target[0] = tip.x;
+  target[1] = tip.y;
+  target[2] = tip.z;
+}
+
 hss::port::Pose TrainingSession::PoseForTip(const double tip[3]) const
 {
   const glm::dvec3 w = glm::dvec3(tip[0], tip[1], tip[2]) - this->PortGeometry.Position;
@@ -288,10 +319,8 @@ void TrainingSession::DeviceToWorld(const double d[3], double w[3]) const
 {
   if (this->PortInUse)
   {
-    const glm::dvec3 handle(
-      this->HandleStart[0] + d[0], this->HandleStart[1] + d[1], this->HandleStart[2] + d[2]);
-    const hss::port::Dof dof =
-      hss::port::FromHandle(this->PortGeometry, handle, 0, 0, this->Limits, this->StartDof);
+    const double identity[4] = { 1, 0, 0, 0 };
+    const hss::port::Dof dof = this->DeviceDof(d, identity, 0);
     const glm::dvec3 tip = hss::port::InstrumentPose(this->PortGeometry, dof, this->Limits).Tip;
     w[0] = tip.x;
     w[1] = tip.y;
@@ -390,7 +419,7 @@ void TrainingSession::LatestDeviceForce(double f[3]) const
   const hss::haptic::LoopState s = this->Dev.Latest();
   for (int k = 0; k < 3; ++k)
   {
-    f[k] = s.FilteredForce[k];
+    f[k] = s.DeviceForce[k];
   }
 }
 

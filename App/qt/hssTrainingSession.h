@@ -74,6 +74,10 @@ public:
   bool HasPort() const { return this->PortInUse; }
   const hss::port::Port& Port() const { return this->PortGeometry; }
   const hss::port::Limits& PortLimits() const { return this->Limits; }
+  /// Through a port: the instrument's DOF for a device pose, the handle at
+  /// `d` (device frame; FromHandle) and the roll the orientation's twist
+  /// (DeviceSession::Twist), with `jaw`.
+  hss::port::Dof DeviceDof(const double d[3], const double orientation[4], double jaw) const;
   /// The instrument's pose for a tip position (world), the shaft through the port.
   hss::port::Pose PoseForTip(const double tip[3]) const;
 
@@ -124,7 +128,9 @@ public:
   /// snapshot into the scene's display grids, one metrics sample. False
   /// when the physics has published nothing new since the last frame.
   bool Frame(double t);
-  /// The device force (N) of the latest loop tick, after the force filter.
+  /// The force (N) the latest loop tick sent to the device: after the force
+  /// filter and the safety envelope (the clamp, the ramp-in and watchdog
+  /// gains). What the force gauge and plot show.
   void LatestDeviceForce(double f[3]) const;
 
   /// Back to the rest state (tissue and tool) and a fresh metrics record;
@@ -137,6 +143,8 @@ private:
   void PinGuiThread();
   void PublishToHaptics(const hss::response::PhysicsSnapshot& s);
   bool ScriptedTool(double t, double target[3]); ///< physics thread
+  /// Through a port: puts the instrument at the device pose (physics thread).
+  void DeviceTool(const double d[3], const double orientation[4], double jaw, double target[3]);
 
   SceneController SceneCtl;
   DeviceSession Dev;

@@ -13,9 +13,9 @@ qHSSForcePlot::qHSSForcePlot(QWidget* parent)
   this->setAutoFillBackground(true);
 }
 
-void qHSSForcePlot::addSample(double t, const double raw[3], const double filtered[3])
+void qHSSForcePlot::addSample(double t, const double raw[3], const double sent[3])
 {
-  Sample s{ t, { raw[0], raw[1], raw[2] }, { filtered[0], filtered[1], filtered[2] } };
+  Sample s{ t, { raw[0], raw[1], raw[2] }, { sent[0], sent[1], sent[2] } };
   this->Samples.push_back(s);
   while (!this->Samples.empty() && this->Samples.front().T < t - this->Window)
   {
@@ -63,7 +63,8 @@ void qHSSForcePlot::paintEvent(QPaintEvent*)
   p.drawText(QPointF(2, Y(range) + 10), QString::asprintf("%.1f N", range));
   p.drawText(QPointF(2, Y(-range)), QString::asprintf("%.1f N", -range));
   p.drawText(QPointF(area.left(), this->height() - 4),
-    QString::asprintf("last %.0f s   dashed: before the force filter, solid: after", this->Window));
+    QString::asprintf(
+      "last %.0f s   dashed: before the force filter, solid: sent to the device", this->Window));
 
   const QColor colours[3] = { QColor(230, 80, 80), QColor(90, 200, 90), QColor(90, 140, 240) };
   for (int pass = 0; pass < 2; ++pass)
@@ -74,7 +75,7 @@ void qHSSForcePlot::paintEvent(QPaintEvent*)
       bool first = true;
       for (const Sample& s : this->Samples)
       {
-        const double f = pass == 0 ? s.Raw[k] : s.Filtered[k];
+        const double f = pass == 0 ? s.Raw[k] : s.Sent[k];
         const QPointF pt(X(s.T), Y(std::isfinite(f) ? f : 0.0));
         if (first)
         {

@@ -1,5 +1,6 @@
-// Live plot of the device force: x, y, z before (dashed) and after (solid)
-// the force filter over the last seconds.
+// Live plot of the device force: x, y, z before the force filter (dashed)
+// and as sent to the device (solid: after the filter and the safety
+// envelope's clamp and gains) over the last seconds.
 #ifndef qHSSForcePlot_h
 #define qHSSForcePlot_h
 
@@ -12,8 +13,9 @@ class qHSSForcePlot : public QWidget
   Q_OBJECT
 public:
   explicit qHSSForcePlot(QWidget* parent = nullptr);
-  /// One sample at time t (s): raw and filtered force (N).
-  void addSample(double t, const double raw[3], const double filtered[3]);
+  /// One sample at time t (s): the force before the filter and the force
+  /// sent to the device (N).
+  void addSample(double t, const double raw[3], const double sent[3]);
   void clear();
   void setWindowSeconds(double s) { this->Window = s; }
   /// Draws the device limit as dashed lines at +-limit.
@@ -28,7 +30,7 @@ private:
   {
     double T;
     double Raw[3];
-    double Filtered[3];
+    double Sent[3];
   };
   std::deque<Sample> Samples;
   double Window = 10.0;

@@ -143,7 +143,7 @@ qHSSMainWindow::qHSSMainWindow(hss::app::TrainingSession* session, QWidget* pare
   auto* info = new QLabel(QString::fromStdString("device: " + session->DeviceDescription()));
   info->setWordWrap(true);
   form->addRow(info);
-  for (const std::string& m : session->Scene().MissingParts())
+  for (const std::string& m : hss::app::DeviceSession::MissingParts())
   {
     auto* l = new QLabel(QString::fromStdString("not built: " + m));
     l->setWordWrap(true);
@@ -259,8 +259,9 @@ void qHSSMainWindow::step()
     r.Instrument = this->Session->GuiInstrument();
     this->Recorder.Write(r);
   }
-  this->Plot->addSample(t, ls.ModelForce, ls.FilteredForce);
-  this->View.Update(ls.FilteredForce);
+  // What the device was sent (after the filter and the safety envelope).
+  this->Plot->addSample(t, ls.ModelForce, ls.DeviceForce);
+  this->View.Update(ls.DeviceForce);
   this->Window->Render();
 
   this->Status->setText(QString::fromStdString(this->statusText()));

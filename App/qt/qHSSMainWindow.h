@@ -40,6 +40,8 @@ public:
   void start();
   /// Closes the window after `frames` frames, saving the 3D view to `screenshot` if given.
   void quitAfter(int frames, const std::string& screenshot);
+  /// --shadows on: the instrument's shadow on the tissue (hssViewShadows.h).
+  void enableShadows() { this->View.EnableShadows(); }
   /// --record FILE: every frame's device pose, instrument and jaw as a
   /// session script (hssSessionScript.h); false with a message.
   bool record(const std::string& path, std::string& error);

@@ -64,6 +64,19 @@ foreach(d penalty contact spring)
   list(APPEND hss_app_tests hss.app.figure7.${d})
 endforeach()
 
+# The "not built:" lines name what this build lacks: hidapi (hardware
+# devices, the SpaceMouse) exactly when CMake found no hidapi.
+add_test(NAME hss.app.missing_parts
+  COMMAND hss-app --headless --frames 1 --data "${HSS_TEST_DATA_DIR}")
+if(TARGET PkgConfig::HIDAPI)
+  set_tests_properties(hss.app.missing_parts PROPERTIES
+    FAIL_REGULAR_EXPRESSION "not built" PASS_REGULAR_EXPRESSION "contacts at the end")
+else()
+  set_tests_properties(hss.app.missing_parts PROPERTIES
+    PASS_REGULAR_EXPRESSION "not built: hidapi")
+endif()
+list(APPEND hss_app_tests hss.app.missing_parts)
+
 # A scene without a device: no haptic thread, no force.
 add_test(NAME hss.app.no_device
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/check_no_device.py"

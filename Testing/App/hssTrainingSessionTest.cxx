@@ -1,7 +1,9 @@
 // The training session's wiring of the threads' controls on the logical
 // clock: the force-threshold control moves the haptic loop's clamp both
 // ways, never above the device's own limit; option changes reach the
-// simulation through the physics side; the snapshot is what the scene shows.
+// simulation through the physics side; the snapshot is what the scene shows;
+// a 6-DOF device's twist is the instrument's roll; the gauge shows the force
+// sent to the device.
 #include "hssTrainingSession.h"
 #include "hssAppView.h"
 #include "hssSimulation.h"
@@ -9,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "vtkCamera.h"
+#include "vtkHSSForceGaugeRepresentation.h"
 #include "vtkNew.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
@@ -28,6 +31,13 @@ hss::app::SessionOptions Options()
   o.DataDir = data ? data : "";
   o.UseHardware = false;
   o.RealTimePriority = false;
+  return o;
+}
+
+hss::app::SessionOptions PalpationOptions()
+{
+  hss::app::SessionOptions o = Options();
+  o.SceneFile = HSS_SCENES_DIR "/palpation.json";
   return o;
 }
 } // namespace
@@ -85,8 +95,7 @@ TEST(TrainingSession, OptionsReachThePhysicsAndSnapshotsTheScene)
 
 TEST(TrainingSession, ThroughThePortTheHandHoldsTheHandle)
 {
-  hss::app::SessionOptions o = Options();
-  o.SceneFile = HSS_SCENES_DIR "/palpation.json";
+  const hss::app::SessionOptions o = PalpationOptions();
   hss::app::TrainingSession s;
   std::string error;
   ASSERT_TRUE(s.Setup(o, error)) << error;
@@ -130,8 +139,7 @@ TEST(TrainingSession, ThroughThePortTheHandHoldsTheHandle)
 
 TEST(TrainingSession, TheLaparoscopeTurnsAboutItsPort)
 {
-  hss::app::SessionOptions o = Options();
-  o.SceneFile = HSS_SCENES_DIR "/palpation.json";
+  const hss::app::SessionOptions o = PalpationOptions();
   hss::app::TrainingSession s;
   std::string error;
   ASSERT_TRUE(s.Setup(o, error)) << error;
@@ -164,4 +172,127 @@ TEST(TrainingSession, TheLaparoscopeTurnsAboutItsPort)
   const glm::dvec3 w = eye() - P;
   EXPECT_NEAR(glm::length(w), scope.Insertion + 0.01, 1e-9);
   EXPECT_NEAR(std::acos(glm::dot(glm::normalize(w), A)), 0.1, 1e-9);
+}
+
+TEST(TrainingSession, TheDeviceTwistIsTheRollAboutTheDeviceUp)
+{
+  // By hand: a rotation of a about y is (cos a/2, 0, sin a/2, 0); a swing of
+  // b about x composed with it either way keeps y = cos b/2 sin a/2 and
+  // w = cos b/2 cos a/2, so the twist is a.
+  const double a = 0.4, b = 0.7;
+  const double twist[4] = { std::cos(a / 2), 0, std::sin(a / 2), 0 };
+  EXPECT_NEAR(hss::app::DeviceSession::Twist(twist), a, 1e-12);
+  const double cs = std::cos(b / 2), ss = std::sin(b / 2), ct = std::cos(a / 2),
+               st = std::sin(a / 2);
+  const double swingThenTwist[4] = { cs * ct, ct * ss, cs * st, ss * st };
+  const double twistThenSwing[4] = { cs * ct, ct * ss, cs * st, -ss * st };
+  EXPECT_NEAR(hss::app::DeviceSession::Twist(swingThenTwist), a, 1e-12);
+  EXPECT_NEAR(hss::app::DeviceSession::Twist(twistThenSwing), a, 1e-12);
+  const double swing[4] = { cs, ss, 0, 0 };
+  EXPECT_NEAR(hss::app::DeviceSession::Twist(swing), 0, 1e-12);
+  // -q is the same rotation, and the length does not matter.
+  const double negated[4] = { -3 * twist[0], 0, -3 * twist[2], 0 };
+  EXPECT_NEAR(hss::app::DeviceSession::Twist(negated), a, 1e-12);
+  const double minus[4] = { std::cos(a / 2), 0, -std::sin(a / 2), 0 };
+  EXPECT_NEAR(hss::app::DeviceSession::Twist(minus), -a, 1e-12);
+  const double zero[4] = { 0, 0, 0, 0 };
+  EXPECT_EQ(hss::app::DeviceSession::Twist(zero), 0);
+}
+
+TEST(TrainingSession, TheSpaceMouseTwistRollsTheInstrument)
+{
+  // A 6-DOF device through the port (the virtual device standing in for the
+  // SpaceMouse): its twist about the device's up turns the instrument about
+  // its shaft by the same angle, the tip staying where the handle puts it.
+  const hss::app::SessionOptions o = PalpationOptions();
+  hss::app::TrainingSession s;
+  std::string error;
+  ASSERT_TRUE(s.Setup(o, error)) << error;
+  ASSERT_TRUE(s.HasPort());
+  const double roll = 0.3;
+  hss::haptic::DevicePose pose;
+  pose.Position[0] = 0.002; // 2 mm sideways: the tip moves too
+  pose.Orientation[0] = std::cos(roll / 2);
+  pose.Orientation[2] = std::sin(roll / 2);
+  s.Device().SetVirtualPose(pose);
+  s.Advance(0.01, [](const hss::haptic::LoopState&) {});
+  const hss::response::Simulation& sim = s.Scene().GetSimulation();
+  EXPECT_NEAR(sim.GetInstrument().Roll, roll, 1e-12);
+  // The jaw plane (Pose::Side) is the unrolled one turned by 0.3 rad about
+  // the shaft; the tip is where the handle alone puts it.
+  hss::port::Dof unrolled = sim.GetInstrument();
+  unrolled.Roll = 0;
+  const hss::port::Pose rolled =
+    hss::port::InstrumentPose(s.Port(), sim.GetInstrument(), s.PortLimits());
+  const hss::port::Pose flat = hss::port::InstrumentPose(s.Port(), unrolled, s.PortLimits());
+  EXPECT_NEAR(std::acos(std::clamp(glm::dot(rolled.Side, flat.Side), -1.0, 1.0)), roll, 1e-9);
+  EXPECT_NEAR(glm::dot(rolled.Side, rolled.Shaft), 0, 1e-12);
+  double tip[3];
+  s.DeviceToWorld(pose.Position, tip);
+  EXPECT_NEAR(glm::length(rolled.Tip - glm::dvec3(tip[0], tip[1], tip[2])), 0, 1e-12);
+
+  // A recorded 6-DOF session script (what --record writes) rolls it too.
+  hss::app::SessionScript script;
+  const std::string csv = "t,x,y,z,qw,qx,qy,qz,jaw,instrument\n"
+                          "0,0,0,0,1,0,0,0,0,probe\n"
+                          "1,0,0,0," +
+    std::to_string(std::cos(0.25)) + ",0," + std::to_string(std::sin(0.25)) + ",0,0,probe\n";
+  ASSERT_TRUE(script.Parse(csv, error)) << error;
+  hss::app::TrainingSession replay;
+  ASSERT_TRUE(replay.Setup(o, error)) << error;
+  ASSERT_TRUE(replay.SetSessionScript(script, error)) << error;
+  replay.Advance(1.0, [](const hss::haptic::LoopState&) {});
+  // The last step at 1 s reads the last row: a twist of 0.5 rad (the script
+  // interpolates the quaternion's numbers linearly: at the end they are the row's).
+  EXPECT_NEAR(replay.Scene().GetSimulation().GetInstrument().Roll,
+    2 * std::atan2(std::sin(0.25), std::cos(0.25)), 1e-5);
+}
+
+TEST(TrainingSession, TheGaugeShowsTheForceSentToTheDeviceWhenTheEnvelopeClamps)
+{
+  // A filter range of 10 N on a 3 N device: the filter's output goes above
+  // the device's limit, and the safety envelope clamps what is sent. The
+  // gauge (fed as the headless frames and the window feed it) must show the
+  // force the virtual device was last sent, never the filter's output.
+  hss::app::TrainingSession s;
+  std::string error;
+  ASSERT_TRUE(s.Setup(Options(), error)) << error;
+  hss::app::ResponseOptions o = s.Scene().GetOptions();
+  o.ForceThreshold = 10;
+  o.CommonForce = 0.5;
+  ASSERT_TRUE(s.SetOptions(o, error)) << error;
+  ASSERT_DOUBLE_EQ(s.Device().MaxForce(), 3.0);
+  s.Device().SetTrajectory(s.DefaultScript(0.012));
+  vtkNew<vtkRenderWindow> window;
+  window->SetOffScreenRendering(1);
+  vtkNew<vtkRenderer> renderer;
+  window->AddRenderer(renderer);
+  hss::app::AppView view;
+  view.Build(renderer, &s.Scene(), s.Device().MaxForce());
+  int clamped = 0;
+  for (int frame = 1; frame <= 75; ++frame)
+  {
+    const double t = frame / 30.0;
+    s.Advance(t, [](const hss::haptic::LoopState&) {});
+    s.Frame(t);
+    double shown[3];
+    s.LatestDeviceForce(shown);
+    view.Update(shown);
+    double sent[3];
+    ASSERT_TRUE(s.Device().VirtualLastForce(sent));
+    const hss::haptic::LoopState state = s.Device().Latest();
+    const double* filtered = state.FilteredForce;
+    const double norm = std::sqrt(sent[0] * sent[0] + sent[1] * sent[1] + sent[2] * sent[2]);
+    const double before =
+      std::sqrt(filtered[0] * filtered[0] + filtered[1] * filtered[1] + filtered[2] * filtered[2]);
+    EXPECT_NEAR(view.GetGauge()->GetMagnitude(), norm, 1e-12) << "t " << t;
+    for (int k = 0; k < 3; ++k)
+      EXPECT_DOUBLE_EQ(shown[k], sent[k]);
+    if (before > 3.0 + 1e-6)
+    {
+      ++clamped;
+      EXPECT_NEAR(norm, 3.0, 1e-9) << "the envelope holds the sent force at the limit";
+    }
+  }
+  EXPECT_GT(clamped, 0) << "the push never went above the device's limit";
 }

@@ -42,6 +42,15 @@ if(TARGET hss-app AND TARGET hss AND HSS_RENDERING_TESTS)
   set_tests_properties(hss.laparoscopy.threads.session_script PROPERTIES
     LABELS "rendering;threads" FIXTURES_REQUIRED HSSData TIMEOUT 600 RESOURCE_LOCK hss_realtime_cpu
     PASS_REGULAR_EXPRESSION "score \\(palpation\\)")
+  # Depth cue: the instrument's shadow (--shadows on) darkens the tissue
+  # under it as seen from the light, and nothing else (a shadow-map pass
+  # under the software GL of Xvfb).
+  add_test(NAME hss.laparoscopy.shadows
+    COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/check_shadows.py"
+            "$<TARGET_FILE:hss-app>" "${HSS_TEST_DATA_DIR}"
+            "${PROJECT_SOURCE_DIR}/Data/scenes/palpation.json" "${CMAKE_CURRENT_BINARY_DIR}/shadows")
+  set_tests_properties(hss.laparoscopy.shadows PROPERTIES
+    LABELS "rendering;python" FIXTURES_REQUIRED HSSData TIMEOUT 300)
   # Figure 7: the three deformation responses side by side in one image,
   # each pressing the tumour (contacts at the end) within the device limit.
   add_test(NAME hss.laparoscopy.figure7
