@@ -43,14 +43,15 @@ if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/Widgets/vtk.module")
 endif()
 vtk_module_find_modules(hss_module_files ${hss_module_roots})
 # Developer knob: HSS_ONLY="Collision;Meshing" builds just those module
-# folders (and skips the plain parts not listed, e.g. add "HapticDevice").
+# folders (and skips the plain parts not listed, e.g. add "HapticDevice");
+# Filters/Core, which every module depends on, is always kept.
 set(HSS_ONLY "" CACHE STRING "Build only these module/top-level folders (developer option)")
 if(HSS_ONLY)
   set(kept)
   foreach(f IN LISTS hss_module_files)
     get_filename_component(d "${f}" DIRECTORY)
     get_filename_component(d "${d}" NAME)
-    if(d IN_LIST HSS_ONLY)
+    if(d IN_LIST HSS_ONLY OR d STREQUAL "Core")
       list(APPEND kept "${f}")
     endif()
   endforeach()

@@ -25,11 +25,9 @@ if(TARGET PkgConfig::HIDAPI)
   target_compile_definitions(hssHaptic PUBLIC HSS_HAVE_HIDAPI)
 endif()
 target_link_libraries(hssHaptic PUBLIC rt)
-# The response step's force map is the default output filter once it exists.
-if(TARGET hssForceMap)
-  target_link_libraries(hssHaptic PRIVATE hssForceMap)
-  target_compile_definitions(hssHaptic PRIVATE HSS_HAVE_FORCE_MAP)
-endif()
+# The force map (Common/, VTK-free) is the default output filter.
+target_link_libraries(hssHaptic PRIVATE hssForceMap)
+target_compile_definitions(hssHaptic PRIVATE HSS_HAVE_FORCE_MAP)
 set_target_properties(hssHaptic PROPERTIES
   OUTPUT_NAME hssHaptic
   VERSION "${PROJECT_VERSION}" SOVERSION 1)

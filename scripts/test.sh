@@ -13,7 +13,7 @@ bash scripts/build.sh build
 # rendering module.
 bash scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHSS_SANITIZE=ON \
   -DHSS_WRAP_PYTHON=OFF -DHSS_BUILD_APP=OFF -DHSS_RENDERING_TESTS=OFF \
-  -DHSS_ONLY="Meshing;Collision;Deformation;Cutting;Response;HapticDevice;Data"
+  -DHSS_ONLY="Core;Meshing;Collision;Deformation;Cutting;Response;HapticDevice;Data"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --output-on-failure -j "$jobs" -LE "rendering|python|benchmark|paraview" --timeout 900)
@@ -24,7 +24,7 @@ bash scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHSS_SANITIZ
 # Data (`hss data`, the HSSData fixture) needs it; no Python.
 bash scripts/build.sh build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHSS_TSAN=ON \
   -DHSS_WRAP_PYTHON=OFF \
-  -DHSS_ONLY="Meshing;Collision;Deformation;Cutting;Response;Widgets;HapticDevice;Data"
+  -DHSS_ONLY="Core;Meshing;Collision;Deformation;Cutting;Response;Widgets;HapticDevice;Data"
 # Uninstrumented libraries run without threads of their own: VTK's SMP tools
 # sequentially (its TBB backend), Mesa's llvmpipe rasterising on the calling
 # thread and without its shader disk cache queue (TSan sees none of their

@@ -1,10 +1,11 @@
 // Turning vtkUnstructuredGrid objects into collision kernel objects, with the
-// checks every entry point (filter, CLI, benchmarks) shares.
+// checks every entry point shares (hssGridVTK.h, HSS::FiltersCore).
 #ifndef hssCollisionVTK_h
 #define hssCollisionVTK_h
 
 #include "hssCollisionKernel.h"
 #include "hssFiltersCollisionModule.h"
+#include "hssGridVTK.h"
 
 #include <vtkType.h>
 
@@ -28,18 +29,16 @@ struct GridObject
   vtkMTimeType CellsMTime = 0;
 };
 
-/// Fills `out` from `grid`. Returns false with a message naming the problem
-/// for non-tetrahedral cells (types and counts) or non-finite points. When
-/// `surfaceOnly`, the view's QueryMask marks the boundary vertices. The view
-/// points into `grid` when it can: keep the grid alive and unchanged.
+/// Fills `out` from `grid`. Returns false with the message of
+/// hss::grid::ViewTetGrid (non-tetrahedral cells, non-finite points, ids
+/// outside the grid). When `surfaceOnly`, the view's QueryMask marks the
+/// boundary vertices. The view points into `grid` when it can: keep the
+/// grid alive and unchanged.
 HSSFILTERSCOLLISION_EXPORT bool ExtractGridObject(
   vtkUnstructuredGrid* grid, bool surfaceOnly, GridObject& out, std::string& error);
 
-/// Copies a grid's points (3 doubles each) and tets (4 ids each) after the
-/// checks of ExtractGridObject. False with "has no points", "has no
-/// tetrahedra" or the check's message (non-tetra cell types and counts, NaN).
-HSSFILTERSCOLLISION_EXPORT bool CopyGridTets(vtkUnstructuredGrid* grid, std::vector<double>& points,
-  std::vector<std::int64_t>& tets, std::string& error);
+/// CopyGridTets (hssGridVTK.h) by its former name.
+using hss::grid::CopyGridTets;
 } // namespace hss::collision
 
 #endif

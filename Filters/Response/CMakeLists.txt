@@ -1,12 +1,4 @@
-# The force map is a plain static library (no VTK) so that the haptic layer
-# can link it directly; the VTK module links it too.
-add_library(hssForceMap STATIC hssForceMap.cxx)
-set_target_properties(hssForceMap PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(hssForceMap PUBLIC
-  "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>" "$<INSTALL_INTERFACE:include/hss>")
-target_compile_features(hssForceMap PUBLIC cxx_std_17)
-install(TARGETS hssForceMap EXPORT HSS ARCHIVE DESTINATION lib)
-
+# The force map (hssForceMap.h) is the VTK-free library Common/hssForceMap.
 vtk_module_add_module(HSS::FiltersResponse
   CLASSES
     vtkHSSCollisionResponse
@@ -24,7 +16,6 @@ vtk_module_add_module(HSS::FiltersResponse
     hssSimulationOptions.cxx
     hssSimulationScene.cxx
   NOWRAP_HEADERS
-    hssForceMap.h
     hssBacktrack.h
     hssExcisionScore.h
     hssHapticPlanes.h

@@ -5,7 +5,7 @@
 #include "hssSimulationKeys.h"
 
 #include "hssCollisionKernel.h"
-#include "hssCollisionVTK.h"
+#include "hssGridVTK.h"
 
 #include "vtkDataArray.h"
 #include "vtkNew.h"
@@ -247,7 +247,7 @@ bool Simulation::LoadMesh(const std::string& name, std::vector<double>& pts,
   reader->Update();
   vtkUnstructuredGrid* g = reader->GetOutput();
   std::string why;
-  if (!hss::collision::CopyGridTets(g, pts, tets, why))
+  if (!hss::grid::CopyGridTets(g, pts, tets, why))
   {
     if (error)
       *error = "mesh file " + file + ": " + why;

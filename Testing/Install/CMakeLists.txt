@@ -14,4 +14,4 @@ add_test(NAME hss.install.consumer
     -DGENERATOR=${CMAKE_GENERATOR}
     -P "${CMAKE_CURRENT_SOURCE_DIR}/RunConsumer.cmake")
 set_tests_properties(hss.install.consumer PROPERTIES LABELS "install" TIMEOUT 900
-  PASS_REGULAR_EXPRESSION "kernel: 1 contact\\(s\\).*filter: 1 contact\\(s\\)")
+  PASS_REGULAR_EXPRESSION "kernel: 1 contact\\(s\\).*filter: 1 contact\\(s\\).*sdk: grid 4 points 1 tet")

@@ -4,4 +4,5 @@ project(HSSConsumer CXX)
 set(CMAKE_CXX_STANDARD 17)
 find_package(HSS REQUIRED)
 add_executable(consumer consumer.cxx)
-target_link_libraries(consumer PRIVATE HSS::FiltersResponse HSS::FiltersCollision)
+target_link_libraries(consumer PRIVATE HSS::FiltersResponse HSS::FiltersCollision HSS::FiltersCore
+  HSS::hssForceMap HSS::hssCommon)

@@ -1,7 +1,13 @@
 // Uses the installed SDK: a tet with a vertex of another tet inside it,
 // found by the plain kernel and by the VTK filter; the simulation's header
-// compiles on its own. Prints the contacts and exits 0 when both agree with
-// the hand count (one contact each).
+// compiles on its own; the common pieces (HSS::FiltersCore's grid copy,
+// HSS::hssForceMap, HSS::hssCommon's number parser) link from the prefix.
+// Prints the contacts and exits 0 when everything agrees with the hand
+// count (one contact each, the grid's 4 points and 1 tet, the force map's
+// small-signal gain threshold / (2 common force), 0x1p-2 = 0.25).
+#include "hssForceMap.h"
+#include "hssGridVTK.h"
+#include "hssParse.h"
 #include "hssSimulation.h"
 #include "vtkHSSCollisionDetection.h"
 
@@ -11,7 +17,9 @@
 #include <vtkPoints.h>
 #include <vtkUnstructuredGrid.h>
 
+#include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 int main()
@@ -57,5 +65,19 @@ int main()
   std::printf("filter: %lld contact(s)\n", static_cast<long long>(found));
   hss::response::Simulation simulation; // the header is usable on its own
   (void)simulation;
-  return contacts.size() == 1 && found == 1 ? 0 : 2;
+  std::vector<double> points;
+  std::vector<std::int64_t> tets;
+  std::string error;
+  const bool copied = hss::grid::CopyGridTets(grid(a), points, tets, error);
+  hss::response::ForceMapSettings map;
+  map.Mapping = hss::response::ForceMapping::A3Norm;
+  const double gain = hss::response::SmallSignalGain(map);
+  double quarter = 0;
+  const bool parsed = hss::ParseFiniteNumber("0x1p-2", quarter);
+  std::printf("sdk: grid %zu points %zu tet(s) %s, gain %g, parse %g\n", points.size() / 3,
+    tets.size() / 4, error.c_str(), gain, quarter);
+  const bool common = copied && points == a && tets == std::vector<std::int64_t>{ 0, 1, 2, 3 } &&
+    std::abs(gain - map.ForceThreshold / (2 * map.CommonForce)) < 1e-12 && parsed &&
+    quarter == 0.25;
+  return contacts.size() == 1 && found == 1 && common ? 0 : 2;
 }
