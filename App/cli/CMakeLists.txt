@@ -34,6 +34,9 @@ endif()
 add_executable(hss ${hss_cli_sources})
 target_include_directories(hss PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(hss PRIVATE ${hss_modules} ${hss_cli_libs})
+# The default scenes' root (hss::cli::SourceRoot).
+set_source_files_properties(hssCliUtil.cxx PROPERTIES
+  COMPILE_DEFINITIONS "HSS_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 if(hss_cli_charts)
   target_compile_definitions(hss PRIVATE HSS_CLI_CHARTS)
   vtk_module_autoinit(TARGETS hss MODULES VTK::RenderingOpenGL2 VTK::RenderingContextOpenGL2

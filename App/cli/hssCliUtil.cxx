@@ -77,6 +77,11 @@ std::string Args::UnknownOption() const
   return {};
 }
 
+std::string SourceRoot()
+{
+  return HSS_SOURCE_DIR "/";
+}
+
 double Median(std::vector<double> v)
 {
   if (v.empty())

@@ -31,6 +31,11 @@ private:
   std::vector<std::string> Items;
 };
 
+/// The source tree's root with a trailing '/' (where Data/scenes is), as
+/// the build configured it: right whatever the build directory and the
+/// working directory.
+std::string SourceRoot();
+
 /// Median of a list of numbers (0 for an empty list).
 double Median(std::vector<double> v);
 /// The value at fraction q (0..1) of the sorted list (0 for an empty list).

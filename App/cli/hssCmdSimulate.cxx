@@ -25,15 +25,6 @@
 
 namespace
 {
-/// The source tree's root, from this file's compile-time path (Ninja passes
-/// absolute paths): the default scene is Data/scenes/training.json there.
-std::string SourceRoot()
-{
-  std::string f = __FILE__;
-  const auto pos = f.rfind("App/cli/");
-  return pos == std::string::npos ? std::string(".") : f.substr(0, pos);
-}
-
 void WriteVtu(
   const std::string& file, const double* pts, std::int64_t n, const std::vector<std::int64_t>& tets)
 {
@@ -94,7 +85,7 @@ int hssCmdSimulate(int argc, char** argv)
   if (scene.empty())
   {
     const char* env = std::getenv("HSS_SCENE");
-    scene = env ? env : SourceRoot() + "Data/scenes/training.json";
+    scene = env ? env : hss::cli::SourceRoot() + "Data/scenes/training.json";
   }
   hss::response::Simulation sim;
   std::string error;
