@@ -1,6 +1,7 @@
 // hss-app: the HSS training application (Qt5 window, or --headless).
 #include "hssAppArgs.h"
 #include "hssAppData.h"
+#include "hssFigure7.h"
 #include "hssHeadless.h"
 #include "qHSSMainWindow.h"
 
@@ -11,6 +12,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
 #include <thread>
 #include <unistd.h>
@@ -89,14 +91,28 @@ int main(int argc, char** argv)
 
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
   QApplication app(argc, argv);
+  // A figure7 scene: three sessions, one per deformation response (hssFigure7.h).
+  const bool figure7 = hss::app::IsFigure7Scene(args.Scene);
+  std::unique_ptr<hss::app::TrainingSession> others[hss::app::Figure7Panels - 1];
   hss::app::TrainingSession session;
   hss::app::SessionOptions o;
-  if (!hss::app::SessionOptionsFromArgs(args, o, error) || !session.Setup(o, error))
+  bool ok = figure7 ? hss::app::SetupFigure7Session(args, 0, true, session, error)
+                    : hss::app::SessionOptionsFromArgs(args, o, error) && session.Setup(o, error);
+  for (int i = 1; ok && figure7 && i < hss::app::Figure7Panels; ++i)
+  {
+    others[i - 1] = std::make_unique<hss::app::TrainingSession>();
+    ok = hss::app::SetupFigure7Session(args, i, false, *others[i - 1], error);
+  }
+  if (!ok)
   {
     std::fprintf(stderr, "hss-app: %s\n", error.c_str());
     return 1;
   }
   qHSSMainWindow window(&session);
+  if (figure7)
+  {
+    window.showFigure7({ others[0].get(), others[1].get() });
+  }
   window.show();
   if (args.Shadows)
   {

@@ -32,48 +32,79 @@ bool IsFigure7Scene(const std::string& sceneFile)
   return sim.LoadScene(sceneFile, &error) && sim.Settings().Task.Type == "figure7";
 }
 
+namespace
+{
+const char* const Methods[Figure7Panels] = { "penalty", "contact", "spring" };
+const char* const Titles[Figure7Panels] = { "(a) penalty", "(b) contact force", "(c) spring" };
+} // namespace
+
+const char* Figure7Method(int i)
+{
+  return Methods[i];
+}
+
+const char* Figure7Title(int i)
+{
+  return Titles[i];
+}
+
+bool SetupFigure7Session(
+  const AppArgs& a, int i, bool hardware, TrainingSession& session, std::string& error)
+{
+  SessionOptions o;
+  AppArgs one = a;
+  one.Sets.push_back(std::string("response.deformation=") + Methods[i]);
+  one.UseHardware = a.UseHardware && hardware && i == 0;
+  if (!SessionOptionsFromArgs(one, o, error) || !session.Setup(o, error))
+  {
+    error = std::string("figure7 (") + Methods[i] + "): " + error;
+    return false;
+  }
+  return true;
+}
+
+void PlaceFigure7Panel(vtkRenderer* renderer, int i)
+{
+  renderer->SetViewport(i / 3.0, 0, (i + 1) / 3.0, 1);
+  vtkNew<vtkTextActor> label;
+  label->SetInput(Titles[i]);
+  label->GetTextProperty()->SetFontSize(18);
+  label->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  label->SetPosition(0.03, 0.9);
+  renderer->AddActor2D(label);
+}
+
 int RunFigure7(const AppArgs& a)
 {
-  const char* methods[3] = { "penalty", "contact", "spring" };
-  const char* titles[3] = { "(a) penalty", "(b) contact force", "(c) spring" };
-  std::unique_ptr<TrainingSession> sessions[3];
-  AppView views[3];
+  std::unique_ptr<TrainingSession> sessions[Figure7Panels];
+  AppView views[Figure7Panels];
   vtkNew<vtkRenderWindow> window;
   window->SetOffScreenRendering(1);
   window->SetMultiSamples(0);
   window->SetSize(a.Width, a.Height);
-  for (int i = 0; i < 3; ++i)
+  for (int i = 0; i < Figure7Panels; ++i)
   {
-    SessionOptions o;
     std::string error;
-    AppArgs one = a;
-    one.Sets.push_back(std::string("response.deformation=") + methods[i]);
     sessions[i] = std::make_unique<TrainingSession>();
-    if (!SessionOptionsFromArgs(one, o, error) || !sessions[i]->Setup(o, error))
+    if (!SetupFigure7Session(a, i, false, *sessions[i], error))
     {
-      std::fprintf(stderr, "hss-app: figure7 (%s): %s\n", methods[i], error.c_str());
+      std::fprintf(stderr, "hss-app: %s\n", error.c_str());
       return 1;
     }
     sessions[i]->Device().SetTrajectory(sessions[i]->DefaultScript());
     vtkNew<vtkRenderer> renderer;
-    renderer->SetViewport(i / 3.0, 0, (i + 1) / 3.0, 1);
     window->AddRenderer(renderer);
     views[i].Build(renderer, &sessions[i]->Scene(), sessions[i]->Device().MaxForce());
-    vtkNew<vtkTextActor> label;
-    label->SetInput(titles[i]);
-    label->GetTextProperty()->SetFontSize(18);
-    label->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    label->SetPosition(0.03, 0.9);
-    renderer->AddActor2D(label);
+    PlaceFigure7Panel(renderer, i);
   }
   const double hz = a.RenderHz > 0 ? a.RenderHz : 30.0;
   const double seconds = a.Seconds > 0 ? a.Seconds : a.Frames / 30.0;
   const long frames = std::max(1L, std::lround(seconds * hz));
-  double maxForce[3] = { 0, 0, 0 };
+  double maxForce[Figure7Panels] = { 0, 0, 0 };
   for (long frame = 1; frame <= frames; ++frame)
   {
     const double t = static_cast<double>(frame) / hz;
-    for (int i = 0; i < 3; ++i)
+    for (int i = 0; i < Figure7Panels; ++i)
     {
       sessions[i]->Advance(t,
         [&](const hss::haptic::LoopState& s)
@@ -88,10 +119,10 @@ int RunFigure7(const AppArgs& a)
     }
   }
   window->Render();
-  for (int i = 0; i < 3; ++i)
+  for (int i = 0; i < Figure7Panels; ++i)
   {
     std::printf("hss-app: figure7 %s: contacts at the end %d, max device force %.4f N\n",
-      methods[i], sessions[i]->Scene().GetNumberOfContacts(), maxForce[i]);
+      Methods[i], sessions[i]->Scene().GetNumberOfContacts(), maxForce[i]);
   }
   if (!a.Screenshot.empty())
   {

@@ -3,6 +3,7 @@
 #include "qHSSForcePlot.h"
 
 #include "hssExcisionTracker.h"
+#include "hssFigure7.h"
 #include "hssSceneController.h"
 #include "hssSimulation.h"
 
@@ -210,11 +211,34 @@ qHSSMainWindow::qHSSMainWindow(hss::app::TrainingSession* session, QWidget* pare
 qHSSMainWindow::~qHSSMainWindow()
 {
   this->Session->Stop();
+  for (hss::app::TrainingSession* other : this->Others)
+    other->Stop();
+}
+
+void qHSSMainWindow::showFigure7(const std::vector<hss::app::TrainingSession*>& others)
+{
+  hss::app::PlaceFigure7Panel(this->Renderer, 0);
+  for (size_t k = 0; k < others.size() && k + 1 < hss::app::Figure7Panels; ++k)
+  {
+    auto renderer = vtkSmartPointer<vtkRenderer>::New();
+    this->Window->AddRenderer(renderer);
+    auto view = std::make_unique<hss::app::AppView>();
+    view->Build(renderer, &others[k]->Scene(), others[k]->Device().MaxForce());
+    hss::app::PlaceFigure7Panel(renderer, static_cast<int>(k + 1));
+    this->Others.push_back(others[k]);
+    this->OtherViews.push_back(std::move(view));
+  }
+  this->setWindowTitle("HSS training: figure 7, the three deformation responses");
 }
 
 void qHSSMainWindow::start()
 {
   this->Session->Device().SetVirtualPosition(std::array<double, 3>{ 0, 0, 0 }.data());
+  for (hss::app::TrainingSession* other : this->Others)
+  {
+    other->Device().SetVirtualPosition(std::array<double, 3>{ 0, 0, 0 }.data());
+    other->Start();
+  }
   this->Session->Start(); // the haptic loop and the physics on their threads
   this->Clock.start();
   this->Timer->start(16); // the display rate: 60 Hz where the renderer allows
@@ -231,6 +255,8 @@ void qHSSMainWindow::toolMoved(const double center[3])
   double d[3];
   this->Session->WorldToDevice(center, d);
   this->Session->Device().SetVirtualPosition(d);
+  for (hss::app::TrainingSession* other : this->Others)
+    other->Device().SetVirtualPosition(d); // the same scene: the same device frame
 }
 
 void qHSSMainWindow::step()
@@ -262,6 +288,13 @@ void qHSSMainWindow::step()
   // What the device was sent (after the filter and the safety envelope).
   this->Plot->addSample(t, ls.ModelForce, ls.DeviceForce);
   this->View.Update(ls.DeviceForce);
+  for (size_t k = 0; k < this->Others.size(); ++k)
+  {
+    this->Others[k]->Frame(t);
+    double sent[3];
+    this->Others[k]->LatestDeviceForce(sent);
+    this->OtherViews[k]->Update(sent);
+  }
   this->Window->Render();
 
   this->Status->setText(QString::fromStdString(this->statusText()));
@@ -300,6 +333,15 @@ void qHSSMainWindow::step()
       this->Frames, static_cast<unsigned long long>(hs.Ticks),
       static_cast<unsigned long long>(ps.Steps), this->Session->Scene().GetNumberOfContacts(),
       this->Session->Scene().BackendDescription().c_str());
+    for (size_t k = 0; k < this->Others.size(); ++k)
+    {
+      this->Others[k]->Stop();
+      std::printf("hss-app: panel %s: physics %llu steps, contacts %d, %s\n",
+        hss::app::Figure7Title(static_cast<int>(k + 1)),
+        static_cast<unsigned long long>(this->Others[k]->Physics().Statistics().Steps),
+        this->Others[k]->Scene().GetNumberOfContacts(),
+        this->Others[k]->Scene().BackendDescription().c_str());
+    }
     std::printf("hss-app: status line: %s\n", this->statusText().c_str());
     std::fflush(stdout);
     QApplication::quit();
@@ -454,6 +496,8 @@ void qHSSMainWindow::resetSession()
   // Tissue (cuts undone), tool, grasp and a failed physics back to the start,
   // and a fresh record.
   this->Session->Restart();
+  for (hss::app::TrainingSession* other : this->Others)
+    other->Restart();
   this->FailureShown = false;
   this->FailureLabel->hide();
   this->ToolRep->SetCenter(this->Session->Scene().GetToolStart());

@@ -15,7 +15,9 @@
 #include <QElapsedTimer>
 #include <QMainWindow>
 
+#include <memory>
 #include <string>
+#include <vector>
 
 class QComboBox;
 class QDoubleSpinBox;
@@ -40,6 +42,9 @@ public:
   void start();
   /// Closes the window after `frames` frames, saving the 3D view to `screenshot` if given.
   void quitAfter(int frames, const std::string& screenshot);
+  /// A figure7 scene: this session is panel (a), `others` panels (b) and (c)
+  /// (hssFigure7.h), side by side and labelled; the mouse drives all three.
+  void showFigure7(const std::vector<hss::app::TrainingSession*>& others);
   /// --shadows on: the instrument's shadow on the tissue (hssViewShadows.h).
   void enableShadows() { this->View.EnableShadows(); }
   /// --record FILE: every frame's device pose, instrument and jaw as a
@@ -61,6 +66,9 @@ private:
 
   hss::app::TrainingSession* Session;
   hss::app::AppView View;
+  /// Figure 7's other panels: their sessions (not owned) and views.
+  std::vector<hss::app::TrainingSession*> Others;
+  std::vector<std::unique_ptr<hss::app::AppView>> OtherViews;
   QVTKOpenGLNativeWidget* VTKWidget = nullptr;
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> Window;
   vtkSmartPointer<vtkRenderer> Renderer;

@@ -102,6 +102,14 @@ set_tests_properties(hss.app.window PROPERTIES
   PASS_REGULAR_EXPRESSION "window ran 20 frames")
 list(APPEND hss_app_tests hss.app.window)
 
+# The window on figure7.json: the three deformation responses side by side,
+# each panel labelled and stepping its own session.
+add_test(NAME hss.app.window_figure7
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/check_figure7_window.py"
+          "$<TARGET_FILE:hss-app>" "${HSS_TEST_DATA_DIR}"
+          "${PROJECT_SOURCE_DIR}/Data/scenes/figure7.json" "${hss_app_out}/window-figure7.png")
+list(APPEND hss_app_tests hss.app.window_figure7)
+
 # --record in the window writes a session script the headless app replays.
 add_test(NAME hss.app.record
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/check_record.py" "$<TARGET_FILE:hss-app>"
