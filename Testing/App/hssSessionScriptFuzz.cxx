@@ -1,10 +1,10 @@
 // Fuzz test of the session script reader (hss::app::SessionScript, hss-app
 // --script SESSION.csv) on mutants of valid scripts of both headers.
-// Oracles: a rejected text says why and leaves the script as it was; an
-// accepted one has one row per data line (counted here: not blank, not a
-// comment, after the header), every value finite, time strictly increasing,
-// the jaw in [0, 1], a known instrument, and its Text() reads back into the
-// same rows.
+// Oracles (hssFuzz.h's CSV table checks and this reader's own): a rejected
+// text says why and leaves the script as it was; an accepted one has one row
+// per data line (counted there: not blank, not a comment, after the
+// header), every value finite, time strictly increasing, the jaw in [0, 1],
+// a known instrument, and its Text() reads back into the same rows.
 #include "hssFuzz.h"
 #include "hssSessionScript.h"
 
@@ -12,33 +12,26 @@
 
 namespace
 {
-size_t DataLines(const std::string& text)
+/// The numbers of each row: t, the 4 or 7 DOF values (all 7 slots), the jaw.
+hss::fuzz::CsvTable Table(const hss::app::SessionScript& s)
 {
-  size_t n = 0;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line))
+  hss::fuzz::CsvTable t;
+  for (const auto& r : s.Rows())
   {
-    const size_t a = line.find_first_not_of(" \t\r");
-    if (a != std::string::npos && line[a] != '#')
-      ++n;
+    t.push_back({ r.T });
+    t.back().insert(t.back().end(), r.V, r.V + 7);
+    t.back().push_back(r.Jaw);
   }
-  return n ? n - 1 : 0;
+  return t;
 }
 
 bool Same(const hss::app::SessionScript& a, const hss::app::SessionScript& b)
 {
-  if (a.GetKind() != b.GetKind() || a.Rows().size() != b.Rows().size())
+  if (a.GetKind() != b.GetKind() || Table(a) != Table(b))
     return false;
   for (size_t i = 0; i < a.Rows().size(); ++i)
-  {
-    const auto &x = a.Rows()[i], &y = b.Rows()[i];
-    if (x.T != y.T || x.Jaw != y.Jaw || x.Instrument != y.Instrument)
+    if (a.Rows()[i].Instrument != b.Rows()[i].Instrument)
       return false;
-    for (int k = 0; k < 7; ++k)
-      if (x.V[k] != y.V[k])
-        return false;
-  }
   return true;
 }
 } // namespace
@@ -66,37 +59,25 @@ int main(int argc, char** argv)
       why.clear();
       if (!s.Parse(text, why))
       {
-        if (why.empty())
-          hss::fuzz::Fail("rejected without an error");
-        if (!Same(s, before))
-          hss::fuzz::Fail("a rejected text changed the script");
+        hss::fuzz::CheckRejected(why, Same(s, before), "the script");
         return false;
       }
-      if (s.Rows().size() != DataLines(text) || s.Rows().empty())
-        hss::fuzz::Fail(std::to_string(s.Rows().size()) + " rows from " +
-          std::to_string(DataLines(text)) + " data lines");
+      hss::fuzz::CheckAcceptedTable(text, true, Table(s), 1, "row");
       for (size_t i = 0; i < s.Rows().size(); ++i)
       {
         const auto& r = s.Rows()[i];
-        bool finite = std::isfinite(r.T) && std::isfinite(r.Jaw);
-        for (double v : r.V)
-          finite = finite && std::isfinite(v);
-        if (!finite)
-          hss::fuzz::Fail("row " + std::to_string(i) + " is not finite");
         if (!(r.Jaw >= 0 && r.Jaw <= 1))
           hss::fuzz::Fail("row " + std::to_string(i) + ": jaw outside [0, 1]");
         if (r.Instrument != "probe" && r.Instrument != "scalpel" && r.Instrument != "grasper")
           hss::fuzz::Fail("row " + std::to_string(i) + ": unknown instrument accepted");
-        if (i && !(r.T > s.Rows()[i - 1].T))
-          hss::fuzz::Fail("row " + std::to_string(i) + ": time does not increase");
         // Sampling at a row gives the row (the quaternion normalised).
         const auto at = s.Sample(r.T);
         if (at.Instrument != r.Instrument || !std::isfinite(at.V[0]))
           hss::fuzz::Fail("row " + std::to_string(i) + ": Sample(t) is not the row");
       }
       hss::app::SessionScript again;
-      if (!again.Parse(s.Text(), why) || !Same(again, s))
-        hss::fuzz::Fail("the rows printed again do not read back: " + why);
+      const bool read = again.Parse(s.Text(), why);
+      hss::fuzz::CheckReadsBack(read, Same(again, s), why, "rows");
       return true;
     });
 }

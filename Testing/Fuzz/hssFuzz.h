@@ -23,6 +23,7 @@
 #define hssFuzz_h
 
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
@@ -443,6 +444,85 @@ inline int Run(const char* name, const Options& opt, std::vector<std::string> se
   for (const auto& f : detail::Failures())
     std::printf("  FAIL %s\n", f.c_str());
   return detail::Failures().empty() ? 0 : 1;
+}
+
+// ---- oracles of the CSV table readers (rows of numbers, time first) ----
+/// A table's rows as numbers (each row the same columns, time first).
+using CsvTable = std::vector<std::vector<double>>;
+
+/// Data lines of a CSV text, counted independently of the reader: lines with
+/// something besides blanks (space, tab, CR), and not '#' comments when
+/// `comments`, less the header.
+inline size_t CsvDataLines(const std::string& text, bool comments)
+{
+  size_t n = 0;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line))
+  {
+    const size_t b = line.find_first_not_of(" \t\r");
+    if (b != std::string::npos && !(comments && line[b] == '#'))
+      ++n;
+  }
+  return n ? n - 1 : 0; // the first is the header
+}
+
+/// The header, then every row printed at round-trip precision (%.17g).
+inline std::string CsvText(const std::string& header, const CsvTable& rows)
+{
+  std::string s = header + "\n";
+  for (const auto& row : rows)
+  {
+    for (size_t c = 0; c < row.size(); ++c)
+    {
+      char b[32];
+      std::snprintf(b, sizeof(b), "%s%.17g", c ? "," : "", row[c]);
+      s += b;
+    }
+    s += "\n";
+  }
+  return s;
+}
+
+/// What a rejection must be: a reason, and the reader's state as it was.
+inline void CheckRejected(const std::string& why, bool unchanged, const char* state)
+{
+  if (why.empty())
+    Fail("rejected without an error");
+  if (!unchanged)
+    Fail(std::string("a rejected text changed ") + state);
+}
+
+/// What an accepted table must be: one `item` (row, sample) per data line of
+/// `text` (CsvDataLines) and at least `minRows`, every value finite, the
+/// time (column 0) strictly increasing.
+inline void CheckAcceptedTable(
+  const std::string& text, bool comments, const CsvTable& rows, size_t minRows, const char* item)
+{
+  const size_t lines = CsvDataLines(text, comments);
+  if (rows.size() != lines || rows.size() < minRows)
+    Fail(
+      std::to_string(rows.size()) + " " + item + "s from " + std::to_string(lines) + " data lines");
+  for (size_t i = 0; i < rows.size(); ++i)
+  {
+    const std::string at = std::string(item) + " " + std::to_string(i);
+    for (double v : rows[i])
+      if (!std::isfinite(v))
+      {
+        Fail(at + " is not finite");
+        break;
+      }
+    if (i && !(rows[i][0] > rows[i - 1][0]))
+      Fail(at + ": time does not increase");
+  }
+}
+
+/// The rows printed again (by the reader's writer or CsvText) must read back
+/// into the same rows: `readBack` says whether they parsed, `why` why not.
+inline void CheckReadsBack(bool readBack, bool same, const std::string& why, const char* items)
+{
+  if (!readBack || !same)
+    Fail(std::string("the ") + items + " printed again do not read back: " + why);
 }
 
 /// The whole of a file as bytes (for seeds from the source tree); exits 2 if

@@ -1,9 +1,9 @@
 // Fuzz test of the blade path reader (hss::cut::ParseBladeCsv, `hss cut
-// --blade`) on mutants of valid paths. Oracles: a rejected text leaves the
-// path empty and says why; an accepted one has one sample per non-blank line
-// after the header (counted here), every value finite, time strictly
-// increasing, no zero-length blade, and printed back (%.17g) it reads into
-// the same samples.
+// --blade`) on mutants of valid paths. Oracles (hssFuzz.h's CSV table
+// checks): a rejected text leaves the path empty and says why; an accepted
+// one has one sample per non-blank line after the header (counted there),
+// every value finite, time strictly increasing, no zero-length blade, and
+// printed back (%.17g) it reads into the same samples.
 #include "hssBladePath.h"
 #include "hssFuzz.h"
 
@@ -13,40 +13,12 @@
 
 namespace
 {
-size_t DataLines(const std::string& text)
+hss::fuzz::CsvTable Table(const std::vector<hss::cut::BladeSample>& path)
 {
-  size_t n = 0;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line))
-  {
-    if (line.find_first_not_of(" \t\r") != std::string::npos)
-      ++n;
-  }
-  return n ? n - 1 : 0;
-}
-
-std::string Print(const std::vector<hss::cut::BladeSample>& p)
-{
-  std::string s = "t,x0,y0,z0,x1,y1,z1\n";
-  for (const auto& b : p)
-  {
-    char line[256];
-    std::snprintf(line, sizeof(line), "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", b.Time,
-      b.Edge.A.x, b.Edge.A.y, b.Edge.A.z, b.Edge.B.x, b.Edge.B.y, b.Edge.B.z);
-    s += line;
-  }
-  return s;
-}
-
-bool Same(const std::vector<hss::cut::BladeSample>& a, const std::vector<hss::cut::BladeSample>& b)
-{
-  if (a.size() != b.size())
-    return false;
-  for (size_t i = 0; i < a.size(); ++i)
-    if (a[i].Time != b[i].Time || a[i].Edge.A != b[i].Edge.A || a[i].Edge.B != b[i].Edge.B)
-      return false;
-  return true;
+  hss::fuzz::CsvTable t;
+  for (const auto& b : path)
+    t.push_back({ b.Time, b.Edge.A.x, b.Edge.A.y, b.Edge.A.z, b.Edge.B.x, b.Edge.B.y, b.Edge.B.z });
+  return t;
 }
 } // namespace
 
@@ -66,33 +38,23 @@ int main(int argc, char** argv)
       std::string why;
       if (!hss::cut::ParseBladeCsv(text, path, &why))
       {
-        if (why.empty())
-          hss::fuzz::Fail("rejected without an error");
-        if (!path.empty())
-          hss::fuzz::Fail("a rejected text left samples");
+        hss::fuzz::CheckRejected(why, path.empty(), "the path (samples left)");
         return false;
       }
-      if (path.size() != DataLines(text) || path.size() < 2)
-        hss::fuzz::Fail(std::to_string(path.size()) + " samples from " +
-          std::to_string(DataLines(text)) + " data lines");
+      const hss::fuzz::CsvTable rows = Table(path);
+      // Blank lines are skipped, '#' is not a comment here.
+      hss::fuzz::CheckAcceptedTable(text, false, rows, 2, "sample");
       for (size_t i = 0; i < path.size(); ++i)
       {
-        const auto& b = path[i];
-        const double v[7] = { b.Time, b.Edge.A.x, b.Edge.A.y, b.Edge.A.z, b.Edge.B.x, b.Edge.B.y,
-          b.Edge.B.z };
-        for (double x : v)
-          if (!std::isfinite(x))
-            hss::fuzz::Fail("sample " + std::to_string(i) + " is not finite");
-        const double len = glm::length(b.Edge.B - b.Edge.A);
+        const double len = glm::length(path[i].Edge.B - path[i].Edge.A);
         if (!(len > 0) || !std::isfinite(len))
           hss::fuzz::Fail(
             "sample " + std::to_string(i) + " has a blade of zero or no finite length");
-        if (i && !(b.Time > path[i - 1].Time))
-          hss::fuzz::Fail("sample " + std::to_string(i) + ": time does not increase");
       }
       std::vector<hss::cut::BladeSample> again;
-      if (!hss::cut::ParseBladeCsv(Print(path), again, &why) || !Same(again, path))
-        hss::fuzz::Fail("the samples printed again do not read back: " + why);
+      const bool read =
+        hss::cut::ParseBladeCsv(hss::fuzz::CsvText("t,x0,y0,z0,x1,y1,z1", rows), again, &why);
+      hss::fuzz::CheckReadsBack(read, Table(again) == rows, why, "samples");
       return true;
     });
 }
