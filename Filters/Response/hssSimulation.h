@@ -234,7 +234,9 @@ public:
   Simulation& operator=(const Simulation&) = delete;
 
   /// Scene file (JSON): every leaf is a Set() key ("response": {"deformation":
-  /// "contact"} is response.deformation). Relative data.dir is relative to the file.
+  /// "contact"} is response.deformation). A relative data.dir, mesh file
+  /// (a mesh name with '/' or ending in .vtu) or tool.trajectory is
+  /// relative to the file.
   bool LoadScene(const std::string& path, std::string* error);
   /// One setting by key (see SimulationSettings); false with a message if
   /// the key or value is unknown. Call before Initialize().
@@ -246,7 +248,9 @@ public:
   void AddOrgan(const std::string& name, const std::vector<double>& points,
     const std::vector<std::int64_t>& tets, const std::vector<std::uint8_t>& fixed = {});
   void SetTool(const std::vector<double>& points, const std::vector<std::int64_t>& tets);
-  /// Loads missing meshes from DataDir/<name>.vtu, builds the model. Call once.
+  /// Loads missing meshes from DataDir/<name>.vtu (or the file a name with
+  /// '/' or ending in .vtu is; the organ is named after the file without
+  /// .vtu), builds the model. Call once.
   bool Initialize(std::string* error);
 
   /// Tool target (world translation of the tool's mesh, m). Disables the script.
