@@ -12,8 +12,10 @@
 
 #include "vtkCellTypes.h"
 #include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
 #include "vtkImageData.h"
 #include "vtkImageShrink3D.h"
+#include "vtkMath.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
@@ -29,6 +31,7 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -116,6 +119,10 @@ vtkSmartPointer<vtkUnstructuredGrid> TetMesh(vtkPolyData* surface, const Json::V
   tg.RadiusEdgeRatio = s["radius_edge_ratio"].asDouble();
   tg.MaxTetVolume = s["max_volume_m3"].asDouble();
   tg.PreserveSurface = s["preserve_surface"].asBool();
+  if (surface->GetPointData()->GetArray("TargetEdgeLength"))
+  {
+    tg.SizingArray = "TargetEdgeLength";
+  }
   std::string error;
   auto grid = MeshSurface(surface, tg, error);
   if (!grid)
@@ -304,6 +311,47 @@ vtkSmartPointer<vtkUnstructuredGrid> Generator::BuildOrgan(const Json::Value& s,
     poly = relax->GetOutput();
   }
   extra["surface_points"] = static_cast<Json::Int64>(poly->GetNumberOfPoints());
+  if (s.isMember("refine_near"))
+  {
+    // Fine where the tool works: the edge length wanted grows from size_m
+    // within radius_m of the named mesh to far_size_m beyond radius_m +
+    // grade_m. The surface's edges are split to it (its shape kept), then
+    // TetGen keeps that surface and sizes the tets inside by it ("m").
+    const Json::Value& r = s["refine_near"];
+    vtkUnstructuredGrid* near = this->Mesh(r["mesh"].asString());
+    const double fine = r["size_m"].asDouble(), far = r["far_size_m"].asDouble();
+    const double r0 = r["radius_m"].asDouble(), grade = r["grade_m"].asDouble();
+    std::vector<Vec3> nearPoints(static_cast<size_t>(near->GetNumberOfPoints()));
+    for (vtkIdType j = 0; j < near->GetNumberOfPoints(); ++j)
+    {
+      near->GetPoint(j, nearPoints[j].data());
+    }
+    auto size = [&](const Vec3& p)
+    {
+      double d2 = 1e300;
+      for (const Vec3& q : nearPoints)
+      {
+        const Vec3 d = Sub(p, q);
+        d2 = std::min(d2, Dot(d, d));
+      }
+      const double t = std::clamp((std::sqrt(d2) - r0) / grade, 0.0, 1.0);
+      return fine + t * (far - fine);
+    };
+    auto refined = vtkSmartPointer<vtkPolyData>::New();
+    refined->DeepCopy(poly);
+    extra["surface_points_added"] = static_cast<Json::Int64>(RefineSurface(refined, size));
+    vtkNew<vtkDoubleArray> sizes;
+    sizes->SetName("TargetEdgeLength");
+    sizes->SetNumberOfTuples(refined->GetNumberOfPoints());
+    for (vtkIdType i = 0; i < refined->GetNumberOfPoints(); ++i)
+    {
+      Vec3 p;
+      refined->GetPoint(i, p.data());
+      sizes->SetValue(i, size(p));
+    }
+    refined->GetPointData()->AddArray(sizes);
+    poly = refined;
+  }
   auto grid = TetMesh(poly, s);
 
   if (s.isMember("fixed_radius_m"))

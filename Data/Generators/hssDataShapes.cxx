@@ -19,6 +19,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <queue>
 
 namespace hss::data
 {
@@ -137,6 +138,117 @@ vtkSmartPointer<vtkPolyData> MakeUVEllipsoidSurface(const Vec3& semiAxes, int th
   return surface;
 }
 
+vtkIdType RefineSurface(vtkPolyData* surface, const std::function<double(const Vec3&)>& size)
+{
+  std::vector<Vec3> pts(static_cast<size_t>(surface->GetNumberOfPoints()));
+  for (vtkIdType i = 0; i < surface->GetNumberOfPoints(); ++i)
+  {
+    surface->GetPoint(i, pts[i].data());
+  }
+  std::vector<std::array<vtkIdType, 3>> tris;
+  {
+    auto it = vtk::TakeSmartPointer(surface->GetPolys()->NewIterator());
+    for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell())
+    {
+      vtkIdType n;
+      const vtkIdType* ids;
+      it->GetCurrentCell(n, ids);
+      if (n == 3)
+      {
+        tris.push_back({ ids[0], ids[1], ids[2] });
+      }
+    }
+  }
+  using Edge = std::pair<vtkIdType, vtkIdType>;
+  auto key = [](vtkIdType a, vtkIdType b) { return a < b ? Edge(a, b) : Edge(b, a); };
+  std::map<Edge, std::vector<size_t>> edgeTris;
+  for (size_t t = 0; t < tris.size(); ++t)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      edgeTris[key(tris[t][k], tris[t][(k + 1) % 3])].push_back(t);
+    }
+  }
+  auto excess = [&](const Edge& e)
+  {
+    const Vec3 &a = pts[e.first], &b = pts[e.second];
+    const Vec3 m = { 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2]) };
+    const Vec3 d = Sub(b, a);
+    return std::sqrt(Dot(d, d)) / size(m);
+  };
+  std::priority_queue<std::pair<double, Edge>> queue;
+  for (const auto& [e, ts] : edgeTris)
+  {
+    const double x = excess(e);
+    if (x > 1.0)
+    {
+      queue.push({ x, e });
+    }
+  }
+  const size_t before = pts.size();
+  while (!queue.empty())
+  {
+    const Edge e = queue.top().second;
+    queue.pop();
+    auto found = edgeTris.find(e);
+    if (found == edgeTris.end() || excess(e) <= 1.0)
+    {
+      continue; // split already, or short enough
+    }
+    const std::vector<size_t> beside = found->second;
+    edgeTris.erase(found);
+    const vtkIdType m = static_cast<vtkIdType>(pts.size());
+    const Vec3 &a = pts[e.first], &b = pts[e.second];
+    pts.push_back({ 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2]) });
+    std::vector<Edge> fresh = { key(e.first, m), key(m, e.second) };
+    for (size_t t : beside)
+    {
+      // (p, q, r) with p q the split edge in the triangle's own order:
+      // (p, m, r) stays in slot t, (m, q, r) is new; orientation kept.
+      auto tri = tris[t];
+      int k = 0;
+      while (!(key(tri[k], tri[(k + 1) % 3]) == e))
+      {
+        ++k;
+      }
+      const vtkIdType p = tri[k], q = tri[(k + 1) % 3], r = tri[(k + 2) % 3];
+      const size_t u = tris.size();
+      tris[t] = { p, m, r };
+      tris.push_back({ m, q, r });
+      auto& qr = edgeTris[key(q, r)];
+      std::replace(qr.begin(), qr.end(), t, u);
+      edgeTris[key(p, m)].push_back(t);
+      edgeTris[key(m, q)].push_back(u);
+      edgeTris[key(m, r)].insert(edgeTris[key(m, r)].end(), { t, u });
+      fresh.push_back(key(m, r));
+    }
+    for (const Edge& f : fresh)
+    {
+      const double x = excess(f);
+      if (x > 1.0)
+      {
+        queue.push({ x, f });
+      }
+    }
+  }
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(pts.size()));
+  for (size_t i = 0; i < pts.size(); ++i)
+  {
+    points->SetPoint(static_cast<vtkIdType>(i), pts[i].data());
+  }
+  vtkNew<vtkCellArray> polys;
+  for (const auto& t : tris)
+  {
+    polys->InsertNextCell(3, t.data());
+  }
+  surface->SetPoints(points);
+  surface->SetPolys(polys);
+  surface->GetPointData()->Initialize();
+  return static_cast<vtkIdType>(pts.size() - before);
+}
+
 vtkSmartPointer<vtkUnstructuredGrid> MeshSurface(
   vtkPolyData* surface, const TetGenSettings& settings, std::string& error)
 {
@@ -145,6 +257,10 @@ vtkSmartPointer<vtkUnstructuredGrid> MeshSurface(
   mesher->SetRadiusEdgeRatio(settings.RadiusEdgeRatio);
   mesher->SetMaxTetVolume(settings.MaxTetVolume);
   mesher->SetPreserveSurface(settings.PreserveSurface);
+  if (!settings.SizingArray.empty())
+  {
+    mesher->SetSizingArrayName(settings.SizingArray.c_str());
+  }
   mesher->Update();
   if (mesher->GetErrorMessage()[0])
   {

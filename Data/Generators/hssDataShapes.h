@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,11 +28,20 @@ vtkSmartPointer<vtkPolyData> MakeEllipsoidSurface(const Vec3& semiAxes, int subd
 /// (vtkSphereSource with `theta` x `phi` resolution), scaled to the semi-axes.
 vtkSmartPointer<vtkPolyData> MakeUVEllipsoidSurface(const Vec3& semiAxes, int theta, int phi);
 
+/// Splits the surface's edges, longest (against `size`) first, at their
+/// midpoints and with both triangles beside each, until no edge is longer
+/// than `size` at its midpoint. The shape is kept: every new point lies on
+/// an old triangle. Returns the number of points added.
+vtkIdType RefineSurface(vtkPolyData* surface, const std::function<double(const Vec3&)>& size);
+
 struct TetGenSettings
 {
   double RadiusEdgeRatio = 2.0; ///< TetGen "q" bound (0 = off)
   double MaxTetVolume = 0.0;    ///< TetGen "a" bound in m^3 (0 = off)
   bool PreserveSurface = false; ///< TetGen "Y": keep the surface triangles
+  /// A point array of the surface with the edge length wanted there
+  /// (TetGen's sizing function, "m"); empty: none.
+  std::string SizingArray;
 };
 
 /// Meshes a closed surface with vtkHSSTetGenMesher. On failure returns nullptr

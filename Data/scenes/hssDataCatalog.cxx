@@ -164,6 +164,20 @@ Catalog DefaultCatalog(bool clinical)
   tool["gap_m"] = 0.005;
   c.Meshes.push_back(Recipe("tool", kind::Ellipsoid, tool, { "kidney", "tumour" }, 54, 164, 0.10));
 
+  // The kidney refined where the tool works, for the training scenes: the
+  // same surface as `kidney` (its triangles split, its shape kept), with
+  // surface edges of at most 1.8 mm (under half the tool's 4 mm radius)
+  // within 15 mm of the tumour, growing to 6 mm beyond 30 mm; the tets
+  // inside sized alike (TetGen's sizing function). The tumour and the tool,
+  // placed on `kidney`, fit it as they are.
+  Json::Value local = kidney;
+  local["refine_near"]["mesh"] = "tumour";
+  local["refine_near"]["radius_m"] = 0.008;
+  local["refine_near"]["grade_m"] = 0.010;
+  local["refine_near"]["size_m"] = 0.002;
+  local["refine_near"]["far_size_m"] = 0.006;
+  c.Meshes.push_back(Recipe("kidney_local", kind::Organ, local, { "tumour" }, 3771, 14691, 0.15));
+
   // Scene "mixed": very different tet sizes in one scene. The liver meshed
   // from a coarse surface (1200 points: its inner tets reach several cm)
   // against kidney_fine (tets of 0.3 to 14 mm): a uniform cell that suits

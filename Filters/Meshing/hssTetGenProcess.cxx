@@ -42,6 +42,12 @@ void FillTetGenInput(const Surface& s, tetgenio& in)
     f.polygonlist[0].vertexlist = new int[3];
     std::copy(s.Triangles[i].begin(), s.Triangles[i].end(), f.polygonlist[0].vertexlist);
   }
+  if (!s.Sizes.empty())
+  {
+    in.numberofpointmtrs = 1;
+    in.pointmtrlist = new REAL[s.Sizes.size()];
+    std::copy(s.Sizes.begin(), s.Sizes.end(), in.pointmtrlist);
+  }
 }
 
 /// All n bytes through read() or write() (`io`), going on after partial
@@ -268,26 +274,28 @@ TetGenResult RunTetGen(const Surface& s, const TetGenRequest& request)
 
 namespace
 {
-constexpr char kRequestMagic[8] = { 'H', 'S', 'S', 'T', 'G', 'R', 'Q', '1' };
+constexpr char kRequestMagic[8] = { 'H', 'S', 'S', 'T', 'G', 'R', 'Q', '2' };
 
 /// The request as the helper reads it: magic, sizes, bounds, switches,
-/// points, triangles (host byte order: parent and helper are one build).
+/// points, triangles, point sizes (host byte order: parent and helper are
+/// one build).
 bool WriteRequest(int fd, const Surface& s, const TetGenRequest& q)
 {
-  const std::int64_t sizes[5] = { static_cast<std::int64_t>(s.Points.size()),
+  const std::int64_t sizes[6] = { static_cast<std::int64_t>(s.Points.size()),
     static_cast<std::int64_t>(s.Triangles.size()), static_cast<std::int64_t>(q.Switches.size()),
-    q.CheckIntersections ? 1 : 0, q.Mesh ? 1 : 0 };
+    q.CheckIntersections ? 1 : 0, q.Mesh ? 1 : 0, static_cast<std::int64_t>(s.Sizes.size()) };
   const double bounds[3] = { q.MaxVolume, q.Ratio, q.MinDihedral };
   return WriteAll(fd, kRequestMagic, sizeof(kRequestMagic)) && WriteAll(fd, sizes, sizeof(sizes)) &&
     WriteAll(fd, bounds, sizeof(bounds)) && WriteAll(fd, q.Switches.data(), q.Switches.size()) &&
     WriteAll(fd, s.Points.data(), s.Points.size() * sizeof(double)) &&
-    WriteAll(fd, s.Triangles.data(), s.Triangles.size() * sizeof(s.Triangles[0]));
+    WriteAll(fd, s.Triangles.data(), s.Triangles.size() * sizeof(s.Triangles[0])) &&
+    WriteAll(fd, s.Sizes.data(), s.Sizes.size() * sizeof(double));
 }
 
 bool ReadRequest(int fd, Surface& s, TetGenRequest& q, std::string& err)
 {
   char magic[sizeof(kRequestMagic)];
-  std::int64_t sizes[5];
+  std::int64_t sizes[6];
   double bounds[3];
   if (!ReadAll(fd, magic, sizeof(magic)) || std::memcmp(magic, kRequestMagic, sizeof(magic)) != 0 ||
     !ReadAll(fd, sizes, sizeof(sizes)) || !ReadAll(fd, bounds, sizeof(bounds)))
@@ -298,7 +306,7 @@ bool ReadRequest(int fd, Surface& s, TetGenRequest& q, std::string& err)
   // Far more than any surface TetGen can mesh in memory: a corrupt request.
   const std::int64_t limit = std::int64_t(1) << 32;
   if (sizes[0] < 0 || sizes[1] < 0 || sizes[2] < 0 || sizes[0] > limit || sizes[1] > limit ||
-    sizes[2] > 4096 || sizes[0] % 3 != 0)
+    sizes[2] > 4096 || sizes[0] % 3 != 0 || (sizes[5] != 0 && sizes[5] * 3 != sizes[0]))
   {
     err = "a corrupt TetGen request (sizes out of range)";
     return false;
@@ -306,6 +314,7 @@ bool ReadRequest(int fd, Surface& s, TetGenRequest& q, std::string& err)
   q.Switches.resize(static_cast<size_t>(sizes[2]));
   s.Points.resize(static_cast<size_t>(sizes[0]));
   s.Triangles.resize(static_cast<size_t>(sizes[1]));
+  s.Sizes.resize(static_cast<size_t>(sizes[5]));
   q.CheckIntersections = sizes[3] != 0;
   q.Mesh = sizes[4] != 0;
   q.MaxVolume = bounds[0];
@@ -313,7 +322,8 @@ bool ReadRequest(int fd, Surface& s, TetGenRequest& q, std::string& err)
   q.MinDihedral = bounds[2];
   if (!ReadAll(fd, q.Switches.data(), q.Switches.size()) ||
     !ReadAll(fd, s.Points.data(), s.Points.size() * sizeof(double)) ||
-    !ReadAll(fd, s.Triangles.data(), s.Triangles.size() * sizeof(s.Triangles[0])))
+    !ReadAll(fd, s.Triangles.data(), s.Triangles.size() * sizeof(s.Triangles[0])) ||
+    !ReadAll(fd, s.Sizes.data(), s.Sizes.size() * sizeof(double)))
   {
     err = "a truncated TetGen request";
     return false;

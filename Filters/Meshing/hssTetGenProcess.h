@@ -18,6 +18,9 @@ struct Surface
 {
   std::vector<double> Points;
   std::vector<std::array<int, 3>> Triangles;
+  /// Optional: the edge length wanted at each point (TetGen's sizing
+  /// function at the input points, used with the "m" switch).
+  std::vector<double> Sizes;
 };
 
 struct TetGenRequest

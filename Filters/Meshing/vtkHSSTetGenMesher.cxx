@@ -5,6 +5,7 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkDataArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
@@ -33,6 +34,7 @@ vtkHSSTetGenMesher::vtkHSSTetGenMesher() = default;
 vtkHSSTetGenMesher::~vtkHSSTetGenMesher()
 {
   this->SetExtraSwitches(nullptr);
+  this->SetSizingArrayName(nullptr);
 }
 
 int vtkHSSTetGenMesher::FillInputPortInformation(int, vtkInformation* info)
@@ -74,6 +76,10 @@ std::string vtkHSSTetGenMesher::BuildSwitches() const
   if (this->PreserveSurface)
   {
     sw << "Y";
+  }
+  if (this->SizingArrayName && this->SizingArrayName[0])
+  {
+    sw << "m";
   }
   if (this->ExtraSwitches)
   {
@@ -117,6 +123,28 @@ int vtkHSSTetGenMesher::RequestData(
       " is below 1: TetGen's quality refinement would not terminate");
   }
 
+  // The sizing array, when asked for: one finite positive value per point.
+  vtkDataArray* sizing = nullptr;
+  if (this->SizingArrayName && this->SizingArrayName[0])
+  {
+    sizing = input->GetPointData()->GetArray(this->SizingArrayName);
+    if (!sizing || sizing->GetNumberOfComponents() != 1)
+    {
+      return this->Fail(std::string("the sizing array '") + this->SizingArrayName +
+        "' is not a one-component point array of the surface");
+    }
+    for (vtkIdType i = 0; i < sizing->GetNumberOfTuples(); ++i)
+    {
+      const double h = sizing->GetTuple1(i);
+      if (!std::isfinite(h) || !(h > 0))
+      {
+        return this->Fail(std::string("the sizing array '") + this->SizingArrayName + "' holds " +
+          std::to_string(h) + " at point " + std::to_string(i) +
+          ": edge lengths must be finite and positive");
+      }
+    }
+  }
+
   // Triangles only; compact the points to those the triangles use.
   Surface s;
   std::vector<int> map(static_cast<size_t>(input->GetNumberOfPoints()), -1);
@@ -148,6 +176,10 @@ int vtkHSSTetGenMesher::RequestData(
           double x[3];
           input->GetPoint(ids[k], x);
           s.Points.insert(s.Points.end(), x, x + 3);
+          if (sizing)
+          {
+            s.Sizes.push_back(sizing->GetTuple1(ids[k]));
+          }
         }
         tri[k] = m;
       }
@@ -372,6 +404,8 @@ void vtkHSSTetGenMesher::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "UseSubprocess: " << this->UseSubprocess << "\n";
   os << indent << "TimeLimit: " << this->TimeLimit << "\n";
   os << indent << "ExtraSwitches: " << (this->ExtraSwitches ? this->ExtraSwitches : "") << "\n";
+  os << indent << "SizingArrayName: " << (this->SizingArrayName ? this->SizingArrayName : "")
+     << "\n";
   os << indent << "Switches: " << this->Switches << "\n";
   os << indent << "ErrorMessage: " << this->ErrorMessage << "\n";
 }

@@ -68,6 +68,14 @@ public:
   vtkSetStringMacro(ExtraSwitches);
   vtkGetStringMacro(ExtraSwitches);
 
+  /// A point array of the input surface (one component, finite, > 0) that
+  /// gives the edge length wanted near each point: TetGen's sizing function
+  /// ("m"), interpolated inside, so that a mesh can be fine where the tool
+  /// works and coarse elsewhere. The surface triangles are split where they
+  /// are longer (so PreserveSurface should be off). Default none.
+  vtkSetStringMacro(SizingArrayName);
+  vtkGetStringMacro(SizingArrayName);
+
   /// Run TetGen's self-intersection check ("d") before meshing. Default on.
   vtkSetMacro(CheckSelfIntersections, bool);
   vtkGetMacro(CheckSelfIntersections, bool);
@@ -117,6 +125,7 @@ protected:
   bool UseSubprocess = true;
   double TimeLimit = 600.0;
   char* ExtraSwitches = nullptr;
+  char* SizingArrayName = nullptr;
 
   std::string BuildSwitches() const;
   int Fail(const std::string& message); ///< reports, keeps the message, returns 0

@@ -4,13 +4,17 @@
 // HSS_TEST_DATA_DIR: the directory the fixture `hss data` wrote.
 // HSS_TEST_WORK_DIR: a scratch directory of this test.
 #include "hssData.h"
+#include "hssDataShapes.h"
 #include "hssMeshQuality.h"
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
 #include "vtkCellTypes.h"
+#include "vtkIdList.h"
+#include "vtkMath.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
+#include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 #include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
@@ -20,11 +24,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -212,7 +219,7 @@ TEST(Files, MatchManifestAndAreValid)
 
 TEST(Files, KidneyFixedPatch)
 {
-  for (const char* name : { "kidney", "kidney_fine" })
+  for (const char* name : { "kidney", "kidney_fine", "kidney_local" })
   {
     auto g = ReadGrid(DataDir() / (std::string(name) + ".vtu"));
     auto* fixed = vtkUnsignedCharArray::SafeDownCast(g->GetPointData()->GetArray("Fixed"));
@@ -227,6 +234,161 @@ TEST(Files, KidneyFixedPatch)
     EXPECT_LE(count, g->GetNumberOfPoints() / 20) << name;
     EXPECT_EQ(count, Manifest()["meshes"][name]["fixed_points"].asInt64()) << name;
   }
+}
+
+namespace
+{
+/// Boundary edges of a tet grid (faces used once), each once.
+std::vector<std::pair<vtkIdType, vtkIdType>> SurfaceEdges(vtkUnstructuredGrid* g)
+{
+  std::map<std::array<vtkIdType, 3>, int> faces;
+  const vtkIdType F[4][3] = { { 1, 2, 3 }, { 0, 2, 3 }, { 0, 1, 3 }, { 0, 1, 2 } };
+  for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c)
+  {
+    vtkNew<vtkIdList> ids;
+    g->GetCellPoints(c, ids);
+    for (const auto& f : F)
+    {
+      std::array<vtkIdType, 3> k = { ids->GetId(f[0]), ids->GetId(f[1]), ids->GetId(f[2]) };
+      std::sort(k.begin(), k.end());
+      ++faces[k];
+    }
+  }
+  std::set<std::pair<vtkIdType, vtkIdType>> edges;
+  for (const auto& [k, n] : faces)
+  {
+    if (n == 1)
+    {
+      edges.insert({ k[0], k[1] });
+      edges.insert({ k[0], k[2] });
+      edges.insert({ k[1], k[2] });
+    }
+  }
+  return { edges.begin(), edges.end() };
+}
+
+double TetVolume(vtkUnstructuredGrid* g)
+{
+  double v = 0;
+  for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c)
+  {
+    vtkNew<vtkIdList> ids;
+    g->GetCellPoints(c, ids);
+    double p[4][3];
+    for (int k = 0; k < 4; ++k)
+      g->GetPoint(ids->GetId(k), p[k]);
+    double a[3], b[3], d[3], x[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      a[k] = p[1][k] - p[0][k];
+      b[k] = p[2][k] - p[0][k];
+      d[k] = p[3][k] - p[0][k];
+    }
+    vtkMath::Cross(a, b, x);
+    v += vtkMath::Dot(x, d) / 6.0;
+  }
+  return v;
+}
+} // namespace
+
+// The training kidney refined where the tool works: every surface edge
+// within 8 mm of the tumour is at most 2 mm (half the tool's radius), the
+// shape is the coarse kidney's (same volume: its triangles were only
+// split), and it is smaller than the uniformly fine kidney.
+TEST(Files, KidneyLocalIsFineNearTheTumour)
+{
+  auto local = ReadGrid(DataDir() / "kidney_local.vtu");
+  auto coarse = ReadGrid(DataDir() / "kidney.vtu");
+  auto fine = ReadGrid(DataDir() / "kidney_fine.vtu");
+  auto tumour = ReadGrid(DataDir() / "tumour.vtu");
+  int near = 0;
+  double longest = 0;
+  for (const auto& [a, b] : SurfaceEdges(local))
+  {
+    double p[3], q[3], m[3], t[3];
+    local->GetPoint(a, p);
+    local->GetPoint(b, q);
+    for (int k = 0; k < 3; ++k)
+      m[k] = 0.5 * (p[k] + q[k]);
+    double d2 = 1e300;
+    for (vtkIdType j = 0; j < tumour->GetNumberOfPoints(); ++j)
+    {
+      tumour->GetPoint(j, t);
+      d2 = std::min(d2, vtkMath::Distance2BetweenPoints(m, t));
+    }
+    if (d2 < 0.008 * 0.008)
+    {
+      ++near;
+      longest = std::max(longest, std::sqrt(vtkMath::Distance2BetweenPoints(p, q)));
+    }
+  }
+  EXPECT_GT(near, 500) << "too few surface edges near the tumour";
+  EXPECT_LE(longest, 0.002 + 1e-12) << "a surface edge near the tumour is longer than 2 mm";
+  EXPECT_NEAR(TetVolume(local), TetVolume(coarse), 1e-9 * TetVolume(coarse));
+  EXPECT_LT(local->GetNumberOfPoints(), 0.7 * fine->GetNumberOfPoints());
+}
+
+TEST(Surface, RefineSplitsToTheSizeAndKeepsTheShape)
+{
+  // An ellipsoid refined to 1 mm near its +x pole, 4 mm elsewhere.
+  auto s = hss::data::MakeEllipsoidSurface({ 0.02, 0.015, 0.01 }, 2);
+  auto size = [](const hss::data::Vec3& p) { return p[0] > 0.012 ? 0.001 : 0.004; };
+  auto measure = [](vtkPolyData* pd, double& area, double& volume)
+  {
+    area = volume = 0;
+    auto it = vtk::TakeSmartPointer(pd->GetPolys()->NewIterator());
+    for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell())
+    {
+      vtkIdType n;
+      const vtkIdType* ids;
+      it->GetCurrentCell(n, ids);
+      double a[3], b[3], c[3], u[3], v[3], x[3];
+      pd->GetPoint(ids[0], a);
+      pd->GetPoint(ids[1], b);
+      pd->GetPoint(ids[2], c);
+      for (int k = 0; k < 3; ++k)
+      {
+        u[k] = b[k] - a[k];
+        v[k] = c[k] - a[k];
+      }
+      vtkMath::Cross(u, v, x);
+      area += 0.5 * vtkMath::Norm(x);
+      volume += vtkMath::Dot(a, x) / 6.0; // divergence theorem, oriented triangles
+    }
+  };
+  double a0, v0, a1, v1;
+  measure(s, a0, v0);
+  const vtkIdType before = s->GetNumberOfPoints();
+  const vtkIdType added = hss::data::RefineSurface(s, size);
+  measure(s, a1, v1);
+  EXPECT_EQ(s->GetNumberOfPoints(), before + added);
+  EXPECT_GT(added, 100);
+  EXPECT_NEAR(a1, a0, 1e-12 * a0) << "the shape changed";
+  EXPECT_NEAR(v1, v0, 1e-12 * std::fabs(v0)) << "the shape or the orientation changed";
+  // Closed and manifold, and every edge within its size.
+  std::map<std::pair<vtkIdType, vtkIdType>, int> uses;
+  auto it = vtk::TakeSmartPointer(s->GetPolys()->NewIterator());
+  for (it->GoToFirstCell(); !it->IsDoneWithTraversal(); it->GoToNextCell())
+  {
+    vtkIdType n;
+    const vtkIdType* ids;
+    it->GetCurrentCell(n, ids);
+    ASSERT_EQ(n, 3);
+    for (int k = 0; k < 3; ++k)
+    {
+      const vtkIdType p = std::min(ids[k], ids[(k + 1) % 3]),
+                      q = std::max(ids[k], ids[(k + 1) % 3]);
+      ++uses[{ p, q }];
+      hss::data::Vec3 x, y, m;
+      s->GetPoint(p, x.data());
+      s->GetPoint(q, y.data());
+      for (int j = 0; j < 3; ++j)
+        m[j] = 0.5 * (x[j] + y[j]);
+      EXPECT_LE(std::sqrt(vtkMath::Distance2BetweenPoints(x.data(), y.data())), size(m) + 1e-15);
+    }
+  }
+  for (const auto& [e, n] : uses)
+    ASSERT_EQ(n, 2) << "edge " << e.first << "-" << e.second << " is used " << n << " times";
 }
 
 // Cache: a second run makes nothing and touches nothing; a deleted or

@@ -12,7 +12,10 @@
 #include "vtkCellArrayIterator.h"
 #include "vtkCellTypes.h"
 #include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkIdList.h"
 #include "vtkMassProperties.h"
+#include "vtkMath.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
@@ -287,7 +290,7 @@ TEST(TetGenMesher, SphereAndBadSurfaces)
   //     (exec, not a fork of this process): stand-ins set by
   //     HSS_TETGEN_HELPER that crash, exit or hang are contained and named,
   //     with the last line they printed; the stand-in really ran (it wrote
-  //     the request's first bytes, the magic "HSSTGRQ1", to a file).
+  //     the request's first bytes, the magic "HSSTGRQ2", to a file).
   {
     const std::string dir = std::string(HSS_MESHING_TEST_DIR) + "/TestHSSTetGenMesher_";
     struct Helper
@@ -322,7 +325,7 @@ TEST(TetGenMesher, SphereAndBadSurfaces)
       std::ifstream f(seen);
       std::string magic;
       f >> magic;
-      ASSERT_TRUE(magic == "HSSTGRQ1");
+      ASSERT_TRUE(magic == "HSSTGRQ2");
     }
     ASSERT_TRUE(::unsetenv("HSS_TETGEN_HELPER") == 0);
     vtkNew<vtkHSSTetGenMesher> m; // the real helper again
@@ -330,5 +333,93 @@ TEST(TetGenMesher, SphereAndBadSurfaces)
     Errors e(m);
     m->Update();
     ASSERT_TRUE(!e.Any() && m->GetOutput()->GetNumberOfCells() > 0);
+  }
+}
+
+// A sizing array makes the mesh fine where it asks: a unit sphere asking
+// 0.08 near x = +1 and 0.5 elsewhere gets its shortest edges there (the
+// tets within 0.3 of that pole average under half the edge of those within
+// 0.3 of the other), through the helper process as in this process; bad
+// arrays are refused by name and leave no output.
+TEST(TetGenMesher, SizingArrayRefinesWhereItAsks)
+{
+  vtkSmartPointer<vtkPolyData> sphere = Sphere(0.0, 1.0, 16);
+  vtkNew<vtkDoubleArray> sizes;
+  sizes->SetName("Sizes");
+  sizes->SetNumberOfTuples(sphere->GetNumberOfPoints());
+  for (vtkIdType i = 0; i < sphere->GetNumberOfPoints(); ++i)
+  {
+    double p[3];
+    sphere->GetPoint(i, p);
+    sizes->SetValue(i, p[0] > 0.7 ? 0.08 : 0.5);
+  }
+  sphere->GetPointData()->AddArray(sizes);
+  auto meanEdgeNear = [](vtkUnstructuredGrid* g, double x)
+  {
+    double sum = 0;
+    int n = 0;
+    for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c)
+    {
+      vtkNew<vtkIdList> ids;
+      g->GetCellPoints(c, ids);
+      double p[4][3], centre[3] = { 0, 0, 0 };
+      for (int k = 0; k < 4; ++k)
+      {
+        g->GetPoint(ids->GetId(k), p[k]);
+        for (int j = 0; j < 3; ++j)
+          centre[j] += 0.25 * p[k][j];
+      }
+      const double pole[3] = { x, 0, 0 };
+      if (vtkMath::Distance2BetweenPoints(centre, pole) > 0.09)
+        continue;
+      for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b)
+        {
+          sum += std::sqrt(vtkMath::Distance2BetweenPoints(p[a], p[b]));
+          ++n;
+        }
+    }
+    return n ? sum / n : 0.0;
+  };
+  for (bool child : { true, false })
+  {
+    vtkNew<vtkHSSTetGenMesher> mesher;
+    Errors e(mesher);
+    mesher->SetInputData(sphere);
+    mesher->SetRadiusEdgeRatio(1.5);
+    mesher->SetSizingArrayName("Sizes");
+    mesher->SetUseSubprocess(child);
+    mesher->Update();
+    ASSERT_FALSE(e.Any()) << mesher->GetErrorMessage();
+    EXPECT_NE(std::string(mesher->GetSwitches()).find('m'), std::string::npos);
+    vtkUnstructuredGrid* g = mesher->GetOutput();
+    const double fine = meanEdgeNear(g, 0.9), coarse = meanEdgeNear(g, -0.9);
+    std::cout << (child ? "helper" : "in process") << ": " << g->GetNumberOfCells()
+              << " tets, mean edge " << fine << " near +x, " << coarse << " near -x\n";
+    ASSERT_GT(fine, 0.0);
+    EXPECT_LT(fine, 0.5 * coarse);
+  }
+  // Bad sizing: missing, three components, zero, NaN.
+  vtkNew<vtkDoubleArray> vec;
+  vec->SetName("Vec");
+  vec->SetNumberOfComponents(3);
+  vec->SetNumberOfTuples(sphere->GetNumberOfPoints());
+  vec->Fill(0.1);
+  sphere->GetPointData()->AddArray(vec);
+  const double bad[2] = { 0.0, std::numeric_limits<double>::quiet_NaN() };
+  for (int c = 0; c < 4; ++c)
+  {
+    vtkNew<vtkHSSTetGenMesher> mesher;
+    Errors e(mesher);
+    mesher->SetInputData(sphere);
+    std::string name = c == 0 ? "Missing" : c == 1 ? "Vec" : "Sizes";
+    if (c >= 2)
+      sizes->SetValue(3, bad[c - 2]);
+    mesher->SetSizingArrayName(name.c_str());
+    mesher->Update();
+    EXPECT_TRUE(e.Any()) << name;
+    const std::string why = mesher->GetErrorMessage();
+    EXPECT_NE(why.find("sizing array '" + name + "'"), std::string::npos) << why;
+    EXPECT_EQ(mesher->GetOutput()->GetNumberOfCells(), 0);
   }
 }
