@@ -6,7 +6,7 @@ its score JSON must agree with facts computed here without the app:
 - margin_mm: the distance from the plane the scalpel's edge swept (the
   script's tip positions through the port, plus the scene's blade) to the
   tumour mesh, within the cutter's snapping;
-- healthy_removed_mm3: the same blade path cut into kidney_fine by `hss cut`
+- healthy_removed_mm3: the same blade path cut into the scene's kidney by `hss cut`
   (no simulation), the piece that no longer holds a fixed point measured
   with VTK, less its tets inside the tumour;
 - path_length_mm of the scalpel: the script's tip at the app's frames while
@@ -95,7 +95,8 @@ used = [tip_at(t) for t in frames if kind_at(t) == "scalpel"]
 expected_path = 1e3 * sum(np.linalg.norm(used[i + 1] - used[i]) for i in range(len(used) - 1))
 print("edge plane height spread %.3f mm" % (1e3 * (max(edge_heights) - min(edge_heights))))
 
-# The same cut without the simulation: hss cut on kidney_fine.
+# The same cut without the simulation: hss cut on the scene's kidney.
+host = scene["meshes"]["organs"][0]
 blade_csv = os.path.join(work, "blade.csv")
 with open(blade_csv, "w") as f:
     f.write("t,x0,y0,z0,x1,y1,z1\n")
@@ -103,7 +104,7 @@ with open(blade_csv, "w") as f:
         a, b = tip + blade[0], tip + blade[1]
         f.write("%.6f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f\n" % (t, *a, *b))
 cut_vtu = os.path.join(work, "kidney-cut.vtu")
-subprocess.run([hss, "cut", os.path.join(data, "kidney_fine.vtu"), "--blade", blade_csv, "--out",
+subprocess.run([hss, "cut", os.path.join(data, host + ".vtu"), "--blade", blade_csv, "--out",
                 cut_vtu, "--json"], check=True, stdout=subprocess.DEVNULL)
 g = grid(cut_vtu)
 conn = vtk.vtkConnectivityFilter()
