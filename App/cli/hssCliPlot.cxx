@@ -149,13 +149,14 @@ bool WritePlotPNG(const Plot& plot, const std::string& file, std::string* error)
     table->AddColumn(y);
     // vtkPlotLine for connected series (it is a vtkPlotPoints: markers too),
     // vtkPlotPoints alone for scatter.
-    vtkPlot* p = chart->AddPlot(s.Lines ? vtkChart::LINE : vtkChart::POINTS);
+    const bool line = s.Lines && s.X.size() > 1; // a line needs two points
+    vtkPlot* p = chart->AddPlot(line ? vtkChart::LINE : vtkChart::POINTS);
     p->SetInputData(table, 0, 1);
     p->SetColor(s.Color[0], s.Color[1], s.Color[2], 255);
-    p->SetWidth(s.Lines ? 2.0f : 1.0f);
+    p->SetWidth(line ? 2.0f : 1.0f);
     if (auto* pts = vtkPlotPoints::SafeDownCast(p))
     {
-      pts->SetMarkerStyle(s.Markers || !s.Lines ? vtkPlotPoints::CIRCLE : vtkPlotPoints::NONE);
+      pts->SetMarkerStyle(s.Markers || !line ? vtkPlotPoints::CIRCLE : vtkPlotPoints::NONE);
       pts->SetMarkerSize(7);
     }
   }

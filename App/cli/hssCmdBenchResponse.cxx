@@ -285,95 +285,190 @@ Json::Value BenchBacktracking(const Options& o, Json::Value& pngs)
 }
 
 // ---- 2. integrators ---------------------------------------------------------
+/// The organs' points of a simulation, one vector.
+std::vector<dvec3> OrganPositions(Simulation& s)
+{
+  std::vector<dvec3> x;
+  for (int i = 0; i < s.GetNumberOfOrgans(); ++i)
+    for (std::int64_t p = 0; p < s.GetOrganNumberOfPoints(i); ++p)
+      x.emplace_back(
+        s.GetOrganPoints(i)[3 * p], s.GetOrganPoints(i)[3 * p + 1], s.GetOrganPoints(i)[3 * p + 2]);
+  return x;
+}
+
+/// `frames` frames of dt, each `sub` simulation steps of dt / sub (detection,
+/// response and integration each time); Cpu holds each frame's total.
+Run SimulateFrames(Simulation& sim, int frames, double dt, int sub)
+{
+  Run r;
+  for (int f = 0; f < frames; ++f)
+  {
+    const Run one = Simulate(sim, sub, dt / sub);
+    r.Finite = r.Finite && one.Finite;
+    double cpu = 0;
+    for (double c : one.Cpu)
+      cpu += c;
+    r.Cpu.push_back(cpu);
+    if (!one.Finite)
+      break;
+  }
+  return r;
+}
+
+/// RMS and largest distance between two point sets of one simulation.
+void Deviation(const std::vector<dvec3>& x, const std::vector<dvec3>& y, double& rms, double& mx)
+{
+  rms = mx = 0;
+  for (size_t i = 0; i < x.size() && i < y.size(); ++i)
+  {
+    const double d = glm::length(x[i] - y[i]);
+    rms += d * d / x.size();
+    mx = std::max(mx, d);
+  }
+  rms = std::sqrt(rms);
+}
+
+/// Error against cost of the integrators on the FEM tissue (corotational,
+/// the scene's E and nu; the tool at 5 cm/s, quick: 10 cm/s, in contact from
+/// ~0.1 s, quick: ~0.05 s): the organs' positions at the end against a
+/// converged reference, backward Euler at dtRef with Newton to 1e-8 of its
+/// first residual (CG to 1e-8), checked by a second reference at dtRef / 2.
+/// The runs: frames of 1 ms and 33 ms, each computed as 1..33 whole
+/// simulation steps (detection, response, integration) with backward Euler
+/// (Newton to 1e-6) or XPBD (10 iterations), XPBD at 1 ms with growing
+/// iterations, Verlet at 1 ms (explicit, for comparison).
 Json::Value BenchIntegrators(const Options& o, Json::Value& pngs)
 {
   Json::Value out;
-  const double end = o.Quick ? 0.198 : 0.264; // multiples of 33 ms; contact from ~0.1 s
-  const double dtRef = o.Quick ? 0.00025 : 0.0001;
-  const Sets base = { { "tool.speed", "0.05" } };
+  const double end = o.Quick ? 0.099 : 0.198; // multiples of 33 ms
+  const double dtRef = o.Quick ? 1.0 / 4000 : 1.0 / 16000;
+  const std::string speed = o.Quick ? "0.1" : "0.05";
+  const Sets base = { { "tool.speed", speed }, { "tissue.model", "corotational" },
+    { "integrator.threads", "1" } };
+  const Sets converged = { { "integrator", "implicit" }, { "integrator.newton_iterations", "20" },
+    { "integrator.newton_tolerance", "1e-8" }, { "integrator.tolerance", "1e-8" },
+    { "integrator.iterations", "200" } };
   std::string error;
-  auto positions = [](Simulation& s)
+  auto runAt = [&](const Sets& extra, double dt, int sub, Run* run, std::vector<dvec3>& x)
   {
-    std::vector<dvec3> x;
-    for (int i = 0; i < s.GetNumberOfOrgans(); ++i)
-      for (std::int64_t p = 0; p < s.GetOrganNumberOfPoints(i); ++p)
-        x.emplace_back(s.GetOrganPoints(i)[3 * p], s.GetOrganPoints(i)[3 * p + 1],
-          s.GetOrganPoints(i)[3 * p + 2]);
-    return x;
+    Simulation sim;
+    Sets sets = base;
+    sets.insert(sets.end(), extra.begin(), extra.end());
+    if (!MakeSim(sim, o, sets, error))
+    {
+      std::fprintf(stderr, "hss bench response: %s\n", error.c_str());
+      return false;
+    }
+    Run r = SimulateFrames(sim, static_cast<int>(std::lround(end / dt)), dt, sub);
+    x = OrganPositions(sim);
+    if (run)
+      *run = std::move(r);
+    return true;
   };
-  Simulation ref;
-  Sets refSets = base;
-  // Reference: backward Euler with a converged CG solve (relative residual
-  // 1e-6, at most 100 iterations) at a much smaller step.
-  refSets.insert(
-    refSets.end(), { { "integrator", "implicit" }, { "integrator.iterations", "20" } });
-  if (!MakeSim(ref, o, refSets, error))
-  {
-    std::fprintf(stderr, "hss bench response: %s\n", error.c_str());
+  std::vector<dvec3> xr, xh;
+  Run refRun;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!runAt(converged, dtRef, 1, &refRun, xr) || !runAt(converged, dtRef / 2, 1, nullptr, xh))
     return out;
-  }
-  Simulate(ref, static_cast<int>(std::lround(end / dtRef)), dtRef);
-  const std::vector<dvec3> xr = positions(ref);
-  out["reference"]["integrator"] = "implicit";
-  out["reference"]["iterations"] = 20;
-  out["reference"]["dt_s"] = dtRef;
+  const double refSeconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double halvingRms = 0, halvingMax = 0;
+  Deviation(xr, xh, halvingRms, halvingMax);
+  out["model"] = "corotational";
+  out["tool_speed_m_per_s"] = std::stod(speed);
   out["end_time_s"] = end;
+  out["reference"]["integrator"] = "implicit";
+  out["reference"]["dt_s"] = dtRef;
+  out["reference"]["newton_iterations_limit"] = 20;
+  out["reference"]["newton_tolerance"] = 1e-8;
+  out["reference"]["cg_tolerance"] = 1e-8;
+  out["reference"]["cpu_ms_per_step"] = Median(refRun.Cpu);
+  out["reference"]["halving_dt_deviation_rms_m"] = halvingRms;
+  out["reference"]["halving_dt_deviation_max_m"] = halvingMax;
+  out["reference"]["wall_s"] = refSeconds;
+  std::printf("\nIntegrators on the corotational FEM tissue: deviation at t = %.3f s from backward "
+              "Euler at dt %.3g ms (Newton to 1e-8); halving its dt moves it by %.3e m rms\n"
+              "%9s %8s %5s %5s %12s %12s %12s\n",
+    end, dtRef * 1e3, halvingRms, "method", "frame ms", "steps", "iter", "rms dev m", "max dev m",
+    "cpu ms/frame");
   Json::Value rows(Json::arrayValue);
   hss::cli::Plot p;
-  p.Title = "INTEGRATORS: DEVIATION FROM THE REFERENCE AGAINST COST";
-  p.XLabel = "CPU MS PER STEP";
-  p.YLabel = "RMS DEVIATION (M)";
+  p.Title = "Integrators (corotational FEM): deviation from the converged reference against cost";
+  p.XLabel = "CPU ms per frame (median)";
+  p.YLabel = "RMS deviation at the end (m)";
   p.LogX = p.LogY = true;
-  std::printf("\nIntegrators (deviation at t = %.3f s from converged implicit Euler at dt %.2g "
-              "s)\n%9s %7s %5s "
-              "%12s %12s %10s\n",
-    end, dtRef, "method", "dt s", "iter", "rms dev m", "max dev m", "cpu ms");
-  const std::vector<double> dts =
-    o.Quick ? std::vector<double>{ 0.001, 0.033 } : std::vector<double>{ 0.001, 0.0033, 0.033 };
-  const std::vector<int> iters =
-    o.Quick ? std::vector<int>{ 1, 10 } : std::vector<int>{ 1, 2, 5, 10 };
-  for (const char* method : { "xpbd", "implicit", "verlet" })
+  struct Series
   {
-    for (double dt : dts)
+    const char* Method;
+    double Dt;                   ///< the frame
+    std::vector<int> Substeps;   ///< simulation steps per frame
+    std::vector<int> Iterations; ///< XPBD iterations (one per run), else {10} or {1}
+  };
+  const std::vector<Series> series = o.Quick
+    ? std::vector<Series>{ { "implicit", 0.033, { 1, 3 }, { 10 } },
+        { "implicit", 0.001, { 1, 2 }, { 10 } }, { "xpbd", 0.033, { 1, 3, 33 }, { 10 } },
+        { "xpbd", 0.001, { 1 }, { 1, 10 } }, { "verlet", 0.001, { 1 }, { 1 } } }
+    : std::vector<Series>{ { "implicit", 0.033, { 1, 3, 11, 33 }, { 10 } },
+        { "implicit", 0.001, { 1, 2, 4 }, { 10 } }, { "xpbd", 0.033, { 1, 3, 11, 33 }, { 10 } },
+        { "xpbd", 0.001, { 1, 2, 4 }, { 10 } }, { "xpbd", 0.001, { 1 }, { 1, 2, 5, 20 } },
+        { "verlet", 0.001, { 1, 4 }, { 1 } } };
+  double smallest = INFINITY;
+  for (const Series& se : series)
+  {
+    const std::string method = se.Method;
+    const bool byIterations = se.Iterations.size() > 1;
+    auto& line = p.Add(method + ", " + Fmt(se.Dt * 1e3) + " ms frames" +
+        (byIterations ? ", 1 step, growing iterations" : ""),
+      true, true);
+    for (int sub : se.Substeps)
     {
-      auto& series = p.Add(std::string(method) + " DT " + Fmt(dt * 1e3) + " MS", true, true);
-      for (int it : iters)
+      for (int it : se.Iterations)
       {
-        if (std::string(method) == "verlet" && it != iters.front())
+        Sets sets = { { "integrator", se.Method } };
+        if (method == "implicit")
+          sets.insert(sets.end(),
+            { { "integrator.newton_iterations", std::to_string(it) },
+              { "integrator.newton_tolerance", "1e-6" }, { "integrator.tolerance", "1e-6" },
+              { "integrator.iterations", "200" } });
+        else if (method == "xpbd")
+          sets.push_back({ "integrator.iterations", std::to_string(it) });
+        Run r;
+        std::vector<dvec3> x;
+        if (!runAt(sets, se.Dt, sub, &r, x))
           continue;
-        Simulation sim;
-        Sets sets = base;
-        sets.insert(sets.end(),
-          { { "integrator", method }, { "integrator.iterations", std::to_string(it) } });
-        if (!MakeSim(sim, o, sets, error))
-          continue;
-        const Run r = Simulate(sim, static_cast<int>(std::lround(end / dt)), dt);
         double rms = 0, mx = 0;
-        const std::vector<dvec3> x = positions(sim);
-        for (size_t i = 0; i < x.size(); ++i)
-        {
-          const double d = glm::length(x[i] - xr[i]);
-          rms += d * d / x.size();
-          mx = std::max(mx, d);
-        }
-        rms = r.Finite ? std::sqrt(rms) : INFINITY;
+        Deviation(x, xr, rms, mx);
+        if (!r.Finite)
+          rms = mx = INFINITY;
+        const double cpu = Median(r.Cpu);
         Json::Value row;
-        row["integrator"] = method;
-        row["dt_s"] = dt;
+        row["integrator"] = se.Method;
+        row["frame_s"] = se.Dt;
+        row["dt_s"] = se.Dt / sub;
+        row["steps_per_frame"] = sub;
         row["iterations"] = it;
         row["finite"] = r.Finite;
         row["deviation_rms_m"] = Num(rms);
-        row["deviation_max_m"] = Num(r.Finite ? mx : INFINITY);
-        row["cpu_ms_per_step"] = Median(r.Cpu);
+        row["deviation_max_m"] = Num(mx);
+        row["cpu_ms_per_step"] = cpu;
         rows.append(row);
         if (r.Finite)
-          series.X.push_back(Median(r.Cpu)), series.Y.push_back(std::max(rms, 1e-12));
-        std::printf("%9s %7.4f %5d %12.3e %12.3e %10.3f%s\n", method, dt, it, rms, mx,
-          Median(r.Cpu), r.Finite ? "" : "  diverged");
+        {
+          line.X.push_back(std::max(cpu, 1e-3));
+          line.Y.push_back(std::max(rms, 1e-12));
+          smallest = std::min(smallest, rms);
+        }
+        std::printf("%9s %8.1f %5d %5d %12.3e %12.3e %12.3f%s\n", se.Method, se.Dt * 1e3, sub, it,
+          rms, mx, cpu, r.Finite ? "" : "  diverged");
       }
     }
   }
   out["runs"] = rows;
+  out["smallest_deviation_rms_m"] = Num(smallest);
+  out["reference"]["halving_below_smallest"] = halvingRms < smallest;
+  std::printf("reference: halving dt moves it %.3e m rms, the smallest deviation reported %.3e m "
+              "(%s)\n",
+    halvingRms, smallest, halvingRms < smallest ? "below" : "NOT below");
   Png(o, p, "integrators", pngs);
   return out;
 }

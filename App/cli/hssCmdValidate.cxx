@@ -196,8 +196,7 @@ int hssCmdValidate(int argc, char** argv)
     h.Title = "Hertz indentation: force against depth (R = 5 mm)";
     h.XLabel = "depth d (m)";
     h.YLabel = "force on the sphere (N)";
-    h.LogX = h.LogY = true;
-    h.LegendLeft = true;
+    h.LegendLeft = true; // linear axes: the depths span less than a decade
     for (const auto& c : cases)
     {
       if (c.Case == "hertz" && h.Series.empty())
