@@ -176,6 +176,9 @@ int hssCmdCut(int argc, char** argv)
   j["degenerate_tets"] = static_cast<Json::Int64>(q.Degenerate);
   j["inverted_tets"] = static_cast<Json::Int64>(q.Inverted);
   j["fragments"] = static_cast<Json::Int64>(Field(result, "Fragments"));
+  j["edges_left"] = static_cast<Json::Int64>(Field(result, "EdgesLeft"));
+  j["splits_refused"] = static_cast<Json::Int64>(Field(result, "SplitsRefused"));
+  j["nodes_snapped"] = static_cast<Json::Int64>(Field(result, "NodesSnapped"));
   j["cut_step_ms"] = hss::cli::P50P99Max(steps);
   j["total_ms"] = Field(result, "TotalMs");
   Json::StreamWriterBuilder w;

@@ -141,7 +141,7 @@ int vtkHSSTissueCut::RequestData(
   const double volumeBefore = cutter.RestVolume();
   vtkNew<vtkDoubleArray> stepMs;
   stepMs->SetName("CutStepMs");
-  int fragments = 0;
+  int fragments = 0, edgesLeft = 0, splitsRefused = 0, snapped = 0;
   for (size_t i = 0; i + 1 < blades.size(); ++i)
   {
     const hss::cut::StepResult r = cutter.Cut(blades[i], blades[i + 1]);
@@ -150,6 +150,9 @@ int vtkHSSTissueCut::RequestData(
       return refuse("Input 1: step " + std::to_string(i) + ": " + r.Error + ".");
     }
     fragments += r.Fragments;
+    edgesLeft += r.EdgesLeft;
+    splitsRefused += r.SplitsRefused;
+    snapped += r.NodesSnapped;
     stepMs->InsertNextValue(r.Ms);
     this->UpdateProgress(static_cast<double>(i + 1) / static_cast<double>(blades.size() - 1));
   }
@@ -231,6 +234,11 @@ int vtkHSSTissueCut::RequestData(
   AddField(fd, "VolumeAfter", cutter.RestVolume());
   AddField(fd, "MinDihedralDeg", cutter.MinDihedralDeg());
   AddField(fd, "Fragments", fragments);
+  // What the quality rules kept from being cut: crossed edges neither split
+  // nor snapped (a bridge a later step may cut) and splits refused.
+  AddField(fd, "EdgesLeft", edgesLeft);
+  AddField(fd, "SplitsRefused", splitsRefused);
+  AddField(fd, "NodesSnapped", snapped);
   fd->AddArray(stepMs);
   AddField(fd, "TotalMs",
     std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());

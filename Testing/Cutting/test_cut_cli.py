@@ -74,7 +74,8 @@ def check_cut(a):
         j = json.loads(so)
         for k in ("tets_before", "tets_after", "points_before", "points_after", "volume_before_m3",
                   "volume_after_m3", "min_dihedral_deg", "degenerate_tets", "inverted_tets",
-                  "fragments", "cut_step_ms", "total_ms"):
+                  "fragments", "cut_step_ms", "total_ms", "edges_left", "splits_refused",
+                  "nodes_snapped"):
             if k not in j:
                 fail("%s: no %s in %s" % (mode, k, so))
         g = read(out)
@@ -110,6 +111,8 @@ def check_cut(a):
     j = json.loads(so) if rc == 0 else None
     if rc != 0 or j["tets_after"] != j["tets_before"] or j["points_after"] != j["points_before"]:
         fail("a missing blade changed the mesh or failed: %d %s %s" % (rc, so, se))
+    if j["edges_left"] or j["splits_refused"] or j["nodes_snapped"]:
+        fail("a missing blade left, refused or snapped something: %s" % so)
 
     # Bad input: a message naming the problem, nothing written.
     bad = {
