@@ -1,5 +1,6 @@
 #include "hssAppArgs.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -17,10 +18,14 @@ const char* AppUsage()
          "               [--compare BASELINE.png [--threshold T]] [--size WxH]\n"
          "               [--realtime] [--seconds S] [--render-hz R] [--stats-json OUT.json]\n"
          "               [--gui-stall T [--gui-stall-seconds S]] [--physics-paused]\n"
+         "               [--draw-frames] (simulated clock: draw every frame, not just the last)\n"
          "       both modes: [--haptic-server NAME] (the device and loop of a running\n"
          "               `hss haptic-server`; also the scene key haptic.server)\n"
          "               [--device-config FILE] (a WoodenHaptics device's JSON file)\n"
          "               [--shadows on|off] (the instrument's shadow on the tissue; off)\n"
+         "               [--camera-orbit AZIMUTH,ELEVATION] (degrees: the main view turned\n"
+         "               about its focal point) [--tissue-opacity A] (0 < A <= 1: the\n"
+         "               organs' outer surfaces see-through, their cut faces opaque)\n"
          "--realtime: threads against the wall clock (default headless: simulated time,\n"
          "  deterministic); --render-hz 0 renders as fast as it can\n"
          "--set keys: any key of the simulation's scene (e.g. response.deformation=penalty|"
@@ -65,6 +70,10 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
     else if (arg == "--physics-paused")
     {
       a.PhysicsPaused = true;
+    }
+    else if (arg == "--draw-frames")
+    {
+      a.DrawFrames = true;
     }
     else if (arg == "--device-config")
     {
@@ -145,6 +154,28 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
       }
       a.Shadows = v == "on";
     }
+    else if (arg == "--camera-orbit")
+    {
+      if (!value(v))
+      {
+        return false;
+      }
+      char* end = nullptr;
+      const double az = std::strtod(v.c_str(), &end);
+      const bool comma = end && *end == ',';
+      const double el = comma ? std::strtod(end + 1, &end) : 0.0;
+      if (!comma || !end || *end || !std::isfinite(az) || !std::isfinite(el) ||
+        std::fabs(az) > 360 || std::fabs(el) > 89)
+      {
+        error = "--camera-orbit needs AZIMUTH,ELEVATION in degrees (|azimuth| <= 360, |elevation| "
+                "<= 89), got '" +
+          v + "'";
+        return false;
+      }
+      a.CameraOrbit = true;
+      a.OrbitAzimuth = az;
+      a.OrbitElevation = el;
+    }
     else if (arg == "--frames")
     {
       if (!value(v))
@@ -175,6 +206,20 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
         return false;
       }
       a.QuitAfter = static_cast<int>(n);
+    }
+    else if (arg == "--tissue-opacity")
+    {
+      if (!value(v))
+      {
+        return false;
+      }
+      char* end = nullptr;
+      a.TissueOpacity = std::strtod(v.c_str(), &end);
+      if (!end || *end || v.empty() || !(a.TissueOpacity > 0 && a.TissueOpacity <= 1))
+      {
+        error = "--tissue-opacity needs a number in (0, 1], got '" + v + "'";
+        return false;
+      }
     }
     else if (arg == "--threshold")
     {

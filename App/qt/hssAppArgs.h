@@ -40,6 +40,16 @@ struct AppArgs
   std::string DeviceConfig;      ///< --device-config FILE (WoodenHaptics JSON)
   /// --shadows on|off: the instrument's shadow on the tissue (hssViewShadows.h)
   bool Shadows = false;
+  /// --camera-orbit AZIMUTH,ELEVATION (degrees): the main view turned about
+  /// its focal point (vtkCamera::Azimuth, then Elevation) before the run
+  bool CameraOrbit = false;
+  double OrbitAzimuth = 0, OrbitElevation = 0;
+  /// --tissue-opacity A (0 < A <= 1): the organs' outer surfaces drawn at
+  /// this opacity, their cut faces opaque (an incision inside the tissue shows)
+  double TissueOpacity = 1;
+  /// --draw-frames: on the simulated clock draw every frame (default: only
+  /// the last state, for the screenshot; the frames still sample and score)
+  bool DrawFrames = false;
 };
 
 /// Parses argv; false with a message naming the bad argument.

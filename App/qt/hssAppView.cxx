@@ -367,6 +367,14 @@ void AppView::SmoothNormals(int i)
   normals->Modified();
 }
 
+void AppView::SetTissueOpacity(double opacity)
+{
+  for (int i = 0; i < 2; ++i)
+  {
+    this->Actors[i]->GetProperty()->SetOpacity(opacity);
+  }
+}
+
 void AppView::SetForceLimit(double limit)
 {
   this->Gauge->SetForceLimit(limit);

@@ -40,6 +40,8 @@ public:
   /// the light follows the main camera (the scope).
   void EnableShadows();
   const ViewShadows& GetShadows() const { return this->Shadows; }
+  /// The organs' outer surfaces at `opacity` (1: opaque), their cut faces opaque.
+  void SetTissueOpacity(double opacity);
 
 private:
   SceneController* Scene = nullptr;

@@ -240,6 +240,18 @@ int RunHeadless(const AppArgs& a)
   window->AddRenderer(renderer);
   AppView view;
   view.Build(renderer, &session.Scene(), session.Device().MaxForce());
+  if (a.CameraOrbit)
+  {
+    vtkCamera* cam = renderer->GetActiveCamera();
+    cam->Azimuth(a.OrbitAzimuth);
+    cam->Elevation(a.OrbitElevation);
+    cam->OrthogonalizeViewUp();
+    renderer->ResetCameraClippingRange();
+  }
+  if (a.TissueOpacity < 1)
+  {
+    view.SetTissueOpacity(a.TissueOpacity);
+  }
   if (a.Shadows)
   {
     view.EnableShadows();
@@ -261,13 +273,30 @@ int RunHeadless(const AppArgs& a)
   double stalled = 0;
   auto stalledAt = [&](double t)
   { return a.GuiStallAt >= 0 && t > a.GuiStallAt && t <= a.GuiStallAt + a.GuiStallSeconds; };
-  auto renderFrame = [&](double t)
+  // Where the wall time goes (s): the physics and haptic ticks of the
+  // logical clock, the frames' snapshot and score, the view and the drawing.
+  double wallAdvance = 0, wallFrame = 0, wallView = 0, wallDraw = 0;
+  // On the simulated clock a frame need not be drawn (the screenshot is
+  // taken of the last state, drawn after the run): the frames take their
+  // snapshot, score and view update, and only --draw-frames draws them too.
+  long drawn = 0;
+  auto renderFrame = [&](double t, bool draw)
   {
+    const double w0 = WallNow();
     session.Frame(t);
+    const double w1 = WallNow();
     double force[3];
     session.LatestDeviceForce(force);
     view.Update(force);
-    window->Render();
+    const double w2 = WallNow();
+    if (draw)
+    {
+      window->Render();
+      ++drawn;
+    }
+    wallFrame += w1 - w0;
+    wallView += w2 - w1;
+    wallDraw += WallNow() - w2;
     ++rendered;
   };
   // The device force after the filter: its peak, and the force log.
@@ -290,13 +319,15 @@ int RunHeadless(const AppArgs& a)
     for (long frame = 1; frame <= frames; ++frame)
     {
       const double t = static_cast<double>(frame) / hz;
+      const double w0 = WallNow();
       session.Advance(t, record);
+      wallAdvance += WallNow() - w0;
       if (stalledAt(t))
       {
         stalled += 1.0 / hz;
         continue;
       }
-      renderFrame(t);
+      renderFrame(t, a.DrawFrames);
     }
     elapsed = static_cast<double>(frames) / hz;
   }
@@ -345,7 +376,7 @@ int RunHeadless(const AppArgs& a)
         std::fflush(stdout);
         linkError = lost;
       }
-      renderFrame(t);
+      renderFrame(t, true);
       record(session.Device().Latest()); // on the wall clock: one sample a frame
       if (renderHz > 0)
       {
@@ -366,6 +397,9 @@ int RunHeadless(const AppArgs& a)
   }
   Json::Value stats = SessionStats(session, a.RealTime, elapsed, rendered, stalled);
   stats["view"] = ViewJson(view, session.Scene());
+  stats["drawn_frames"] = static_cast<Json::Int64>(drawn);
+  stats["wall_s"] = Percentiles({ { "advance", wallAdvance }, { "frame", wallFrame },
+    { "view", wallView }, { "draw", wallDraw }, { "total", WallNow() - wallStart } });
   if (!a.StatsJson.empty())
   {
     std::ofstream out(a.StatsJson);

@@ -32,6 +32,15 @@ if(TARGET hss-app AND TARGET hss AND HSS_RENDERING_TESTS)
             "${PROJECT_SOURCE_DIR}/Testing/Data/Baseline/hssAppExcisionLifted.png")
   set_tests_properties(hss.laparoscopy.excision_demo PROPERTIES
     LABELS "rendering;python" FIXTURES_REQUIRED HSSData TIMEOUT 900)
+  # The same excision half-way through the incision (9 s), the organs seen
+  # through: the cut faces along the edge's path, and the regression image.
+  add_test(NAME hss.laparoscopy.excision_halfway
+    COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/check_excision_halfway.py"
+            "$<TARGET_FILE:hss-app>" "${HSS_TEST_DATA_DIR}" "${PROJECT_SOURCE_DIR}"
+            "${CMAKE_CURRENT_BINARY_DIR}/excision-halfway"
+            "${PROJECT_SOURCE_DIR}/Testing/Data/Baseline/hssAppExcisionHalfway.png")
+  set_tests_properties(hss.laparoscopy.excision_halfway PROPERTIES
+    LABELS "rendering;python" FIXTURES_REQUIRED HSSData TIMEOUT 600)
   # A session script on the wall clock: the physics thread takes the
   # instrument from the script while the GUI thread renders and scores
   # (labelled threads: scripts/test.sh runs it under ThreadSanitizer).

@@ -17,7 +17,6 @@ with shadows must be darker than the one without (mean luminance below
 
 usage: check_shadows.py HSS_APP DATA_DIR SCENE.json WORK_DIR"""
 import json
-import math
 import os
 import subprocess
 import sys
@@ -26,17 +25,14 @@ import numpy as np
 import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from laparoscopy_checks import Camera, Checks  # noqa: E402
+
 app, data, scene_path, work = sys.argv[1:5]
 os.makedirs(work, exist_ok=True)
 scene = json.load(open(scene_path))
 W, H = 640, 480
-failures = []
-
-
-def check(ok, what):
-    print(("ok   " if ok else "FAIL ") + what)
-    if not ok:
-        failures.append(what)
+check = Checks()
 
 
 def render(shadows):
@@ -89,25 +85,10 @@ def first_hit(a, b):
     return min(hits, key=lambda p: np.linalg.norm(p - a))
 
 
-eye = np.array(view["camera_position"])
-focal = np.array(view["camera_focal_point"])
-up = np.array(view["camera_view_up"])
-f = (focal - eye) / np.linalg.norm(focal - eye)
-right = np.cross(f, up)
-right /= np.linalg.norm(right)
-upn = np.cross(right, f)
-tan_half = math.tan(math.radians(view["camera_view_angle_deg"]) / 2)
-
-
-def project(p):
-    """World point -> (column, row) of the image (rows bottom-up), and its depth."""
-    d = p - eye
-    z = d @ f
-    x = (d @ right) / (z * tan_half) / (W / H)
-    y = (d @ upn) / (z * tan_half)
-    return (x + 1) / 2 * W, (y + 1) / 2 * H, z
-
-
+camera = Camera(view, W, H)
+eye, f, right, upn, tan_half = (camera.eye, camera.forward, camera.right, camera.up,
+                                camera.tan_half)
+project = camera.project
 light = np.array(view["shadow_light_position"])
 centre = np.array(view["tool_center"])
 radius = view["tool_radius"]
@@ -180,4 +161,4 @@ lit_on, lit_off = mean(lum_on, lit), mean(lum_off, lit)
 check(abs(lit_on - lit_off) <= 0.03 * lit_off,
       "around the shadow the two renders agree: luminance %.1f with, %.1f without" %
       (lit_on, lit_off))
-sys.exit(1 if failures else 0)
+check.exit()
