@@ -238,12 +238,12 @@ Json::Value BenchBacktracking(const Options& o, Json::Value& pngs)
     exact.push_back(a + t * (b - a));
   }
   hss::cli::Plot p;
-  p.Title = "BACKTRACKING: CONTACT-POINT ERROR AGAINST TIME";
-  p.XLabel = "TIME PER VERTEX (US)";
-  p.YLabel = "ERROR (M)";
+  p.Title = "Backtracking: contact-point error against time";
+  p.XLabel = "time per vertex (us)";
+  p.YLabel = "error (m)";
   p.LogY = true;
-  auto& err = p.Add("MEAN ERROR", true, true);
-  auto& bnd = p.Add("MEAN BOUND |MOTION| 2^-STEPS", true, true);
+  auto& err = p.Add("mean error", true, true);
+  auto& bnd = p.Add("mean bound |motion| 2^-steps", true, true);
   std::printf("\nBacktracking (%d segments on the tool)\n%6s %12s %12s %12s %10s\n", want, "steps",
     "mean err m", "max err m", "mean bound", "us/vertex");
   for (int steps = 1; steps <= 20; ++steps)
@@ -481,9 +481,9 @@ Json::Value BenchOptions(const Options& o, Json::Value& pngs, Json::Value& feedb
   const double dt = 0.001;
   std::string error;
   hss::cli::Plot pd;
-  pd.Title = "DEFORMATION OPTIONS: PENETRATION LEFT AGAINST COST";
-  pd.XLabel = "DEFORMATION MS PER STEP (MEDIAN)";
-  pd.YLabel = "MAX PENETRATION LEFT (M)";
+  pd.Title = "Deformation options: penetration left against cost";
+  pd.XLabel = "deformation ms per step (median)";
+  pd.YLabel = "largest penetration left (m)";
   pd.LogY = true;
   std::printf("\nDeformation options (%d steps of 1 ms)\n%9s %14s %14s %14s %10s %10s\n", steps,
     "option", "pen. before m", "pen. after max", "pen. after mean", "deform ms", "step ms");
@@ -524,13 +524,13 @@ Json::Value BenchOptions(const Options& o, Json::Value& pngs, Json::Value& feedb
 
   Json::Value frows(Json::arrayValue);
   hss::cli::Plot pf, pc;
-  pf.Title = "FEEDBACK OPTIONS: FORCE ON THE TOOL (CONTACT DEFORMATION, 1 MS)";
-  pf.XLabel = "TIME (S)";
-  pf.YLabel = "|F| RAW (N)";
+  pf.Title = "Feedback options: force on the tool (contact deformation, 1 ms)";
+  pf.XLabel = "time (s)";
+  pf.YLabel = "|F| raw (N)";
   pf.LegendLeft = true;
-  pc.Title = "FEEDBACK OPTIONS: CONTINUITY AGAINST COST";
-  pc.XLabel = "FEEDBACK MS PER STEP (MEDIAN)";
-  pc.YLabel = "LARGEST CHANGE (N PER MS)";
+  pc.Title = "Feedback options: continuity against cost";
+  pc.XLabel = "feedback ms per step (median)";
+  pc.YLabel = "largest change (N per ms)";
   pc.LogY = true;
   std::printf("\nFeedback options (raw force, %d steps of 1 ms)\n%11s %10s %14s %14s %9s %11s\n",
     steps, "option", "max |F| N", "max dF N/ms", "E>30Hz N^2 s", "fraction", "feedback ms");
@@ -586,17 +586,17 @@ Json::Value BenchFigures(const Options& o, Json::Value& pngs)
   const Run r = Simulate(sim, steps, 0.001);
   const hss::response::ForceMapSettings base = sim.Settings().ForceMap;
   hss::cli::Plot p8;
-  p8.Title = "FIG. 8: FORCE BEFORE AND AFTER THE ARCTAN MAP";
-  p8.XLabel = "TIME (S)";
+  p8.Title = "Fig. 8: force before and after the arctan map";
+  p8.XLabel = "time (s)";
   p8.YLabel = "|F| (N)";
   p8.LegendLeft = true;
-  auto& raw = p8.Add("RAW");
+  auto& raw = p8.Add("raw");
   Json::Value fig8;
   for (auto mapping : { hss::response::ForceMapping::A3, hss::response::ForceMapping::A3Norm })
   {
     hss::response::ForceMapSettings s = base;
     s.Mapping = mapping;
-    auto& series = p8.Add(std::string("MAPPED ") + hss::response::ForceMappingName(mapping));
+    auto& series = p8.Add(std::string("mapped ") + hss::response::ForceMappingName(mapping));
     double mx = 0;
     for (size_t i = 0; i < r.Raw.size(); ++i)
     {
@@ -628,9 +628,9 @@ Json::Value BenchFigures(const Options& o, Json::Value& pngs)
   const double dtSim = 0.033;
   const Run rv = Simulate(vis, o.Quick ? 20 : 30, dtSim);
   hss::cli::Plot p9;
-  p9.Title = "FIG. 9: DEVICE FORCE BEFORE AND AFTER SMOOTHING (30 HZ TO 1 KHZ)";
-  p9.XLabel = "TIME (S)";
-  p9.YLabel = "|F DEVICE| (N)";
+  p9.Title = "Fig. 9: device force before and after smoothing (30 Hz to 1 kHz)";
+  p9.XLabel = "time (s)";
+  p9.YLabel = "|F device| (N)";
   p9.LegendLeft = true;
   Json::Value fig9;
   for (auto mapping : { hss::response::ForceMapping::A3, hss::response::ForceMapping::A3Norm })
@@ -638,8 +638,8 @@ Json::Value BenchFigures(const Options& o, Json::Value& pngs)
     hss::response::ForceMapSettings s = base;
     s.Mapping = mapping;
     const std::string name = hss::response::ForceMappingName(mapping);
-    auto& held = p9.Add("HELD " + name);
-    auto& smooth = p9.Add("SMOOTHED " + name);
+    auto& held = p9.Add("held " + name);
+    auto& smooth = p9.Add("smoothed " + name);
     hss::response::ForceSmoother sm;
     std::vector<dvec3> h, sv;
     size_t k = 0;
@@ -918,9 +918,9 @@ Json::Value BenchValidation(const Options& o, Json::Value& pngs)
   const std::vector<int> beams =
     o.Quick ? std::vector<int>{ 1, 2 } : std::vector<int>{ 1, 2, 4, 6, 8 };
   hss::cli::Plot p;
-  p.Title = "FEM VALIDATION: ERROR AGAINST COST";
-  p.XLabel = "STATIC SOLVE MS";
-  p.YLabel = "RELATIVE ERROR";
+  p.Title = "FEM validation: error against cost";
+  p.XLabel = "static solve (ms)";
+  p.YLabel = "relative error";
   p.LogX = p.LogY = true;
   std::printf("\nFEM validation (static Newton-CG solves)\n%13s %12s %8s %10s %12s %7s %6s\n",
     "law", "case", "tets", "cost ms", "error rel", "newton", "cg");
