@@ -70,19 +70,17 @@ for name in scene["meshes"]["organs"]:
     s.Update()
     surfaces.AddInputData(s.GetOutput())
 surfaces.Update()
-tree = vtk.vtkOBBTree()
+tree = vtk.vtkStaticCellLocator()
 tree.SetDataSet(surfaces.GetOutput())
 tree.BuildLocator()
 
 
 def first_hit(a, b):
     """The tissue point nearest to a on the segment a-b (None: no hit)."""
-    pts = vtk.vtkPoints()
-    tree.IntersectWithLine(list(a), list(b), pts, None)
-    if pts.GetNumberOfPoints() == 0:
+    t, x, pc, sub = vtk.reference(0.0), [0.0] * 3, [0.0] * 3, vtk.reference(0)
+    if not tree.IntersectWithLine(list(a), list(b), 0.0, t, x, pc, sub):
         return None
-    hits = [np.array(pts.GetPoint(i)) for i in range(pts.GetNumberOfPoints())]
-    return min(hits, key=lambda p: np.linalg.norm(p - a))
+    return np.array(x)
 
 
 camera = Camera(view, W, H)
