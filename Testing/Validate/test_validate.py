@@ -13,6 +13,9 @@ ap = argparse.ArgumentParser()
 ap.add_argument("--hss", required=True)
 ap.add_argument("--work", required=True)
 ap.add_argument("--light", action="store_true", help="no Hertz study (sanitizer builds)")
+ap.add_argument("--png", choices=("render", "unavailable"),
+                help="only check --png: the figures (a build with VTK's charts, under X), or the "
+                     "named error of a build without them")
 args = ap.parse_args()
 os.makedirs(args.work, exist_ok=True)
 fails = []
@@ -31,6 +34,25 @@ def finite(v):
 def run(*extra):
     return subprocess.run([args.hss, "validate"] + list(extra), capture_output=True, text=True)
 
+
+if args.png:
+    out = os.path.join(args.work, "png")
+    jfile = os.path.join(args.work, "png.json")
+    p = run("--quick", "--model", "corotational", "--case", "compression", "--png", out, "--json", jfile)
+    if args.png == "unavailable":
+        check(p.returncode == 2 and "charts" in p.stderr, "exit %d, stderr %r" % (p.returncode, p.stderr))
+    else:
+        check(p.returncode == 0, "exit %d: %s" % (p.returncode, p.stderr))
+        files = json.load(open(jfile)).get("png", []) if os.path.isfile(jfile) else []
+        check([os.path.basename(f) for f in files] == ["validation.png"], "png files %r" % files)
+        for f in files:
+            with open(f, "rb") as fh:
+                head = fh.read(24)
+            check(head[:8] == b"\x89PNG\r\n\x1a\n", f + " is not a PNG")
+            w, h = int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+            check((w, h) == (900, 560), "%s is %dx%d, not 900x560" % (f, w, h))
+    print("%d check(s) failed" % len(fails) if fails else "all checks passed")
+    raise SystemExit(1 if fails else 0)
 
 # Bad arguments: exit code 2 and the option named.
 for bad, word in ((["--case", "bending"], "--case"), (["--model", "teschner"], "--model"),
