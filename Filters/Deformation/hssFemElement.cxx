@@ -169,8 +169,47 @@ dmat3 DeformationGradient(const Element& e, const dvec3 x[4])
   return EdgeMatrix(x) * e.DmInv;
 }
 
+namespace
+{
+/// The rotation of F for det F > 0: the orthogonal polar factor by Higham's
+/// Newton iteration X <- (g X + X^-T / g) / 2, g = sqrt(|X^-1| / |X|)
+/// (Frobenius norms), quadratic once near; false when it does not settle
+/// within 30 steps (then the SVD decides).
+bool PolarRotation(const dmat3& F, dmat3& R)
+{
+  auto frobenius = [](const dmat3& m)
+  { return std::sqrt(glm::dot(m[0], m[0]) + glm::dot(m[1], m[1]) + glm::dot(m[2], m[2])); };
+  dmat3 x = F;
+  for (int k = 0; k < 30; ++k)
+  {
+    const double det = glm::determinant(x);
+    if (!(det > 0) || !std::isfinite(det))
+    {
+      return false;
+    }
+    const dmat3 inv = glm::inverse(x);
+    const double g = std::sqrt(frobenius(inv) / frobenius(x));
+    const dmat3 next = 0.5 * (g * x + glm::transpose(inv) / g);
+    const double change = frobenius(next - x);
+    x = next;
+    if (change < 1e-9) // |x| is sqrt(3) near the end: one more step reaches rounding
+    {
+      const dmat3 inv2 = glm::inverse(x);
+      R = 0.5 * (x + glm::transpose(inv2));
+      return true;
+    }
+  }
+  return false;
+}
+} // namespace
+
 dmat3 Rotation(const dmat3& F)
 {
+  dmat3 polar;
+  if (glm::determinant(F) > 0 && PolarRotation(F, polar))
+  {
+    return polar;
+  }
   dvec3 w;
   dmat3 v;
   SymmetricEigen(glm::transpose(F) * F, w, v);

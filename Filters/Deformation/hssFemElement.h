@@ -4,8 +4,9 @@
 // gradient F = Ds Dm^-1 (Ds, Dm: the deformed and rest edge matrices):
 //
 // * corotational linear elasticity: Psi = mu |F - R|^2 + lambda/2 (tr(R^T F) - 3)^2
-//   with R the rotation of F (polar decomposition, through the SVD with the
-//   sign of the smallest singular value flipped for inverted elements). Its
+//   with R the rotation of F (polar decomposition: Higham's Newton iteration
+//   for det F > 0, else through the SVD with the sign of the smallest
+//   singular value flipped for inverted elements). Its
 //   first Piola-Kirchhoff stress P = 2 mu (F - R) + lambda (tr(R^T F) - 3) R is
 //   exact; the stiffness is the warped linear one (dP = R (2 mu sym(R^T dF) +
 //   lambda tr(R^T dF) I), exact at rest, R's change ignored), positive

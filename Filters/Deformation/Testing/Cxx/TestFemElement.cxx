@@ -96,6 +96,13 @@ TEST(FemElement, RotationIsThePolarFactor)
     EXPECT_LT(Frob(R - Q), 1e-9) << i;
     EXPECT_NEAR(glm::determinant(R), 1.0, 1e-12);
   }
+  // Nearly flat and strongly stretched (stretches 1e-4 to 30 along a turned
+  // frame): the polar iteration still recovers Q.
+  const dmat3 P = RotationAbout(0.7, dvec3(1, -2, 0.5));
+  const dmat3 Sd =
+    P * dmat3(dvec3(1e-4, 0, 0), dvec3(0, 1, 0), dvec3(0, 0, 30)) * glm::transpose(P);
+  const dmat3 Q2 = RotationAbout(2.5, dvec3(0.3, 1, -1));
+  EXPECT_LT(Frob(fem::Rotation(Q2 * Sd) - Q2), 1e-9);
   // Inverted: still a rotation, the one of the flipped SVD (F = diag(1, 1, -0.5) -> I).
   const dmat3 R = fem::Rotation(dmat3(dvec3(1, 0, 0), dvec3(0, 1, 0), dvec3(0, 0, -0.5)));
   EXPECT_LT(Frob(R - dmat3(1.0)), 1e-12);
