@@ -29,12 +29,19 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}"
 
 # Third-party libraries of the HSS modules, as the main build names them.
 include("${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/HSSThirdParty.cmake")
+# The VTK-free libraries the modules link (Common/: hssCommon, hssForceMap).
+set(hss_saved_testing "${BUILD_TESTING}")
+set(BUILD_TESTING OFF)
+add_subdirectory("${CMAKE_CURRENT_SOURCE_DIR}/../../Common" common)
+set(BUILD_TESTING "${hss_saved_testing}")
 
 # The HSS modules that have landed (a vtk.module, a CMakeLists.txt and the
-# source of their main class) and the server-manager XML of each:
+# source of their main class) and the server-manager XML of each ("-": a
+# module of shared code, no filters of its own):
 # folder|module|XML|main class. Later modules are added to this table.
 get_filename_component(hss_filters_dir "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
 set(hss_plugin_table
+  "Core|HSS::FiltersCore|-|hssGridVTK"
   "Meshing|HSS::FiltersMeshing|hssMeshing.xml|vtkHSSTetGenMesher"
   "Collision|HSS::FiltersCollision|hssCollision.xml|vtkHSSCollisionDetection"
   "Deformation|HSS::FiltersDeformation|hssDeformation.xml|vtkHSSTissueModel"
@@ -54,7 +61,9 @@ foreach(entry IN LISTS hss_plugin_table)
      EXISTS "${hss_filters_dir}/${dir}/${class}.cxx")
     list(APPEND HSS_PLUGIN_MODULES "${module}")
     list(APPEND HSS_PLUGIN_MODULE_FILES "${hss_filters_dir}/${dir}/vtk.module")
-    list(APPEND HSS_PLUGIN_XML "${xml}")
+    if(NOT xml STREQUAL "-")
+      list(APPEND HSS_PLUGIN_XML "${xml}")
+    endif()
   endif()
 endforeach()
 if(NOT HSS_PLUGIN_MODULES)
