@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """The scripted excision half-way through its incision, headless: hss-app on
-Data/scenes/excision.json with Data/scenes/excision-demo.csv up to T s, from
+Data/scenes/excision.json with Data/scenes/excision-demo.csv up to T = 12 s
+(half the incision by the tets the cutter splits), from
 the default camera raised 40 degrees about its focal point, the organs'
 outer surfaces see-through (--tissue-opacity 0.3) so that the incision
 under the tumour shows; its cut faces are drawn opaque as cut tissue.
@@ -8,13 +9,13 @@ under the tumour shows; its cut faces are drawn opaque as cut tissue.
 Checked without the app: the scalpel's edge positions up to T (the script's
 tips through the port plus the scene's blade, every row) that lie inside the
 kidney as loaded are where the cut faces are; projected into the image with
-the camera the app reports (--stats-json "view"), at least 25 % of them must
+the camera the app reports (--stats-json "view"), at least 35 % of them must
 have cut-tissue pixels (red 2.4 times green and blue and brighter than 80:
-the kidney seen through is under twice) within 4 px (42 % when this test
-was written: the cut faces show along the kidney's border, few yet where
-the last strips passed under the tumour), and at least 90 % of the
-cut-tissue pixels must lie within 12 px of the projected path (nothing else
-is coloured as cut; 100 % when written). The image is then compared with BASELINE.png when given.
+the kidney seen through is under twice) within 4 px (51 % when this test
+was written: the cutter splits a tet once the edge has swept through it,
+so the last strips show few faces yet), and at least 90 % of the cut-tissue
+pixels must lie within 12 px of the projected path (nothing else is
+coloured as cut; 100 % of 28434 when written). The image is then compared with BASELINE.png when given.
 
 usage: check_excision_halfway.py HSS_APP DATA_DIR SOURCE_DIR WORK_DIR [BASELINE.png]"""
 import json
@@ -35,7 +36,10 @@ os.makedirs(work, exist_ok=True)
 scene_path = os.path.join(source, "Data/scenes/excision.json")
 script_path = os.path.join(source, "Data/scenes/excision-demo.csv")
 scene = json.load(open(scene_path))
-T = 9.0  # s: half of the incision (the scalpel cuts until 17.85 s)
+# s: half of the incision by the cutter's count: `hss cut` of the same edge
+# path on the kidney splits 238 tets up to 12 s, 483 up to 17.85 s (the
+# scalpel's last row; 111 up to 9 s, half the scalpel's time)
+T = 12.0
 W, H = 800, 600
 check = Checks()
 
@@ -86,7 +90,7 @@ if len(rows) and len(path):
     near = [cut[max(0, int(y) - 4):int(y) + 5, max(0, int(x) - 4):int(x) + 5].any()
             for x, y in path if 0 <= x < nx and 0 <= y < ny]
     share = float(np.mean(near)) if near else 0.0
-    check(share >= 0.25, "%.0f %% of the edge's projected path has cut tissue within 4 px" %
+    check(share >= 0.35, "%.0f %% of the edge's projected path has cut tissue within 4 px" %
           (100 * share))
     pixels = np.stack([cols + 0.5, rows + 0.5], axis=1)
     step = max(1, len(pixels) // 4000)
