@@ -41,6 +41,18 @@ set_tests_properties(hss.app.bad_option PROPERTIES
 add_test(NAME hss.app.bad_argument COMMAND hss-app --headless --frames zero)
 set_tests_properties(hss.app.bad_argument PROPERTIES
   PASS_REGULAR_EXPRESSION "--frames needs a whole number")
+foreach(bad "shadows;maybe;--shadows needs on or off"
+            "camera-orbit;30;--camera-orbit needs AZIMUTH,ELEVATION"
+            "camera-orbit;10,95;--camera-orbit needs AZIMUTH,ELEVATION"
+            "tissue-opacity;0;--tissue-opacity needs a number in")
+  list(GET bad 0 option)
+  list(GET bad 1 value)
+  list(GET bad 2 message)
+  string(MAKE_C_IDENTIFIER "${option}_${value}" name)
+  add_test(NAME hss.app.bad_argument.${name} COMMAND hss-app --headless --${option} ${value})
+  set_tests_properties(hss.app.bad_argument.${name} PROPERTIES
+    PASS_REGULAR_EXPRESSION "${message}")
+endforeach()
 
 if(NOT HSS_RENDERING_TESTS)
   return()
