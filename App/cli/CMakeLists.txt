@@ -21,10 +21,13 @@ hss_cli_part(HSS::FiltersDeformation Validate)
 hss_cli_part(hssHaptic Devices DeviceMonitor BenchHaptic HapticServer BenchRealtime)
 
 # Plots (hssCliPlot.cxx) through VTK's charts where the build has them (the
-# sanitizer passes configure without: WritePlotPNG then says so).
+# ASan pass configures without: WritePlotPNG then says so).
 list(APPEND hss_cli_sources hssCliPlot.cxx)
 set(hss_cli_charts OFF)
-if(TARGET VTK::ChartsCore AND TARGET VTK::ViewsContext2D AND TARGET VTK::RenderingContextOpenGL2)
+# VTK's config may define every module's target; only the requested ones count
+# (hss_vtk_components: HSS_BUILD_APP asks for the charts).
+if("ChartsCore" IN_LIST hss_vtk_components AND TARGET VTK::ChartsCore AND TARGET VTK::ViewsContext2D
+    AND TARGET VTK::RenderingContextOpenGL2)
   set(hss_cli_charts ON)
   list(APPEND hss_cli_libs VTK::ChartsCore VTK::ViewsContext2D VTK::RenderingContext2D
     VTK::RenderingContextOpenGL2 VTK::RenderingOpenGL2 VTK::RenderingFreeType VTK::InteractionStyle

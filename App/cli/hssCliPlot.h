@@ -3,9 +3,9 @@
 // vtkPlotPoints in a vtkContextView) rendered offscreen and written with
 // vtkPNGWriter: linear or log axes with their tick labels, a title, axis
 // titles and a legend. Rendering needs an X display (xvfb-run without one).
-// Built only where VTK's ChartsCore, ViewsContext2D and
-// RenderingContextOpenGL2 are (HSS_BUILD_APP=ON); elsewhere WritePlotPNG
-// fails with a message that says so.
+// Drawn only where the build asks VTK for ChartsCore, ViewsContext2D and
+// RenderingContextOpenGL2 (HSS_BUILD_APP=ON); elsewhere (the ASan pass)
+// WritePlotPNG fails with a message that says so.
 #ifndef hssCliPlot_h
 #define hssCliPlot_h
 

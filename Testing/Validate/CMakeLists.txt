@@ -14,7 +14,8 @@ add_test(NAME hss.validate.quick
 set_tests_properties(hss.validate.quick PROPERTIES TIMEOUT 600)
 # --png: the figures where the build has VTK's charts (rendering: under X),
 # the named error where it has not (the sanitizer passes).
-if(TARGET VTK::ChartsCore AND TARGET VTK::ViewsContext2D AND TARGET VTK::RenderingContextOpenGL2)
+if("ChartsCore" IN_LIST hss_vtk_components AND TARGET VTK::ChartsCore AND TARGET VTK::ViewsContext2D
+    AND TARGET VTK::RenderingContextOpenGL2)
   if(HSS_RENDERING_TESTS)
     add_test(NAME hss.validate.png
       COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_validate.py" --png render
