@@ -101,13 +101,6 @@ Json::Value BareLoop(double seconds, bool& realTime)
   return v;
 }
 
-std::string SourceRoot()
-{
-  const std::string f = __FILE__;
-  const auto pos = f.rfind("App/cli/");
-  return pos == std::string::npos ? std::string(".") : f.substr(0, pos);
-}
-
 double Median(std::vector<double> v)
 {
   std::sort(v.begin(), v.end());
@@ -123,7 +116,7 @@ bool CompareHapticModels(const std::string& data, Json::Value& out, std::string&
 {
   hss::response::Simulation sim;
   const char* env = std::getenv("HSS_SCENE");
-  const std::string scene = env ? env : SourceRoot() + "Data/scenes/training.json";
+  const std::string scene = env ? env : hss::cli::SourceRoot() + "Data/scenes/training.json";
   if (!sim.LoadScene(scene, &error) ||
     !sim.Set("data.dir", data.empty() ? SelfDir() + "/../Data" : data, &error) ||
     !sim.Initialize(&error))

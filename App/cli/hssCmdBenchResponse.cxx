@@ -969,9 +969,7 @@ int hssCmdBenchResponse(int argc, char** argv)
     o.Data = env ? env : "data";
   }
   const char* scene = std::getenv("HSS_SCENE");
-  o.Scene = scene ? scene
-                  : std::string(__FILE__).substr(0, std::string(__FILE__).rfind("App/cli/")) +
-      "Data/scenes/training.json";
+  o.Scene = scene ? scene : hss::cli::SourceRoot() + "Data/scenes/training.json";
   if (!o.Png.empty())
     ::mkdir(o.Png.c_str(), 0755);
   {

@@ -42,6 +42,8 @@ endforeach()
 # The haptic server: shared memory exchange in one process and with the real
 # `hss haptic-server` process.
 add_executable(hssHapticShmTest hssHapticShmTest.cxx)
+target_compile_definitions(hssHapticShmTest PRIVATE
+  HSS_HAPTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}/HapticDevice")
 target_link_libraries(hssHapticShmTest PRIVATE hssHaptic GTest::gtest PkgConfig::JSONCPP)
 add_test(NAME hssHapticShmTest COMMAND hssHapticShmTest --hss $<TARGET_FILE:hss>)
 set_tests_properties(hssHapticShmTest PROPERTIES LABELS "haptic" TIMEOUT 300)

@@ -553,8 +553,8 @@ TEST(HapticShm, LayoutMatchesProtocol)
   GTEST_SKIP() << "PROTOCOL.md documents the x86-64 layout";
 #else
   EXPECT_EQ(ShmVersion, 2u);
-  std::string file = __FILE__;
-  file = file.substr(0, file.rfind("/Testing/")) + "/PROTOCOL.md";
+  // The source tree as the build configured it (__FILE__ may be relative).
+  const std::string file = HSS_HAPTIC_SOURCE_DIR "/PROTOCOL.md";
   std::ifstream in(file);
   ASSERT_TRUE(in) << "cannot read " << file;
   // The rows "| offset | size | field | note |" of the table under
