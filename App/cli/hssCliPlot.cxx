@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #ifdef HSS_CLI_CHARTS
 #include <vtkAxis.h>
@@ -54,6 +55,14 @@ bool WritePlotPNG(const Plot& plot, const std::string& file, std::string* error)
     }
     return false;
   };
+  // The charts render through an X window (offscreen on it): without a
+  // display VTK would crash in XSync, so say so instead.
+  const char* display = std::getenv("DISPLAY");
+  if (!display || !display[0])
+  {
+    return fail("no X display (DISPLAY is unset) to render the plot: run under xvfb-run, or "
+                "leave out --png");
+  }
   size_t points = 0;
   for (const PlotSeries& s : plot.Series)
   {
