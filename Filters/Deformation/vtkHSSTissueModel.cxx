@@ -1,6 +1,6 @@
 #include "vtkHSSTissueModel.h"
 
-#include "hssCollisionVTK.h"
+#include "hssGridVTK.h"
 
 #include "hssTetModel.h"
 
@@ -13,6 +13,9 @@
 #include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkUnstructuredGrid.h"
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -45,7 +48,7 @@ int vtkHSSTissueModel::RequestData(
   std::vector<double> pts;
   std::vector<std::int64_t> tets;
   std::string why;
-  if (!hss::collision::CopyGridTets(input, pts, tets, why))
+  if (!hss::grid::CopyGridTets(input, pts, tets, why))
   {
     vtkErrorMacro("input " << why);
     return 0;
@@ -82,11 +85,12 @@ int vtkHSSTissueModel::RequestData(
   vtkIdType inverted = 0;
   for (size_t t = 0; t < tets.size(); t += 4)
   {
-    const double* p = pts.data();
-    inverted += hss::collision::TetVolume6(p + 3 * tets[t], p + 3 * tets[t + 1],
-                  p + 3 * tets[t + 2], p + 3 * tets[t + 3]) < 0
-      ? 1
-      : 0;
+    glm::dvec3 x[4];
+    for (int k = 0; k < 4; ++k)
+    {
+      x[k] = glm::dvec3(pts[3 * tets[t + k]], pts[3 * tets[t + k] + 1], pts[3 * tets[t + k] + 2]);
+    }
+    inverted += glm::dot(glm::cross(x[1] - x[0], x[2] - x[0]), x[3] - x[0]) < 0 ? 1 : 0;
   }
   if (inverted > 0)
   {
