@@ -2,6 +2,7 @@
 #include "hssCliUtil.h"
 #include "hssCollisionKernel.h"
 #include "hssCollisionVTK.h"
+#include "hssParse.h"
 
 #include <vtkNew.h>
 #include <vtkSmartPointer.h>
@@ -40,27 +41,23 @@ int hssCmdCollide(int argc, char** argv)
   {
     return Fail("unknown method '" + method + "' (hierarchical, uniform or brute)");
   }
-  try
-  {
-    s.CellSize = std::stod(args.Value("cell-size", "0"));
-    s.TableSize = std::stoull(args.Value("table-size", "0"));
-  }
-  catch (const std::exception&)
+  long long table = 0;
+  if (!hss::ParseFiniteNumber(args.Value("cell-size", "0"), s.CellSize) ||
+    !hss::ParseInteger(args.Value("table-size", "0"), table) || table < 0)
   {
     return Fail("--cell-size and --table-size take numbers");
   }
+  s.TableSize = static_cast<std::uint64_t>(table);
   s.SelfCollision = args.Flag("self");
   const bool surfaceOnly = args.Flag("surface-only");
   s.Threaded = args.Value("threads", "all") != "1";
-  int repeat = 0;
-  try
-  {
-    repeat = std::stoi(args.Value("repeat", "0"));
-  }
-  catch (const std::exception&)
+  long long repeatValue = 0;
+  if (!hss::ParseInteger(args.Value("repeat", "0"), repeatValue) || repeatValue < 0 ||
+    repeatValue > 1000000)
   {
     return Fail("--repeat takes a whole number");
   }
+  const int repeat = static_cast<int>(repeatValue);
   const std::string csv = args.Value("csv");
   if (!args.UnknownOption().empty())
   {

@@ -2,6 +2,7 @@
 // vtkHSSTissueCut) and reports the mesh before and after.
 #include "hssBladePath.h"
 #include "hssCliUtil.h"
+#include "hssParse.h"
 #include "vtkHSSTetQuality.h"
 #include "vtkHSSTissueCut.h"
 
@@ -75,12 +76,7 @@ int hssCmdCut(int argc, char** argv)
     return Fail("unknown --mode '" + mode + "' (split or remove)");
   }
   double snapFraction = 0, minDeg = 0;
-  try
-  {
-    snapFraction = std::stod(snap);
-    minDeg = std::stod(minDihedral);
-  }
-  catch (const std::exception&)
+  if (!hss::ParseFiniteNumber(snap, snapFraction) || !hss::ParseFiniteNumber(minDihedral, minDeg))
   {
     return Fail("--snap and --min-dihedral take numbers");
   }

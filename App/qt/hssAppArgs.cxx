@@ -1,5 +1,7 @@
 #include "hssAppArgs.h"
 
+#include "hssParse.h"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -107,10 +109,9 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
       {
         return false;
       }
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
+      double x = 0;
       const double hi = arg == "--render-hz" ? 1000 : 1e6;
-      if (!end || *end || v.empty() || !(x >= 0 && x <= hi))
+      if (!hss::ParseFiniteNumber(v, x) || !(x >= 0 && x <= hi))
       {
         error = arg + " needs a number from 0 to " + (arg == "--render-hz" ? "1000" : "1e6") +
           ", got '" + v + "'";
@@ -160,12 +161,11 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
       {
         return false;
       }
-      char* end = nullptr;
-      const double az = std::strtod(v.c_str(), &end);
-      const bool comma = end && *end == ',';
-      const double el = comma ? std::strtod(end + 1, &end) : 0.0;
-      if (!comma || !end || *end || !std::isfinite(az) || !std::isfinite(el) ||
-        std::fabs(az) > 360 || std::fabs(el) > 89)
+      const auto comma = v.find(',');
+      double az = 0, el = 0;
+      if (comma == std::string::npos || !hss::ParseFiniteNumber(v.substr(0, comma), az) ||
+        !hss::ParseFiniteNumber(v.substr(comma + 1), el) || std::fabs(az) > 360 ||
+        std::fabs(el) > 89)
       {
         error = "--camera-orbit needs AZIMUTH,ELEVATION in degrees (|azimuth| <= 360, |elevation| "
                 "<= 89), got '" +
@@ -182,9 +182,8 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
       {
         return false;
       }
-      char* end = nullptr;
-      const long n = std::strtol(v.c_str(), &end, 10);
-      if (!end || *end || n < 1 || n > 1000000)
+      long long n = 0;
+      if (!hss::ParseInteger(v, n) || n < 1 || n > 1000000)
       {
         error = "--frames needs a whole number from 1 to 1000000, got '" + v + "'";
         return false;
@@ -198,9 +197,8 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
       {
         return false;
       }
-      char* end = nullptr;
-      const long n = std::strtol(v.c_str(), &end, 10);
-      if (!end || *end || n < 1 || n > 100000000)
+      long long n = 0;
+      if (!hss::ParseInteger(v, n) || n < 1 || n > 100000000)
       {
         error = "--quit-after needs a whole number of frames >= 1, got '" + v + "'";
         return false;
@@ -213,9 +211,8 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
       {
         return false;
       }
-      char* end = nullptr;
-      a.TissueOpacity = std::strtod(v.c_str(), &end);
-      if (!end || *end || v.empty() || !(a.TissueOpacity > 0 && a.TissueOpacity <= 1))
+      if (!hss::ParseFiniteNumber(v, a.TissueOpacity) ||
+        !(a.TissueOpacity > 0 && a.TissueOpacity <= 1))
       {
         error = "--tissue-opacity needs a number in (0, 1], got '" + v + "'";
         return false;
@@ -227,9 +224,7 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
       {
         return false;
       }
-      char* end = nullptr;
-      a.Threshold = std::strtod(v.c_str(), &end);
-      if (!end || *end || !(a.Threshold >= 0))
+      if (!hss::ParseFiniteNumber(v, a.Threshold) || !(a.Threshold >= 0))
       {
         error = "--threshold needs a number >= 0, got '" + v + "'";
         return false;
@@ -241,16 +236,16 @@ bool ParseAppArgs(int argc, char** argv, AppArgs& a, std::string& error)
       {
         return false;
       }
-      int w = 0, h = 0;
-      char x = 0;
-      if (std::sscanf(v.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 16 || h < 16 ||
-        w > 8192 || h > 8192)
+      const auto x = v.find('x');
+      long long w = 0, h = 0;
+      if (x == std::string::npos || !hss::ParseInteger(v.substr(0, x), w) ||
+        !hss::ParseInteger(v.substr(x + 1), h) || w < 16 || h < 16 || w > 8192 || h > 8192)
       {
         error = "--size needs WxH (16..8192), got '" + v + "'";
         return false;
       }
-      a.Width = w;
-      a.Height = h;
+      a.Width = static_cast<int>(w);
+      a.Height = static_cast<int>(h);
     }
     else if (arg == "--set")
     {

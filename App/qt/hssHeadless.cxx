@@ -1,5 +1,7 @@
 #include "hssHeadless.h"
 
+#include "hssParse.h"
+
 #include "hssFigure7.h"
 #include "hssSessionScript.h"
 
@@ -44,9 +46,8 @@ bool SessionOptionsFromArgs(const AppArgs& a, SessionOptions& o, std::string& er
     const std::string value = kv.substr(kv.find('=') + 1);
     if (key == "metrics.healthy_force_limit")
     {
-      char* end = nullptr;
-      const double number = std::strtod(value.c_str(), &end);
-      if (!end || *end || value.empty() || !(number > 0) || !std::isfinite(number))
+      double number = 0;
+      if (!hss::ParseFiniteNumber(value, number) || !(number > 0))
       {
         error = "metrics.healthy_force_limit needs a number > 0, got '" + value + "'";
         return false;

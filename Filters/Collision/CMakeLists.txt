@@ -13,7 +13,7 @@ vtk_module_add_module(HSS::FiltersCollision
   SOURCES ${sources}
   NOWRAP_HEADERS hssCollisionKernel.h
   PRIVATE_HEADERS ${private_headers})
-vtk_module_link(HSS::FiltersCollision PRIVATE glm::glm)
+vtk_module_link(HSS::FiltersCollision PRIVATE glm::glm hssCommon)
 # The narrow phase's face rule needs every evaluation of a face's plane test
 # to be the same floating-point expression: no FMA contraction.
 set_source_files_properties(hssCollisionKernel.cxx PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

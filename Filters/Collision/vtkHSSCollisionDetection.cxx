@@ -1,8 +1,11 @@
 #include "vtkHSSCollisionDetection.h"
 
+#include "hssParse.h"
+
 #include "hssCollisionKernel.h"
 #include "hssCollisionVTK.h"
 
+#include <climits>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
@@ -132,17 +135,10 @@ void vtkHSSCollisionDetection::SetObjectPairs(const char* pairs)
   while (in >> tok)
   {
     const auto dash = tok.find_first_of("-:");
-    int a = -1;
-    int b = -1;
-    try
-    {
-      if (dash != std::string::npos)
-      {
-        a = std::stoi(tok.substr(0, dash));
-        b = std::stoi(tok.substr(dash + 1));
-      }
-    }
-    catch (...)
+    long long a = -1;
+    long long b = -1;
+    if (dash == std::string::npos || !hss::ParseInteger(tok.substr(0, dash), a) ||
+      !hss::ParseInteger(tok.substr(dash + 1), b) || a > INT_MAX || b > INT_MAX)
     {
       a = b = -1;
     }
@@ -151,7 +147,8 @@ void vtkHSSCollisionDetection::SetObjectPairs(const char* pairs)
       vtkErrorMacro("ObjectPairs: cannot read '" << tok << "' (expected pairs like 0-1)");
       continue;
     }
-    this->Internal->ExplicitPairs.emplace_back(std::min(a, b), std::max(a, b));
+    this->Internal->ExplicitPairs.emplace_back(
+      static_cast<int>(std::min(a, b)), static_cast<int>(std::max(a, b)));
   }
   this->Modified();
 }

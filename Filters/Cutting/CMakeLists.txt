@@ -7,4 +7,4 @@ vtk_module_add_module(HSS::FiltersCutting
   NOWRAP_HEADERS
     hssBladePath.h
     hssTetCut.h)
-vtk_module_link(HSS::FiltersCutting PUBLIC glm::glm)
+vtk_module_link(HSS::FiltersCutting PUBLIC glm::glm PRIVATE hssCommon)

@@ -1,5 +1,7 @@
 #include "hssBladePath.h"
 
+#include "hssParse.h"
+
 #include <glm/geometric.hpp>
 
 #include <cerrno>
@@ -21,15 +23,7 @@ std::string Trim(const std::string& s)
 // One number, the whole field: no trailing text, finite.
 bool Number(const std::string& field, double& v)
 {
-  const std::string f = Trim(field);
-  if (f.empty())
-  {
-    return false;
-  }
-  char* end = nullptr;
-  errno = 0;
-  v = std::strtod(f.c_str(), &end);
-  return end == f.c_str() + f.size() && errno != ERANGE && std::isfinite(v);
+  return hss::ParseFiniteNumber(Trim(field), v);
 }
 } // namespace
 
