@@ -86,8 +86,12 @@ struct IntegratorSettings
   double NewtonTolerance = 1e-6;
   /// XPBD: threads of the constraint sweep (1: serial; 0: as many as
   /// vtkSMPTools runs, at most xpbd::Parts). The result is the same bit for
-  /// bit whatever the count (hssXpbdKernels.h).
-  int Threads = 0;
+  /// bit whatever the count (hssXpbdKernels.h). Default 1: on two cores the
+  /// two-part sweep measured slower than one thread (the palpation scene,
+  /// 14.7k tets: 1.25 against 0.84 ms median a step; kidney_fine, 26k tets:
+  /// 1.90 against 1.31 ms), the hand-off to the second thread at every
+  /// iteration costing more than half the sweep.
+  int Threads = 1;
 };
 
 /// What the last nonlinear solve did (Step() with backward Euler: its last
