@@ -274,25 +274,11 @@ double Energy(const Element& e, const dvec3 x[4])
 
 double Forces(const Element& e, const dvec3 x[4], dvec3 f[4])
 {
-  const dmat3 F = DeformationGradient(e, x);
   if (e.Model == MaterialModel::NeoHookean)
   {
-    // Stress() and EnergyDensity() in one pass (the XPBD sweep's inner
-    // loop): I_C, J and alpha computed once, the same expressions, so the
-    // same bits.
-    const double ic = Frobenius(F, F), J = glm::determinant(F);
-    const double alpha = 1 + 0.75 * e.Mu / e.Lambda;
-    const dmat3 P = e.Mu * (1 - 1 / (ic + 1)) * F + e.Lambda * (J - alpha) * Cofactor(F);
-    const dmat3 H = -e.Volume * P * glm::transpose(e.DmInv);
-    f[1] = H[0];
-    f[2] = H[1];
-    f[3] = H[2];
-    f[0] = -(H[0] + H[1] + H[2]);
-    return e.Volume *
-      (0.5 * e.Mu * (ic - 3) +
-        0.5 * e.Lambda * ((J - alpha) * (J - alpha) - (1 - alpha) * (1 - alpha)) -
-        0.5 * e.Mu * std::log((ic + 1) / 4));
+    return NeoHookeanForces(e, 1 + 0.75 * e.Mu / e.Lambda, x, f);
   }
+  const dmat3 F = DeformationGradient(e, x);
   const dmat3 H = -e.Volume * Stress(e, F) * glm::transpose(e.DmInv);
   f[1] = H[0];
   f[2] = H[1];

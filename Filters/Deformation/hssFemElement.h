@@ -26,9 +26,12 @@
 #ifndef hssFemElement_h
 #define hssFemElement_h
 
+#include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
 #include <glm/vec3.hpp>
 
+#include <cmath>
 #include <string>
 
 namespace hss::deform
@@ -79,6 +82,10 @@ glm::dmat3 Stress(const Element& e, const glm::dmat3& F);
 double Energy(const Element& e, const glm::dvec3 x[4]);
 /// Nodal elastic forces f = -d(V Psi)/dx (N); returns V Psi.
 double Forces(const Element& e, const glm::dvec3 x[4], glm::dvec3 f[4]);
+/// Forces() of a neo-Hookean element given its alpha = 1 + 3 mu' / (4 lambda'),
+/// inline for the XPBD sweep; Forces() calls it, so both give the same bits.
+inline double NeoHookeanForces(
+  const Element& e, double alpha, const glm::dvec3 x[4], glm::dvec3 f[4]);
 
 /// What the stiffness at one configuration needs (computed once per solve step).
 struct Linearization
@@ -99,6 +106,26 @@ void AddStiffnessProduct(
   const Element& e, const Linearization& l, const glm::dvec3 p[4], glm::dvec3 out[4]);
 /// Scalar estimate of each node's diagonal stiffness block (its trace / 3), N/m.
 double DiagonalEstimate(const Element& e, int node);
+inline double NeoHookeanForces(
+  const Element& e, double alpha, const glm::dvec3 x[4], glm::dvec3 f[4])
+{
+  // Stress() and EnergyDensity() in one pass: I_C and J computed once, the
+  // same expressions as those two.
+  const glm::dmat3 F = glm::dmat3(x[1] - x[0], x[2] - x[0], x[3] - x[0]) * e.DmInv;
+  const double ic = glm::dot(F[0], F[0]) + glm::dot(F[1], F[1]) + glm::dot(F[2], F[2]);
+  const double J = glm::determinant(F);
+  const glm::dmat3 cof(glm::cross(F[1], F[2]), glm::cross(F[2], F[0]), glm::cross(F[0], F[1]));
+  const glm::dmat3 P = e.Mu * (1 - 1 / (ic + 1)) * F + e.Lambda * (J - alpha) * cof;
+  const glm::dmat3 H = -e.Volume * P * glm::transpose(e.DmInv);
+  f[1] = H[0];
+  f[2] = H[1];
+  f[3] = H[2];
+  f[0] = -(H[0] + H[1] + H[2]);
+  return e.Volume *
+    (0.5 * e.Mu * (ic - 3) +
+      0.5 * e.Lambda * ((J - alpha) * (J - alpha) - (1 - alpha) * (1 - alpha)) -
+      0.5 * e.Mu * std::log((ic + 1) / 4));
+}
 } // namespace fem
 } // namespace hss::deform
 

@@ -646,10 +646,11 @@ void TetModel::UpdateStiffness()
   this->HotEdges.clear();
   this->HotTets.clear();
   this->HotTris.clear();
-  this->EdgeGroups = this->TetGroups = this->TriGroups = xpbd::Groups{};
-  this->FemTets.clear();
+  this->HotFems.clear();
+  this->EdgeGroups = this->TetGroups = this->TriGroups = this->FemGroups = xpbd::Groups{};
   this->HotEdgeOf.clear();
   this->HotTetOf.clear();
+  this->HotFemOf.clear();
   this->HotTriOf.clear();
   this->EdgeHot.assign(this->Edges.size(), -1);
   this->TetHot.assign(this->Tets.size(), -1);
@@ -793,7 +794,7 @@ double TetModel::ForceEnergy() const
     e += this->HotTris[c].Compliance * this->Lambda[ne + nt + c] * this->Lambda[ne + nt + c];
   }
   const size_t fem = ne + nt + nf + this->Anchors.size();
-  for (size_t c = 0; fem + c < this->Lambda.size() && c < this->FemTets.size(); ++c)
+  for (size_t c = 0; fem + c < this->Lambda.size() && c < this->HotFems.size(); ++c)
   {
     e += this->Lambda[fem + c] * this->Lambda[fem + c]; // compliance 1
   }
@@ -947,7 +948,8 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   }
   // The packed, movable-only constraint arrays (see UpdateStiffness).
   const size_t ne = this->HotEdges.size(), nt = this->HotTets.size(), nf = this->HotTris.size();
-  this->Lambda.assign(ne + nt + nf + this->Anchors.size() + this->FemTets.size(), 0.0);
+  const size_t nfem = this->HotFems.size();
+  this->Lambda.assign(ne + nt + nf + this->Anchors.size() + nfem, 0.0);
   double* const lambdaE = this->Lambda.data();
   double* const lambdaT = lambdaE + ne;
   double* const lambdaF = lambdaT + nt;
@@ -957,6 +959,7 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   const HotEdge* const edges = this->HotEdges.data();
   const HotTet* const tets = this->HotTets.data();
   const HotTri* const tris = this->HotTris.data();
+  const HotFem* const fems = this->HotFems.data();
   // Per-edge alpha and 1 / (w_i + w_j + alpha): constant while h is.
   if (this->EdgeStepH != h || this->EdgeFactors.size() != 2 * ne)
   {
@@ -1030,20 +1033,22 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   };
   // The two parts of the schedule touch disjoint vertices and multipliers:
   // on two threads at once, or one after the other (the same result); then
-  // the serial group (hssXpbdKernels.h). Anchors and FEM tets are serial.
-  auto sweep = [&](size_t e0, size_t e1, size_t t0, size_t t1, size_t f0, size_t f1)
+  // the serial group (hssXpbdKernels.h). Anchors are serial.
+  auto sweep =
+    [&](size_t e0, size_t e1, size_t t0, size_t t1, size_t f0, size_t f1, size_t m0, size_t m1)
   {
     xpbd::ProjectEdges(edges, ef, lambdaE, e0, e1, x, w);
     xpbd::ProjectTets(tets, invH2, lambdaT, t0, t1, x, w);
     xpbd::ProjectTris(tris, invH2, lambdaF, f0, f1, x, w);
+    xpbd::ProjectFemTets(fems, invH2, lambdaFem, m0, m1, x, w);
   };
   auto sweepPart = [&](int p)
   {
     sweep(this->EdgeGroups[p], this->EdgeGroups[p + 1], this->TetGroups[p], this->TetGroups[p + 1],
-      this->TriGroups[p], this->TriGroups[p + 1]);
+      this->TriGroups[p], this->TriGroups[p + 1], this->FemGroups[p], this->FemGroups[p + 1]);
   };
-  const size_t inParts =
-    this->EdgeGroups[xpbd::Parts] + this->TetGroups[xpbd::Parts] + this->TriGroups[xpbd::Parts];
+  const size_t inParts = this->EdgeGroups[xpbd::Parts] + this->TetGroups[xpbd::Parts] +
+    this->TriGroups[xpbd::Parts] + this->FemGroups[xpbd::Parts];
   const bool parallel = this->Settings.Threads != 1 && inParts >= 2048 &&
     vtkSMPTools::GetEstimatedNumberOfThreads() > 1;
   for (int it = 0; it < std::max(1, this->Settings.Iterations); ++it)
@@ -1068,8 +1073,7 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
       }
     }
     sweep(this->EdgeGroups[xpbd::Parts], ne, this->TetGroups[xpbd::Parts], nt,
-      this->TriGroups[xpbd::Parts], nf);
-    this->ProjectFemXPBD(h, lambdaFem);
+      this->TriGroups[xpbd::Parts], nf, this->FemGroups[xpbd::Parts], nfem);
   }
   this->LambdaH = h;
   const double invH = 1.0 / h;
@@ -1093,43 +1097,6 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
         const double keep = 1.0 / (1.0 + h * a.Damping * a.Weight[k] * w[i]);
         this->V[i] -= (1.0 - keep) * vn * a.Direction;
       }
-    }
-  }
-}
-
-void TetModel::ProjectFemXPBD(double h, double* lambda)
-{
-  // One constraint per FEM tet: C = sqrt(2 V Psi), compliance 1 (so that
-  // 1/2 C^2 / alpha is the element energy), gradient -f / C.
-  dvec3* const x = this->X.data();
-  const double* const w = this->InvMass.data();
-  const double alpha = 1.0 / (h * h);
-  for (size_t c = 0; c < this->FemTets.size(); ++c)
-  {
-    const Tet& t = this->Tets[this->FemTets[c]];
-    const dvec3 xs[4] = { x[t.V[0]], x[t.V[1]], x[t.V[2]], x[t.V[3]] };
-    dvec3 f[4];
-    const double energy = fem::Forces(t.Fem, xs, f);
-    if (!(energy > 1e-300))
-    {
-      continue;
-    }
-    const double C = std::sqrt(2 * energy);
-    double denom = 0;
-    for (int k = 0; k < 4; ++k)
-    {
-      denom += w[t.V[k]] * glm::dot(f[k], f[k]);
-    }
-    denom /= C * C;
-    const double dl = (-C - alpha * lambda[c]) / (denom + alpha);
-    if (!std::isfinite(dl))
-    {
-      continue;
-    }
-    lambda[c] += dl;
-    for (int k = 0; k < 4; ++k)
-    {
-      x[t.V[k]] -= (w[t.V[k]] * dl / C) * f[k];
     }
   }
 }

@@ -297,8 +297,8 @@ private:
   void SyncEdge(size_t e);
   void SyncTet(size_t t);
   void SyncTri(size_t f);
-  std::vector<std::int32_t> EdgeHot, TetHot, TetFem, TriHot; ///< element -> packed index
-  std::vector<std::int32_t> HotEdgeOf, HotTetOf, HotTriOf;   ///< packed index -> element
+  std::vector<std::int32_t> EdgeHot, TetHot, TetFem, TriHot;         ///< element -> packed index
+  std::vector<std::int32_t> HotEdgeOf, HotTetOf, HotFemOf, HotTriOf; ///< packed index -> element
   // Vertex -> element codes (BuildIncidence): an edge is its index, a tet
   // TetCode + index, a triangle TriCode + index; each vertex's range
   // [IncidenceStart[v], IncidenceStart[v + 1]) holds IncidenceCount[v] codes
@@ -344,7 +344,8 @@ private:
   using HotEdge = xpbd::Edge;
   using HotTet = xpbd::Tet;
   using HotTri = xpbd::Tri;
-  xpbd::Groups EdgeGroups{}, TetGroups{}, TriGroups{};
+  using HotFem = xpbd::FemTet;
+  xpbd::Groups EdgeGroups{}, TetGroups{}, TriGroups{}, FemGroups{};
   std::vector<std::int8_t> VertexPart;
   /// Orders the packed arrays into the parallel schedule (after packing).
   void ScheduleXPBD();
@@ -352,6 +353,7 @@ private:
   std::vector<HotEdge> HotEdges;
   std::vector<HotTet> HotTets;
   std::vector<HotTri> HotTris;
+  std::vector<HotFem> HotFems;           ///< movable FEM tets
   std::vector<glm::dvec3> AnchorImpulse; ///< per anchor, over the last Step()
   std::vector<double> EdgeFactors;       ///< alpha, 1 / (WSum + alpha) per hot edge at EdgeStepH
   double EdgeStepH = 0;
@@ -376,7 +378,6 @@ private:
   /// anchors; geometry of UpdateStiffnessGeometry), NumberOfPoints entries.
   void StiffnessDiagonal(std::vector<double>& diag) const;
   double AnchorEnergy() const;
-  void ProjectFemXPBD(double h, double* lambda);
   double VertexDamping(std::int64_t i) const;
 
   IntegratorSettings Settings;
@@ -409,7 +410,6 @@ private:
   std::vector<std::array<glm::dvec3, 4>> TetG; ///< see UpdateStiffnessGeometry
   std::vector<std::array<glm::dvec3, 3>> TriG; ///< see UpdateStiffnessGeometry
   std::vector<fem::Linearization> FemL;        ///< per tet, see UpdateStiffnessGeometry
-  std::vector<std::int32_t> FemTets;           ///< movable FEM tets (ids into Tets)
   bool HasFem = false;
   SolveReport LastSolve;
   std::vector<double> Lambda;

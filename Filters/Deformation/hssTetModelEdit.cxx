@@ -163,7 +163,9 @@ void TetModel::BuildEditIndex(int body)
   grow(this->HotEdges);
   grow(this->HotTets);
   grow(this->HotTris);
+  grow(this->HotFems);
   grow(this->HotEdgeOf);
+  grow(this->HotFemOf);
   grow(this->HotTetOf);
   grow(this->HotTriOf);
   grow(idx->SlotTet);
@@ -405,7 +407,7 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
       }
       if (this->TetFem[t] >= 0)
       {
-        this->FemTets[this->TetFem[t]] = static_cast<std::int32_t>(t);
+        this->HotFemOf[this->TetFem[t]] = static_cast<std::int32_t>(t);
       }
       for (std::int64_t v : this->Tets[t].V)
       {
@@ -821,25 +823,16 @@ void TetModel::SyncTet(size_t c)
         t.InvRest6, t.Compliance };
     },
     [&](size_t h, const HotTet& p) { return this->FitsPart(h, this->TetGroups, p.V, 4); });
-  // The FEM list holds element ids only; its "packed" entries are the ids.
-  std::int32_t& f = this->TetFem[c];
-  const bool fem = this->FemMovable(c);
-  if (fem && f < 0)
-  {
-    f = static_cast<std::int32_t>(this->FemTets.size());
-    this->FemTets.push_back(static_cast<std::int32_t>(c));
-  }
-  else if (!fem && f >= 0)
-  {
-    const std::int32_t hole = f, last = static_cast<std::int32_t>(this->FemTets.size()) - 1;
-    if (hole != last)
+  SyncPacked(
+    this->HotFems, this->HotFemOf, this->TetFem, this->FemGroups, c, this->FemMovable(c),
+    xpbd::FemTetHole(),
+    [&]
     {
-      this->FemTets[hole] = this->FemTets[last];
-      this->TetFem[this->FemTets[hole]] = hole;
-    }
-    this->FemTets.pop_back();
-    f = -1;
-  }
+      return HotFem{ { static_cast<std::int32_t>(t.V[0]), static_cast<std::int32_t>(t.V[1]),
+                       static_cast<std::int32_t>(t.V[2]), static_cast<std::int32_t>(t.V[3]) },
+        1 + 0.75 * t.Fem.Mu / t.Fem.Lambda, t.Fem };
+    },
+    [&](size_t h, const HotFem& p) { return this->FitsPart(h, this->FemGroups, p.V, 4); });
 }
 
 void TetModel::SyncTri(size_t c)

@@ -32,9 +32,10 @@ void Permute(std::vector<Hot>& hot, std::vector<std::int32_t>& of, std::vector<s
 
 void TetModel::GetXpbdSchedule(std::size_t& parallel, std::size_t& serial) const
 {
-  parallel =
-    this->EdgeGroups[xpbd::Parts] + this->TetGroups[xpbd::Parts] + this->TriGroups[xpbd::Parts];
-  serial = this->HotEdges.size() + this->HotTets.size() + this->HotTris.size() - parallel;
+  parallel = this->EdgeGroups[xpbd::Parts] + this->TetGroups[xpbd::Parts] +
+    this->TriGroups[xpbd::Parts] + this->FemGroups[xpbd::Parts];
+  serial = this->HotEdges.size() + this->HotTets.size() + this->HotTris.size() +
+    this->HotFems.size() - parallel;
 }
 
 bool TetModel::CheckXpbdSchedule(std::string* why) const
@@ -88,7 +89,10 @@ bool TetModel::CheckXpbdSchedule(std::string* why) const
       [&](size_t h) { return this->HotTets[h].V; }, 4) &&
     check(
       "triangle", this->TriGroups, this->HotTris.size(), this->HotTriOf, this->TriHot,
-      [&](size_t h) { return this->HotTris[h].V; }, 3);
+      [&](size_t h) { return this->HotTris[h].V; }, 3) &&
+    check(
+      "FEM tet", this->FemGroups, this->HotFems.size(), this->HotFemOf, this->TetFem,
+      [&](size_t h) { return this->HotFems[h].V; }, 4);
 }
 
 bool TetModel::FitsPart(std::size_t h, const xpbd::Groups& g, const std::int32_t* v, int k) const
@@ -139,6 +143,13 @@ void TetModel::ScheduleXPBD()
       weight[v] += 1;
     }
   }
+  for (const HotFem& t : this->HotFems)
+  {
+    for (std::int32_t v : t.V)
+    {
+      weight[v] += 4; // an FEM tet costs about four Teschner constraints
+    }
+  }
   xpbd::PartitionVertices(this->X0.data(), n, weight, eligible, this->VertexPart);
   std::vector<std::int32_t> ids, order;
   ids.clear();
@@ -163,6 +174,13 @@ void TetModel::ScheduleXPBD()
   }
   xpbd::Schedule(ids, 3, this->VertexPart, order, this->TriGroups);
   Permute(this->HotTris, this->HotTriOf, this->TriHot, order);
+  ids.clear();
+  for (const HotFem& t : this->HotFems)
+  {
+    ids.insert(ids.end(), t.V, t.V + 4);
+  }
+  xpbd::Schedule(ids, 4, this->VertexPart, order, this->FemGroups);
+  Permute(this->HotFems, this->HotFemOf, this->TetFem, order);
   this->EdgeStepH = 0; // the edge factors follow the new order at the next step
 }
 } // namespace hss::deform

@@ -19,6 +19,8 @@
 #ifndef hssXpbdKernels_h
 #define hssXpbdKernels_h
 
+#include "hssFemElement.h"
+
 #include <glm/vec3.hpp>
 
 #include <array>
@@ -43,6 +45,14 @@ struct Tri
   std::int32_t V[3]; ///< V[0] < 0: a hole
   double InvRest, Compliance;
 };
+/// An FEM tet: one constraint C = sqrt(2 V Psi) of compliance 1, so that
+/// C^2 / 2 is the element energy (hssFemElement.h).
+struct FemTet
+{
+  std::int32_t V[4]; ///< V[0] < 0: a hole
+  double Alpha;      ///< neo-Hookean: 1 + 3 mu' / (4 lambda')
+  fem::Element E;
+};
 inline Edge EdgeHole()
 {
   return Edge{ -1, -1, 0.0, 0.0, 0.0 };
@@ -50,6 +60,10 @@ inline Edge EdgeHole()
 inline Tet TetHole()
 {
   return Tet{ { -1, -1, -1, -1 }, 0.0, 0.0 };
+}
+inline FemTet FemTetHole()
+{
+  return FemTet{ { -1, -1, -1, -1 }, 0.0, fem::Element{} };
 }
 inline Tri TriHole()
 {
@@ -82,6 +96,8 @@ void ProjectTets(const Tet* tets, double invH2, double* lambda, std::size_t begi
   glm::dvec3* x, const double* w);
 void ProjectTris(const Tri* tris, double invH2, double* lambda, std::size_t begin, std::size_t end,
   glm::dvec3* x, const double* w);
+void ProjectFemTets(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
+  std::size_t end, glm::dvec3* x, const double* w);
 
 /// Splits the vertices for the parallel sweep: the plane normal to the
 /// longest axis of the eligible vertices' box that halves their weight

@@ -21,12 +21,15 @@ using hss::deform::Anchor;
 using hss::deform::Integrator;
 using hss::deform::IntegratorSettings;
 using hss::deform::Material;
+using hss::deform::MaterialModel;
 using hss::deform::TetModel;
 
 /// A 12^3-cube block (2197 points, 10368 tets) of 5 mm cubes with its bottom
 /// fixed, and a second body (a 2^3 block) on top of it tied by attachments.
-/// `reserve` points of room for edits on body 0.
-void MakeScene(TetModel& model, int threads, std::int64_t reserve)
+/// `reserve` points of room for edits on body 0. `law`: the Teschner
+/// energies, or an FEM law (the scenes' kidney: E = 13.9 kPa, nu = 0.45).
+void MakeScene(
+  TetModel& model, int threads, std::int64_t reserve, MaterialModel law = MaterialModel::Teschner)
 {
   const auto block = hss::test::CubeOfTets(12, 0.005);
   std::vector<std::uint8_t> fixed(block.NumberOfPoints(), 0);
@@ -38,6 +41,9 @@ void MakeScene(TetModel& model, int threads, std::int64_t reserve)
   m.DistanceStiffness = 3e3;
   m.VolumeStiffness = 3e4;
   m.AreaStiffness = 1e3;
+  m.Model = law;
+  m.YoungsModulus = 13.9e3;
+  m.PoissonRatio = 0.45;
   model.AddBody(block.Points.data(), block.NumberOfPoints(), block.Tets.data(),
     block.NumberOfTets(), m, fixed.data());
   if (reserve > 0)
@@ -114,11 +120,11 @@ void ExpectSameBits(TetModel& a, TetModel& b)
   EXPECT_EQ(a.ForceEnergy(), b.ForceEnergy());
 }
 
-TEST(XpbdParallel, TwoThreadsGiveTheBitsOfOne)
+void TwoThreadsGiveTheBitsOfOne(MaterialModel law)
 {
   TetModel one, two;
-  MakeScene(one, 1, 0);
-  MakeScene(two, 2, 0);
+  MakeScene(one, 1, 0, law);
+  MakeScene(two, 2, 0, law);
   std::size_t parallel = 0, serial = 0;
   two.GetXpbdSchedule(parallel, serial);
   // The plane between the parts crosses one layer of cubes: most
@@ -133,11 +139,11 @@ TEST(XpbdParallel, TwoThreadsGiveTheBitsOfOne)
   ExpectSameBits(one, two);
 }
 
-TEST(XpbdParallel, EditedModelTwoThreadsGiveTheBitsOfOne)
+void EditedModelTwoThreadsGiveTheBitsOfOne(MaterialModel law)
 {
   TetModel one, two;
-  MakeScene(one, 1, 8);
-  MakeScene(two, 2, 8);
+  MakeScene(one, 1, 8, law);
+  MakeScene(two, 2, 8, law);
   Push(one, 40, 0.003);
   Push(two, 40, 0.003);
   // An edit: three tets taken out (the last ones moved into their slots),
@@ -211,4 +217,26 @@ TEST(XpbdParallel, EditedModelTwoThreadsGiveTheBitsOfOne)
   ASSERT_TRUE(one.IsFinite());
   ExpectSameBits(one, two);
 }
+
+// The Teschner energies and the scenes' law (the FEM laws share the kernel).
+constexpr MaterialModel kLaws[] = { MaterialModel::Teschner, MaterialModel::NeoHookean };
+
+TEST(XpbdParallel, TwoThreadsGiveTheBitsOfOne)
+{
+  for (MaterialModel law : kLaws)
+  {
+    SCOPED_TRACE(hss::deform::MaterialModelName(law));
+    TwoThreadsGiveTheBitsOfOne(law);
+  }
+}
+
+TEST(XpbdParallel, EditedModelTwoThreadsGiveTheBitsOfOne)
+{
+  for (MaterialModel law : kLaws)
+  {
+    SCOPED_TRACE(hss::deform::MaterialModelName(law));
+    EditedModelTwoThreadsGiveTheBitsOfOne(law);
+  }
+}
+
 } // namespace
