@@ -146,7 +146,7 @@ void ProjectTris(const Tri* tris, double invH2, double* lambda, std::size_t begi
     });
 }
 
-void ProjectFemTets(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
+__attribute__((flatten)) void ProjectFemTets(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
   std::size_t end, dvec3* x, const double* w)
 {
   // C = sqrt(2 V Psi), gradient -f / C, compliance 1: alpha = 1 / h^2. In
