@@ -506,11 +506,18 @@ void PhysicsRunner::Run()
         next = after;
         this->StatResyncs.fetch_add(1, std::memory_order_relaxed);
       }
-      // Late: the next step starts after a breather (a tenth of a period, or
-      // a quarter of the step when steps are longer), so that a real-time
-      // thread that cannot keep up takes at most about 80 % of its CPU from
-      // the threads beside it.
-      SleepUntil(after + std::max(0.1 * period, 0.25 * spent));
+      // Late. While the mean step fits in 80 % of the period, a late step is
+      // a one-off (a preemption, a cache-cold step): the next one starts at
+      // once and the thread is back on its deadlines within a step or two.
+      // A thread that cannot keep up (mean step past 80 %) starts the next
+      // step after a breather (a tenth of a period, or a quarter of the step
+      // when steps are longer), so that a real-time thread takes at most
+      // about 80 % of its CPU from the threads beside it until the rate is
+      // lowered.
+      if (this->MeanStep > 0.8 * period)
+      {
+        SleepUntil(after + std::max(0.1 * period, 0.25 * spent));
+      }
       continue;
     }
     SleepUntil(next);

@@ -7,8 +7,9 @@
 // rate. Commands from the GUI (option changes, restart, pause) are queued
 // and run between steps; the physics thread only ever try-locks the queue.
 //
-// Overruns: a step that ends past its next deadline starts the next step
-// after a breather (a tenth of a period, a quarter of the step if longer: a
+// Overruns: a step that ends past its next deadline starts the next step at
+// once while the mean step fits in 80 % of the period (a one-off late step),
+// else after a breather (a tenth of a period, a quarter of the step if longer: a
 // real-time thread that cannot keep up takes at most ~80 % of its CPU); when the thread falls more
 // than one period behind it drops the lost time (no burst of catch-up steps, no spiral of death).
 // When the mean step (wall time, exponential average) exceeds the period, the rate is lowered to
