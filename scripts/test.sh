@@ -21,7 +21,11 @@ bash scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHSS_SANITIZ
 # server, the headless app) built with -fsanitize=thread, then the tests
 # labelled `threads`. Any TSan report fails its test (exitcode). The app
 # renders offscreen with VTK under X, hence xvfb-run. Meshing is there because
-# Data (`hss data`, the HSSData fixture) needs it; no Python.
+# Data (`hss data`, the HSSData fixture) needs it; no Python. Only the
+# programs those tests run are built (`ctest -N -L threads` lists them; a
+# program missing from this list makes its test fail as not found).
+HSS_BUILD_TARGETS="hss hss-app hssPhysicsRunnerTest hssXpbdParallelTest hssHapticExchangeTest \
+  hssHapticLoopTest hssHapticShmTest" \
 bash scripts/build.sh build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHSS_TSAN=ON \
   -DHSS_WRAP_PYTHON=OFF \
   -DHSS_ONLY="Core;Meshing;Collision;Deformation;Cutting;Response;Widgets;HapticDevice;Data"
