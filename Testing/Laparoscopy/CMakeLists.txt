@@ -30,8 +30,9 @@ if(TARGET hss-app AND TARGET hss AND HSS_RENDERING_TESTS)
             "$<TARGET_FILE:hss-app>" "$<TARGET_FILE:hss>" "${HSS_TEST_DATA_DIR}"
             "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/excision"
             "${PROJECT_SOURCE_DIR}/Testing/Data/Baseline/hssAppExcisionLifted.png")
+  # COST: the longest tests start first under ctest -j (not last, in a tail).
   set_tests_properties(hss.laparoscopy.excision_demo PROPERTIES
-    LABELS "rendering;python" FIXTURES_REQUIRED HSSData TIMEOUT 900)
+    LABELS "rendering;python" FIXTURES_REQUIRED HSSData TIMEOUT 900 COST 300)
   # The same excision half-way through the incision (9 s), the organs seen
   # through: the cut faces along the edge's path, and the regression image.
   add_test(NAME hss.laparoscopy.excision_halfway
@@ -40,7 +41,7 @@ if(TARGET hss-app AND TARGET hss AND HSS_RENDERING_TESTS)
             "${CMAKE_CURRENT_BINARY_DIR}/excision-halfway"
             "${PROJECT_SOURCE_DIR}/Testing/Data/Baseline/hssAppExcisionHalfway.png")
   set_tests_properties(hss.laparoscopy.excision_halfway PROPERTIES
-    LABELS "rendering;python" FIXTURES_REQUIRED HSSData TIMEOUT 600)
+    LABELS "rendering;python" FIXTURES_REQUIRED HSSData TIMEOUT 600 COST 200)
   # A session script on the wall clock: the physics thread takes the
   # instrument from the script while the GUI thread renders and scores
   # (labelled threads: scripts/test.sh runs it under ThreadSanitizer).

@@ -16,8 +16,11 @@ set(hss_pv_common --plugin-dir "${hss_pv_dir}" --manifest "${HSS_TEST_DATA_DIR}/
 
 add_test(NAME hss.paraview.plugin.build
   COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/paraview-plugin.sh" build "${hss_pv_dir}")
+# COST: started first (ctest -j starts the costliest ready test first), so
+# that the MPI jobs after it, one at a time, run beside the other tests
+# instead of after them.
 set_tests_properties(hss.paraview.plugin.build PROPERTIES
-  FIXTURES_SETUP HSSParaView LABELS "paraview;python" TIMEOUT 900)
+  FIXTURES_SETUP HSSParaView LABELS "paraview;python" TIMEOUT 900 COST 1000)
 
 # Every proxy of the plugin is there, with its properties.
 add_test(NAME hss.paraview.proxies COMMAND ${hss_pv_driver} proxies ${hss_pv_common})
@@ -33,7 +36,7 @@ foreach(scene B A)
     # One MPI job at a time: two would share the two cores.
     set_tests_properties(${name} PROPERTIES
       FIXTURES_REQUIRED "HSSData;HSSParaView" RESOURCE_LOCK hss_mpi
-      LABELS "paraview;python" TIMEOUT 300)
+      LABELS "paraview;python" TIMEOUT 300 COST 500)
   endforeach()
 endforeach()
 
@@ -47,7 +50,7 @@ if(HSS_RENDERING_TESTS)
     --scene D --baseline "${CMAKE_CURRENT_SOURCE_DIR}/Baseline/hss_collide_D.png")
   set_tests_properties(hss.paraview.example.screenshot PROPERTIES
     FIXTURES_REQUIRED "HSSData;HSSParaView" RESOURCE_LOCK "hss_mpi;hss_own_xserver"
-    LABELS "paraview;python;rendering" TIMEOUT 300)
+    LABELS "paraview;python;rendering" TIMEOUT 300 COST 500)
 endif()
 
 # Benchmark: 1 vs 2 ranks on the largest scene and on copies of the kidney
@@ -56,4 +59,4 @@ add_test(NAME hss.paraview.bench COMMAND ${hss_pv_driver} bench ${hss_pv_common}
   --scene largest --out "${CMAKE_BINARY_DIR}/bench_paraview_mpi.json")
 set_tests_properties(hss.paraview.bench PROPERTIES
   FIXTURES_REQUIRED "HSSData;HSSParaView" RESOURCE_LOCK hss_mpi
-  LABELS "paraview;python;benchmark" TIMEOUT 900)
+  LABELS "paraview;python;benchmark" TIMEOUT 900 COST 500)

@@ -31,8 +31,9 @@ endif()
 add_test(NAME hss.bench.response.quick
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_bench_response.py"
           --hss "$<TARGET_FILE:hss>" --data "${HSS_TEST_DATA_DIR}" --out "${CMAKE_CURRENT_BINARY_DIR}/bench")
+# COST: the longest tests start first under ctest -j (not last, in a tail).
 set_tests_properties(hss.bench.response.quick PROPERTIES FIXTURES_REQUIRED HSSData TIMEOUT 900
-  LABELS "benchmark")
+  LABELS "benchmark" COST 400)
 
 # vtkHSSCollisionDetection -> vtkHSSCollisionResponse on the data meshes (C++ and Python).
 if(TARGET GTest::gtest_main AND TARGET HSS::FiltersCollision)

@@ -11,7 +11,7 @@ endif()
 add_test(NAME hss.validate.quick
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_validate.py"
           --hss "$<TARGET_FILE:hss>" --work "${CMAKE_CURRENT_BINARY_DIR}/validate" ${hss_validate_light})
-set_tests_properties(hss.validate.quick PROPERTIES TIMEOUT 600)
+set_tests_properties(hss.validate.quick PROPERTIES TIMEOUT 600 COST 200) # started early under -j
 # --png: the figures where the build has VTK's charts (rendering: under X),
 # the named error where it has not (the sanitizer passes).
 if("ChartsCore" IN_LIST hss_vtk_components AND TARGET VTK::ChartsCore AND TARGET VTK::ViewsContext2D
