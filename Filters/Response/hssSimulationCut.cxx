@@ -9,6 +9,8 @@
 #include "hssSimulation.h"
 
 #include <glm/geometric.hpp>
+#define GLM_ENABLE_EXPERIMENTAL
+#include <glm/gtx/rotate_vector.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -25,10 +27,7 @@ glm::dvec3 RollAboutAxis(const glm::dvec3& v, const glm::dvec3& axis, double ang
   {
     return v;
   }
-  // Rodrigues: v cos + (k x v) sin + k (k . v)(1 - cos), k the unit axis.
-  const dvec3 k = axis / n;
-  const double c = std::cos(angle), s = std::sin(angle);
-  return v * c + glm::cross(k, v) * s + k * (glm::dot(k, v) * (1 - c));
+  return glm::rotate(v, angle, axis / n);
 }
 
 void Simulation::CurrentBlade(glm::dvec3 (&blade)[2]) const
