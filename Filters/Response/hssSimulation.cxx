@@ -1002,6 +1002,8 @@ void Simulation::Reset()
   this->Contacts.clear();
   this->ToolPos = this->ToolPrev = this->ToolStart;
   this->InstrumentDof = this->InstrumentStartDof;
+  if (this->PortInUse)
+    this->PlaceInstrument(this->InstrumentStartDof);
   this->CurrentBlade(this->BladeEnds);
   this->Grasped.clear();
   this->GraspClosed = false;

@@ -438,6 +438,10 @@ private:
   bool PortInUse = false;
   hss::port::Port InstrumentPort;
   hss::port::Dof InstrumentDof, InstrumentStartDof;
+  /// Sets InstrumentDof (clamped) and InstrumentShaft from one pose, which
+  /// it returns: the blade (CurrentBlade) takes the shaft from there.
+  hss::port::Pose PlaceInstrument(const hss::port::Dof& d);
+  glm::dvec3 InstrumentShaft{ 0.0 }; ///< the shaft's direction at InstrumentDof
   std::string InstrumentKind = "probe";
   bool CutWanted = false; ///< cut.enabled as the scene set it (the scalpel cuts)
   struct Grasp

@@ -37,12 +37,9 @@ void Simulation::CurrentBlade(glm::dvec3 (&blade)[2]) const
   blade[1] = dvec3(b[3], b[4], b[5]);
   if (this->PortInUse && this->InstrumentDof.Roll != 0)
   {
-    const dvec3 shaft =
-      hss::port::InstrumentPose(this->InstrumentPort, this->InstrumentDof, this->S.Instrument.Limits)
-        .Shaft;
     for (dvec3& p : blade)
     {
-      p = RollAboutAxis(p, shaft, this->InstrumentDof.Roll);
+      p = RollAboutAxis(p, this->InstrumentShaft, this->InstrumentDof.Roll);
     }
   }
 }

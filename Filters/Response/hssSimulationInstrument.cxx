@@ -286,17 +286,24 @@ bool Simulation::InitializeInstrument(std::string& error)
     return false;
   }
   this->InstrumentStartDof = hss::port::FromDirection(this->InstrumentPort, w, insertion, 0, 0, l);
-  const dvec3 tip =
-    hss::port::InstrumentPose(this->InstrumentPort, this->InstrumentStartDof, l).Tip;
+  const dvec3 tip = this->PlaceInstrument(this->InstrumentStartDof).Tip;
   if (glm::length(tip - this->ToolStart) > 1e-9 * std::max(1.0, insertion))
   {
     error =
       where.str() + " is more than instrument.max_angle off the axis of port '" + in.Port + "'";
     return false;
   }
-  this->InstrumentDof = this->InstrumentStartDof;
   this->PortInUse = true;
   return true;
+}
+
+hss::port::Pose Simulation::PlaceInstrument(const hss::port::Dof& d)
+{
+  this->InstrumentDof = hss::port::Clamp(d, this->S.Instrument.Limits);
+  const hss::port::Pose pose =
+    hss::port::InstrumentPose(this->InstrumentPort, this->InstrumentDof, this->S.Instrument.Limits);
+  this->InstrumentShaft = pose.Shaft;
+  return pose;
 }
 
 void Simulation::SetInstrument(const hss::port::Dof& d)
@@ -305,10 +312,7 @@ void Simulation::SetInstrument(const hss::port::Dof& d)
   {
     return;
   }
-  this->InstrumentDof = hss::port::Clamp(d, this->S.Instrument.Limits);
-  const dvec3 tip =
-    hss::port::InstrumentPose(this->InstrumentPort, this->InstrumentDof, this->S.Instrument.Limits)
-      .Tip;
+  const dvec3 tip = this->PlaceInstrument(d).Tip;
   const double p[3] = { tip.x, tip.y, tip.z };
   this->SetToolTarget(p);
 }
