@@ -150,7 +150,7 @@ void AppView::Build(vtkRenderer* renderer, SceneController* scene, double forceL
       this->FollowTopology(i);
     }
   }
-  if (scene->GetBlade(this->BladeA, this->BladeB))
+  if (scene->Cuts())
   {
     this->Blade = AddLine(renderer, 0.85, 0.9, 1.0, 4);
   }
@@ -427,9 +427,10 @@ void AppView::Update(const double deviceForce[3])
   if (this->Blade)
   {
     const double* c = this->Scene->GetToolCenter();
+    const double* e = this->Scene->GetBlade(); // turned by the instrument's roll
     vtkPoints* bp = this->Blade->GetPoints();
-    bp->SetPoint(0, c[0] + this->BladeA[0], c[1] + this->BladeA[1], c[2] + this->BladeA[2]);
-    bp->SetPoint(1, c[0] + this->BladeB[0], c[1] + this->BladeB[1], c[2] + this->BladeB[2]);
+    bp->SetPoint(0, c[0] + e[0], c[1] + e[1], c[2] + e[2]);
+    bp->SetPoint(1, c[0] + e[3], c[1] + e[4], c[2] + e[5]);
     bp->Modified();
   }
   if (this->Shaft)

@@ -57,7 +57,6 @@ private:
   void FollowTopology(int organ);
   /// The blade (scenes that cut): a line from the tool's centre offsets.
   vtkSmartPointer<vtkPolyData> Blade;
-  double BladeA[3] = { 0, 0, 0 }, BladeB[3] = { 0, 0, 0 };
   /// The instrument's shaft toward its port (scenes with instrument.port).
   vtkSmartPointer<vtkPolyData> Shaft;
   double Port[3] = { 0, 0, 0 };

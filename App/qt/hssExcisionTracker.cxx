@@ -57,8 +57,6 @@ void ExcisionTracker::Setup(hss::response::Simulation& sim)
     s.Cut.Kernel.RemoveFragments || s.Cut.Kernel.CutMode == hss::cut::Mode::Remove;
   this->Reset();
   this->HasBlade = s.Cut.HasBlade;
-  this->BladeA = glm::dvec3(s.Cut.Blade[0], s.Cut.Blade[1], s.Cut.Blade[2]);
-  this->BladeB = glm::dvec3(s.Cut.Blade[3], s.Cut.Blade[4], s.Cut.Blade[5]);
   this->HostHasTets = this->TumourHasTets = false; // (a scene set up before may have had them)
   if (sim.GetNumberOfOrgans() < 2)
     return;
@@ -95,6 +93,9 @@ void ExcisionTracker::AddFrame(
 {
   const double* c = scene.GetToolCenter();
   const glm::dvec3 tip(c[0], c[1], c[2]);
+  // The edge as the instrument holds it (turned by its roll).
+  const double* e = scene.GetBlade();
+  const glm::dvec3 blade[2] = { glm::dvec3(e[0], e[1], e[2]), glm::dvec3(e[3], e[4], e[5]) };
   // A cut since the last frame: the edge swept the quad from its last
   // position to this one; its distance to the tumour as it is now.
   bool cut = false;
@@ -111,8 +112,9 @@ void ExcisionTracker::AddFrame(
   if (cut && this->HasBlade && this->HaveTip && this->TumourHasTets)
   {
     const hss::score::OrganState tumour = Shown(scene, 1);
-    const glm::dvec3 a0 = this->LastTip + this->BladeA, b0 = this->LastTip + this->BladeB;
-    const glm::dvec3 a1 = tip + this->BladeA, b1 = tip + this->BladeB;
+    const glm::dvec3 a0 = this->LastTip + this->LastBlade[0],
+                     b0 = this->LastTip + this->LastBlade[1];
+    const glm::dvec3 a1 = tip + blade[0], b1 = tip + blade[1];
     const glm::dvec3 quad[2][3] = { { a0, b0, b1 }, { a0, b1, a1 } };
     for (const auto& s : tumour.Surface)
     {
@@ -127,6 +129,8 @@ void ExcisionTracker::AddFrame(
     }
   }
   this->LastTip = tip;
+  this->LastBlade[0] = blade[0];
+  this->LastBlade[1] = blade[1];
   this->HaveTip = true;
 }
 

@@ -64,8 +64,8 @@ private:
   bool RemovesVolume = false;
   std::map<std::string, hss::score::MotionTrack> Tracks;
   bool HasBlade = false;
-  glm::dvec3 BladeA{ 0.0 }, BladeB{ 0.0 }; ///< the cutting edge from the tool's centre
   glm::dvec3 LastTip{ 0.0 };
+  glm::dvec3 LastBlade[2] = { glm::dvec3(0.0), glm::dvec3(0.0) }; ///< from the tip, last frame
   bool HaveTip = false;
   std::uint64_t LastVersion[2] = { 0, 0 };
   double CutMargin = std::numeric_limits<double>::infinity(); ///< m, at the moments of cutting

@@ -162,6 +162,7 @@ bool SceneController::Load(const std::string& sceneFile, const std::string& data
 
   this->Sim->GetToolPosition(this->ToolStart);
   std::copy(this->ToolStart, this->ToolStart + 3, this->ToolCenter);
+  this->Sim->GetBlade(this->Blade, this->Blade + 3);
   double r = 0;
   for (const auto& x : this->Sim->GetToolPoints())
   {
@@ -282,6 +283,7 @@ void SceneController::Update(const hss::response::PhysicsSnapshot& snap)
     std::min<vtkIdType>(tp->GetNumberOfPoints(), snap.ToolPoints.size() / 3));
   this->Grids[Tool]->Modified();
   std::copy(snap.ToolPosition, snap.ToolPosition + 3, this->ToolCenter);
+  std::copy(snap.Blade, snap.Blade + 6, this->Blade);
 
   const int onKidney = snap.OrganContacts.size() > Kidney ? snap.OrganContacts[Kidney] : 0;
   const int onTumour = snap.OrganContacts.size() > Tumour ? snap.OrganContacts[Tumour] : 0;
@@ -337,16 +339,10 @@ void SceneController::FollowTopology(int i, const hss::response::PhysicsSnapshot
   }
 }
 
-bool SceneController::GetBlade(double a[3], double b[3]) const
+bool SceneController::Cuts() const
 {
   const auto& cut = this->Sim->Settings().Cut;
-  if (!cut.Enabled || !cut.HasBlade)
-  {
-    return false;
-  }
-  std::copy(cut.Blade, cut.Blade + 3, a);
-  std::copy(cut.Blade + 3, cut.Blade + 6, b);
-  return true;
+  return cut.Enabled && cut.HasBlade;
 }
 
 vtkUnstructuredGrid* SceneController::GetObject(int i) const

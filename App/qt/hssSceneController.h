@@ -102,9 +102,13 @@ public:
   std::string BackendDescription() const;
   /// The simulation's last error ("" if none).
   const std::string& GetLastError() const { return this->LastError; }
-  /// The tool's cutting edge relative to its centre (m); false when the
-  /// scene does not cut.
-  bool GetBlade(double a[3], double b[3]) const;
+  /// The scene cuts (cut.enabled, with a cut.blade). It reads the
+  /// simulation's settings: call it before the physics thread starts.
+  bool Cuts() const;
+  /// The tool's cutting edge, its two ends relative to the tool's centre
+  /// (m, 6 values), as the newest snapshot holds it: turned by the
+  /// instrument's roll (Simulation::GetBlade).
+  const double* GetBlade() const { return this->Blade; }
   /// Organ i's tets and boundary as shown (after the cuts the snapshots
   /// reported), and its version (0: as loaded). The grid's cells follow
   /// it; the view takes its surface changes (OrganTopology::Take...).
@@ -119,6 +123,7 @@ private:
   std::unique_ptr<hss::response::Simulation> Sim;
   double ToolStart[3] = { 0, 0, 0 };
   double ToolCenter[3] = { 0, 0, 0 };
+  double Blade[6] = { 0, 0, 0, 0, 0, 0 };
   double ToolRadius = 0.004;
   double PushDirection[3] = { 0, 0, -1 };
   double ApproachDistance = 0;

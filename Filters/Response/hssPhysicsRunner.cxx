@@ -259,6 +259,7 @@ void PhysicsRunner::Fill(PhysicsSnapshot& s, double stamp, double dt)
     s.ToolPoints[3 * v + 2] = tool[v].z;
   }
   sim.GetToolPosition(s.ToolPosition);
+  sim.GetBlade(s.Blade, s.Blade + 3);
   sim.GetFeedbackForce(s.FeedbackForce);
   sim.GetDeviceForce(s.DeviceForce);
   s.Contacts = static_cast<int>(sim.GetContacts().size());

@@ -82,6 +82,9 @@ struct PhysicsSnapshot
   std::vector<int> OrganContacts;                        ///< contacts per organ
   std::vector<double> ToolPoints;                        ///< 3 per tool vertex
   double ToolPosition[3] = { 0, 0, 0 };
+  /// The blade's two ends from the tool's centre (m), as the instrument
+  /// holds it (turned by its roll: Simulation::GetBlade).
+  double Blade[6] = { 0, 0, 0, 0, 0, 0 };
   double FeedbackForce[3] = { 0, 0, 0 }; ///< N, raw
   double DeviceForce[3] = { 0, 0, 0 };   ///< N, the simulation's force filter
   int Contacts = 0;

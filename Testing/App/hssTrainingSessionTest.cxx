@@ -3,9 +3,11 @@
 // ways, never above the device's own limit; option changes reach the
 // simulation through the physics side; the snapshot is what the scene shows;
 // a 6-DOF device's twist is the instrument's roll; the gauge shows the force
-// sent to the device.
+// sent to the device; the excision's margin is the sweep of the blade as
+// the instrument holds it.
 #include "hssTrainingSession.h"
 #include "hssAppView.h"
+#include "hssExcisionScore.h"
 #include "hssSimulation.h"
 
 #include <gtest/gtest.h>
@@ -13,12 +15,16 @@
 #include "vtkCamera.h"
 #include "vtkHSSForceGaugeRepresentation.h"
 #include "vtkNew.h"
+#include "vtkPoints.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
+#include "vtkUnstructuredGrid.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
+#include <sstream>
 
 #include <glm/geometric.hpp>
 
@@ -295,4 +301,172 @@ TEST(TrainingSession, TheGaugeShowsTheForceSentToTheDeviceWhenTheEnvelopeClamps)
     }
   }
   EXPECT_GT(clamped, 0) << "the push never went above the device's limit";
+}
+
+namespace
+{
+/// The distance from the tumour as the scene shows it (its outer and cut
+/// faces) to the quad an edge swept from `from` to `to` (world; split into
+/// two triangles as the excision tracker splits it).
+double SweepToTumour(
+  const hss::app::SceneController& scene, const glm::dvec3 (&from)[2], const glm::dvec3 (&to)[2])
+{
+  using Topology = hss::response::OrganTopology;
+  vtkPoints* pts = scene.GetObject(hss::app::SceneController::Tumour)->GetPoints();
+  const Topology& topo = scene.GetTopology(hss::app::SceneController::Tumour);
+  const glm::dvec3 quad[2][3] = { { from[0], from[1], to[1] }, { from[0], to[1], to[0] } };
+  double d = std::numeric_limits<double>::infinity();
+  for (const Topology::List l : { Topology::Outer, Topology::Cut })
+  {
+    for (const auto& tri : topo.Surface(l))
+    {
+      glm::dvec3 t[3];
+      for (int k = 0; k < 3; ++k)
+      {
+        pts->GetPoint(tri[k], &t[k].x);
+      }
+      for (const auto& q : quad)
+      {
+        d = std::min(d, hss::score::TriangleDistance(q, t));
+      }
+    }
+  }
+  return d;
+}
+} // namespace
+
+TEST(TrainingSession, TheExcisionMarginIsTheSweepOfTheRolledBlade)
+{
+  // The excision scene's scalpel, its edge in the plane 2 mm below the
+  // tumour's lowest point (as the demo script starts), goes out of the
+  // kidney, turns 60 degrees about its shaft there and cuts back in along
+  // the unrolled edge's normal, toward the tumour, to 12 mm from its centre:
+  // the turned edge reaches 2.4 mm further ahead than the unrolled one
+  // would. The margin the tracker reports is the distance from the tumour
+  // to the sweep of the edge as the simulation holds it
+  // (Simulation::GetBlade) between the frames that cut.
+  hss::app::SessionOptions o = Options();
+  o.SceneFile = HSS_SCENES_DIR "/excision.json";
+  hss::app::TrainingSession s;
+  std::string error;
+  ASSERT_TRUE(s.Setup(o, error)) << error;
+  ASSERT_TRUE(s.HasPort());
+  hss::response::Simulation& sim = s.Scene().GetSimulation();
+  const double* e = sim.Settings().Cut.Blade;
+  const glm::dvec3 edge[2] = { glm::dvec3(e[0], e[1], e[2]), glm::dvec3(e[3], e[4], e[5]) };
+  const glm::dvec3 mid = 0.5 * (edge[0] + edge[1]);
+  const glm::dvec3 n = -glm::normalize(mid); // out of the tissue, along the shaft
+  const glm::dvec3 a = glm::normalize(edge[1] - edge[0]);
+  const glm::dvec3 b = glm::cross(n, a);
+  const double* tp = sim.GetOrganPoints(1);
+  double low = std::numeric_limits<double>::infinity();
+  glm::dvec3 lo(low), hi(-low);
+  for (std::int64_t v = 0; v < sim.GetOrganNumberOfPoints(1); ++v)
+  {
+    const glm::dvec3 x(tp[3 * v], tp[3 * v + 1], tp[3 * v + 2]);
+    low = std::min(low, glm::dot(x, n));
+    lo = glm::min(lo, x);
+    hi = glm::max(hi, x);
+  }
+  const glm::dvec3 centre = 0.5 * (lo + hi);
+  const double* ts = s.Scene().GetToolStart();
+  const glm::dvec3 start(ts[0], ts[1], ts[2]);
+  // The tip that puts the edge's middle in the plane, (x, y) from the
+  // tumour's centre along a and b.
+  const glm::dvec3 inPlane = start + (low - 0.002 - glm::dot(start + mid, n)) * n;
+  auto at = [&](double x, double y)
+  {
+    return inPlane + (glm::dot(centre - inPlane, a) + x) * a +
+      (glm::dot(centre - inPlane, b) + y) * b;
+  };
+  struct Way
+  {
+    double T;
+    glm::dvec3 Tip;
+    double Roll;
+  };
+  const double turn = std::acos(-1.0) / 3;
+  const glm::dvec3 corner = at(-0.026, -0.027), out = at(0.0, -0.027), stop = at(0.0, -0.012);
+  const double t1 = glm::length(corner - start) / 0.1, t2 = t1 + glm::length(out - corner) / 0.1,
+               t3 = t2 + 0.1, t4 = t3 + glm::length(stop - out) / 0.015, t5 = t4 + 0.1;
+  const std::vector<Way> way = { { 0, start, 0 }, { t1, corner, 0 }, { t2, out, turn },
+    { t3, out, turn }, { t4, stop, turn }, { t5, stop, turn } };
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << hss::app::SessionScript::InstrumentHeader() << "\n";
+  const glm::dvec3 port = s.Port().Position;
+  for (int i = 0; i * 0.01 <= t5 + 1e-9; ++i)
+  {
+    const double t = i * 0.01;
+    size_t k = 0;
+    while (k + 2 < way.size() && way[k + 1].T < t)
+      ++k;
+    const double f = std::clamp((t - way[k].T) / (way[k + 1].T - way[k].T), 0.0, 1.0);
+    const glm::dvec3 tip = way[k].Tip + f * (way[k + 1].Tip - way[k].Tip);
+    const double roll = way[k].Roll + f * (way[k + 1].Roll - way[k].Roll);
+    const hss::port::Dof d = hss::port::FromDirection(
+      s.Port(), tip - port, glm::length(tip - port), roll, 0, s.PortLimits());
+    csv << t << "," << d.Pitch << "," << d.Yaw << "," << d.Insertion << "," << d.Roll
+        << ",0,scalpel\n";
+  }
+  hss::app::SessionScript script;
+  ASSERT_TRUE(script.Parse(csv.str(), error)) << error;
+  ASSERT_TRUE(s.SetSessionScript(script, error)) << error;
+
+  // Out of the kidney, turned; the record starts there.
+  const double frame = 1.0 / 30;
+  double t = 0;
+  auto next = [&]
+  {
+    t += frame;
+    s.Advance(t, [](const hss::haptic::LoopState&) {});
+    s.Frame(t);
+  };
+  while (t < t3)
+    next();
+  ASSERT_NEAR(sim.GetInstrument().Roll, turn, 1e-9);
+  s.Excision().Reset();
+  // Back into the kidney: the sweeps of the frames that cut.
+  double rolled = std::numeric_limits<double>::infinity(), unrolled = rolled;
+  glm::dvec3 lastTip(0.0), lastBlade[2];
+  std::uint64_t versions[2] = { 0, 0 };
+  bool first = true;
+  int cuts = 0;
+  while (t < t5)
+  {
+    next();
+    double c[3], bladeA[3], bladeB[3];
+    sim.GetToolPosition(c);
+    sim.GetBlade(bladeA, bladeB);
+    const glm::dvec3 tip(c[0], c[1], c[2]);
+    const glm::dvec3 blade[2] = { glm::dvec3(bladeA[0], bladeA[1], bladeA[2]),
+      glm::dvec3(bladeB[0], bladeB[1], bladeB[2]) };
+    bool cut = false;
+    for (int i = 0; i < 2; ++i)
+    {
+      cut = cut || s.Scene().GetTopologyVersion(i) != versions[i];
+      versions[i] = s.Scene().GetTopologyVersion(i);
+    }
+    if (cut && !first)
+    {
+      ++cuts;
+      rolled = std::min(rolled,
+        SweepToTumour(s.Scene(), { lastTip + lastBlade[0], lastTip + lastBlade[1] },
+          { tip + blade[0], tip + blade[1] }));
+      unrolled = std::min(unrolled,
+        SweepToTumour(
+          s.Scene(), { lastTip + edge[0], lastTip + edge[1] }, { tip + edge[0], tip + edge[1] }));
+    }
+    first = false;
+    lastTip = tip;
+    lastBlade[0] = blade[0];
+    lastBlade[1] = blade[1];
+  }
+  ASSERT_GE(cuts, 2);
+  const hss::score::ExcisionScore score = s.Score(t);
+  EXPECT_FALSE(score.Geometry.Breached);
+  EXPECT_NEAR(score.Geometry.Margin, rolled, 1e-12);
+  // The unrolled edge's sweep is another margin: the one cut.blade gives.
+  EXPECT_GT(std::abs(rolled - unrolled), 5e-4)
+    << "rolled " << rolled << " m, unrolled " << unrolled << " m";
 }
