@@ -49,8 +49,10 @@
 // there whatever its size.
 #if defined(__GNUC__)
 #define HSS_COLLISION_INLINE inline __attribute__((always_inline))
+#define HSS_COLLISION_NOINLINE __attribute__((noinline))
 #else
 #define HSS_COLLISION_INLINE inline
+#define HSS_COLLISION_NOINLINE
 #endif
 
 #include <glm/geometric.hpp>
@@ -599,6 +601,72 @@ inline void ScanBucket(const EntryArrays& en, std::uint32_t begin, std::uint32_t
 #endif
 }
 
+/// Where a tet's cells lie, found when they are counted (pass 1) and read
+/// when its entries are written (pass 2): per axis the first cell and the
+/// Quant of the box's ends in their own cells, and whether the box spans two
+/// cells on that axis (bit k of Two). Two = General: more than two on an
+/// axis or coordinates beyond 2^52 cells; pass 2 then works them out again.
+struct TetSpan
+{
+  static constexpr std::uint8_t General = 0x80;
+  std::int64_t Lo[3];
+  std::uint8_t QLo[3];
+  std::uint8_t QHi[3];
+  std::uint8_t Two;
+};
+
+/// CellCount(b, g, nullptr), filling `span` as well: the same counts, with
+/// the cells and the quantised ends from one floor of 256 scaled per end
+/// (CellAndQuant's, exactly).
+HSS_COLLISION_INLINE std::uint32_t CountCells(const Box& b, const Grid& g, TetSpan& span)
+{
+  double slo[3];
+  double shi[3];
+  double most = 0; // the largest |scaled| (points are finite: Validate)
+  for (int k = 0; k < 3; ++k)
+  {
+    slo[k] = g.Scaled(b.Lo[k]);
+    shi[k] = g.Scaled(b.Hi[k]);
+    most = std::max(most, std::max(std::abs(slo[k]), std::abs(shi[k])));
+  }
+  if (!(most < 0x1p52))
+  {
+    span.Two = TetSpan::General;
+    return CellCount(b, g, nullptr);
+  }
+  std::int64_t n[3]; // cells per axis, less one (>= 0: Hi >= Lo, Quant monotone)
+  unsigned two = 0;
+  std::uint64_t wide = 0; // non-zero when an axis has more than two cells
+  for (int k = 0; k < 3; ++k)
+  {
+    const std::int64_t fl = Grid::FloorToInt(slo[k] * 256.0);
+    const std::int64_t fh = Grid::FloorToInt(shi[k] * 256.0);
+    const std::int64_t lo = fl >> 8;
+    n[k] = (fh >> 8) - lo;
+    span.Lo[k] = lo;
+    span.QLo[k] = static_cast<std::uint8_t>(fl & 255);
+    span.QHi[k] = static_cast<std::uint8_t>(fh & 255);
+    two |= static_cast<unsigned>(n[k] == 1) << k;
+    wide |= static_cast<std::uint64_t>(n[k]) >> 1;
+  }
+  if (wide == 0)
+  {
+    span.Two = static_cast<std::uint8_t>(two);
+    return 1U << ((two & 1U) + ((two >> 1) & 1U) + (two >> 2));
+  }
+  span.Two = TetSpan::General;
+  std::uint32_t cells = 1;
+  for (int k = 0; k < 3; ++k)
+  {
+    if (n[k] >= MaxCellsPerAxis)
+    {
+      return 0;
+    }
+    cells *= static_cast<std::uint32_t>(n[k] + 1);
+  }
+  return cells;
+}
+
 struct LevelInfo
 {
   int Level;
@@ -851,13 +919,18 @@ struct ObjectTable
   std::vector<std::uint32_t> Outcode; // per point, for the region of interest
   std::vector<std::int16_t> TetLevel;
   std::vector<std::uint8_t> TetDegenerate;
+  // Per tet id: 1 when its 6V (Volume6, the narrow phase's expression) is
+  // positive; set for every tet that has entries.
+  std::vector<std::uint8_t> TetPositive;
   std::vector<const double*> PartnerPoints; // scratch: partner vertices in VertexBounds
   // scratch: (partner object, end of its run in PartnerPoints), in order
   std::vector<std::pair<int, size_t>> PartnerRuns;
   std::vector<std::uint32_t> TetCells; // per tet, its number of cells (0: not hashed)
+  std::vector<TetSpan> TetSpans;       // per tet with cells, where they are (pass 1 for pass 2)
   std::vector<std::uint32_t> EntryBucket;
   std::vector<Entry> EntryOf; // per entry, in Hashed order: what it puts into its cell
-  std::vector<std::uint32_t> Touched;
+  std::vector<std::uint32_t> Touched; // its first TouchedCount: the buckets filled, in order
+  size_t TouchedCount = 0;
   std::vector<Bucket> Buckets;
   EntryArrays Entries;
   Occupancy Near;                         // the coarse cells some hashed tet's AABB covers
@@ -942,12 +1015,14 @@ constexpr int FaceOf[4][3] = { { 1, 2, 3 }, { 0, 2, 3 }, { 0, 1, 3 }, { 0, 1, 2 
 
 /// Vertex-in-tet with the canonical face rule; fills barycentric weights.
 /// Inline in both query loops (called from two, the compiler made it a
-/// call: +2.6 % instructions on scene C).
-HSS_COLLISION_INLINE bool InsideTet(const double* pts, const std::int64_t* tet, const double* p, double bary[4])
+/// call: +2.6 % instructions on scene C). `positive`: whether the tet's
+/// Volume6 is positive, as its build computed it (the same expression, so
+/// the same sign; only non-degenerate tets are tested).
+HSS_COLLISION_INLINE bool InsideTet(
+  const double* pts, const std::int64_t* tet, const double* p, bool positive, double bary[4])
 {
   const glm::dvec3 q(p[0], p[1], p[2]);
   const glm::dvec3 v[4] = { Pt(pts, tet[0]), Pt(pts, tet[1]), Pt(pts, tet[2]), Pt(pts, tet[3]) };
-  const double vol6 = Orient(v[0], v[1], v[2], v[3]);
   double w[4];
   double sum = 0;
   for (int i = 0; i < 4; ++i)
@@ -982,7 +1057,7 @@ HSS_COLLISION_INLINE bool InsideTet(const double* pts, const std::int64_t* tet, 
     // order, opposite vertex) is -vol6, +vol6, -vol6, +vol6 for i = 0..3
     // (moving vertex i to the end is a permutation of parity 3 - i), and the
     // canonical reordering flips it when odd.
-    const bool tetPositive = ((vol6 > 0) == (i % 2 == 1)) != odd;
+    const bool tetPositive = (positive == (i % 2 == 1)) != odd;
     const bool inside = (d > 0) == tetPositive;
     if (!inside)
     {
@@ -1008,6 +1083,30 @@ struct Candidate
   std::int32_t TetObject;
   std::int64_t VertexId;
   std::int64_t TetId;
+};
+
+/// A growing list of candidates whose Push is a store and a compare inline
+/// (std::vector::push_back stayed a call in the lookup loop).
+class CandidateList
+{
+public:
+  void Clear() { this->Count = 0; }
+  void Push(const Candidate& c)
+  {
+    if (this->Count == this->Store.size())
+    {
+      this->Grow();
+    }
+    this->Store[this->Count++] = c;
+  }
+  const Candidate* begin() const { return this->Store.data(); }
+  const Candidate* end() const { return this->Store.data() + this->Count; }
+  size_t Size() const { return this->Count; }
+
+private:
+  HSS_COLLISION_NOINLINE void Grow() { this->Store.resize(2 * this->Store.size() + 256); }
+  std::vector<Candidate> Store;
+  size_t Count = 0;
 };
 
 bool ContactLess(const Contact& a, const Contact& b)
@@ -1184,7 +1283,7 @@ public:
   /// current chunk of vertices, the contacts among them, counts and times.
   struct Worker
   {
-    std::vector<Candidate> Candidates;
+    CandidateList Candidates;
     std::vector<Contact> Contacts;
     std::int64_t Found = 0; // candidates, all chunks
     double LookupMs = 0;
@@ -1279,7 +1378,7 @@ public:
   /// Looks vertex v of object a, at p, up in object b's table; appends the
   /// (vertex, tet) pairs whose boxes may hold it to `out`.
   void Probe(const std::vector<Object>& objects, int a, std::int64_t v, const double* p, int b,
-    std::vector<Candidate>& out) const;
+    CandidateList& out) const;
   /// Looks up, in object b's table, the partner vertices gathered for it,
   /// chunk by chunk, and tests each chunk's candidates at once (narrow
   /// phase) while its tets are fresh; with threads, into the thread-local
@@ -1614,6 +1713,7 @@ bool DetectorImpl::EnsureClusters(const Object& obj, ObjectTable& tab)
   tab.TetLevel.reserve(more);
   tab.TetDegenerate.reserve(more);
   tab.TetCells.reserve(more);
+  tab.TetSpans.reserve(more);
   tab.PointOrder.reserve(static_cast<size_t>(obj.NumberOfPoints + obj.NumberOfPoints / 2 + 64));
   return true;
 }
@@ -1854,6 +1954,8 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
   tab.TetLevel.resize(nts);
   tab.TetDegenerate.resize(nts);
   tab.TetCells.resize(nts);
+  tab.TetSpans.resize(nts);
+  tab.TetPositive.resize(static_cast<size_t>(nt));
   if (roi && roi->Lo[0] > roi->Hi[0])
   {
     // No vertex can reach this object: nothing to hash.
@@ -2057,15 +2159,17 @@ Status DetectorImpl::MeasureTets(const Object& obj, ObjectTable& tab, const Sele
           continue;
         }
         const double side = LongestSide(box);
-        const bool degenerate = Degenerate(Volume6(pa, pb, pc, pd), side);
+        const double vol6 = Volume6(pa, pb, pc, pd);
+        const bool degenerate = Degenerate(vol6, side);
         tab.TetDegenerate[ts] = degenerate ? 1 : 0;
+        tab.TetPositive[static_cast<size_t>(t)] = vol6 > 0 ? 1 : 0;
         std::uint32_t cells = 0;
         if (!degenerate && !brute)
         {
           const int level = uniform ? UniformLevel : LevelOf(side);
           tab.TetLevel[ts] = static_cast<std::int16_t>(level);
           const Grid g = uniform ? ugrid : LevelGrid(level, 0);
-          cells = CellCount(box, g, nullptr);
+          cells = CountCells(box, g, tab.TetSpans[ts]);
           if (cells == 0)
           {
             std::int64_t seen = firstBad.load(std::memory_order_relaxed);
@@ -2279,25 +2383,11 @@ void DetectorImpl::WriteEntries(
         const std::uint32_t ts = tab.Hashed[static_cast<size_t>(h)];
         std::uint32_t out = tab.HashedStart[static_cast<size_t>(h)];
         const int level = tab.TetLevel[ts];
-        const Grid g = uniform ? ugrid : LevelGrid(level, 0);
-        const Box& box = tab.TetBoxes[ts];
-        std::int64_t lo[3];
-        std::int64_t hi[3];
-        double slo[3];
-        double shi[3];
-        std::uint8_t qlo[3]; // Quant of the box's ends in their own cells
-        std::uint8_t qhi[3];
-        for (int k = 0; k < 3; ++k)
-        {
-          slo[k] = g.Scaled(box.Lo[k]);
-          shi[k] = g.Scaled(box.Hi[k]);
-          lo[k] = CellAndQuant(slo[k], qlo[k]);
-          hi[k] = CellAndQuant(shi[k], qhi[k]);
-        }
+        const TetSpan& span = tab.TetSpans[ts];
         Entry en;
         en.Level = static_cast<std::int16_t>(level);
         en.Tet = clustered ? tab.ClusterTet[ts] : ts;
-        if (hi[0] - lo[0] <= 1 && hi[1] - lo[1] <= 1 && hi[2] - lo[2] <= 1)
+        if (span.Two != TetSpan::General)
         {
           // At most two cells per axis (every tet of the hierarchy, s <= k):
           // the entries are written by one of eight straight-line bodies
@@ -2313,14 +2403,14 @@ void DetectorImpl::WriteEntries(
           const std::uint64_t prime[3] = { P1, P2, P3 };
           for (int k = 0; k < 3; ++k)
           {
-            shift[k] = static_cast<unsigned>(hi[k] - lo[k]);
-            const std::uint64_t first = qlo[k];
-            const std::uint64_t last = qhi[k];
+            shift[k] = (span.Two >> k) & 1U;
+            const std::uint64_t first = span.QLo[k];
+            const std::uint64_t last = span.QHi[k];
             const unsigned at = 8 * static_cast<unsigned>(k);
             word[k][0] = (first << at) | ((last | (255U * shift[k])) << (at + 24));
             word[k][1] = last << (at + 24);
-            part[k][0] = static_cast<std::uint64_t>(lo[k]) * prime[k];
-            part[k][1] = static_cast<std::uint64_t>(lo[k] + 1) * prime[k];
+            part[k][0] = static_cast<std::uint64_t>(span.Lo[k]) * prime[k];
+            part[k][1] = part[k][0] + prime[k]; // (lo + 1) prime, mod 2^64
           }
           const std::uint64_t levelWord =
             static_cast<std::uint64_t>(static_cast<std::uint16_t>(level)) << 48;
@@ -2330,9 +2420,25 @@ void DetectorImpl::WriteEntries(
             word[0][i] |= levelWord;
             part[0][i] ^= lpart;
           }
-          EntrySink{ eo, eb, md, en.Tet }.Write(
-            shift[0] | (shift[1] << 1) | (shift[2] << 2), word, part, out);
+          EntrySink{ eo, eb, md, en.Tet }.Write(span.Two, word, part, out);
           continue;
+        }
+        // More than two cells on an axis (the uniform grid's large tets) or
+        // coordinates beyond 2^52 cells: the cells and ends again.
+        const Grid g = uniform ? ugrid : LevelGrid(level, 0);
+        const Box& box = tab.TetBoxes[ts];
+        std::int64_t lo[3];
+        std::int64_t hi[3];
+        double slo[3];
+        double shi[3];
+        std::uint8_t qlo[3]; // Quant of the box's ends in their own cells
+        std::uint8_t qhi[3];
+        for (int k = 0; k < 3; ++k)
+        {
+          slo[k] = g.Scaled(box.Lo[k]);
+          shi[k] = g.Scaled(box.Hi[k]);
+          lo[k] = CellAndQuant(slo[k], qlo[k]);
+          hi[k] = CellAndQuant(shi[k], qhi[k]);
         }
         for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
         {
@@ -2360,21 +2466,36 @@ void DetectorImpl::FillBuckets(ObjectTable& tab, std::uint64_t total)
   // Pass 3 (serial): counting sort into buckets, time-stamped; entries are
   // filled tet by tet, so one tet's entries in a bucket are adjacent.
   const std::uint32_t stamp = tab.Stamp;
-  tab.Touched.clear();
-  for (std::uint64_t i = 0; i < total; ++i)
+  // At most one touched bucket per entry: written through a pointer (a
+  // push_back per new bucket was a call each, and the stores made the
+  // vectors' members reload).
+  if (tab.Touched.size() < total)
   {
-    Bucket& bk = tab.Buckets[tab.EntryBucket[i]];
-    if (bk.Stamp != stamp)
+    tab.Touched.resize(total); // never shrunk: no clearing per step
+  }
+  {
+    Bucket* const buckets = tab.Buckets.data();
+    const std::uint32_t* const entryBucket = tab.EntryBucket.data();
+    std::uint32_t* const touched = tab.Touched.data();
+    size_t nt = 0;
+    for (std::uint64_t i = 0; i < total; ++i)
     {
-      bk.Stamp = stamp;
-      bk.Count = 0;
-      tab.Touched.push_back(tab.EntryBucket[i]);
+      const std::uint32_t b = entryBucket[i];
+      Bucket& bk = buckets[b];
+      if (bk.Stamp != stamp)
+      {
+        bk.Stamp = stamp;
+        bk.Count = 0;
+        touched[nt++] = b;
+      }
+      ++bk.Count;
     }
-    ++bk.Count;
+    tab.TouchedCount = nt;
   }
   std::uint32_t running = 0;
-  for (std::uint32_t b : tab.Touched)
+  for (size_t ti = 0; ti < tab.TouchedCount; ++ti)
   {
+    const std::uint32_t b = tab.Touched[ti];
     Bucket& bk = tab.Buckets[b];
     bk.Begin = running;
     running += bk.Count;
@@ -2413,8 +2534,9 @@ void DetectorImpl::MergeBuckets(ObjectTable& tab, std::uint64_t total)
     ordered[bk.Begin + bk.Count++] = tab.EntryOf[i];
   }
   std::uint32_t kept = 0;
-  for (std::uint32_t b : tab.Touched)
+  for (size_t ti = 0; ti < tab.TouchedCount; ++ti)
   {
+    const std::uint32_t b = tab.Touched[ti];
     Bucket& bk = tab.Buckets[b];
     const auto first = ordered.begin() + bk.Begin;
     const auto last = first + bk.Count;
@@ -2665,6 +2787,7 @@ void DetectorImpl::QueryVertices(const std::vector<Object>& objects, int b)
         std::min<std::int64_t>(vl.Cells.Cell(box.Hi[2]) - vl.C0[2], vl.N[2] - 1);
       const std::int64_t t = tb.SlotsArePositions ? tb.ClusterTet[ts] : ts;
       const std::int64_t* tet = ob.Tets + 4 * t;
+      const bool positive = tb.TetPositive[static_cast<size_t>(t)] != 0;
       for (std::int64_t z = z0; z <= z1; ++z)
       {
         for (std::int64_t y = y0; y <= y1; ++y)
@@ -2710,7 +2833,7 @@ void DetectorImpl::QueryVertices(const std::vector<Object>& objects, int b)
               }
               ++found;
               Contact out;
-              if (InsideTet(ob.Points, tet, p, out.Barycentric))
+              if (InsideTet(ob.Points, tet, p, positive, out.Barycentric))
               {
                 out.VertexObject = a;
                 out.VertexId = v;
@@ -2737,7 +2860,7 @@ void DetectorImpl::QueryVertices(const std::vector<Object>& objects, int b)
 }
 
 HSS_COLLISION_INLINE void DetectorImpl::Probe(const std::vector<Object>& objects, int a,
-  std::int64_t v, const double* p, int b, std::vector<Candidate>& out) const
+  std::int64_t v, const double* p, int b, CandidateList& out) const
 {
   const ObjectTable& tb = this->Tables[static_cast<size_t>(b)];
   if (!Contains(tb.Bounds, p))
@@ -2755,7 +2878,7 @@ HSS_COLLISION_INLINE void DetectorImpl::Probe(const std::vector<Object>& objects
         return;
       }
     }
-    out.push_back(Candidate{ a, b, v, static_cast<std::int64_t>(t) });
+    out.Push(Candidate{ a, b, v, static_cast<std::int64_t>(t) });
   };
   if (this->Config.Algorithm == Method::BruteForce)
   {
@@ -2881,11 +3004,12 @@ void DetectorImpl::QueryTable(const std::vector<Object>& objects, int b)
     {
       continue;
     }
+    const bool brute = this->Config.Algorithm == Method::BruteForce;
     const auto work = [&](std::int64_t i0, std::int64_t i1)
     {
       Worker& w = this->Config.Threaded ? this->Workers.Local() : this->Serial;
       const auto c0 = Clock::now();
-      w.Candidates.clear();
+      w.Candidates.Clear();
       for (std::int64_t i = i0; i < i1; ++i)
       {
         const double* p = near[base + static_cast<size_t>(i)];
@@ -2895,8 +3019,11 @@ void DetectorImpl::QueryTable(const std::vector<Object>& objects, int b)
       for (const Candidate& c : w.Candidates)
       {
         Contact out;
-        if (InsideTet(
-              ob.Points, ob.Tets + 4 * c.TetId, oa.Points + 3 * c.VertexId, out.Barycentric))
+        const std::int64_t* tet = ob.Tets + 4 * c.TetId;
+        const bool positive = brute ? Volume6(ob.Points + 3 * tet[0], ob.Points + 3 * tet[1],
+                                        ob.Points + 3 * tet[2], ob.Points + 3 * tet[3]) > 0
+                                    : tb.TetPositive[static_cast<size_t>(c.TetId)] != 0;
+        if (InsideTet(ob.Points, tet, oa.Points + 3 * c.VertexId, positive, out.Barycentric))
         {
           out.VertexObject = a;
           out.VertexId = c.VertexId;
@@ -2905,7 +3032,7 @@ void DetectorImpl::QueryTable(const std::vector<Object>& objects, int b)
           w.Contacts.push_back(out);
         }
       }
-      w.Found += static_cast<std::int64_t>(w.Candidates.size());
+      w.Found += static_cast<std::int64_t>(w.Candidates.Size());
       w.LookupMs += std::chrono::duration<double, std::milli>(c1 - c0).count();
       w.NarrowMs += MsSince(c1);
     };

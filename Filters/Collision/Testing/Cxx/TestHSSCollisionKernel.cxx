@@ -961,4 +961,44 @@ TEST_F(CollisionKernel, StaticOrganMovingToolSmallCells)
 {
   StaticOrganMovingTool(Method::Uniform, 0.04, 2);
 }
+
+/// Two cubes of tets a few units in the last place across, 8192 m from the
+/// origin (every coordinate exact: the spacing is 8 ulp, the shift 3), on a
+/// uniform grid of 1e-12 m: cell coordinates beyond 2^52, where pass 1 counts
+/// a tet's cells and pass 2 writes its entries the general way (the fast
+/// way takes its cells from one floor of 256 x / cell, exact only below
+/// 2^52). Each tet spans about 15 cells per axis. Also the usual methods on
+/// the same scene (cells near 2^49 for the hierarchy).
+TEST_F(CollisionKernel, CellCoordinatesBeyond2To52)
+{
+  const double ulp = std::ldexp(1.0, -39); // of numbers in [2^13, 2^14)
+  const auto cube = [ulp](double shift)
+  {
+    Mesh m = hss::test::CubeMesh(3, 16 * ulp);
+    for (double& x : m.Points)
+    {
+      x += 8192.0 + shift;
+    }
+    return m;
+  };
+  const std::vector<Mesh> meshes{ cube(0), cube(3 * ulp) };
+  const auto objects = Views(meshes);
+  Settings s;
+  s.Algorithm = Method::BruteForce;
+  s.Threaded = false;
+  const auto ref = RunDetector(objects, s);
+  EXPECT_GE(ref.size(), 8U);
+  s.Algorithm = Method::Uniform;
+  s.CellSize = 1e-12;
+  ASSERT_GE(8192.0 / s.CellSize, std::ldexp(1.0, 52));
+  for (bool threaded : { false, true })
+  {
+    s.Threaded = threaded;
+    Statistics st;
+    Compare(ref, RunDetector(objects, s, &st),
+      std::string("uniform 1e-12 far from the origin") + (threaded ? " threaded" : " serial"));
+    EXPECT_GT(st.HashEntries, 100000); // many cells per tet and axis
+  }
+  CheckAllMethods(meshes, false, "tiny tets far from the origin", 8);
+}
 } // namespace
