@@ -690,6 +690,10 @@ struct Occupancy
   int N[3] = { 1, 1, 1 };
   Box Region = { { 0, 0, 0 }, { -1, -1, -1 } };
   std::uint64_t Rows[Max * Max] = {}; // bit x of row y + N[1] z
+  // Lo, Inv and N - 1 for the six ends of a box (Lo[3], Hi[3]): BoxCells.
+  alignas(16) double Lo6[6] = {};
+  alignas(16) double Inv6[6] = {};
+  alignas(16) double Top6[6] = {};
 
   /// `cell`: the wanted cell size (<= 0: the finest grid). An empty region
   /// gets one cell, which covers nothing (so it costs one row to clear).
@@ -706,6 +710,12 @@ struct Occupancy
       this->Lo[k] = region.Lo[k];
       const double inv = this->N[k] / extent;
       this->Inv[k] = extent > 0 && std::isfinite(inv) ? inv : 0.0;
+    }
+    for (int i = 0; i < 6; ++i) // the axes of a box's Lo[3], Hi[3]
+    {
+      this->Lo6[i] = this->Lo[i % 3];
+      this->Inv6[i] = this->Inv[i % 3];
+      this->Top6[i] = static_cast<double>(this->N[i % 3] - 1);
     }
     std::fill(this->Rows, this->Rows + this->N[1] * this->N[2], 0U);
   }
@@ -782,12 +792,39 @@ struct Occupancy
       }
     }
   }
+  /// The cells of a box's ends: c[k] = Cell(k, Lo[k]), c[3 + k] =
+  /// Cell(k, Hi[k]), two at a time with SSE2 (the same operations, so the
+  /// same cells).
+  void BoxCells(const Box& b, int c[6]) const
+  {
+#if HSS_COLLISION_SSE2
+    const double* x = b.Lo; // Lo[3] and Hi[3] are adjacent
+    static_assert(offsetof(Box, Hi) == 3 * sizeof(double), "Box is Lo[3], Hi[3]");
+    for (int i = 0; i < 6; i += 2)
+    {
+      const __m128d v = _mm_mul_pd(
+        _mm_sub_pd(_mm_loadu_pd(x + i), _mm_load_pd(this->Lo6 + i)), _mm_load_pd(this->Inv6 + i));
+      const __m128i n =
+        _mm_cvttpd_epi32(_mm_min_pd(_mm_max_pd(v, _mm_setzero_pd()), _mm_load_pd(this->Top6 + i)));
+      c[i] = _mm_cvtsi128_si32(n);
+      c[i + 1] = _mm_cvtsi128_si32(_mm_shuffle_epi32(n, 1));
+    }
+#else
+    for (int k = 0; k < 3; ++k)
+    {
+      c[k] = this->Cell(k, b.Lo[k]);
+      c[3 + k] = this->Cell(k, b.Hi[k]);
+    }
+#endif
+  }
   /// Marks the cells a box covers.
   void MarkBox(const Box& b)
   {
-    const std::uint64_t mask = RowMask(this->Cell(0, b.Lo[0]), this->Cell(0, b.Hi[0]));
-    ForRows(this->Rows, this->N[1], this->Cell(1, b.Lo[1]), this->Cell(1, b.Hi[1]),
-      this->Cell(2, b.Lo[2]), this->Cell(2, b.Hi[2]), [mask](std::uint64_t& row) { row |= mask; });
+    int c[6];
+    this->BoxCells(b, c);
+    const std::uint64_t mask = RowMask(c[0], c[3]);
+    ForRows(
+      this->Rows, this->N[1], c[1], c[4], c[2], c[5], [mask](std::uint64_t& row) { row |= mask; });
   }
   /// The cells of p packed as x | y << 6 | z << 12 (Max is 64).
   std::uint32_t Packed(const double* p) const
@@ -815,9 +852,9 @@ struct Occupancy
   /// Whether a marked cell lies in the cell range of box b (clamped).
   bool AnyBox(const Box& b) const
   {
-    const int lo[3] = { this->Cell(0, b.Lo[0]), this->Cell(1, b.Lo[1]), this->Cell(2, b.Lo[2]) };
-    const int hi[3] = { this->Cell(0, b.Hi[0]), this->Cell(1, b.Hi[1]), this->Cell(2, b.Hi[2]) };
-    return this->AnyIn(lo, hi);
+    int c[6];
+    this->BoxCells(b, c);
+    return this->AnyIn(c, c + 3);
   }
   bool AnyIn(const int lo[3], const int hi[3]) const
   {
