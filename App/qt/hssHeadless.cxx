@@ -337,13 +337,6 @@ int RunHeadless(const AppArgs& a)
     // Wall clock: the haptic and physics threads run on their own; this
     // thread is the GUI, rendering the newest snapshot at renderHz (or as
     // fast as it can), and stalls once when asked.
-    if (const char* e = std::getenv("HSS_EXP_GUI_CPU"))
-    {
-      cpu_set_t set;
-      CPU_ZERO(&set);
-      CPU_SET(std::atoi(e), &set);
-      pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
-    }
     session.Start();
     std::printf("hss-app: device: %s; threads running\n", session.DeviceDescription().c_str());
     std::fflush(stdout);
