@@ -7,11 +7,11 @@
 // parts, and those topology edits added since the schedule was made). Parts
 // 0 and 1 touch disjoint vertex sets and disjoint multipliers, so they are
 // projected at the same time on two threads, and the result does not depend
-// on whether they are (bit for bit). Within a group the constraints are
-// ordered by a greedy colouring, so that consecutive constraints rarely share
-// a vertex: the projection of one then does not wait for the previous one's
-// stores (Gauss-Seidel stays Gauss-Seidel: the order is fixed, one thread
-// sweeps each group in it).
+// on whether they are (bit for bit). Within a group the constraints keep
+// their packed (spatial) order; the Teschner kernels sweep it as interleaved
+// runs so that one projection rarely waits for the previous one's stores, the
+// FEM kernel in plain order (Gauss-Seidel stays Gauss-Seidel: the order is
+// fixed, one thread sweeps each group in it).
 //
 // A packed entry taken out by a topology edit becomes a hole (first id -1)
 // that the kernels skip; a new or re-wired entry whose vertices leave its
