@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <limits>
 #include <map>
 
 namespace hss::deform
@@ -695,6 +696,10 @@ glm::dvec3 TetModel::AnchorForce(const Anchor& a) const
   {
     return -a.Stiffness * (p - a.Target);
   }
+  if (a.Type == Anchor::Contact)
+  {
+    return dvec3(0.0); // no spring: its force is the solve's (AnchorAppliedForce)
+  }
   const double g = glm::dot(a.Direction, p - a.Target);
   if (g >= 0)
   {
@@ -865,10 +870,13 @@ void TetModel::Step(double dt, const glm::dvec3* external)
         break;
       case Integrator::ImplicitEuler:
         this->StepImplicit(h, external);
-        // backward Euler: the force at the end of the step
+        // backward Euler: the force at the end of the step (a contact's: the
+        // constraint force of the solve)
         for (size_t a = 0; a < this->Anchors.size(); ++a)
         {
-          this->AnchorImpulse[a] += h * this->AnchorForce(this->Anchors[a]);
+          this->AnchorImpulse[a] += h *
+            (this->Anchors[a].Type == Anchor::Contact ? this->ContactAnchorForce[a]
+                                                      : this->AnchorForce(this->Anchors[a]));
         }
         break;
       case Integrator::Verlet:
@@ -1205,6 +1213,10 @@ void TetModel::MultiplyStiffness(
   }
   for (const Anchor& a : this->Anchors)
   {
+    if (a.Type == Anchor::Contact)
+    {
+      continue; // a constraint of the solve, not a spring
+    }
     dvec3 pp(0.0), x(0.0);
     for (int k = 0; k < 4; ++k)
     {
@@ -1257,6 +1269,10 @@ void TetModel::StiffnessDiagonal(std::vector<double>& diag) const
   }
   for (const Anchor& a : this->Anchors)
   {
+    if (a.Type == Anchor::Contact)
+    {
+      continue;
+    }
     for (int k = 0; k < 4; ++k)
     {
       if (a.Vertex[k] >= 0)
@@ -1332,6 +1348,385 @@ int TetModel::ConjugateGradient(Apply&& apply, const std::vector<double>& diag,
   return done;
 }
 
+void TetModel::SetAnchors(const std::vector<Anchor>& anchors)
+{
+  this->Anchors = anchors;
+  for (Anchor& a : this->Anchors)
+  {
+    if (a.Type == Anchor::Contact)
+    {
+      // XPBD takes it as a one-sided constraint of compliance 1 / k = 0.
+      a.Stiffness = std::numeric_limits<double>::infinity();
+      a.Damping = 0;
+    }
+  }
+  this->ContactAnchorForce.assign(this->Anchors.size(), dvec3(0.0));
+}
+
+void TetModel::SolveContactMatrix(std::vector<double>& v) const
+{
+  // S y = v by the Cholesky factor L (lower, row-major in ContactS), y in v;
+  // a dependent row's y is 0.
+  const size_t m = this->ContactRows.size();
+  const std::vector<double>& L = this->ContactS;
+  for (size_t i = 0; i < m; ++i)
+  {
+    double t = this->ContactDependent[i] ? 0.0 : v[i];
+    for (size_t j = 0; j < i; ++j)
+    {
+      t -= L[i * m + j] * v[j];
+    }
+    v[i] = t / L[i * m + i];
+  }
+  for (size_t i = m; i-- > 0;)
+  {
+    double t = v[i];
+    for (size_t j = i + 1; j < m; ++j)
+    {
+      t -= L[j * m + i] * v[j];
+    }
+    v[i] = this->ContactDependent[i] ? 0.0 : t / L[i * m + i];
+  }
+}
+
+void TetModel::ProjectContacts(const std::vector<glm::dvec3>& r, const std::vector<double>& diag,
+  double h, std::vector<glm::dvec3>& z)
+{
+  const size_t m = this->ContactRows.size();
+  std::vector<double>& u = this->ContactU;
+  u.assign(m, 0.0);
+  for (size_t i = 0; i < m; ++i)
+  {
+    const Anchor& a = this->Anchors[this->ContactRows[i]];
+    for (int k = 0; k < 4; ++k)
+    {
+      const std::int64_t v = a.Vertex[k];
+      if (v >= 0 && this->InvMass[v] > 0)
+      {
+        u[i] += h * a.Weight[k] * glm::dot(a.Direction, r[v]) / diag[v];
+      }
+    }
+  }
+  std::vector<double>& mu = this->ContactMu;
+  mu = u;
+  this->SolveContactMatrix(mu);
+  z.resize(r.size());
+  for (size_t v = 0; v < r.size(); ++v)
+  {
+    z[v] = r[v];
+  }
+  for (size_t i = 0; i < m; ++i)
+  {
+    const Anchor& a = this->Anchors[this->ContactRows[i]];
+    for (int k = 0; k < 4; ++k)
+    {
+      const std::int64_t v = a.Vertex[k];
+      if (v >= 0 && this->InvMass[v] > 0)
+      {
+        z[v] -= (h * a.Weight[k] * mu[i]) * a.Direction;
+      }
+    }
+  }
+  for (size_t v = 0; v < r.size(); ++v)
+  {
+    z[v] = this->InvMass[v] > 0 ? z[v] / diag[v] : dvec3(0.0);
+  }
+}
+
+template<class Apply>
+int TetModel::SolveConstrained(Apply&& apply, const std::vector<double>& diag,
+  std::vector<glm::dvec3>& b, std::vector<glm::dvec3>& x, double h, bool first, int maxIt)
+{
+  const size_t n = this->X.size();
+  const size_t na = this->Anchors.size();
+  this->ContactAnchorForce.assign(na, dvec3(0.0));
+  // The contacts that can act: a Contact anchor with a free vertex.
+  std::vector<std::int32_t>& candidates = this->ContactCandidates;
+  candidates.clear();
+  for (size_t c = 0; c < na; ++c)
+  {
+    const Anchor& a = this->Anchors[c];
+    bool free = false;
+    for (int k = 0; k < 4; ++k)
+    {
+      free = free || (a.Vertex[k] >= 0 && a.Weight[k] != 0 && this->InvMass[a.Vertex[k]] > 0);
+    }
+    if (a.Type == Anchor::Contact && free)
+    {
+      candidates.push_back(static_cast<std::int32_t>(c));
+    }
+  }
+  if (candidates.empty())
+  {
+    return this->ConjugateGradient(apply, diag, b, x, this->Settings.Tolerance, maxIt);
+  }
+  // Row c of C (in dv): h w_k n on the free vertices; C dv >= d, d = -g(base).
+  auto gap = [&](const Anchor& a, const std::vector<glm::dvec3>* dv)
+  {
+    double g = -glm::dot(a.Direction, a.Target);
+    for (int k = 0; k < 4; ++k)
+    {
+      const std::int64_t v = a.Vertex[k];
+      if (v < 0)
+      {
+        continue;
+      }
+      dvec3 p = this->X[v];
+      if (this->InvMass[v] > 0)
+      {
+        if (first)
+        {
+          p += h * this->V[v];
+        }
+        if (dv)
+        {
+          p += h * (*dv)[v];
+        }
+      }
+      g += a.Weight[k] * glm::dot(a.Direction, p);
+    }
+    return g;
+  };
+  double bb = 0;
+  for (size_t i = 0; i < n; ++i)
+  {
+    bb += glm::dot(b[i], b[i]);
+  }
+  const double tol2 = this->Settings.Tolerance * this->Settings.Tolerance * bb;
+  std::vector<glm::dvec3>& r = this->ContactR;
+  std::vector<glm::dvec3>& z = this->ContactG;
+  std::vector<glm::dvec3>& p = this->ContactY;
+  std::vector<glm::dvec3>& q = this->ContactQ;
+  std::vector<glm::dvec3>& b0 = this->ContactB;
+  b0 = b;
+  // The active set: 1 active, 0 not yet, 2 let go. It starts with the
+  // contacts the motion without them reaches (gap(x + h v) <= 0).
+  std::vector<std::uint8_t>& active = this->ContactActive;
+  active.resize(candidates.size());
+  for (size_t i = 0; i < candidates.size(); ++i)
+  {
+    active[i] = gap(this->Anchors[candidates[i]], nullptr) <= 0 ? 1 : 0;
+  }
+  int done = 0;
+  for (int pass = 0; pass < 8; ++pass)
+  {
+    this->ContactRows.clear();
+    for (size_t i = 0; i < candidates.size(); ++i)
+    {
+      if (active[i] == 1)
+      {
+        this->ContactRows.push_back(candidates[i]);
+      }
+    }
+    const size_t m = this->ContactRows.size();
+    bool changed = false;
+    if (m == 0)
+    {
+      r = b0;
+      done += this->ConjugateGradient(apply, diag, r, x, this->Settings.Tolerance, maxIt);
+      for (size_t i = 0; i < n; ++i)
+      {
+        r[i] = -r[i]; // A x - b
+      }
+      for (size_t i = 0; i < candidates.size(); ++i)
+      {
+        if (active[i] == 0 && gap(this->Anchors[candidates[i]], &x) < 0)
+        {
+          active[i] = 1;
+          changed = true;
+        }
+      }
+      if (!changed)
+      {
+        break;
+      }
+      continue;
+    }
+    // S = C D^-1 C^T and its Cholesky factor. A contact that asks for a
+    // motion the others already fix (four tool vertices on one organ
+    // triangle: three vertices to move) has a pivot of rounding only: it is
+    // left out of the factor (ContactDependent, multiplier 0), and what it
+    // still asks is the projection's after the solve.
+    std::vector<double>& S = this->ContactS;
+    S.assign(m * m, 0.0);
+    for (size_t i = 0; i < m; ++i)
+    {
+      const Anchor& ai = this->Anchors[this->ContactRows[i]];
+      for (size_t j = 0; j <= i; ++j)
+      {
+        const Anchor& aj = this->Anchors[this->ContactRows[j]];
+        double s = 0;
+        for (int k = 0; k < 4; ++k)
+        {
+          for (int l = 0; l < 4; ++l)
+          {
+            const std::int64_t v = ai.Vertex[k];
+            if (v >= 0 && v == aj.Vertex[l] && this->InvMass[v] > 0)
+            {
+              s += h * h * ai.Weight[k] * aj.Weight[l] / diag[v];
+            }
+          }
+        }
+        S[i * m + j] = s * glm::dot(ai.Direction, aj.Direction);
+      }
+    }
+    std::vector<std::uint8_t>& dependent = this->ContactDependent;
+    dependent.assign(m, 0);
+    for (size_t i = 0; i < m; ++i)
+    {
+      const double sii = S[i * m + i];
+      for (size_t j = 0; j <= i; ++j)
+      {
+        if (dependent[j] && j < i)
+        {
+          S[i * m + j] = 0;
+          continue;
+        }
+        double t = S[i * m + j];
+        for (size_t k = 0; k < j; ++k)
+        {
+          t -= S[i * m + k] * S[j * m + k];
+        }
+        if (i != j)
+        {
+          S[i * m + j] = t / S[j * m + j];
+        }
+        else if (t > 1e-9 * sii)
+        {
+          S[i * m + i] = std::sqrt(t);
+        }
+        else
+        {
+          dependent[i] = 1;
+          for (size_t k = 0; k < i; ++k)
+          {
+            S[i * m + k] = 0;
+          }
+          S[i * m + i] = 1;
+        }
+      }
+    }
+    // A feasible start, x = D^-1 C^T S^-1 d: the smallest change in the
+    // preconditioner's norm that meets every active contact.
+    {
+      std::vector<double>& mu = this->ContactMu;
+      mu.resize(m);
+      for (size_t i = 0; i < m; ++i)
+      {
+        mu[i] = -gap(this->Anchors[this->ContactRows[i]], nullptr);
+      }
+      this->SolveContactMatrix(mu);
+      x.assign(n, dvec3(0.0));
+      for (size_t i = 0; i < m; ++i)
+      {
+        const Anchor& a = this->Anchors[this->ContactRows[i]];
+        for (int k = 0; k < 4; ++k)
+        {
+          const std::int64_t v = a.Vertex[k];
+          if (v >= 0 && this->InvMass[v] > 0)
+          {
+            x[v] += (h * a.Weight[k] * mu[i] / diag[v]) * a.Direction;
+          }
+        }
+      }
+    }
+    // Projected CG on A x = b from there: r = A x - b stays a residual
+    // whose projection z the search directions follow.
+    apply(x, q);
+    r.resize(n);
+    for (size_t i = 0; i < n; ++i)
+    {
+      r[i] = q[i] - b0[i];
+    }
+    this->ProjectContacts(r, diag, h, z);
+    p.resize(n);
+    double rz = 0;
+    for (size_t i = 0; i < n; ++i)
+    {
+      p[i] = -z[i];
+      rz += glm::dot(r[i], z[i]);
+    }
+    for (int it = 0; it < maxIt; ++it)
+    {
+      double zz = 0; // |r - C^T mu|^2, the residual the constraints leave
+      for (size_t i = 0; i < n; ++i)
+      {
+        zz += diag[i] * diag[i] * glm::dot(z[i], z[i]);
+      }
+      if (zz <= tol2 || !(rz > 0))
+      {
+        break;
+      }
+      apply(p, q);
+      double pq = 0;
+      for (size_t i = 0; i < n; ++i)
+      {
+        pq += glm::dot(p[i], q[i]);
+      }
+      if (!(pq > 0) || !std::isfinite(pq))
+      {
+        break;
+      }
+      const double alpha = rz / pq;
+      for (size_t i = 0; i < n; ++i)
+      {
+        x[i] += alpha * p[i];
+        r[i] += alpha * q[i];
+      }
+      ++done;
+      this->ProjectContacts(r, diag, h, z);
+      double rzNew = 0;
+      for (size_t i = 0; i < n; ++i)
+      {
+        rzNew += glm::dot(r[i], z[i]);
+      }
+      const double beta = rzNew / rz;
+      rz = rzNew;
+      for (size_t i = 0; i < n; ++i)
+      {
+        p[i] = -z[i] + beta * p[i];
+      }
+    }
+    // The multipliers: A x - b = C^T mu (ContactMu of the last projection).
+    // A contact whose mu < 0 would pull the organ to the tool: let it go,
+    // for good (what it is left violating is the projection's after the
+    // solve: no cycles). One not in the set that the solve violates joins.
+    this->ProjectContacts(r, diag, h, z);
+    for (size_t i = 0, j = 0; i < candidates.size(); ++i)
+    {
+      if (active[i] == 1)
+      {
+        if (this->ContactMu[j++] < 0)
+        {
+          active[i] = 2;
+          changed = true;
+        }
+      }
+      else if (active[i] == 0 && gap(this->Anchors[candidates[i]], &x) < 0)
+      {
+        active[i] = 1; // the solve without it carries its point into the tool
+        changed = true;
+      }
+    }
+    if (!changed)
+    {
+      break;
+    }
+  }
+  // The force of each active contact on its material point: the impulse
+  // C^T mu = h w_k mu n on vertex k over the step h, so mu n.
+  for (size_t j = 0; j < this->ContactRows.size(); ++j)
+  {
+    const std::int32_t c = this->ContactRows[j];
+    this->ContactAnchorForce[c] = std::max(0.0, this->ContactMu[j]) * this->Anchors[c].Direction;
+  }
+  for (size_t i = 0; i < n; ++i)
+  {
+    b[i] = -r[i];
+  }
+  return done;
+}
+
 void TetModel::StepImplicit(double h, const glm::dvec3* external)
 {
   // Backward Euler M (v+ - v) = h (f(x + h v+) - c M v+ + f_ext), Newton on v+.
@@ -1391,8 +1786,7 @@ void TetModel::StepImplicit(double h, const glm::dvec3* external)
   rep.InitialResidual = Norm(b);
   const int maxIt = std::max(1, 5 * this->Settings.Iterations);
   std::vector<glm::dvec3>& dv = this->Dv;
-  rep.LinearIterations =
-    this->ConjugateGradient(apply, diag, b, dv, this->Settings.Tolerance, maxIt);
+  rep.LinearIterations = this->SolveConstrained(apply, diag, b, dv, h, true, maxIt);
   rep.NewtonIterations = 1;
   const int newton = std::max(1, this->Settings.NewtonIterations);
   if (newton > 1)
@@ -1448,8 +1842,7 @@ void TetModel::StepImplicit(double h, const glm::dvec3* external)
         break;
       }
       this->UpdateStiffnessGeometry();
-      rep.LinearIterations +=
-        this->ConjugateGradient(apply, diag, b, dv, this->Settings.Tolerance, maxIt);
+      rep.LinearIterations += this->SolveConstrained(apply, diag, b, dv, h, false, maxIt);
       for (size_t i = 0; i < n; ++i)
       {
         this->Acc[i] += dv[i];
@@ -1477,6 +1870,10 @@ double TetModel::AnchorEnergy() const
   double e = 0;
   for (const Anchor& a : this->Anchors)
   {
+    if (a.Type == Anchor::Contact)
+    {
+      continue; // holds its point, stores nothing
+    }
     dvec3 p(0.0);
     for (int k = 0; k < 4; ++k)
     {

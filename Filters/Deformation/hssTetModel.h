@@ -118,7 +118,13 @@ struct Anchor
   enum Kind : int
   {
     ZeroLength = 0, ///< f = -k (p - target)
-    Normal = 1      ///< one-sided: f = k max(0, -n.(p - target)) n, damped along n
+    Normal = 1,     ///< one-sided: f = k max(0, -n.(p - target)) n, damped along n
+    /// Rigid and one-sided (a contact): the solve holds n.(p - target) >= 0
+    /// with whatever force f = lambda n, lambda >= 0, that takes; no spring,
+    /// Stiffness and Damping unused. XPBD: a constraint of compliance 0;
+    /// backward Euler: a constraint of each linear solve (SolveConstrained);
+    /// Verlet and SolveStatic ignore it. Its force is AnchorAppliedForce().
+    Contact = 2
   };
   std::int64_t Vertex[4] = { -1, -1, -1, -1 };
   double Weight[4] = { 0, 0, 0, 0 };
@@ -150,9 +156,10 @@ public:
   /// Advances by dt. `external` (optional) holds NumberOfPoints forces (N);
   /// anchors set with SetAnchors() act during the step.
   void Step(double dt, const glm::dvec3* external = nullptr);
-  void SetAnchors(const std::vector<Anchor>& anchors) { this->Anchors = anchors; }
+  void SetAnchors(const std::vector<Anchor>& anchors);
   const std::vector<Anchor>& GetAnchors() const { return this->Anchors; }
-  /// Force (on the material point) of anchor i at the current state.
+  /// Force (on the material point) of anchor i at the current state (a
+  /// Contact anchor has none of its own: zero).
   glm::dvec3 AnchorForce(const Anchor& a) const;
   /// Mean force each anchor applied to its material point during the last
   /// Step(), as the integrator applied it (XPBD: the constraint impulse; the
@@ -414,6 +421,28 @@ private:
   SolveReport LastSolve;
   std::vector<double> Lambda;
   double LambdaH = 0; ///< sub-step of the multipliers in Lambda (0: none)
+  // Contact anchors in the backward Euler step (SolveConstrained).
+  /// The linear solve A dv = b (CG, as ConjugateGradient) with the Contact
+  /// anchors as constraints n.(p(x+) - target) >= 0 on the end positions
+  /// x+ = base + h dv: base = x + h v for the first Newton step, x+ for the
+  /// later ones (`first`). Active set over the contacts (released where the
+  /// multiplier would pull), each pass a CG projected onto the active
+  /// constraints (Gould, Hribar and Nocedal 2001) with the Jacobi
+  /// preconditioner. Leaves the contacts' forces in ContactAnchorForce.
+  template<class Apply>
+  int SolveConstrained(Apply&& apply, const std::vector<double>& diag, std::vector<glm::dvec3>& b,
+    std::vector<glm::dvec3>& x, double h, bool first, int maxIt);
+  std::vector<glm::dvec3> ContactAnchorForce; ///< per anchor, the last solve's contact force
+  std::vector<std::int32_t> ContactRows;      ///< anchor index of each active constraint
+  std::vector<double> ContactS, ContactRhs, ContactMu, ContactU; ///< C D^-1 C^T (factored) etc.
+  std::vector<glm::dvec3> ContactY, ContactG, ContactR, ContactQ, ContactB; ///< scratch
+  std::vector<std::int32_t> ContactCandidates;
+  std::vector<std::uint8_t> ContactActive, ContactDependent;
+  /// z = D^-1 (r - C^T mu), mu = S^-1 C D^-1 r: the preconditioned residual
+  /// projected onto the active constraints' null space; mu kept in ContactMu.
+  void ProjectContacts(const std::vector<glm::dvec3>& r, const std::vector<double>& diag, double h,
+    std::vector<glm::dvec3>& z);
+  void SolveContactMatrix(std::vector<double>& v) const; ///< S y = v, y in v
 };
 } // namespace hss::deform
 

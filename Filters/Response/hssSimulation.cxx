@@ -558,6 +558,83 @@ double Simulation::Violation(const ContactPoint& c) const
   return glm::dot(c.Direction, p - ref);
 }
 
+void Simulation::AddHeldContacts()
+{
+  // A contact that pushed in the last step stays a one-sided constraint
+  // while its point is at the tool's surface: the solve left it there
+  // (within the tolerance), so this step's detection, which looks for
+  // points strictly inside, may not find it again. Left out, such a point
+  // is free within the step: the organ pressed under the tool carries it
+  // into the tool, and the next step finds it there and pushes it out with
+  // the velocity of the whole correction, energy the tool never put in
+  // (the contact set flickered between 7 and 2 contacts and the organ
+  // gained 1.9 mJ over the tool's work at 1e4 Pa, 1 ms, implicit).
+  const size_t detected = this->Contacts.size();
+  const auto& X = this->Model.Positions();
+  const double margin = 0.25 * std::min(this->ToolEdge, this->OrganEdge);
+  for (const ContactPoint& h : this->Held)
+  {
+    ContactPoint* again = nullptr;
+    for (size_t i = 0; i < detected; ++i)
+      if (this->Contacts[i].Kind == h.Kind && this->Contacts[i].Vertex == h.Vertex)
+        again = &this->Contacts[i];
+    if (again && h.Kind == 0)
+      continue; // the same material point, the new detection's tool point
+    ContactPoint c = h;
+    c.Tunnelled = false;
+    c.ErrorBound = 0;
+    if (c.Kind == 0)
+    {
+      std::int64_t face = -1;
+      double bary[3];
+      const dvec3 rel = X[c.Vertex] - this->ToolPos;
+      if (!this->ToolQuery->Nearest(rel, face, bary) || face < 0)
+        continue;
+      c.Reference = this->ToolQuery->SurfacePoint(face, bary) + this->ToolPos;
+      c.Direction = c.Normal = this->ToolQuery->Normal(face);
+    }
+    else
+    {
+      // The organ's material point stays the one the tool vertex met while
+      // the vertex stays over it (within half an organ edge along the
+      // surface). Detected again, a tool vertex over an organ edge entered
+      // through one face or the other, step by step: the contact alternated
+      // between the two material points and put in 6.6e-5 J over the tool's
+      // work at 1e4 Pa under XPBD. (Measured there: the organ slides under
+      // the held points by up to 1.6 mm, a quarter edge, while the tool
+      // stands; letting go at a quarter edge put in 1.1e-6 J.)
+      const dvec3 a = X[c.Ids[0]];
+      const dvec3 n = glm::cross(X[c.Ids[1]] - a, X[c.Ids[2]] - a);
+      const double l2 = glm::dot(n, n);
+      if (!(l2 > 0))
+        continue;
+      dvec3 p(0.0);
+      for (int k = 0; k < 3; ++k)
+        p += c.W[k] * X[c.Ids[k]];
+      const dvec3 unit = n / std::sqrt(l2);
+      const dvec3 off = this->ToolWorld[c.Vertex] - p;
+      if (glm::length(off - glm::dot(off, unit) * unit) > 0.5 * this->OrganEdge)
+        continue; // the organ slid on under it: the detection's point holds
+      c.Normal = unit;
+      c.Direction = -c.Normal;
+      c.Reference = this->ToolWorld[c.Vertex];
+    }
+    const double g = this->Violation(c);
+    if (again)
+    {
+      std::copy(c.Ids, c.Ids + 4, again->Ids);
+      std::copy(c.W, c.W + 4, again->W);
+      again->Direction = c.Direction;
+      again->Normal = c.Normal;
+      continue;
+    }
+    if (!(g <= margin))
+      continue; // it moved off the tool
+    c.Depth = std::max(0.0, -g);
+    this->Contacts.push_back(c);
+  }
+}
+
 void Simulation::SolveContacts(double dt)
 {
   auto& X = this->Model.Positions();
@@ -716,6 +793,23 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
     this->ToolWorld[i] = this->ToolLocal[i] + this->ToolPos;
 
   this->Preprocess();
+  const bool contactSolve = this->S.Deformation == DeformationResponse::Contact;
+  if (contactSolve)
+  {
+    // The contacts that pushed in the last step and are still at the tool's
+    // surface are contacts of this one too: for the solve, the feedback, the
+    // springs and what the step reports.
+    if (this->Stats.CutTetsChanged > 0)
+      this->Held.clear(); // a cut renumbers surfaces: no contact is carried over it
+    this->AddHeldContacts();
+    double depth = 0;
+    for (const ContactPoint& c : this->Contacts)
+      depth = std::max(depth, c.Depth);
+    this->Stats.PenetrationBefore = depth;
+    this->Stats.Contacts = static_cast<int>(this->Contacts.size());
+  }
+  else
+    this->Held.clear();
   const auto t1 = Clock::now();
   const bool springs = this->S.Deformation == DeformationResponse::Spring ||
     this->S.Feedback == FeedbackResponse::Spring;
@@ -732,9 +826,36 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
   std::sort(this->ContactIds.begin(), this->ContactIds.end());
   this->ContactIds.erase(
     std::unique(this->ContactIds.begin(), this->ContactIds.end()), this->ContactIds.end());
-  // Deformation response as anchors of the model (penalty, spring) or a solve (contact).
+  // Deformation response as anchors of the model: springs (penalty, spring)
+  // or constraints (contact).
   std::vector<hss::deform::Anchor>& anchors = this->StepAnchors;
   anchors.clear();
+  // The contacts as rigid one-sided constraints of the model's solve, so
+  // that the organ around each contact follows it within the step (XPBD and
+  // backward Euler; Verlet has none: the projection below does it all).
+  // Projected after the solve instead, against neighbours that did not
+  // follow, a contact vertex strained its elements by up to a whole cell
+  // per step on stiff tissue (5.5 mm at 1e7 Pa, 1 ms: the free solve lets
+  // the organ spring back under the tool), 25 J put in and taken out each
+  // step. The projection below takes what is left (the solve's tolerance).
+  const bool contactAnchors =
+    contactSolve && this->S.Integrator.Method != hss::deform::Integrator::Verlet;
+  this->SolveAnchor.assign(this->Contacts.size(), -1);
+  if (contactAnchors)
+    for (size_t i = 0; i < this->Contacts.size(); ++i)
+    {
+      const ContactPoint& c = this->Contacts[i];
+      if (c.Tunnelled)
+        continue; // the projection moves it by at most an organ edge a step
+      this->SolveAnchor[i] = static_cast<int>(anchors.size());
+      hss::deform::Anchor a;
+      std::copy(c.Ids, c.Ids + 4, a.Vertex);
+      std::copy(c.W, c.W + 4, a.Weight);
+      a.Type = hss::deform::Anchor::Contact;
+      a.Direction = c.Direction;
+      a.Target = c.Kind == 0 ? c.Reference : this->ToolWorld[c.Vertex];
+      anchors.push_back(a);
+    }
   if (this->S.Deformation == DeformationResponse::Penalty)
   {
     for (const ContactPoint& c : this->Contacts)
@@ -818,9 +939,11 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
       if (anchors[i].Vertex[k] >= 0 && anchors[i].Weight[k] != 0)
         addForce(anchors[i].Vertex[k], anchors[i].Weight[k] * applied);
   }
-  if (this->S.Deformation == DeformationResponse::Contact && !this->Contacts.empty())
+  if (contactSolve && !this->Contacts.empty())
   {
-    // Only the contact vertices move: the energy change is that of their
+    // The projection: what the model's solve left of the contacts (its
+    // tolerance; all of them under Verlet, and tunnelled ones). Only the
+    // contact vertices move: the energy change is that of their
     // neighbourhood. The force the tool exerts on a vertex it moves by dx is
     // the force that holds the vertex where it ends: the impulse m dx / dt
     // over the step, m dx / dt^2, plus the change of the vertex's elastic
@@ -845,9 +968,17 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
     }
     this->Work +=
       std::max(0.0, this->Model.LocalEnergy(this->ContactIds.data(), this->ContactIds.size()) - e0);
+    // The contacts that pushed (in the solve or the projection) hold on.
+    this->Held.clear();
+    for (size_t i = 0; i < this->Contacts.size(); ++i)
+      if (this->Lambda[i] > 0 ||
+        (this->SolveAnchor[i] >= 0 &&
+          this->Model.AnchorAppliedForce(this->SolveAnchor[i], dt) != dvec3(0.0)))
+        this->Held.push_back(this->Contacts[i]);
   }
   else
   {
+    this->Held.clear();
     this->Stats.ContactIterations = 0;
     this->Stats.ContactResidual = 0;
     this->Stats.ContactConverged = true;
@@ -994,6 +1125,7 @@ void Simulation::Reset()
   this->StateFinite = true;
   this->NearValid = false;
   this->ClearExternalContacts();
+  this->Held.clear();
   this->Model.ResetToRest();
   this->Model.SetAnchors({});
   this->Time = 0;

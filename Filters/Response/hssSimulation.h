@@ -463,6 +463,7 @@ private:
   glm::dvec3 SpringOrganEnd(const Spring& s) const;
   void SolveContacts(double dt);
   double Violation(const ContactPoint& c) const;
+  void AddHeldContacts();
 
   SimulationSettings S;
   std::vector<Organ> Organs;
@@ -478,6 +479,10 @@ private:
   std::vector<glm::dvec3> OrganFree; ///< last collision-free position, tool frame
   std::vector<glm::dvec3> ToolFree;  ///< last collision-free position, world
   std::vector<ContactPoint> Contacts;
+  /// The contact response's contacts of the last step that pushed
+  /// (AddHeldContacts carries them into the next step's Contacts).
+  std::vector<ContactPoint> Held;
+  std::vector<int> SolveAnchor; ///< per contact, its model anchor (-1: none)
   std::map<std::pair<int, std::int64_t>, Spring> Springs;
   std::vector<glm::dvec3> Elastic, ElasticBefore, ContactX;
   double Feedback[3] = { 0, 0, 0 }, Device[3] = { 0, 0, 0 };

@@ -226,6 +226,68 @@ TEST(TetModel, IntegratorsAgreeOnStatics)
   EXPECT_NEAR(tops[0], tops[1], 0.05 * tops[0]);
 }
 
+TEST(TetModel, ContactAnchorsHoldTheirPointsWithTheForceItTakes)
+{
+  // The top layer pulled up by 0.05 N per vertex against a ceiling at its
+  // rest height (a Contact anchor on each top vertex, n = -z), and a floor
+  // far below a middle vertex (n = +z, never reached): the top stays at the
+  // ceiling, each ceiling holds it with the pull (the elastic forces vanish
+  // at rest), and the floor applies nothing. Backward Euler and XPBD
+  // (converged by sub-steps).
+  for (Integrator method : { Integrator::ImplicitEuler, Integrator::XPBD })
+  {
+    TetModel model = Block(Stiff(2e3), method, 20, method == Integrator::XPBD ? 10 : 1);
+    std::vector<glm::dvec3> ext(model.GetNumberOfPoints(), glm::dvec3(0.0));
+    std::vector<Anchor> anchors;
+    std::int64_t middle = -1;
+    for (std::int64_t i = 0; i < model.GetNumberOfPoints(); ++i)
+    {
+      const glm::dvec3 x = model.RestPositions()[i];
+      if (x.z > 0.025)
+      {
+        ext[i].z = 0.05;
+        Anchor a;
+        a.Vertex[0] = i;
+        a.Weight[0] = 1;
+        a.Type = Anchor::Contact;
+        a.Direction = glm::dvec3(0, 0, -1);
+        a.Target = x;
+        a.Stiffness = 1; // unused: a contact has no spring
+        anchors.push_back(a);
+      }
+      else if (x.z > 0.005 && x.z < 0.015 && middle < 0)
+      {
+        middle = i;
+      }
+    }
+    ASSERT_GE(middle, 0);
+    Anchor floor;
+    floor.Vertex[0] = middle;
+    floor.Weight[0] = 1;
+    floor.Type = Anchor::Contact;
+    floor.Direction = glm::dvec3(0, 0, 1);
+    floor.Target = glm::dvec3(0, 0, -1);
+    anchors.push_back(floor);
+    model.SetAnchors(anchors);
+    for (int s = 0; s < 150; ++s)
+    {
+      model.Step(0.01, ext.data());
+    }
+    ASSERT_TRUE(model.IsFinite()) << IntegratorName(method);
+    for (size_t a = 0; a + 1 < anchors.size(); ++a)
+    {
+      const std::int64_t v = anchors[a].Vertex[0];
+      EXPECT_LE(model.Positions()[v].z, anchors[a].Target.z + 1e-9) << IntegratorName(method);
+      const glm::dvec3 f = model.AnchorAppliedForce(a, 0.01);
+      EXPECT_NEAR(f.z, -0.05, 0.05 * 0.01) << IntegratorName(method) << " vertex " << v;
+      EXPECT_NEAR(glm::length(glm::dvec3(f.x, f.y, 0.0)), 0.0, 1e-12) << IntegratorName(method);
+      EXPECT_EQ(glm::length(model.AnchorForce(anchors[a])), 0.0) << "a contact has no spring";
+    }
+    EXPECT_EQ(glm::length(model.AnchorAppliedForce(anchors.size() - 1, 0.01)), 0.0)
+      << IntegratorName(method) << ": the floor was never reached";
+  }
+}
+
 TEST(TetModel, ForceEnergyOfAConvergedSolveIsThePotentialEnergy)
 {
   // Pulled top layer at equilibrium, XPBD converged by sub-steps: the energy

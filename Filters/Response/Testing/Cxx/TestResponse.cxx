@@ -312,7 +312,7 @@ TEST(Simulation, ContactSolveReportsWhetherItConverged)
     {
       ASSERT_NO_FATAL_FAILURE(InitializeWith(sim,
         { { "response.deformation", "contact" }, { "response.contact_tolerance", "1e-300" },
-          { "response.contact_iterations", "1" } }));
+          { "response.contact_iterations", "1" }, { "integrator.iterations", "1" } }));
     }
     else
     {
@@ -357,13 +357,12 @@ TEST(Simulation, StabilitySweep)
         ASSERT_TRUE(r.Finite) << def << " k " << k << " dt " << dt;
         // The step's own bound (GetEnergy against GetInitialEnergy +
         // GetWorkDone), a diagnostic, and the independent balance
-        // (EnergyNeverExceedsTheToolsWork) where it holds: for spring and
-        // penalty at every stiffness, for contact at 33 ms (see there).
+        // (EnergyNeverExceedsTheToolsWork) for every response.
         EXPECT_LE(r.EnergyMax, r.Bound * 1.05 + 1e-9) << def << " k " << k << " dt " << dt;
-        if (std::string(def) != "contact" || dt > 0.01)
-          EXPECT_EQ(r.ExcessStep, -1) << def << " "
-            << "k " << k << " dt " << dt << ": E(t) - E(0) - W(t) = " << r.Excess << " J at step "
-            << r.ExcessStep;
+        EXPECT_EQ(r.ExcessStep, -1)
+          << def << " "
+          << "k " << k << " dt " << dt << ": E(t) - E(0) - W(t) = " << r.Excess << " J at step "
+          << r.ExcessStep;
         EXPECT_LT(r.DisplacementMax, 0.02) << def << " k " << k << " dt " << dt;
         EXPECT_LE(r.DeviceMax, 2.0);
       }
@@ -441,15 +440,20 @@ TEST(Simulation, EnergyNeverExceedsTheToolsWork)
   // energy exceeds the tool's work (0.026 J against 0.0036 J at 1e7 Pa, see
   // GetEnergy); at 33 ms even 1000 iterations leave 0.44 J against 0.9 mJ
   // at 1e7 Pa, so XPBD is checked at 1 ms. Stiffnesses 1e2, 1e4 and 1e7 Pa.
-  // Contact projects the contact vertices out of the tool after the step
-  // and reports the force that holds each where it ends (inertia plus the
-  // change of its elastic force). That balance holds at 33 ms and on soft
-  // tissue; at 1 ms on stiffer tissue the projection, which moves the
-  // contact vertices against neighbours that do not follow within the
-  // step, still puts in more than the reported force carries (measured
-  // with implicit Euler: 1.9 mJ over at 1e4 Pa; 7.7 J of 21.5 J at 1e7 Pa,
-  // after the tool stops, where the contact set flickers between steps),
-  // so those cases are not asserted.
+  // Contact holds each contact point on the tool's surface as a rigid
+  // one-sided constraint of the model's solve (TetModel's Contact anchors)
+  // and reports the constraint's force, plus that of the projection after
+  // the solve, which takes what the solve's tolerance left. The same
+  // argument holds: the constraint's force F at the end of the step, on a
+  // point that starts outside the tool where it was and ends on its
+  // surface, moves it by at most what the tool moved along n, so
+  // F.dx <= F.dp. It needs every point that pushed to stay in the set
+  // while it is at the surface (Simulation's held contacts) and to keep
+  // its material point: without them at 1 ms, 1e4 Pa, the flickering set
+  // put in 1.9 mJ over the tool's work (implicit) and 5.2 mJ (XPBD);
+  // projected after a solve that did not know of it (the organ sprang back
+  // under the tool in the solve, the projection pushed the contact
+  // vertices back alone, by up to 5.5 mm), 8.7 J at 1e7 Pa.
   struct Case
   {
     const char* Integrator;
@@ -470,19 +474,59 @@ TEST(Simulation, EnergyNeverExceedsTheToolsWork)
           { { "response.deformation", def }, { "tissue.stiffness", ks.c_str() },
             { "integrator", c.Integrator }, { "integrator.iterations", c.Iterations } }));
         const RunResult r = RunSteps(sim, c.Dt > 0.01 ? 12 : 150, c.Dt);
-        const std::string what = std::string(def) + " " + c.Integrator + " k " + ks + " dt " +
-          std::to_string(c.Dt);
+        const std::string what =
+          std::string(def) + " " + c.Integrator + " k " + ks + " dt " + std::to_string(c.Dt);
         ASSERT_TRUE(r.Finite) << what;
         ASSERT_GT(r.ContactSteps, 0) << what;
         EXPECT_GT(r.WorkMax, 0.0) << what << ": the tool pushed the organ";
         EXPECT_GT(r.StateEnergyMax, 0.0) << what;
-        if (std::string(def) != "contact" || c.Dt > 0.01 || k <= 1e2)
-          EXPECT_EQ(r.ExcessStep, -1) << what << ": E(t) - E(0) - W(t) = " << r.Excess
-                                      << " J above the slack at step " << r.ExcessStep;
+        EXPECT_EQ(r.ExcessStep, -1) << what << ": E(t) - E(0) - W(t) = " << r.Excess
+                                    << " J above the slack at step " << r.ExcessStep;
         // The energy computed here is the model's kinetic plus nominal energy.
         EXPECT_NEAR(StateEnergy(sim), sim.GetNominalEnergy(), 1e-12 * sim.GetNominalEnergy())
           << what;
       }
+    }
+  }
+}
+
+TEST(Simulation, ContactForceIsWhatHoldsTheOrgan)
+{
+  // The contact response, the tool pushed in and held: once the organ is at
+  // rest the force the step reports on the organ (GetContactForces, what
+  // the tool pushes with and the device should feel) balances the organ's
+  // elastic forces on its free vertices, computed here. Projected after the
+  // solve, the contact held the organ with 6 N where it pushed back with a
+  // fraction of that (1e4 Pa): the inertia of the projection's jumps.
+  // Backward Euler at 1e4 and 1e7 Pa; XPBD at 1e4 Pa: at 1e7 Pa its 100
+  // iterations are far from converged, and neither its contact force nor
+  // its nominal elastic force is the solution's (7079 N against 2.7 N at
+  // 100 iterations, 2446 N against 1483 N at 5000).
+  for (const char* integrator : { "implicit", "xpbd" })
+  {
+    for (const char* k : { "1e4", "1e7" })
+    {
+      if (std::string(integrator) == "xpbd" && std::string(k) == "1e7")
+        continue;
+      Simulation sim;
+      MakeScene(sim);
+      ASSERT_NO_FATAL_FAILURE(InitializeWith(sim,
+        { { "response.deformation", "contact" }, { "tissue.stiffness", k },
+          { "integrator", integrator }, { "integrator.iterations", "100" } }));
+      const RunResult r = RunSteps(sim, 600, 0.001);
+      ASSERT_TRUE(r.Finite);
+      std::vector<dvec3> elastic;
+      sim.GetModel().ComputeElasticForces(elastic);
+      dvec3 contact(0.0), held(0.0);
+      for (const dvec3& f : sim.GetContactForces())
+        contact += f;
+      for (size_t v = 0; v < elastic.size(); ++v)
+        if (sim.GetModel().InverseMasses()[v] > 0)
+          held += elastic[v];
+      const std::string what = std::string(integrator) + " k " + k;
+      EXPECT_GT(-contact.z, 0.01) << what << ": the tool pushes down";
+      EXPECT_NEAR(glm::length(contact + held), 0.0, 0.01 * glm::length(contact))
+        << what << ": contact " << contact.z << " N, elastic " << held.z << " N";
     }
   }
 }
