@@ -1389,8 +1389,8 @@ void TetModel::SolveContactMatrix(std::vector<double>& v) const
   }
 }
 
-void TetModel::ProjectContacts(const std::vector<glm::dvec3>& r, const std::vector<double>& diag,
-  double h, std::vector<glm::dvec3>& z)
+void TetModel::ProjectContacts(
+  std::vector<glm::dvec3>& r, const std::vector<double>& diag, double h, std::vector<glm::dvec3>& z)
 {
   const size_t m = this->ContactRows.size();
   std::vector<double>& u = this->ContactU;
@@ -1410,26 +1410,30 @@ void TetModel::ProjectContacts(const std::vector<glm::dvec3>& r, const std::vect
   std::vector<double>& mu = this->ContactMu;
   mu = u;
   this->SolveContactMatrix(mu);
-  z.resize(r.size());
-  for (size_t v = 0; v < r.size(); ++v)
-  {
-    z[v] = r[v];
-  }
+  // The residual update: r loses what the constraints hold (C^T mu, kept
+  // in ContactMuSum), so that it stays as small as the part the CG still
+  // has to remove. Left in r, that part is the contacts' whole force, many
+  // orders above the tolerance, and the rounding of r.z then breaks the
+  // CG's recurrence (the search directions leave the constraints).
+  std::vector<double>& sum = this->ContactMuSum;
+  sum.resize(m, 0.0);
   for (size_t i = 0; i < m; ++i)
   {
+    sum[i] += mu[i];
     const Anchor& a = this->Anchors[this->ContactRows[i]];
     for (int k = 0; k < 4; ++k)
     {
       const std::int64_t v = a.Vertex[k];
       if (v >= 0 && this->InvMass[v] > 0)
       {
-        z[v] -= (h * a.Weight[k] * mu[i]) * a.Direction;
+        r[v] -= (h * a.Weight[k] * mu[i]) * a.Direction;
       }
     }
   }
+  z.resize(r.size());
   for (size_t v = 0; v < r.size(); ++v)
   {
-    z[v] = this->InvMass[v] > 0 ? z[v] / diag[v] : dvec3(0.0);
+    z[v] = this->InvMass[v] > 0 ? r[v] / diag[v] : dvec3(0.0);
   }
 }
 
@@ -1499,13 +1503,22 @@ int TetModel::SolveConstrained(Apply&& apply, const std::vector<double>& diag,
   std::vector<glm::dvec3>& q = this->ContactQ;
   std::vector<glm::dvec3>& b0 = this->ContactB;
   b0 = b;
-  // The active set: 1 active, 0 not yet, 2 let go. It starts with the
-  // contacts the motion without them reaches (gap(x + h v) <= 0).
+  // The active set: 1 active, 0 not yet, 2 let go. The first Newton step's
+  // starts with the contacts the motion without them reaches (gap(x + h v)
+  // <= 0); a later one's with the set the previous step ended with, a
+  // contact let go staying free for the rest of the time step (else the
+  // Newton iterates and the set can cycle: held, let go, held).
+  std::vector<std::uint8_t>& state = this->ContactStepState;
+  if (first || state.size() != na)
+  {
+    state.assign(na, 0);
+  }
   std::vector<std::uint8_t>& active = this->ContactActive;
   active.resize(candidates.size());
   for (size_t i = 0; i < candidates.size(); ++i)
   {
-    active[i] = gap(this->Anchors[candidates[i]], nullptr) <= 0 ? 1 : 0;
+    const std::uint8_t known = state[candidates[i]];
+    active[i] = known != 0 ? known : (gap(this->Anchors[candidates[i]], nullptr) <= 0 ? 1 : 0);
   }
   int done = 0;
   for (int pass = 0; pass < 8; ++pass)
@@ -1607,7 +1620,11 @@ int TetModel::SolveConstrained(Apply&& apply, const std::vector<double>& diag,
       }
     }
     // A feasible start, x = D^-1 C^T S^-1 d: the smallest change in the
-    // preconditioner's norm that meets every active contact.
+    // preconditioner's norm that meets every active contact. Each pass
+    // starts there: started from the last pass's solution instead, a CG
+    // stopped at a loose tolerance keeps the spike the correction of a
+    // contact that joined puts in (measured: the energy bound broken at
+    // 33 ms on the Teschner energies).
     {
       std::vector<double>& mu = this->ContactMu;
       mu.resize(m);
@@ -1638,6 +1655,7 @@ int TetModel::SolveConstrained(Apply&& apply, const std::vector<double>& diag,
     {
       r[i] = q[i] - b0[i];
     }
+    this->ContactMuSum.assign(m, 0.0);
     this->ProjectContacts(r, diag, h, z);
     p.resize(n);
     double rz = 0;
@@ -1696,7 +1714,7 @@ int TetModel::SolveConstrained(Apply&& apply, const std::vector<double>& diag,
     {
       if (active[i] == 1)
       {
-        if (this->ContactMu[j++] < 0)
+        if (this->ContactMuSum[j++] < 0)
         {
           active[i] = 2;
           changed = true;
@@ -1713,12 +1731,16 @@ int TetModel::SolveConstrained(Apply&& apply, const std::vector<double>& diag,
       break;
     }
   }
+  for (size_t i = 0; i < candidates.size(); ++i)
+  {
+    state[candidates[i]] = active[i];
+  }
   // The force of each active contact on its material point: the impulse
   // C^T mu = h w_k mu n on vertex k over the step h, so mu n.
   for (size_t j = 0; j < this->ContactRows.size(); ++j)
   {
     const std::int32_t c = this->ContactRows[j];
-    this->ContactAnchorForce[c] = std::max(0.0, this->ContactMu[j]) * this->Anchors[c].Direction;
+    this->ContactAnchorForce[c] = std::max(0.0, this->ContactMuSum[j]) * this->Anchors[c].Direction;
   }
   for (size_t i = 0; i < n; ++i)
   {
@@ -1834,7 +1856,29 @@ void TetModel::StepImplicit(double h, const glm::dvec3* external)
             this->Mass[i] * this->Acc[i]
           : dvec3(0.0);
       }
-      rep.Residual = Norm(b);
+      // The residual of the constrained system: the last solve's contact
+      // impulses C^T mu belong to it (at the solution h f - M dv + C^T mu
+      // = 0). b itself stays the free residual: the solve's multipliers are
+      // then the contacts' whole forces, not increments.
+      std::vector<glm::dvec3>& rc = this->ContactB;
+      rc = b;
+      for (size_t c = 0; c < this->Anchors.size(); ++c)
+      {
+        const Anchor& a = this->Anchors[c];
+        if (a.Type != Anchor::Contact || c >= this->ContactAnchorForce.size())
+        {
+          continue;
+        }
+        for (int k = 0; k < 4; ++k)
+        {
+          const std::int64_t v = a.Vertex[k];
+          if (v >= 0 && this->InvMass[v] > 0)
+          {
+            rc[v] += (h * a.Weight[k]) * this->ContactAnchorForce[c];
+          }
+        }
+      }
+      rep.Residual = Norm(rc);
       rep.Converged =
         rep.Residual <= tol || rep.Residual <= 1e-12 * std::sqrt(scale) || rep.Residual <= floor;
       if (rep.Converged || k >= newton || !std::isfinite(rep.Residual))

@@ -435,12 +435,16 @@ private:
   std::vector<glm::dvec3> ContactAnchorForce; ///< per anchor, the last solve's contact force
   std::vector<std::int32_t> ContactRows;      ///< anchor index of each active constraint
   std::vector<double> ContactS, ContactRhs, ContactMu, ContactU; ///< C D^-1 C^T (factored) etc.
+  std::vector<double> ContactMuSum; ///< the multipliers the residual updates took out of r
   std::vector<glm::dvec3> ContactY, ContactG, ContactR, ContactQ, ContactB; ///< scratch
   std::vector<std::int32_t> ContactCandidates;
   std::vector<std::uint8_t> ContactActive, ContactDependent;
+  std::vector<std::uint8_t>
+    ContactStepState; ///< per anchor, its state at the last solve of the step
   /// z = D^-1 (r - C^T mu), mu = S^-1 C D^-1 r: the preconditioned residual
-  /// projected onto the active constraints' null space; mu kept in ContactMu.
-  void ProjectContacts(const std::vector<glm::dvec3>& r, const std::vector<double>& diag, double h,
+  /// projected onto the active constraints' null space. r becomes r - C^T mu
+  /// (the residual update), mu is added to ContactMuSum.
+  void ProjectContacts(std::vector<glm::dvec3>& r, const std::vector<double>& diag, double h,
     std::vector<glm::dvec3>& z);
   void SolveContactMatrix(std::vector<double>& v) const; ///< S y = v, y in v
 };

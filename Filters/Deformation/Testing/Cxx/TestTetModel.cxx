@@ -58,6 +58,19 @@ TetModel Block(const Material& m, Integrator method, int iterations = 10, int su
   return model;
 }
 
+/// A rigid ceiling over vertex v at `at`: a Contact anchor, n = -z.
+Anchor Ceiling(std::int64_t v, const glm::dvec3& at)
+{
+  Anchor a;
+  a.Vertex[0] = v;
+  a.Weight[0] = 1;
+  a.Type = Anchor::Contact;
+  a.Direction = glm::dvec3(0, 0, -1);
+  a.Target = at;
+  a.Stiffness = 1; // unused: a contact has no spring
+  return a;
+}
+
 double TotalEnergy(const TetModel& m)
 {
   return m.PotentialEnergy() + m.KineticEnergy();
@@ -246,14 +259,7 @@ TEST(TetModel, ContactAnchorsHoldTheirPointsWithTheForceItTakes)
       if (x.z > 0.025)
       {
         ext[i].z = 0.05;
-        Anchor a;
-        a.Vertex[0] = i;
-        a.Weight[0] = 1;
-        a.Type = Anchor::Contact;
-        a.Direction = glm::dvec3(0, 0, -1);
-        a.Target = x;
-        a.Stiffness = 1; // unused: a contact has no spring
-        anchors.push_back(a);
+        anchors.push_back(Ceiling(i, x));
       }
       else if (x.z > 0.005 && x.z < 0.015 && middle < 0)
       {
@@ -285,6 +291,66 @@ TEST(TetModel, ContactAnchorsHoldTheirPointsWithTheForceItTakes)
     }
     EXPECT_EQ(glm::length(model.AnchorAppliedForce(anchors.size() - 1, 0.01)), 0.0)
       << IntegratorName(method) << ": the floor was never reached";
+  }
+}
+
+TEST(TetModel, NewtonWithContactsConvergesAndTheSolveMeetsThem)
+{
+  // A ceiling (a Contact anchor on each top vertex, n = -z) pressed 2 mm
+  // into the block over 0.1 s, backward Euler solved tight (Newton to 1e-8,
+  // CG to 1e-10): every step's Newton solve converges within a few
+  // iterations, and its own end positions meet every contact (before the
+  // projection a caller runs after it) to rounding. Checked against the
+  // constraint itself, z <= the ceiling's height, not the solver's report.
+  Material corotational = Stiff(2e3);
+  corotational.Model = MaterialModel::Corotational;
+  corotational.YoungsModulus = 5e3;
+  for (const Material& m : { Stiff(2e3), corotational })
+  {
+    TetModel model = Block(m, Integrator::ImplicitEuler, 200);
+    IntegratorSettings s = model.GetSettings();
+    s.NewtonIterations = 20;
+    s.NewtonTolerance = 1e-8;
+    s.Tolerance = 1e-10;
+    model.SetSettings(s);
+    std::vector<Anchor> anchors;
+    for (std::int64_t i = 0; i < model.GetNumberOfPoints(); ++i)
+    {
+      const glm::dvec3 x = model.RestPositions()[i];
+      if (x.z > 0.025)
+      {
+        anchors.push_back(Ceiling(i, x));
+      }
+    }
+    ASSERT_EQ(anchors.size(), 16u);
+    int worst = 0;
+    for (int step = 1; step <= 100; ++step)
+    {
+      const double ceiling = 0.03 - 2e-5 * step;
+      for (Anchor& a : anchors)
+      {
+        a.Target.z = ceiling;
+      }
+      model.SetAnchors(anchors);
+      model.Step(0.001);
+      const SolveReport& rep = model.GetLastSolve();
+      ASSERT_TRUE(rep.Converged) << static_cast<int>(m.Model) << " step " << step
+                                 << ": Newton residual " << rep.Residual << " after "
+                                 << rep.NewtonIterations;
+      worst = std::max(worst, rep.NewtonIterations);
+      for (const Anchor& a : anchors)
+      {
+        ASSERT_LE(model.Positions()[a.Vertex[0]].z, ceiling + 1e-12) << "step " << step;
+      }
+    }
+    EXPECT_LE(worst, 6) << "Newton steps at most";
+    // The ceiling holds the top: the contact forces push down.
+    double down = 0;
+    for (size_t a = 0; a < anchors.size(); ++a)
+    {
+      down += model.AnchorAppliedForce(a, 0.001).z;
+    }
+    EXPECT_LT(down, 0.0);
   }
 }
 
