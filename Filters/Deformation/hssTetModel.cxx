@@ -1,4 +1,5 @@
 #include "hssTetModel.h"
+#include "hssXpbdFemBatch.h"
 
 #include "vtkSMPTools.h"
 
@@ -649,6 +650,7 @@ void TetModel::UpdateStiffness()
   this->HotTris.clear();
   this->HotFems.clear();
   this->EdgeGroups = this->TetGroups = this->TriGroups = this->FemGroups = xpbd::Groups{};
+  this->FemBatched = xpbd::Groups{};
   this->HotEdgeOf.clear();
   this->HotTetOf.clear();
   this->HotFemOf.clear();
@@ -1042,18 +1044,21 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   // The two parts of the schedule touch disjoint vertices and multipliers:
   // on two threads at once, or one after the other (the same result); then
   // the serial group (hssXpbdKernels.h). Anchors are serial.
-  auto sweep =
-    [&](size_t e0, size_t e1, size_t t0, size_t t1, size_t f0, size_t f1, size_t m0, size_t m1)
+  // A group's FEM tets: its batches, then the rest (hssXpbdFemBatch.h).
+  auto sweep = [&](size_t e0, size_t e1, size_t t0, size_t t1, size_t f0, size_t f1, size_t m0,
+                 size_t mb, size_t m1)
   {
     xpbd::ProjectEdges(edges, ef, lambdaE, e0, e1, x, w);
     xpbd::ProjectTets(tets, invH2, lambdaT, t0, t1, x, w);
     xpbd::ProjectTris(tris, invH2, lambdaF, f0, f1, x, w);
-    xpbd::ProjectFemTets(fems, invH2, lambdaFem, m0, m1, x, w);
+    xpbd::ProjectFemBatches(fems, invH2, lambdaFem, m0, mb, x, w);
+    xpbd::ProjectFemTets(fems, invH2, lambdaFem, mb, m1, x, w);
   };
   auto sweepPart = [&](int p)
   {
     sweep(this->EdgeGroups[p], this->EdgeGroups[p + 1], this->TetGroups[p], this->TetGroups[p + 1],
-      this->TriGroups[p], this->TriGroups[p + 1], this->FemGroups[p], this->FemGroups[p + 1]);
+      this->TriGroups[p], this->TriGroups[p + 1], this->FemGroups[p],
+      this->FemGroups[p] + this->FemBatched[p], this->FemGroups[p + 1]);
   };
   const size_t inParts = this->EdgeGroups[xpbd::Parts] + this->TetGroups[xpbd::Parts] +
     this->TriGroups[xpbd::Parts] + this->FemGroups[xpbd::Parts];
@@ -1081,7 +1086,8 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
       }
     }
     sweep(this->EdgeGroups[xpbd::Parts], ne, this->TetGroups[xpbd::Parts], nt,
-      this->TriGroups[xpbd::Parts], nf, this->FemGroups[xpbd::Parts], nfem);
+      this->TriGroups[xpbd::Parts], nf, this->FemGroups[xpbd::Parts],
+      this->FemGroups[xpbd::Parts] + this->FemBatched[xpbd::Parts], nfem);
   }
   this->LambdaH = h;
   const double invH = 1.0 / h;

@@ -353,10 +353,15 @@ private:
   using HotTri = xpbd::Tri;
   using HotFem = xpbd::FemTet;
   xpbd::Groups EdgeGroups{}, TetGroups{}, TriGroups{}, FemGroups{};
+  /// Per group, how many FEM entries from its start are in batches of
+  /// xpbd::FemLanes vertex-disjoint tets (hssXpbdFemBatch.h).
+  xpbd::Groups FemBatched{};
   std::vector<std::int8_t> VertexPart;
   /// Orders the packed arrays into the parallel schedule (after packing).
   void ScheduleXPBD();
   bool FitsPart(std::size_t h, const xpbd::Groups& g, const std::int32_t* v, int k) const;
+  /// FitsPart for an FEM entry, and no vertex shared with its batch.
+  bool FitsFem(std::size_t h, const std::int32_t* v) const;
   std::vector<HotEdge> HotEdges;
   std::vector<HotTet> HotTets;
   std::vector<HotTri> HotTris;

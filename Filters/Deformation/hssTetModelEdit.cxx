@@ -3,6 +3,7 @@
 // surface triangles of the touched tets updated. The per-body maps that make
 // this local (edge and face use counts) are built at the first edit.
 #include "hssTetModel.h"
+#include "hssXpbdFemBatch.h"
 
 #include <glm/geometric.hpp>
 
@@ -832,7 +833,11 @@ void TetModel::SyncTet(size_t c)
                        static_cast<std::int32_t>(t.V[2]), static_cast<std::int32_t>(t.V[3]) },
         1 + 0.75 * t.Fem.Mu / t.Fem.Lambda, t.Fem };
     },
-    [&](size_t h, const HotFem& p) { return this->FitsPart(h, this->FemGroups, p.V, 4); });
+    [&](size_t h, const HotFem& p) { return this->FitsFem(h, p.V); });
+  // Holes dropped from the serial end may have shortened its batches.
+  const size_t serial = this->HotFems.size() - this->FemGroups[xpbd::Parts];
+  this->FemBatched[xpbd::Parts] =
+    std::min(this->FemBatched[xpbd::Parts], serial / xpbd::FemLanes * xpbd::FemLanes);
 }
 
 void TetModel::SyncTri(size_t c)

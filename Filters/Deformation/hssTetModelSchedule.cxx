@@ -1,6 +1,8 @@
 // TetModel's XPBD schedule: the packed constraint arrays reordered into two
-// parallel parts and a serial group, each coloured (hssXpbdKernels.h).
+// parallel parts and a serial group (hssXpbdKernels.h), the FEM tets of
+// each group batched (hssXpbdFemBatch.h).
 #include "hssTetModel.h"
+#include "hssXpbdFemBatch.h"
 
 #include <string>
 
@@ -81,6 +83,23 @@ bool TetModel::CheckXpbdSchedule(std::string* why) const
     }
     return true;
   };
+  // Each FEM batch lies in its group and its tets share no vertex.
+  for (int g = 0; g <= xpbd::Parts; ++g)
+  {
+    const size_t start = this->FemGroups[g];
+    const size_t end = g < xpbd::Parts ? this->FemGroups[g + 1] : this->HotFems.size();
+    if (this->FemBatched[g] % xpbd::FemLanes != 0 || start + this->FemBatched[g] > end)
+    {
+      return fail("FEM batches of group " + std::to_string(g) + " do not fit it");
+    }
+    for (size_t h = start; h < start + this->FemBatched[g]; ++h)
+    {
+      if (this->HotFems[h].V[0] >= 0 && !this->FitsFem(h, this->HotFems[h].V))
+      {
+        return fail("FEM tet " + std::to_string(h) + " shares a vertex with its batch");
+      }
+    }
+  }
   return check(
            "edge", this->EdgeGroups, this->HotEdges.size(), this->HotEdgeOf, this->EdgeHot,
            [&](size_t h) { return &this->HotEdges[h].I; }, 2) &&
@@ -111,6 +130,17 @@ bool TetModel::FitsPart(std::size_t h, const xpbd::Groups& g, const std::int32_t
     }
   }
   return true;
+}
+
+bool TetModel::FitsFem(std::size_t h, const std::int32_t* v) const
+{
+  if (!this->FitsPart(h, this->FemGroups, v, 4))
+  {
+    return false;
+  }
+  const int g = xpbd::GroupOf(this->FemGroups, h);
+  const size_t start = this->FemGroups[g];
+  return h >= start + this->FemBatched[g] || xpbd::FitsFemBatch(this->HotFems.data(), start, h, v);
 }
 
 void TetModel::ScheduleXPBD()
@@ -180,6 +210,11 @@ void TetModel::ScheduleXPBD()
     ids.insert(ids.end(), t.V, t.V + 4);
   }
   xpbd::Schedule(ids, 4, this->VertexPart, order, this->FemGroups);
+  for (int g = 0; g <= xpbd::Parts; ++g)
+  {
+    const size_t end = g < xpbd::Parts ? this->FemGroups[g + 1] : order.size();
+    this->FemBatched[g] = xpbd::BatchFemTets(ids, order, this->FemGroups[g], end);
+  }
   Permute(this->HotFems, this->HotFemOf, this->TetFem, order);
   this->EdgeStepH = 0; // the edge factors follow the new order at the next step
 }

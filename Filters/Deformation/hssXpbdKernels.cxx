@@ -146,44 +146,14 @@ void ProjectTris(const Tri* tris, double invH2, double* lambda, std::size_t begi
     });
 }
 
-__attribute__((flatten)) void ProjectFemTets(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
-  std::size_t end, dvec3* x, const double* w)
+__attribute__((flatten)) void ProjectFemTets(const FemTet* tets, double invH2, double* lambda,
+  std::size_t begin, std::size_t end, dvec3* x, const double* w)
 {
-  // C = sqrt(2 V Psi), gradient -f / C, compliance 1: alpha = 1 / h^2. In
-  // plain order: an element's arithmetic is long enough for the core to
+  // In plain order: an element's arithmetic is long enough for the core to
   // overlap the next one's loads, and interleaved runs measured slower.
   for (std::size_t c = begin; c < end; ++c)
   {
-    const FemTet& t = tets[c];
-    if (t.V[0] < 0)
-    {
-      continue;
-    }
-    const dvec3 xs[4] = { x[t.V[0]], x[t.V[1]], x[t.V[2]], x[t.V[3]] };
-    dvec3 f[4];
-    const double energy = t.E.Model == MaterialModel::NeoHookean
-      ? fem::NeoHookeanForces(t.E, t.Alpha, xs, f)
-      : fem::Forces(t.E, xs, f);
-    if (!(energy > 1e-300))
-    {
-      continue;
-    }
-    const double C = std::sqrt(2 * energy);
-    const double w0 = w[t.V[0]], w1 = w[t.V[1]], w2 = w[t.V[2]], w3 = w[t.V[3]];
-    const double denom = (w0 * glm::dot(f[0], f[0]) + w1 * glm::dot(f[1], f[1]) +
-                           w2 * glm::dot(f[2], f[2]) + w3 * glm::dot(f[3], f[3])) /
-      (C * C);
-    const double dl = (-C - invH2 * lambda[c]) / (denom + invH2);
-    if (!std::isfinite(dl))
-    {
-      continue;
-    }
-    lambda[c] += dl;
-    const double s = dl / C;
-    x[t.V[0]] -= (w0 * s) * f[0];
-    x[t.V[1]] -= (w1 * s) * f[1];
-    x[t.V[2]] -= (w2 * s) * f[2];
-    x[t.V[3]] -= (w3 * s) * f[3];
+    ProjectFemTet(tets[c], invH2, lambda[c], x, w);
   }
 }
 

@@ -9,9 +9,11 @@
 // projected at the same time on two threads, and the result does not depend
 // on whether they are (bit for bit). Within a group the constraints keep
 // their packed (spatial) order; the Teschner kernels sweep it as interleaved
-// runs so that one projection rarely waits for the previous one's stores, the
-// FEM kernel in plain order (Gauss-Seidel stays Gauss-Seidel: the order is
-// fixed, one thread sweeps each group in it).
+// runs so that one projection rarely waits for the previous one's stores; the
+// FEM tets of a group are reordered into batches of vertex-disjoint tets
+// projected at once (hssXpbdFemBatch.h), the rest swept in plain order
+// (Gauss-Seidel stays Gauss-Seidel: the order is fixed, one thread sweeps
+// each group in it).
 //
 // A packed entry taken out by a topology edit becomes a hole (first id -1)
 // that the kernels skip; a new or re-wired entry whose vertices leave its
@@ -21,9 +23,11 @@
 
 #include "hssFemElement.h"
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -98,6 +102,42 @@ void ProjectTris(const Tri* tris, double invH2, double* lambda, std::size_t begi
   glm::dvec3* x, const double* w);
 void ProjectFemTets(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
   std::size_t end, glm::dvec3* x, const double* w);
+
+/// One FEM tet's projection (ProjectFemTets' body; a hole does nothing).
+inline void ProjectFemTet(
+  const FemTet& t, double invH2, double& lambda, glm::dvec3* x, const double* w)
+{
+  // C = sqrt(2 V Psi), gradient -f / C, compliance 1: alpha = 1 / h^2.
+  if (t.V[0] < 0)
+  {
+    return;
+  }
+  const glm::dvec3 xs[4] = { x[t.V[0]], x[t.V[1]], x[t.V[2]], x[t.V[3]] };
+  glm::dvec3 f[4];
+  const double energy = t.E.Model == MaterialModel::NeoHookean
+    ? fem::NeoHookeanForces(t.E, t.Alpha, xs, f)
+    : fem::Forces(t.E, xs, f);
+  if (!(energy > 1e-300))
+  {
+    return;
+  }
+  const double C = std::sqrt(2 * energy);
+  const double w0 = w[t.V[0]], w1 = w[t.V[1]], w2 = w[t.V[2]], w3 = w[t.V[3]];
+  const double denom = (w0 * glm::dot(f[0], f[0]) + w1 * glm::dot(f[1], f[1]) +
+                         w2 * glm::dot(f[2], f[2]) + w3 * glm::dot(f[3], f[3])) /
+    (C * C);
+  const double dl = (-C - invH2 * lambda) / (denom + invH2);
+  if (!std::isfinite(dl))
+  {
+    return;
+  }
+  lambda += dl;
+  const double s = dl / C;
+  x[t.V[0]] -= (w0 * s) * f[0];
+  x[t.V[1]] -= (w1 * s) * f[1];
+  x[t.V[2]] -= (w2 * s) * f[2];
+  x[t.V[3]] -= (w3 * s) * f[3];
+}
 
 /// Splits the vertices for the parallel sweep: the plane normal to the
 /// longest axis of the eligible vertices' box that halves their weight

@@ -21,3 +21,8 @@ add_test(NAME hss.deformation.XpbdParallel COMMAND hssXpbdParallelTest)
 # others sequentially), so the TSan pass checks the two parts for real.
 set_tests_properties(hss.deformation.XpbdParallel PROPERTIES LABELS "threads"
   ENVIRONMENT "VTK_SMP_BACKEND_IN_USE=STDThread")
+
+add_executable(hssXpbdFemBatchTest TestXpbdFemBatch.cxx)
+target_include_directories(hssXpbdFemBatchTest PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(hssXpbdFemBatchTest PRIVATE HSS::FiltersDeformation GTest::gtest_main)
+add_test(NAME hss.deformation.XpbdFemBatch COMMAND hssXpbdFemBatchTest)

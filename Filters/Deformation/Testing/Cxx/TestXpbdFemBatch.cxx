@@ -1,0 +1,158 @@
+// The batched FEM projection (hssXpbdFemBatch.h) against independent checks:
+// the batching is a permutation whose batches share no vertex (brute
+// force), and one sweep of the batched kernel gives what the scalar kernel
+// gives applied one tet after the other in the batch order, with a hole and
+// a corotational tet among the batches.
+#include "hssTestMeshes.h"
+#include "hssXpbdFemBatch.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+#include <vector>
+
+namespace
+{
+using hss::deform::MaterialModel;
+namespace fem = hss::deform::fem;
+namespace xpbd = hss::deform::xpbd;
+
+struct Fixture
+{
+  std::vector<xpbd::FemTet> Tets;
+  std::vector<std::int32_t> Ids;
+  std::vector<glm::dvec3> X;
+  std::vector<double> W;
+};
+
+/// A 6^3-cube block of neo-Hookean tets (E = 13.9 kPa, nu = 0.45), its
+/// vertices moved by up to 15 % of a cell, inverse masses in [0, 2000) 1/kg with
+/// some vertices fixed.
+Fixture MakeFixture()
+{
+  const double h = 0.005;
+  const auto mesh = hss::test::CubeOfTets(6, h);
+  Fixture f;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.15 * h, 0.15 * h), mass(0.0, 2e3);
+  for (std::int64_t i = 0; i < mesh.NumberOfPoints(); ++i)
+  {
+    const glm::dvec3 p(mesh.Points[3 * i], mesh.Points[3 * i + 1], mesh.Points[3 * i + 2]);
+    f.X.push_back(p + glm::dvec3(jitter(rng), jitter(rng), jitter(rng)));
+    f.W.push_back(i % 11 == 0 ? 0.0 : mass(rng));
+  }
+  for (std::int64_t t = 0; t < mesh.NumberOfTets(); ++t)
+  {
+    glm::dvec3 rest[4];
+    xpbd::FemTet r{};
+    for (int k = 0; k < 4; ++k)
+    {
+      const std::int64_t v = mesh.Tets[4 * t + k];
+      rest[k] = glm::dvec3(mesh.Points[3 * v], mesh.Points[3 * v + 1], mesh.Points[3 * v + 2]);
+      r.V[k] = static_cast<std::int32_t>(v);
+      f.Ids.push_back(r.V[k]);
+    }
+    EXPECT_TRUE(fem::MakeElement(rest, r.E));
+    EXPECT_TRUE(fem::SetMaterial(r.E, MaterialModel::NeoHookean, 13.9e3, 0.45));
+    r.Alpha = 1 + 0.75 * r.E.Mu / r.E.Lambda;
+    f.Tets.push_back(r);
+  }
+  return f;
+}
+
+TEST(XpbdFemBatch, BatchesArePermutationsOfDisjointTets)
+{
+  const Fixture f = MakeFixture();
+  const std::size_t n = f.Tets.size();
+  // Two groups, as in a schedule: [0, 300) and [300, n).
+  std::vector<std::int32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    order[i] = static_cast<std::int32_t>(i);
+  }
+  const std::size_t split = 300;
+  const std::size_t b0 = xpbd::BatchFemTets(f.Ids, order, 0, split);
+  const std::size_t b1 = xpbd::BatchFemTets(f.Ids, order, split, n);
+  EXPECT_EQ(b0 % xpbd::FemLanes, 0u);
+  EXPECT_EQ(b1 % xpbd::FemLanes, 0u);
+  // Almost everything is batched.
+  EXPECT_GE(b0 + b1, 9 * n / 10) << b0 << " + " << b1 << " of " << n;
+  // Each group holds the same constraints as before.
+  std::vector<std::int32_t> g0(order.begin(), order.begin() + split);
+  std::vector<std::int32_t> g1(order.begin() + split, order.end());
+  std::sort(g0.begin(), g0.end());
+  std::sort(g1.begin(), g1.end());
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    EXPECT_EQ(i < split ? g0[i] : g1[i - split], static_cast<std::int32_t>(i));
+  }
+  for (const auto& [start, count] : { std::pair{ std::size_t(0), b0 }, std::pair{ split, b1 } })
+  {
+    for (std::size_t b = start; b < start + count; b += xpbd::FemLanes)
+    {
+      std::set<std::int32_t> seen;
+      for (std::size_t l = 0; l < xpbd::FemLanes; ++l)
+      {
+        for (int k = 0; k < 4; ++k)
+        {
+          EXPECT_TRUE(seen.insert(f.Ids[4 * order[b + l] + k]).second)
+            << "batch at " << b << " shares vertex " << f.Ids[4 * order[b + l] + k];
+        }
+      }
+    }
+  }
+}
+
+TEST(XpbdFemBatch, OneSweepEqualsTheScalarKernelInBatchOrder)
+{
+  Fixture f = MakeFixture();
+  const std::size_t n = f.Tets.size();
+  std::vector<std::int32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    order[i] = static_cast<std::int32_t>(i);
+  }
+  const std::size_t batched = xpbd::BatchFemTets(f.Ids, order, 0, n);
+  ASSERT_GE(batched, 3 * xpbd::FemLanes);
+  std::vector<xpbd::FemTet> tets(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    tets[i] = f.Tets[order[i]];
+  }
+  // A hole in the first batch, a corotational tet in the second.
+  tets[3] = xpbd::FemTetHole();
+  ASSERT_TRUE(
+    fem::SetMaterial(tets[xpbd::FemLanes + 2].E, MaterialModel::Corotational, 13.9e3, 0.45));
+  const double invH2 = 1e6; // 1 ms steps
+  std::vector<double> lambdaA(n, 0.0), lambdaB(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    lambdaA[i] = lambdaB[i] = -1e-9 * static_cast<double>(i % 5); // a warm start
+  }
+  std::vector<glm::dvec3> xA = f.X, xB = f.X;
+  for (int sweep = 0; sweep < 2; ++sweep)
+  {
+    xpbd::ProjectFemBatches(tets.data(), invH2, lambdaA.data(), 0, batched, xA.data(), f.W.data());
+    xpbd::ProjectFemTets(tets.data(), invH2, lambdaA.data(), batched, n, xA.data(), f.W.data());
+    xpbd::ProjectFemTets(tets.data(), invH2, lambdaB.data(), 0, n, xB.data(), f.W.data());
+  }
+  double moved = 0, dx = 0, dl = 0, lmax = 0;
+  for (std::size_t v = 0; v < f.X.size(); ++v)
+  {
+    moved = std::max(moved, glm::length(xB[v] - f.X[v]));
+    dx = std::max(dx, glm::length(xA[v] - xB[v]));
+  }
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    lmax = std::max(lmax, std::abs(lambdaB[i]));
+    dl = std::max(dl, std::abs(lambdaA[i] - lambdaB[i]));
+  }
+  ASSERT_GT(moved, 1e-5); // the sweep does something
+  EXPECT_LE(dx, 1e-14 * 0.03) << "largest position difference (m), block 3 cm";
+  EXPECT_LE(dl, 1e-14 * lmax) << "largest multiplier difference";
+  EXPECT_EQ(lambdaA[3], lambdaB[3]); // the hole kept its multiplier
+}
+} // namespace

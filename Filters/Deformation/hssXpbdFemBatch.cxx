@@ -1,0 +1,310 @@
+// The batched FEM tet projection and the batching (hssXpbdFemBatch.h). The
+// lane arithmetic is fem::NeoHookeanForces' and ProjectFemTet's, operation
+// for operation (GLM's evaluation order), and the file is compiled without
+// floating-point contraction, so every lane gives the scalar code's bits;
+// the energy's log is the scalar std::log of each lane.
+#include "hssXpbdFemBatch.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace hss::deform::xpbd
+{
+using glm::dvec3;
+
+std::size_t BatchFemTets(const std::vector<std::int32_t>& ids, std::vector<std::int32_t>& order,
+  std::size_t begin, std::size_t end)
+{
+  if (end <= begin)
+  {
+    return 0;
+  }
+  const std::size_t n = end - begin;
+  // The range as FemLanes interleaved runs (c, c + len, ...; then c + 1, ...):
+  // entries of different runs lie apart in the packed (spatial) order, so
+  // they rarely share a vertex, and each run keeps its own order.
+  const std::size_t len = (n + FemLanes - 1) / FemLanes;
+  std::vector<std::int32_t> queue;
+  queue.reserve(n);
+  for (std::size_t i = 0; i < len; ++i)
+  {
+    for (std::size_t s = 0; s < FemLanes; ++s)
+    {
+      if (s * len + i < n)
+      {
+        queue.push_back(order[begin + s * len + i]);
+      }
+    }
+  }
+  // Greedy: each batch first takes the entries that earlier ones skipped
+  // (the first few of them: the skipped list stays short), then the queue.
+  constexpr std::size_t Scan = 4 * FemLanes;
+  std::vector<std::int32_t> out, skipped, batch;
+  out.reserve(n);
+  std::int32_t used[4 * FemLanes];
+  std::size_t q = 0;
+  for (;;)
+  {
+    batch.clear();
+    std::size_t nUsed = 0;
+    auto tryAdd = [&](std::int32_t c)
+    {
+      const std::int32_t* v = ids.data() + 4 * static_cast<std::size_t>(c);
+      for (int k = 0; k < 4; ++k)
+      {
+        if (std::find(used, used + nUsed, v[k]) != used + nUsed)
+        {
+          return false;
+        }
+      }
+      std::copy(v, v + 4, used + nUsed);
+      nUsed += 4;
+      batch.push_back(c);
+      return true;
+    };
+    for (std::size_t i = 0; i < skipped.size() && i < Scan && batch.size() < FemLanes;)
+    {
+      if (tryAdd(skipped[i]))
+      {
+        skipped.erase(skipped.begin() + static_cast<std::ptrdiff_t>(i));
+      }
+      else
+      {
+        ++i;
+      }
+    }
+    while (batch.size() < FemLanes && q < queue.size())
+    {
+      const std::int32_t c = queue[q++];
+      if (!tryAdd(c))
+      {
+        skipped.push_back(c);
+      }
+    }
+    if (batch.size() < FemLanes)
+    {
+      break;
+    }
+    out.insert(out.end(), batch.begin(), batch.end());
+  }
+  const std::size_t batched = out.size();
+  // The rest (the last partial batch and what no batch took), in packed order.
+  std::vector<std::int32_t> rest(batch);
+  rest.insert(rest.end(), skipped.begin(), skipped.end());
+  std::vector<std::size_t> at(ids.size() / 4, 0);
+  for (std::size_t i = begin; i < end; ++i)
+  {
+    at[order[i]] = i;
+  }
+  std::sort(
+    rest.begin(), rest.end(), [&](std::int32_t a, std::int32_t b) { return at[a] < at[b]; });
+  out.insert(out.end(), rest.begin(), rest.end());
+  std::copy(out.begin(), out.end(), order.begin() + begin);
+  return batched;
+}
+
+bool FitsFemBatch(const FemTet* tets, std::size_t begin, std::size_t h, const std::int32_t* v)
+{
+  const std::size_t b = begin + (h - begin) / FemLanes * FemLanes;
+  for (std::size_t j = b; j < b + FemLanes; ++j)
+  {
+    if (j == h || tets[j].V[0] < 0)
+    {
+      continue;
+    }
+    for (int k = 0; k < 4; ++k)
+    {
+      for (int m = 0; m < 4; ++m)
+      {
+        if (tets[j].V[k] == v[m])
+        {
+          return false;
+        }
+      }
+    }
+  }
+  return true;
+}
+
+namespace
+{
+typedef double Lanes __attribute__((vector_size(FemLanes * sizeof(double))));
+
+// glm::dot's order; a macro, since a function returning Lanes outside the
+// AVX-512 clone would change the ABI.
+#define HSS_DOT(a, b) ((a)[0] * (b)[0] + (a)[1] * (b)[1] + (a)[2] * (b)[2])
+
+/// One batch at t[0..FemLanes): the lanes that are neo-Hookean tets, at once.
+__attribute__((always_inline)) inline void ProjectBatch(
+  const FemTet* t, double invH2, double* lambda, dvec3* x, const double* w)
+{
+  bool on[FemLanes];
+  for (std::size_t l = 0; l < FemLanes; ++l)
+  {
+    on[l] = t[l].V[0] >= 0 && t[l].E.Model == MaterialModel::NeoHookean;
+    if (t[l].V[0] >= 0 && !on[l])
+    {
+      ProjectFemTet(t[l], invH2, lambda[l], x, w); // its vertices are its own
+    }
+  }
+  // Gather: positions, inverse masses and rest data per lane (off lanes: 0).
+  Lanes p[4][3], wv[4], dm[3][3], vol, mu, lam, alpha, lambdaC;
+  for (std::size_t l = 0; l < FemLanes; ++l)
+  {
+    const FemTet& r = t[l];
+    for (int k = 0; k < 4; ++k)
+    {
+      const dvec3 q = on[l] ? x[r.V[k]] : dvec3(0.0);
+      p[k][0][l] = q.x;
+      p[k][1][l] = q.y;
+      p[k][2][l] = q.z;
+      wv[k][l] = on[l] ? w[r.V[k]] : 0.0;
+    }
+    for (int i = 0; i < 3; ++i)
+    {
+      for (int j = 0; j < 3; ++j)
+      {
+        dm[i][j][l] = r.E.DmInv[i][j];
+      }
+    }
+    vol[l] = r.E.Volume;
+    mu[l] = r.E.Mu;
+    lam[l] = r.E.Lambda;
+    alpha[l] = r.Alpha;
+    lambdaC[l] = lambda[l];
+  }
+  // fem::NeoHookeanForces: F = Ds DmInv (column j: sum over k of Ds_k DmInv[j][k]).
+  Lanes ds[3][3];
+  for (int j = 0; j < 3; ++j)
+  {
+    for (int d = 0; d < 3; ++d)
+    {
+      ds[j][d] = p[j + 1][d] - p[0][d];
+    }
+  }
+  Lanes F[3][3];
+  for (int j = 0; j < 3; ++j)
+  {
+    for (int i = 0; i < 3; ++i)
+    {
+      F[j][i] = ds[0][i] * dm[j][0] + ds[1][i] * dm[j][1] + ds[2][i] * dm[j][2];
+    }
+  }
+  const Lanes ic = HSS_DOT(F[0], F[0]) + HSS_DOT(F[1], F[1]) + HSS_DOT(F[2], F[2]);
+  const Lanes J = F[0][0] * (F[1][1] * F[2][2] - F[2][1] * F[1][2]) -
+    F[1][0] * (F[0][1] * F[2][2] - F[2][1] * F[0][2]) +
+    F[2][0] * (F[0][1] * F[1][2] - F[1][1] * F[0][2]);
+  Lanes cof[3][3];
+  for (int j = 0; j < 3; ++j)
+  {
+    const Lanes* a = F[(j + 1) % 3];
+    const Lanes* b = F[(j + 2) % 3];
+    cof[j][0] = a[1] * b[2] - b[1] * a[2];
+    cof[j][1] = a[2] * b[0] - b[2] * a[0];
+    cof[j][2] = a[0] * b[1] - b[0] * a[1];
+  }
+  const Lanes sF = mu * (1 - 1 / (ic + 1));
+  const Lanes sCof = lam * (J - alpha);
+  const Lanes negVol = -vol;
+  Lanes A[3][3];
+  for (int j = 0; j < 3; ++j)
+  {
+    for (int i = 0; i < 3; ++i)
+    {
+      A[j][i] = (F[j][i] * sF + cof[j][i] * sCof) * negVol;
+    }
+  }
+  // H = A DmInv^T; f1..f3 its columns, f0 minus their sum.
+  Lanes f[4][3];
+  for (int j = 0; j < 3; ++j)
+  {
+    for (int i = 0; i < 3; ++i)
+    {
+      f[j + 1][i] = A[0][i] * dm[0][j] + A[1][i] * dm[1][j] + A[2][i] * dm[2][j];
+    }
+  }
+  for (int i = 0; i < 3; ++i)
+  {
+    f[0][i] = -(f[1][i] + f[2][i] + f[3][i]);
+  }
+  const Lanes logArg = (ic + 1) / 4;
+  Lanes logs;
+  for (std::size_t l = 0; l < FemLanes; ++l)
+  {
+    logs[l] = on[l] ? std::log(logArg[l]) : 0.0;
+  }
+  const Lanes jm = J - alpha, om = 1 - alpha;
+  const Lanes energy =
+    vol * (0.5 * mu * (ic - 3) + 0.5 * lam * (jm * jm - om * om) - 0.5 * mu * logs);
+  // ProjectFemTet: C = sqrt(2 V Psi), compliance 1.
+  Lanes C;
+  for (std::size_t l = 0; l < FemLanes; ++l)
+  {
+    C[l] = __builtin_sqrt(2 * energy[l]);
+  }
+  const Lanes denom = (wv[0] * HSS_DOT(f[0], f[0]) + wv[1] * HSS_DOT(f[1], f[1]) +
+                        wv[2] * HSS_DOT(f[2], f[2]) + wv[3] * HSS_DOT(f[3], f[3])) /
+    (C * C);
+  const Lanes dl = (-C - invH2 * lambdaC) / (denom + invH2);
+  const Lanes s = dl / C;
+  for (std::size_t l = 0; l < FemLanes; ++l)
+  {
+    if (!on[l] || !(energy[l] > 1e-300) || !std::isfinite(dl[l]))
+    {
+      continue;
+    }
+    lambda[l] += dl[l];
+    for (int k = 0; k < 4; ++k)
+    {
+      const double ws = wv[k][l] * s[l];
+      dvec3& y = x[t[l].V[k]];
+      y.x -= ws * f[k][0][l];
+      y.y -= ws * f[k][1][l];
+      y.z -= ws * f[k][2][l];
+    }
+  }
+}
+
+using Kernel = void (*)(
+  const FemTet*, double, double*, std::size_t, std::size_t, dvec3*, const double*);
+
+#define HSS_FEM_BATCHES(name, attributes)                                                          \
+  attributes void name(const FemTet* tets, double invH2, double* lambda, std::size_t begin,        \
+    std::size_t end, dvec3* x, const double* w)                                                    \
+  {                                                                                                \
+    for (std::size_t c = begin; c + FemLanes <= end; c += FemLanes)                                \
+    {                                                                                              \
+      ProjectBatch(tets + c, invH2, lambda + c, x, w);                                             \
+    }                                                                                              \
+  }
+HSS_FEM_BATCHES(BatchesAvx512, __attribute__((target("avx512f,avx512dq,avx512vl"))))
+HSS_FEM_BATCHES(BatchesAvx2, __attribute__((target("avx2"))))
+HSS_FEM_BATCHES(BatchesBaseline, )
+#undef HSS_FEM_BATCHES
+
+#undef HSS_DOT
+
+Kernel PickKernel()
+{
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+    __builtin_cpu_supports("avx512vl"))
+  {
+    return BatchesAvx512;
+  }
+  if (__builtin_cpu_supports("avx2"))
+  {
+    return BatchesAvx2;
+  }
+  return BatchesBaseline;
+}
+} // namespace
+
+void ProjectFemBatches(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
+  std::size_t end, dvec3* x, const double* w)
+{
+  static const Kernel kernel = PickKernel();
+  kernel(tets, invH2, lambda, begin, end, x, w);
+}
+} // namespace hss::deform::xpbd

@@ -1,0 +1,45 @@
+// Batched projection of XPBD's FEM tets (hssXpbdKernels.h): FemLanes
+// neo-Hookean tets that share no vertex are projected at once, one tet per
+// SIMD lane, structure of arrays.
+//
+// Within each group of the schedule (part 0, part 1, the serial rest), the
+// first batched entries form consecutive batches of FemLanes tets with
+// pairwise disjoint vertex sets (holes allowed); the rest of the group is
+// swept by ProjectFemTets. Because a batch's tets touch disjoint vertices
+// and multipliers, projecting them at once gives the bits of projecting them
+// one after the other in the packed order: the batch order is one
+// Gauss-Seidel order, whatever the machine's vector width. The kernel is
+// compiled for AVX-512, AVX2 and the baseline and picked at run time.
+#ifndef hssXpbdFemBatch_h
+#define hssXpbdFemBatch_h
+
+#include "hssXpbdKernels.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace hss::deform::xpbd
+{
+/// Tets per batch (fixed, so that the order does not depend on the machine).
+constexpr std::size_t FemLanes = 8;
+
+/// Reorders order[begin, end) (constraint indices into `ids`, 4 vertex ids
+/// each) into batches: FemLanes interleaved runs of the range are taken one
+/// entry each in turn, greedily, each batch skipping the entries that share
+/// a vertex with it (they join a later one). Returns how many entries (a
+/// multiple of FemLanes) from `begin` are batched; the rest follow in order.
+std::size_t BatchFemTets(const std::vector<std::int32_t>& ids, std::vector<std::int32_t>& order,
+  std::size_t begin, std::size_t end);
+
+/// True when the entries of the batch holding packed index h, other than h,
+/// share no vertex with v[0..3] (batches start at `begin`; holes skipped).
+bool FitsFemBatch(const FemTet* tets, std::size_t begin, std::size_t h, const std::int32_t* v);
+
+/// Projects the batches in [begin, end) (end - begin a multiple of FemLanes).
+/// Holes are skipped; a tet of another law runs ProjectFemTets' scalar code.
+void ProjectFemBatches(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
+  std::size_t end, glm::dvec3* x, const double* w);
+} // namespace hss::deform::xpbd
+
+#endif
