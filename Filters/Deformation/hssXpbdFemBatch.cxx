@@ -285,17 +285,35 @@ HSS_FEM_BATCHES(BatchesBaseline, )
 
 #undef HSS_DOT
 
-Kernel PickKernel()
+bool Supports(FemBatchIsa isa)
 {
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-    __builtin_cpu_supports("avx512vl"))
+  switch (isa)
   {
-    return BatchesAvx512;
+    case FemBatchIsa::Avx512:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+        __builtin_cpu_supports("avx512vl");
+    case FemBatchIsa::Avx2:
+      return __builtin_cpu_supports("avx2");
+    default:
+      return true;
   }
-  if (__builtin_cpu_supports("avx2"))
+}
+
+Kernel KernelOf(FemBatchIsa isa)
+{
+  return isa == FemBatchIsa::Avx512 ? BatchesAvx512
+                                    : (isa == FemBatchIsa::Avx2 ? BatchesAvx2 : BatchesBaseline);
+}
+
+Kernel PickKernel()
+{
+  for (FemBatchIsa isa : { FemBatchIsa::Avx512, FemBatchIsa::Avx2 })
   {
-    return BatchesAvx2;
+    if (Supports(isa))
+    {
+      return KernelOf(isa);
+    }
   }
   return BatchesBaseline;
 }
@@ -306,5 +324,16 @@ void ProjectFemBatches(const FemTet* tets, double invH2, double* lambda, std::si
 {
   static const Kernel kernel = PickKernel();
   kernel(tets, invH2, lambda, begin, end, x, w);
+}
+
+bool ProjectFemBatchesWith(FemBatchIsa isa, const FemTet* tets, double invH2, double* lambda,
+  std::size_t begin, std::size_t end, dvec3* x, const double* w)
+{
+  if (!Supports(isa))
+  {
+    return false;
+  }
+  KernelOf(isa)(tets, invH2, lambda, begin, end, x, w);
+  return true;
 }
 } // namespace hss::deform::xpbd

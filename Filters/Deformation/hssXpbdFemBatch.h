@@ -40,6 +40,19 @@ bool FitsFemBatch(const FemTet* tets, std::size_t begin, std::size_t h, const st
 /// Holes are skipped; a tet of another law runs ProjectFemTets' scalar code.
 void ProjectFemBatches(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
   std::size_t end, glm::dvec3* x, const double* w);
+
+/// The instruction sets ProjectFemBatches is compiled for (it takes the
+/// widest the machine has).
+enum class FemBatchIsa
+{
+  Baseline,
+  Avx2,
+  Avx512
+};
+/// ProjectFemBatches on a given instruction set (tests compare them); false,
+/// and nothing done, when the machine lacks it.
+bool ProjectFemBatchesWith(FemBatchIsa isa, const FemTet* tets, double invH2, double* lambda,
+  std::size_t begin, std::size_t end, glm::dvec3* x, const double* w);
 } // namespace hss::deform::xpbd
 
 #endif

@@ -2,7 +2,8 @@
 // the batching is a permutation whose batches share no vertex (brute
 // force), and one sweep of the batched kernel gives what the scalar kernel
 // gives applied one tet after the other in the batch order, with a hole and
-// a corotational tet among the batches.
+// a corotational tet among the batches; and each instruction set's clone
+// gives the scalar kernel's bits.
 #include "hssTestMeshes.h"
 #include "hssXpbdFemBatch.h"
 
@@ -10,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <set>
 #include <vector>
@@ -63,6 +65,24 @@ Fixture MakeFixture()
   return f;
 }
 
+/// The fixture's tets in the batch order of one group; `batched` of them in batches.
+std::vector<xpbd::FemTet> InBatchOrder(const Fixture& f, std::size_t& batched)
+{
+  const std::size_t n = f.Tets.size();
+  std::vector<std::int32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    order[i] = static_cast<std::int32_t>(i);
+  }
+  batched = xpbd::BatchFemTets(f.Ids, order, 0, n);
+  std::vector<xpbd::FemTet> tets(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    tets[i] = f.Tets[order[i]];
+  }
+  return tets;
+}
+
 TEST(XpbdFemBatch, BatchesArePermutationsOfDisjointTets)
 {
   const Fixture f = MakeFixture();
@@ -110,18 +130,9 @@ TEST(XpbdFemBatch, OneSweepEqualsTheScalarKernelInBatchOrder)
 {
   Fixture f = MakeFixture();
   const std::size_t n = f.Tets.size();
-  std::vector<std::int32_t> order(n);
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    order[i] = static_cast<std::int32_t>(i);
-  }
-  const std::size_t batched = xpbd::BatchFemTets(f.Ids, order, 0, n);
+  std::size_t batched = 0;
+  std::vector<xpbd::FemTet> tets = InBatchOrder(f, batched);
   ASSERT_GE(batched, 3 * xpbd::FemLanes);
-  std::vector<xpbd::FemTet> tets(n);
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    tets[i] = f.Tets[order[i]];
-  }
   // A hole in the first batch, a corotational tet in the second.
   tets[3] = xpbd::FemTetHole();
   ASSERT_TRUE(
@@ -154,5 +165,36 @@ TEST(XpbdFemBatch, OneSweepEqualsTheScalarKernelInBatchOrder)
   EXPECT_LE(dx, 1e-14 * 0.03) << "largest position difference (m), block 3 cm";
   EXPECT_LE(dl, 1e-14 * lmax) << "largest multiplier difference";
   EXPECT_EQ(lambdaA[3], lambdaB[3]); // the hole kept its multiplier
+}
+
+TEST(XpbdFemBatch, EveryInstructionSetGivesTheScalarBits)
+{
+  Fixture f = MakeFixture();
+  const std::size_t n = f.Tets.size();
+  std::size_t batched = 0;
+  const std::vector<xpbd::FemTet> tets = InBatchOrder(f, batched);
+  const double invH2 = 1e6;
+  std::vector<double> lambdaRef(n, 0.0);
+  std::vector<glm::dvec3> xRef = f.X;
+  xpbd::ProjectFemTets(tets.data(), invH2, lambdaRef.data(), 0, n, xRef.data(), f.W.data());
+  int ran = 0;
+  for (auto isa :
+    { xpbd::FemBatchIsa::Baseline, xpbd::FemBatchIsa::Avx2, xpbd::FemBatchIsa::Avx512 })
+  {
+    std::vector<double> lambda(n, 0.0);
+    std::vector<glm::dvec3> x = f.X;
+    if (!xpbd::ProjectFemBatchesWith(
+          isa, tets.data(), invH2, lambda.data(), 0, batched, x.data(), f.W.data()))
+    {
+      continue; // not on this machine
+    }
+    ++ran;
+    xpbd::ProjectFemTets(tets.data(), invH2, lambda.data(), batched, n, x.data(), f.W.data());
+    EXPECT_EQ(0, std::memcmp(x.data(), xRef.data(), x.size() * sizeof(glm::dvec3)))
+      << "positions, instruction set " << static_cast<int>(isa);
+    EXPECT_EQ(0, std::memcmp(lambda.data(), lambdaRef.data(), n * sizeof(double)))
+      << "multipliers, instruction set " << static_cast<int>(isa);
+  }
+  EXPECT_GE(ran, 1);
 }
 } // namespace
