@@ -233,9 +233,19 @@ bool HidDevice::OpenHandle(std::string& error)
     return false;
   }
   hid_set_nonblocking(h, 0);
+  hid_device* w = hid_open_path(this->Desc.Path.c_str());
+  if (!w)
+  {
+    const wchar_t* e = hid_error(nullptr);
+    error = "cannot open HID device '" + this->Desc.Path + "' a second time for its output" +
+      (e ? ": " + Narrow(e) : std::string());
+    hid_close(h);
+    return false;
+  }
   {
     std::lock_guard<std::mutex> lock(this->S->M);
     this->S->Handle = h;
+    this->S->WriteHandle = w;
   }
   this->NOpens.fetch_add(1);
   this->LastValidNs = -1;
@@ -244,14 +254,22 @@ bool HidDevice::OpenHandle(std::string& error)
   return true;
 }
 
+void HidDevice::Shared::CloseHandles()
+{
+  for (hid_device** h : { &this->Handle, &this->WriteHandle })
+  {
+    if (*h)
+    {
+      hid_close(*h);
+      *h = nullptr;
+    }
+  }
+}
+
 void HidDevice::CloseHandle()
 {
   std::lock_guard<std::mutex> lock(this->S->M);
-  if (this->S->Handle)
-  {
-    hid_close(this->S->Handle);
-    this->S->Handle = nullptr;
-  }
+  this->S->CloseHandles();
   this->IsConnected = false;
 }
 
@@ -378,8 +396,7 @@ void HidDevice::ReaderMain(std::shared_ptr<Shared> shared)
       std::lock_guard<std::mutex> lock(shared->M);
       if (shared->Orphaned)
       {
-        hid_close(shared->Handle);
-        shared->Handle = nullptr;
+        shared->CloseHandles();
         return; // the device object may be gone
       }
     }
@@ -407,11 +424,7 @@ void HidDevice::ReaderMain(std::shared_ptr<Shared> shared)
   std::lock_guard<std::mutex> lock(shared->M);
   if (shared->Orphaned)
   {
-    if (shared->Handle)
-    {
-      hid_close(shared->Handle);
-      shared->Handle = nullptr;
-    }
+    shared->CloseHandles();
     return;
   }
   this->ReaderDone = true;
@@ -467,11 +480,11 @@ HidCounters HidDevice::Counters() const
 bool HidDevice::Write(const uint8_t* data, size_t size)
 {
   std::lock_guard<std::mutex> lock(this->S->M);
-  if (!this->S->Handle)
+  if (!this->S->WriteHandle)
   {
     return false;
   }
-  const int n = hid_write(this->S->Handle, data, size);
+  const int n = hid_write(this->S->WriteHandle, data, size);
   if (n < 0 || size_t(n) != size)
   {
     this->NWriteErrors.fetch_add(1);

@@ -91,11 +91,17 @@ protected:
 private:
   /// Shared with the reader thread, which may outlive the device when a
   /// blocking read cannot be interrupted (it then closes the handle itself).
+  /// Reports are read from Handle (the reader thread only) and written
+  /// through WriteHandle, a second open of the same node: hidapi keeps one
+  /// error string per handle and every call replaces it, so a read and a
+  /// write on one handle from two threads free it twice.
   struct Shared
   {
-    std::mutex M; // guards Handle and Orphaned
+    std::mutex M; // guards Handle, WriteHandle and Orphaned
     hid_device_* Handle = nullptr;
+    hid_device_* WriteHandle = nullptr;
     bool Orphaned = false;
+    void CloseHandles(); ///< with M held
   };
   bool OpenHandle(std::string& error);
   void CloseHandle();

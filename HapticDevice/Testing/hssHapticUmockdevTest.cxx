@@ -29,6 +29,7 @@
 #include <deque>
 #include <functional>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -424,8 +425,35 @@ int ClientFfStall()
   return 0;
 }
 
+/// Forces written as fast as the writer thread sends them while the reader
+/// takes the streamed reports: the two threads use the device at once for a
+/// second (hidapi's per-handle error string must not be shared by them).
+int ClientFfHammer()
+{
+  auto dev = OpenOnly("hss-ff", "");
+  CLIENT_CHECK(dev);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  double f[3] = { 0, 0, 0 };
+  while (std::chrono::steady_clock::now() < end)
+  {
+    f[2] = f[2] > 1 ? 0 : f[2] + 1e-3;
+    CLIENT_CHECK(dev->WriteForce(f));
+    std::this_thread::yield();
+  }
+  const HidCounters c = dev->Counters();
+  CLIENT_CHECK(c.Writes > 100 && c.Reports > 100 && c.WriteErrors == 0 && c.ReadErrors == 0);
+  dev->Close();
+  std::printf("client hss-ff hammer: %llu writes, %llu reports\n", (unsigned long long)c.Writes,
+    (unsigned long long)c.Reports);
+  return 0;
+}
+
 int RunClient(const std::string& scenario, const std::string& arg)
 {
+  if (scenario == "ff-hammer")
+  {
+    return ClientFfHammer();
+  }
   if (scenario == "wh-force")
   {
     return ClientWoodenForce(arg);
@@ -474,7 +502,8 @@ struct Host
   std::mutex M;
   std::vector<UMockdevIoctlClient*> PendingReads;
   std::vector<std::vector<uint8_t>> Writes;
-  std::vector<gint64> WriteTimes; // g_get_monotonic_time() of each write, us
+  std::vector<gint64> WriteTimes;                  // g_get_monotonic_time() of each write, us
+  std::set<const void*> ReadClients, WriteClients; // the open handles that read, wrote
   int ServedReports = 0;
   gint64 LastServed = -1; // when the last report was served, us
   int UnplugAfter = -1;   // unplug once this many reports were served
@@ -657,6 +686,7 @@ gboolean OnRead(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer data)
     return TRUE;
   }
   std::lock_guard<std::mutex> lock(h->M);
+  h->ReadClients.insert(client);
   h->PendingReads.push_back(G_TYPE_CHECK_INSTANCE_CAST(
     g_object_ref(client), UMOCKDEV_TYPE_IOCTL_CLIENT, UMockdevIoctlClient));
   return TRUE;
@@ -673,6 +703,7 @@ gboolean OnWrite(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer data)
   const uint8_t* p = static_cast<const uint8_t*>(arg->data);
   {
     std::lock_guard<std::mutex> lock(h->M);
+    h->WriteClients.insert(client);
     h->Writes.emplace_back(p, p + arg->data_len);
     h->WriteTimes.push_back(g_get_monotonic_time());
   }
@@ -913,6 +944,17 @@ std::vector<uint8_t> ProtocolDescriptor()
 }
 } // namespace
 
+/// The HSS-FF device streaming its input report, `scenario` on the client
+/// side, which must exit cleanly.
+void RunStreamedFf(Host& h, const char* scenario)
+{
+  h.Descriptor = ProtocolDescriptor();
+  h.Stream = true;
+  RunScenario(h, HSS_UMOCKDEV_DIR "/hss-ff.umockdev", scenario);
+  ASSERT_FALSE(h.TimedOut);
+  EXPECT_TRUE(WIFEXITED(h.ExitStatus) && WEXITSTATUS(h.ExitStatus) == 0) << h.ExitStatus;
+}
+
 TEST(HidEmulated, SpaceNavigatorEnumerateOpenRead)
 {
   Host h;
@@ -977,6 +1019,24 @@ TEST(HidEmulated, ForceDeviceLoopWritesForceReports)
   EXPECT_GT(full, 0);
 }
 
+TEST(HidEmulated, ForceDeviceReadsAndWritesFromTwoThreadsAtOnce)
+{
+  // The writer thread and the reader thread on the device at full rate for a
+  // second. hidapi replaces a handle's error string in every call, so a read
+  // and a write on one handle from two threads can free it twice (seen under
+  // ASan in this suite): the reports are read through one open of the node
+  // and the forces written through another, as the emulated device sees.
+  Host h;
+  RunStreamedFf(h, "ff-hammer");
+  EXPECT_GT(h.Writes.size(), 100u);
+  EXPECT_FALSE(h.ReadClients.empty());
+  EXPECT_FALSE(h.WriteClients.empty());
+  for (const void* c : h.WriteClients)
+  {
+    EXPECT_EQ(h.ReadClients.count(c), 0u) << "an open handle both read reports and wrote forces";
+  }
+}
+
 TEST(HidEmulated, UnplugMidRunKeepsTheLoopRunningWithZeroForce)
 {
   Host h;
@@ -998,11 +1058,7 @@ TEST(HidEmulated, CommandLineListsAndMonitorsTheDevice)
   ASSERT_NE(dir, nullptr);
   CliOutDir = dir;
   Host h;
-  h.Descriptor = ProtocolDescriptor();
-  h.Stream = true;
-  RunScenario(h, HSS_UMOCKDEV_DIR "/hss-ff.umockdev", "cli");
-  ASSERT_FALSE(h.TimedOut);
-  EXPECT_TRUE(WIFEXITED(h.ExitStatus) && WEXITSTATUS(h.ExitStatus) == 0) << h.ExitStatus;
+  RunStreamedFf(h, "cli");
   const std::string devices = ReadFile(CliOutDir + "/devices.json");
   ExpectOneDevice(devices, "hss-ff", 4617, 1, "HSS Research haptic device");
   const std::string monitor = ReadFile(CliOutDir + "/monitor.json");
