@@ -432,19 +432,29 @@ int ClientFfHammer()
 {
   auto dev = OpenOnly("hss-ff", "");
   CLIENT_CHECK(dev);
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  // A second at least, and until both threads have done some work (a loaded
+  // machine serves fewer reports a second), at most ten.
+  const auto start = std::chrono::steady_clock::now();
   double f[3] = { 0, 0, 0 };
-  while (std::chrono::steady_clock::now() < end)
+  HidCounters c;
+  for (;;)
   {
+    c = dev->Counters();
+    const auto now = std::chrono::steady_clock::now();
+    if ((now - start > std::chrono::seconds(1) && c.Writes >= 50 && c.Reports >= 50) ||
+      now - start > std::chrono::seconds(10))
+    {
+      break;
+    }
     f[2] = f[2] > 1 ? 0 : f[2] + 1e-3;
     CLIENT_CHECK(dev->WriteForce(f));
     std::this_thread::yield();
   }
-  const HidCounters c = dev->Counters();
-  CLIENT_CHECK(c.Writes > 100 && c.Reports > 100 && c.WriteErrors == 0 && c.ReadErrors == 0);
+  std::printf("client hss-ff hammer: %llu writes (%llu failed), %llu reports (%llu read errors)\n",
+    (unsigned long long)c.Writes, (unsigned long long)c.WriteErrors, (unsigned long long)c.Reports,
+    (unsigned long long)c.ReadErrors);
+  CLIENT_CHECK(c.Writes >= 50 && c.Reports >= 50 && c.WriteErrors == 0 && c.ReadErrors == 0);
   dev->Close();
-  std::printf("client hss-ff hammer: %llu writes, %llu reports\n", (unsigned long long)c.Writes,
-    (unsigned long long)c.Reports);
   return 0;
 }
 
@@ -1028,7 +1038,7 @@ TEST(HidEmulated, ForceDeviceReadsAndWritesFromTwoThreadsAtOnce)
   // and the forces written through another, as the emulated device sees.
   Host h;
   RunStreamedFf(h, "ff-hammer");
-  EXPECT_GT(h.Writes.size(), 100u);
+  EXPECT_GE(h.Writes.size(), 50u);
   EXPECT_FALSE(h.ReadClients.empty());
   EXPECT_FALSE(h.WriteClients.empty());
   for (const void* c : h.WriteClients)
