@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 
 namespace hss::deform
 {
@@ -663,6 +664,10 @@ void TetModel::UpdateStiffness()
   {
     return;
   }
+  this->Slot.resize(this->X.size());
+  std::iota(this->Slot.begin(), this->Slot.end(), 0);
+  this->SlotVertex = this->Slot;
+  this->VertexPart.clear();
   for (size_t c = 0; c < this->Edges.size(); ++c)
   {
     this->SyncEdge(c);
@@ -1045,14 +1050,25 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   // on two threads at once, or one after the other (the same result); then
   // the serial group (hssXpbdKernels.h). Anchors are serial.
   // A group's FEM tets: its batches, then the rest (hssXpbdFemBatch.h).
+  // The sweep runs on the positions by slot (hssTetModel.h, Slot); the
+  // anchors on the vertices' own.
+  const size_t slots = this->SlotVertex.size();
+  this->SlotX.resize(slots);
+  this->SlotW.resize(slots);
+  for (size_t s = 0; s < slots; ++s)
+  {
+    this->SlotW[s] = w[this->SlotVertex[s]];
+  }
+  dvec3* const xs = this->SlotX.data();
+  const double* const ws = this->SlotW.data();
   auto sweep = [&](size_t e0, size_t e1, size_t t0, size_t t1, size_t f0, size_t f1, size_t m0,
                  size_t mb, size_t m1)
   {
-    xpbd::ProjectEdges(edges, ef, lambdaE, e0, e1, x, w);
-    xpbd::ProjectTets(tets, invH2, lambdaT, t0, t1, x, w);
-    xpbd::ProjectTris(tris, invH2, lambdaF, f0, f1, x, w);
-    xpbd::ProjectFemBatches(fems, invH2, lambdaFem, m0, mb, x, w);
-    xpbd::ProjectFemTets(fems, invH2, lambdaFem, mb, m1, x, w);
+    xpbd::ProjectEdges(edges, ef, lambdaE, e0, e1, xs, ws);
+    xpbd::ProjectTets(tets, invH2, lambdaT, t0, t1, xs, ws);
+    xpbd::ProjectTris(tris, invH2, lambdaF, f0, f1, xs, ws);
+    xpbd::ProjectFemBatches(fems, invH2, lambdaFem, m0, mb, xs, ws);
+    xpbd::ProjectFemTets(fems, invH2, lambdaFem, mb, m1, xs, ws);
   };
   auto sweepPart = [&](int p)
   {
@@ -1067,6 +1083,10 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   for (int it = 0; it < std::max(1, this->Settings.Iterations); ++it)
   {
     projectAnchors();
+    for (size_t s = 0; s < slots; ++s)
+    {
+      xs[s] = x[this->SlotVertex[s]];
+    }
     if (parallel)
     {
       vtkSMPTools::For(0, xpbd::Parts, 1,
@@ -1088,6 +1108,10 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
     sweep(this->EdgeGroups[xpbd::Parts], ne, this->TetGroups[xpbd::Parts], nt,
       this->TriGroups[xpbd::Parts], nf, this->FemGroups[xpbd::Parts],
       this->FemGroups[xpbd::Parts] + this->FemBatched[xpbd::Parts], nfem);
+    for (size_t s = 0; s < slots; ++s)
+    {
+      x[this->SlotVertex[s]] = xs[s];
+    }
   }
   this->LambdaH = h;
   const double invH = 1.0 / h;

@@ -356,7 +356,16 @@ private:
   /// Per group, how many FEM entries from its start are in batches of
   /// xpbd::FemLanes vertex-disjoint tets (hssXpbdFemBatch.h).
   xpbd::Groups FemBatched{};
-  std::vector<std::int8_t> VertexPart;
+  /// The packed constraints' ids are sweep slots, not vertex ids: ScheduleXPBD
+  /// numbers the vertices part by part (part 0, part 1, the rest), so that
+  /// the two threads of a parallel sweep write disjoint ranges of SlotX
+  /// instead of interleaved cache lines of X. The order of the projections,
+  /// and so every result, does not depend on it.
+  std::vector<std::int32_t> Slot;       ///< vertex -> slot
+  std::vector<std::int32_t> SlotVertex; ///< slot -> vertex
+  std::vector<glm::dvec3> SlotX;        ///< the sweep's positions, by slot
+  std::vector<double> SlotW;            ///< the sweep's inverse masses, by slot
+  std::vector<std::int8_t> VertexPart;  ///< by slot
   /// Orders the packed arrays into the parallel schedule (after packing).
   void ScheduleXPBD();
   bool FitsPart(std::size_t h, const xpbd::Groups& g, const std::int32_t* v, int k) const;

@@ -790,10 +790,8 @@ void TetModel::SyncEdge(size_t c)
   SyncPacked(
     this->HotEdges, this->HotEdgeOf, this->EdgeHot, this->EdgeGroups, c, e.WSum > 0,
     xpbd::EdgeHole(),
-    [&]
-    {
-      return HotEdge{ static_cast<std::int32_t>(e.I), static_cast<std::int32_t>(e.J), e.Rest,
-        e.Compliance, e.WSum };
+    [&] {
+      return HotEdge{ this->Slot[e.I], this->Slot[e.J], e.Rest, e.Compliance, e.WSum };
     },
     [&](size_t h, const HotEdge& p) { return this->FitsPart(h, this->EdgeGroups, &p.I, 2); });
   if (!factors)
@@ -819,8 +817,8 @@ void TetModel::SyncTet(size_t c)
     this->HotTets, this->HotTetOf, this->TetHot, this->TetGroups, c, t.Movable, xpbd::TetHole(),
     [&]
     {
-      return HotTet{ { static_cast<std::int32_t>(t.V[0]), static_cast<std::int32_t>(t.V[1]),
-                       static_cast<std::int32_t>(t.V[2]), static_cast<std::int32_t>(t.V[3]) },
+      return HotTet{ { this->Slot[t.V[0]], this->Slot[t.V[1]], this->Slot[t.V[2]],
+                       this->Slot[t.V[3]] },
         t.InvRest6, t.Compliance };
     },
     [&](size_t h, const HotTet& p) { return this->FitsPart(h, this->TetGroups, p.V, 4); });
@@ -829,8 +827,8 @@ void TetModel::SyncTet(size_t c)
     xpbd::FemTetHole(),
     [&]
     {
-      return HotFem{ { static_cast<std::int32_t>(t.V[0]), static_cast<std::int32_t>(t.V[1]),
-                       static_cast<std::int32_t>(t.V[2]), static_cast<std::int32_t>(t.V[3]) },
+      return HotFem{ { this->Slot[t.V[0]], this->Slot[t.V[1]], this->Slot[t.V[2]],
+                       this->Slot[t.V[3]] },
         1 + 0.75 * t.Fem.Mu / t.Fem.Lambda, t.Fem };
     },
     [&](size_t h, const HotFem& p) { return this->FitsFem(h, p.V); });
@@ -847,9 +845,8 @@ void TetModel::SyncTri(size_t c)
     this->HotTris, this->HotTriOf, this->TriHot, this->TriGroups, c, t.Movable, xpbd::TriHole(),
     [&]
     {
-      return HotTri{ { static_cast<std::int32_t>(t.V[0]), static_cast<std::int32_t>(t.V[1]),
-                       static_cast<std::int32_t>(t.V[2]) },
-        t.InvRest, t.Compliance };
+      return HotTri{ { this->Slot[t.V[0]], this->Slot[t.V[1]], this->Slot[t.V[2]] }, t.InvRest,
+        t.Compliance };
     },
     [&](size_t h, const HotTri& p) { return this->FitsPart(h, this->TriGroups, p.V, 3); });
 }

@@ -83,6 +83,31 @@ bool TetModel::CheckXpbdSchedule(std::string* why) const
     }
     return true;
   };
+  // The slots are a numbering of the vertices, part 0's first, then part
+  // 1's, then the rest: the parts write disjoint ranges of the sweep's
+  // positions.
+  if (this->Slot.size() != this->X.size() || this->SlotVertex.size() != this->X.size())
+  {
+    return fail("the slots do not number every vertex");
+  }
+  int rank = 0;
+  for (size_t s = 0; s < this->SlotVertex.size(); ++s)
+  {
+    const std::int32_t v = this->SlotVertex[s];
+    if (v < 0 || static_cast<size_t>(v) >= this->Slot.size() ||
+      this->Slot[v] != static_cast<std::int32_t>(s))
+    {
+      return fail("slot " + std::to_string(s) + ": vertex <-> slot maps differ");
+    }
+    const int p = s < this->VertexPart.size() ? this->VertexPart[s] : -1;
+    const int r = p < 0 ? 2 : p;
+    if (r < rank)
+    {
+      return fail("slot " + std::to_string(s) + " of part " + std::to_string(p) +
+        " after a slot of a later part");
+    }
+    rank = r;
+  }
   // Each FEM batch lies in its group and its tets share no vertex.
   for (int g = 0; g <= xpbd::Parts; ++g)
   {
@@ -154,33 +179,83 @@ void TetModel::ScheduleXPBD()
   {
     std::fill(eligible.begin() + b.Offset, eligible.begin() + b.Offset + b.NumberOfPoints, 1);
   }
+  // The packed ids are slots: weigh their vertices.
+  auto vertex = [&](std::int32_t s) { return this->SlotVertex[s]; };
   for (const HotEdge& e : this->HotEdges)
   {
-    weight[e.I] += 1;
-    weight[e.J] += 1;
+    weight[vertex(e.I)] += 1;
+    weight[vertex(e.J)] += 1;
   }
   for (const HotTet& t : this->HotTets)
   {
     for (std::int32_t v : t.V)
     {
-      weight[v] += 1;
+      weight[vertex(v)] += 1;
     }
   }
   for (const HotTri& t : this->HotTris)
   {
     for (std::int32_t v : t.V)
     {
-      weight[v] += 1;
+      weight[vertex(v)] += 1;
     }
   }
   for (const HotFem& t : this->HotFems)
   {
     for (std::int32_t v : t.V)
     {
-      weight[v] += 4; // an FEM tet costs about four Teschner constraints
+      weight[vertex(v)] += 4; // an FEM tet costs about four Teschner constraints
     }
   }
-  xpbd::PartitionVertices(this->X0.data(), n, weight, eligible, this->VertexPart);
+  std::vector<std::int8_t> part;
+  xpbd::PartitionVertices(this->X0.data(), n, weight, eligible, part);
+  // New slots, part by part (each in vertex order), and the packed ids on them.
+  std::vector<std::int32_t> slot(n, -1), slotVertex;
+  slotVertex.reserve(n);
+  for (int p : { 0, 1, -1 })
+  {
+    for (size_t v = 0; v < n; ++v)
+    {
+      if (part[v] == p)
+      {
+        slot[v] = static_cast<std::int32_t>(slotVertex.size());
+        slotVertex.push_back(static_cast<std::int32_t>(v));
+      }
+    }
+  }
+  auto renumber = [&](std::int32_t* ids, int k)
+  {
+    if (ids[0] >= 0)
+    {
+      for (int j = 0; j < k; ++j)
+      {
+        ids[j] = slot[this->SlotVertex[ids[j]]];
+      }
+    }
+  };
+  for (HotEdge& e : this->HotEdges)
+  {
+    renumber(&e.I, 2);
+  }
+  for (HotTet& t : this->HotTets)
+  {
+    renumber(t.V, 4);
+  }
+  for (HotTri& t : this->HotTris)
+  {
+    renumber(t.V, 3);
+  }
+  for (HotFem& t : this->HotFems)
+  {
+    renumber(t.V, 4);
+  }
+  this->Slot.swap(slot);
+  this->SlotVertex.swap(slotVertex);
+  this->VertexPart.assign(n, -1);
+  for (size_t v = 0; v < n; ++v)
+  {
+    this->VertexPart[this->Slot[v]] = part[v];
+  }
   std::vector<std::int32_t> ids, order;
   ids.clear();
   for (const HotEdge& e : this->HotEdges)
