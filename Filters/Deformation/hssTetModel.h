@@ -446,9 +446,9 @@ private:
   template<class Apply>
   int SolveConstrained(Apply&& apply, const std::vector<double>& diag, std::vector<glm::dvec3>& b,
     std::vector<glm::dvec3>& x, double h, bool first, int maxIt);
-  std::vector<glm::dvec3> ContactAnchorForce; ///< per anchor, the last solve's contact force
-  std::vector<std::int32_t> ContactRows;      ///< anchor index of each active constraint
-  std::vector<double> ContactS, ContactRhs, ContactMu, ContactU; ///< C D^-1 C^T (factored) etc.
+  std::vector<glm::dvec3> ContactAnchorForce;        ///< per anchor, the last solve's contact force
+  std::vector<std::int32_t> ContactRows;             ///< anchor index of each active constraint
+  std::vector<double> ContactS, ContactMu, ContactU; ///< C D^-1 C^T (factored) etc.
   std::vector<double> ContactMuSum; ///< the multipliers the residual updates took out of r
   std::vector<glm::dvec3> ContactY, ContactG, ContactR, ContactQ, ContactB; ///< scratch
   std::vector<std::int32_t> ContactCandidates;
