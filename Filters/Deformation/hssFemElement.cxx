@@ -247,7 +247,7 @@ double EnergyDensity(const Element& e, const dmat3& F)
     // minus Psi(I), so that the rest state has zero energy
     return 0.5 * e.Mu * (ic - 3) +
       0.5 * e.Lambda * ((J - alpha) * (J - alpha) - (1 - alpha) * (1 - alpha)) -
-      0.5 * e.Mu * std::log((ic + 1) / 4);
+      0.5 * e.Mu * Log((ic + 1) / 4);
   }
   const dmat3 R = Rotation(F);
   const dmat3 d = F - R;

@@ -26,6 +26,8 @@
 #ifndef hssFemElement_h
 #define hssFemElement_h
 
+#include "hssFemLog.h"
+
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/matrix.hpp>
@@ -124,7 +126,7 @@ inline double NeoHookeanForces(
   return e.Volume *
     (0.5 * e.Mu * (ic - 3) +
       0.5 * e.Lambda * ((J - alpha) * (J - alpha) - (1 - alpha) * (1 - alpha)) -
-      0.5 * e.Mu * std::log((ic + 1) / 4));
+      0.5 * e.Mu * Log((ic + 1) / 4));
 }
 } // namespace fem
 } // namespace hss::deform

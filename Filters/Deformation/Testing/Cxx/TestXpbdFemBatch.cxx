@@ -3,15 +3,17 @@
 // force), and one sweep of the batched kernel gives what the scalar kernel
 // gives applied one tet after the other in the batch order, with a hole and
 // a corotational tet among the batches; and each instruction set's clone
-// gives the scalar kernel's bits.
+// gives the scalar kernel's bits. fem::Log, which both use, against std::log.
 #include "hssTestMeshes.h"
 #include "hssXpbdFemBatch.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <set>
 #include <vector>
@@ -144,9 +146,12 @@ TEST(XpbdFemBatch, OneSweepEqualsTheScalarKernelInBatchOrder)
     lambdaA[i] = lambdaB[i] = -1e-9 * static_cast<double>(i % 5); // a warm start
   }
   std::vector<glm::dvec3> xA = f.X, xB = f.X;
+  std::vector<xpbd::FemBatch> batches(batched / xpbd::FemLanes);
+  xpbd::PackFemBatches(tets.data(), 0, batched, batches.data());
   for (int sweep = 0; sweep < 2; ++sweep)
   {
-    xpbd::ProjectFemBatches(tets.data(), invH2, lambdaA.data(), 0, batched, xA.data(), f.W.data());
+    xpbd::ProjectFemBatches(
+      tets.data(), batches.data(), invH2, lambdaA.data(), 0, batched, xA.data(), f.W.data());
     xpbd::ProjectFemTets(tets.data(), invH2, lambdaA.data(), batched, n, xA.data(), f.W.data());
     xpbd::ProjectFemTets(tets.data(), invH2, lambdaB.data(), 0, n, xB.data(), f.W.data());
   }
@@ -177,6 +182,8 @@ TEST(XpbdFemBatch, EveryInstructionSetGivesTheScalarBits)
   std::vector<double> lambdaRef(n, 0.0);
   std::vector<glm::dvec3> xRef = f.X;
   xpbd::ProjectFemTets(tets.data(), invH2, lambdaRef.data(), 0, n, xRef.data(), f.W.data());
+  std::vector<xpbd::FemBatch> batches(batched / xpbd::FemLanes);
+  xpbd::PackFemBatches(tets.data(), 0, batched, batches.data());
   int ran = 0;
   for (auto isa :
     { xpbd::FemBatchIsa::Baseline, xpbd::FemBatchIsa::Avx2, xpbd::FemBatchIsa::Avx512 })
@@ -184,7 +191,7 @@ TEST(XpbdFemBatch, EveryInstructionSetGivesTheScalarBits)
     std::vector<double> lambda(n, 0.0);
     std::vector<glm::dvec3> x = f.X;
     if (!xpbd::ProjectFemBatchesWith(
-          isa, tets.data(), invH2, lambda.data(), 0, batched, x.data(), f.W.data()))
+          isa, tets.data(), batches.data(), invH2, lambda.data(), 0, batched, x.data(), f.W.data()))
     {
       continue; // not on this machine
     }
@@ -196,5 +203,89 @@ TEST(XpbdFemBatch, EveryInstructionSetGivesTheScalarBits)
       << "multipliers, instruction set " << static_cast<int>(isa);
   }
   EXPECT_GE(ran, 1);
+}
+TEST(XpbdFemBatch, APackedBatchCopiesItsTetsLaneByLane)
+{
+  Fixture f = MakeFixture();
+  std::size_t batched = 0;
+  std::vector<xpbd::FemTet> tets = InBatchOrder(f, batched);
+  tets[1] = xpbd::FemTetHole();
+  ASSERT_TRUE(fem::SetMaterial(tets[2].E, MaterialModel::Corotational, 13.9e3, 0.45));
+  xpbd::FemBatch b;
+  xpbd::PackFemBatches(tets.data(), 0, xpbd::FemLanes, &b);
+  for (std::size_t l = 0; l < xpbd::FemLanes; ++l)
+  {
+    for (int k = 0; k < 4; ++k)
+    {
+      EXPECT_EQ(b.V[k][l], tets[l].V[k]);
+    }
+    for (int i = 0; i < 3; ++i)
+    {
+      for (int j = 0; j < 3; ++j)
+      {
+        EXPECT_EQ(b.DmInv[i][j][l], tets[l].E.DmInv[i][j]);
+      }
+    }
+    EXPECT_EQ(b.Volume[l], tets[l].E.Volume);
+    EXPECT_EQ(b.Mu[l], tets[l].E.Mu);
+    EXPECT_EQ(b.Lambda[l], tets[l].E.Lambda);
+    EXPECT_EQ(b.Alpha[l], tets[l].Alpha);
+    EXPECT_EQ(b.NeoHookean[l] != 0, l != 1 && l != 2) << "lane " << l;
+  }
+  EXPECT_TRUE(xpbd::SameFemBatch(tets.data(), b));
+  tets[5].E.Volume *= 1 + 1e-15;
+  EXPECT_FALSE(xpbd::SameFemBatch(tets.data(), b));
+}
+/// Units in the last place between a and b (finite doubles of one sign).
+double Ulps(double a, double b)
+{
+  const double u =
+    std::nextafter(std::fabs(b), std::numeric_limits<double>::infinity()) - std::fabs(b);
+  return std::fabs(a - b) / u;
+}
+
+TEST(FemLog, WithinOneUlpOfStdLogAndStdLogsValuesOutsideTheNormalRange)
+{
+  // Near 1 (the neo-Hookean argument (I_C + 1) / 4 at rest), over the
+  // arguments the energy meets, across many binades, and at the split
+  // point sqrt(2) and the binade ends.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> nearOne(-1e-3, 1e-3), wide(0.25, 64.0), expo(-1000, 1000);
+  std::vector<double> xs = { 1.0, 2.0, 0.5, 0.25, 4.0, std::sqrt(2.0),
+    std::nextafter(std::sqrt(2.0), 0.0), std::nextafter(std::sqrt(2.0), 2.0), std::sqrt(0.5),
+    DBL_MIN, DBL_MAX, 1 + DBL_EPSILON, 1 - DBL_EPSILON / 2 };
+  for (int i = 0; i < 200000; ++i)
+  {
+    xs.push_back(1 + nearOne(rng));
+    xs.push_back(wide(rng));
+    xs.push_back(std::exp2(expo(rng)));
+  }
+  double worst = 0, worstX = 0;
+  for (double x : xs)
+  {
+    const double a = fem::Log(x), b = std::log(x);
+    if (b == 0)
+    {
+      EXPECT_EQ(a, 0.0) << "log(1)";
+      continue;
+    }
+    const double u = Ulps(a, b);
+    if (u > worst)
+    {
+      worst = u;
+      worstX = x;
+    }
+  }
+  EXPECT_LE(worst, 1.0) << "at x = " << worstX;
+  std::printf(
+    "fem::Log: largest error %.2f ulp (x = %.17g) over %zu arguments\n", worst, worstX, xs.size());
+  // Outside the normal range: std::log's values.
+  for (double x : { 0.0, -0.0, -1.0, DBL_MIN / 4, DBL_TRUE_MIN,
+         std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity() })
+  {
+    const double a = fem::Log(x), b = std::log(x);
+    EXPECT_TRUE(a == b || (std::isnan(a) && std::isnan(b))) << x;
+  }
+  EXPECT_TRUE(std::isnan(fem::Log(std::numeric_limits<double>::quiet_NaN())));
 }
 } // namespace
