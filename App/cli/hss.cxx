@@ -80,8 +80,10 @@ const Command Benches[] = {
     hssCmdBenchCutting },
   { "realtime",
     "bench realtime [--data DIR] [--seconds S] [--json OUT] [--quick] [--size WxH]\n"
-    "      the app's threads on the training scene in contact: physics, render (against the\n"
-    "      same window with the physics paused) and haptic rates (against a bare 1 kHz loop)",
+    "      [--scene SCENE.json [--script SESSION.csv]]\n"
+    "      the app's threads on the training scene in contact (or SCENE, e.g. the excision\n"
+    "      scene cutting along its script): physics, render (against the same window with\n"
+    "      the physics paused) and haptic rates (against a bare 1 kHz loop)",
     hssCmdBenchRealtime },
 };
 

@@ -1,5 +1,8 @@
 // hss bench realtime [--data DIR] [--seconds S] [--json OUT] [--quick] [--size WxH]
-// The training scene with the tool in contact, run by the app itself
+//                    [--scene SCENE.json [--script SESSION.csv]]
+// The training scene with the tool in contact (or SCENE driven by SESSION,
+// e.g. the excision scene with its scripted cut: the figures while cutting),
+// run by the app itself
 // (`hss-app --headless --realtime`, the window rendering offscreen as fast
 // as it can) in three runs: the physics paused (the renderer's own floor,
 // render_rate_idle_hz), the physics running, and the physics running with a
@@ -284,10 +287,34 @@ int hssCmdBenchRealtime(int argc, char** argv)
   const std::string jsonOut = args.Value("json");
   const std::string size = args.Value("size", "800x600");
   const std::string secondsText = args.Value("seconds", quick ? "2" : "5");
+  const std::string scene = args.Value("scene");
+  const std::string script = args.Value("script");
+  const char* usage = "hss bench realtime [--data DIR] [--seconds S] [--json OUT] [--quick] "
+                      "[--size WxH] [--scene SCENE.json [--script SESSION.csv]]";
   if (!args.UnknownOption().empty() || !args.Rest().empty())
   {
-    return hss::haptic::cli::UsageError("bench realtime", args.UnknownOption(),
-      "hss bench realtime [--data DIR] [--seconds S] [--json OUT] [--quick] [--size WxH]");
+    return hss::haptic::cli::UsageError("bench realtime", args.UnknownOption(), usage);
+  }
+  if (!script.empty() && scene.empty())
+  {
+    return hss::haptic::cli::Fail("bench realtime", "--script needs the --scene it drives");
+  }
+  for (const std::string* f : { &scene, &script })
+  {
+    if (!f->empty() && access(f->c_str(), R_OK) != 0)
+    {
+      return hss::haptic::cli::Fail("bench realtime", "cannot read " + *f);
+    }
+  }
+  // The session the three app runs share: the scene and its script.
+  std::string session;
+  if (!scene.empty())
+  {
+    session += " --scene " + Quote(scene);
+  }
+  if (!script.empty())
+  {
+    session += " --script " + Quote(script);
   }
   double seconds = 0;
   if (!hss::haptic::cli::ParseNumber(secondsText, 0.5, 3600, seconds))
@@ -318,18 +345,18 @@ int hssCmdBenchRealtime(int argc, char** argv)
   // 2.5 s; the runs are long enough to cover contact.
   const double run = std::max(seconds, 3.0);
   std::fprintf(stderr, "bench realtime: app, physics paused, %.1f s\n", run);
-  if (!RunApp(app, data, "--physics-paused", run, size, tmp + "-idle.json", idle, error))
+  if (!RunApp(app, data, "--physics-paused" + session, run, size, tmp + "-idle.json", idle, error))
   {
     return hss::haptic::cli::Fail("bench realtime", error);
   }
   std::fprintf(stderr, "bench realtime: app, physics running, %.1f s\n", run);
-  if (!RunApp(app, data, "", run, size, tmp + "-busy.json", busy, error))
+  if (!RunApp(app, data, session, run, size, tmp + "-busy.json", busy, error))
   {
     return hss::haptic::cli::Fail("bench realtime", error);
   }
   std::fprintf(stderr, "bench realtime: app, physics running, 500 ms GUI stall at 2 s\n");
-  if (!RunApp(app, data, "--gui-stall 2 --gui-stall-seconds 0.5", run, size, tmp + "-stall.json",
-        stall, error))
+  if (!RunApp(app, data, "--gui-stall 2 --gui-stall-seconds 0.5" + session, run, size,
+        tmp + "-stall.json", stall, error))
   {
     return hss::haptic::cli::Fail("bench realtime", error);
   }
@@ -343,6 +370,8 @@ int hssCmdBenchRealtime(int argc, char** argv)
   r["bare_loop_period_us"] = bare;
   r["bare_loop_realtime_priority"] = bareRealTime;
   r["window"] = size;
+  r["scene"] = scene.empty() ? "training" : scene;
+  r["script"] = script;
   const double renderRatio = idle["render_rate_hz"].asDouble() > 0
     ? busy["render_rate_hz"].asDouble() / idle["render_rate_hz"].asDouble()
     : 0.0;
@@ -390,6 +419,12 @@ int hssCmdBenchRealtime(int argc, char** argv)
     busy["haptic_period_us"]["p99.9"].asDouble(), bare["p99.9"].asDouble(), hapticRatio,
     busy["contact_model_age_ms"]["p99"].asDouble(), busy["force_jump_max_N"].asDouble(),
     static_cast<unsigned long long>(stall["watchdog_trips"].asUInt64()));
+  if (!scene.empty())
+  {
+    std::printf("scene %s: %llu of %llu physics steps cut the tissue\n", scene.c_str(),
+      static_cast<unsigned long long>(busy["physics_cut_steps"].asUInt64()),
+      static_cast<unsigned long long>(busy["physics_steps"].asUInt64()));
+  }
   std::printf("haptic tick: published planes %.0f ns, own detection %.0f ns a tick (%.0fx)\n",
     models["planes_tick_ns"].asDouble(), models["detection_per_tick_ns"].asDouble(),
     models["detection_over_planes"].asDouble());

@@ -134,6 +134,7 @@ Json::Value SessionStats(
   r["physics_overruns"] = static_cast<Json::UInt64>(ps.Overruns);
   r["physics_resyncs"] = static_cast<Json::UInt64>(ps.Resyncs);
   r["physics_steps"] = static_cast<Json::UInt64>(ps.Steps);
+  r["physics_cut_steps"] = static_cast<Json::UInt64>(ps.CutSteps);
   r["physics_realtime_priority"] = ps.RealTime;
   r["physics_state"] = hss::response::ToString(ps.State);
   r["physics_step_ms"] = Percentiles({ { "p50", ps.StepP50Ms }, { "p99", ps.StepP99Ms },

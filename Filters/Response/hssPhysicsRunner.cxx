@@ -363,6 +363,10 @@ double PhysicsRunner::Iterate(double stamp, bool logical)
     return t1 - t0;
   }
   this->StatSteps.fetch_add(1, std::memory_order_relaxed);
+  if (this->Sim.GetStatistics().CutForce > 0)
+  {
+    this->StatCutSteps.fetch_add(1, std::memory_order_relaxed);
+  }
   this->RecordStep(t1 - t0);
   // The haptic side first: it is what the hand feels.
   PhysicsSnapshot& back = this->Snapshots.Back();
@@ -556,6 +560,7 @@ void PhysicsRunner::ResetStatistics()
   this->StatOverruns = 0;
   this->StatResyncs = 0;
   this->StatBadTargets = 0;
+  this->StatCutSteps = 0;
   this->StatLowerings = 0;
   this->StatMaxNs = 0;
   this->StatSumNs = 0;
@@ -575,6 +580,7 @@ PhysicsStatistics PhysicsRunner::Statistics() const
   st.Overruns = this->StatOverruns.load();
   st.Resyncs = this->StatResyncs.load();
   st.BadTargets = this->StatBadTargets.load();
+  st.CutSteps = this->StatCutSteps.load();
   st.StepMaxMs = double(this->StatMaxNs.load()) * 1e-6;
   st.StepMeanMs = st.Steps > 0 ? double(this->StatSumNs.load()) * 1e-6 / double(st.Steps) : 0.0;
   st.RealTime = this->StatRealTime.load();

@@ -112,6 +112,7 @@ struct PhysicsStatistics
   uint64_t Overruns = 0;   ///< steps that ended past the next deadline
   uint64_t Resyncs = 0;    ///< times lost time was dropped
   uint64_t BadTargets = 0; ///< non-finite tool targets ignored
+  uint64_t CutSteps = 0;   ///< steps in which the blade cut tissue (met its resistance)
   double StepP50Ms = 0, StepP99Ms = 0, StepMaxMs = 0, StepMeanMs = 0;
   bool RealTime = false;
   PhysicsState State = PhysicsState::Running;
@@ -236,7 +237,7 @@ private:
   static constexpr int Bins = 5000; ///< 10 us bins up to 50 ms
   std::unique_ptr<std::atomic<uint32_t>[]> Histogram;
   std::atomic<uint64_t> StatSteps{ 0 }, StatOverruns{ 0 }, StatResyncs{ 0 }, StatBadTargets{ 0 },
-    StatLowerings{ 0 }, StatMaxNs{ 0 }, StatSumNs{ 0 };
+    StatLowerings{ 0 }, StatMaxNs{ 0 }, StatSumNs{ 0 }, StatCutSteps{ 0 };
   std::atomic<double> StatSeconds{ 0 };
   std::atomic<bool> StatRealTime{ false };
   double FirstStamp = -1;

@@ -8,6 +8,7 @@
 #include "hssCollisionKernel.h"
 #include "hssCutTestMesh.h"
 #include "hssCutTestScene.h"
+#include "hssPhysicsRunner.h"
 #include "hssSimulation.h"
 
 #include <glm/geometric.hpp>
@@ -278,4 +279,44 @@ TEST(SimulationCut, ScenePaysOnlyForWhatItUsesAndNamesBadKeys)
   ASSERT_TRUE(wrongOrgan.Set("cut.organs", "liver", &err));
   EXPECT_FALSE(wrongOrgan.Initialize(&err));
   EXPECT_NE(err.find("liver"), std::string::npos) << err;
+}
+
+TEST(SimulationCut, ThePhysicsRunnerCountsTheStepsThatCut)
+{
+  // The plunge and drag of PlungeAndDragThroughABlock driven through the
+  // physics runner on its logical clock: the steps it counts as cutting lie
+  // between those with the blade's tip 0.5 mm below the block's top and
+  // those with it 0.5 mm above (the tip's height from the script).
+  hss::response::Simulation sim;
+  Scene(sim, true);
+  std::string err;
+  ASSERT_TRUE(sim.Initialize(&err)) << err;
+  hss::response::PhysicsRunner runner(sim);
+  auto at = [](int s)
+  {
+    return glm::dvec3(0.015, 0.02, 0.06) + 1e-3 * std::min(s + 1, 400) * glm::dvec3(0, 0, -0.03) +
+      1e-3 * std::max(s + 1 - 400, 0) * glm::dvec3(0.03, 0, 0);
+  };
+  runner.SetToolSource(
+    [&](double stamp, double target[3])
+    {
+      const glm::dvec3 p = at(static_cast<int>(std::lround(stamp * 1e3)));
+      target[0] = p.x;
+      target[1] = p.y;
+      target[2] = p.z;
+      return true;
+    });
+  std::uint64_t deep = 0, near = 0;
+  for (int s = 0; s < 600; ++s)
+  {
+    runner.StepAt(s * 1e-3);
+    ASSERT_EQ(runner.State(), hss::response::PhysicsState::Running) << sim.GetLastError();
+    const double bladeTip = at(s).z - 0.012;
+    deep += bladeTip < 0.0395;
+    near += bladeTip <= 0.0405;
+  }
+  EXPECT_GT(deep, 200u);
+  EXPECT_GE(runner.Statistics().CutSteps, deep);
+  EXPECT_LE(runner.Statistics().CutSteps, near);
+  EXPECT_EQ(runner.Statistics().Steps, 600u);
 }
