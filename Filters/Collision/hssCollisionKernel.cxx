@@ -752,6 +752,11 @@ struct Occupancy
     }
     return (this->Rows[this->Row(p)] >> this->Cell(0, p[0])) & 1U;
   }
+  /// Marks every cell.
+  void MarkAll()
+  {
+    std::fill(this->Rows, this->Rows + this->N[1] * this->N[2], ~std::uint64_t(0));
+  }
   void Mark(const double* p)
   {
     this->Rows[this->Row(p)] |= std::uint64_t(1) << this->Cell(0, p[0]);
@@ -876,7 +881,6 @@ constexpr double ReachedCellShare = 0.4;
 /// step runs 1.4 % fewer instructions for either method.
 constexpr double NearCellShare = 0.5;
 
-
 /// A typical tet AABB side of an object: 1.5 (box volume / tets)^(1/3).
 double TypicalTetSide(const Box& b, std::int64_t tets)
 {
@@ -965,7 +969,7 @@ struct ObjectTable
   std::vector<std::uint32_t> TetCells; // per tet, its number of cells (0: not hashed)
   std::vector<TetSpan> TetSpans;       // per tet with cells, where they are (pass 1 for pass 2)
   std::vector<std::uint32_t> EntryBucket;
-  std::vector<Entry> EntryOf; // per entry, in Hashed order: what it puts into its cell
+  std::vector<Entry> EntryOf;         // per entry, in Hashed order: what it puts into its cell
   std::vector<std::uint32_t> Touched; // its first TouchedCount: the buckets filled, in order
   size_t TouchedCount = 0;
   std::vector<Bucket> Buckets;
@@ -1005,30 +1009,34 @@ struct ObjectTable
     std::int64_t N[3];  // cells per axis over the level's bounds
     std::uint64_t RowBase;
   };
-  std::vector<VertexLevel> VLevels;    // one per level of Levels, in its order
-  std::vector<std::int32_t> VLevelOf;  // level - VLevelMin: index in VLevels
+  std::vector<VertexLevel> VLevels;   // one per level of Levels, in its order
+  std::vector<std::int32_t> VLevelOf; // level - VLevelMin: index in VLevels
   int VLevelMin = 0;
-  std::vector<std::uint32_t> RowStart; // per row, + 1
-  std::vector<double> VX, VY, VZ;      // the vertices, row by row, ascending in x
-  std::vector<const double*> VP;       // their coordinates in their object
-  std::vector<std::int32_t> VA;        // their object
-  std::vector<std::uint32_t> VRow;     // scratch: per (vertex, level), its row
-  std::vector<std::uint32_t> VSrc;     // scratch: its index in PartnerPoints
+  std::vector<std::uint32_t> RowStart;                // per row, + 1
+  std::vector<double> VX, VY, VZ;                     // the vertices, row by row, ascending in x
+  std::vector<const double*> VP;                      // their coordinates in their object
+  std::vector<std::int32_t> VA;                       // their object
+  std::vector<std::uint32_t> VRow;                    // scratch: per (vertex, level), its row
+  std::vector<std::uint32_t> VSrc;                    // scratch: its index in PartnerPoints
   std::vector<std::pair<double, std::uint32_t>> VByX; // scratch: the vertices by x
   std::vector<std::pair<double, std::uint32_t>> VByXScratch;
   std::vector<std::uint16_t> VKey;
-  Box VertexBounds;  // bounds of all points
+  Box VertexBounds; // bounds of all points
   std::int64_t Degenerate = 0;
 
   // The small fields together (no padding between the large ones).
   std::uint32_t Stamp = 0; // of this table's current build
   int BuiltMethod = -1;
-  bool SortedValid = false;   // SortedX / SortedIds hold the queried range
-  bool Valid = false;         // the table matches the identity above
-  bool SortedBuckets = false; // each bucket's entries ascend in Lo.x
-  bool RoiUsed = false;       // hashed only where partners could reach
-  bool VertexMode = false;    // the partner vertices are hashed, not the tets (VLevels)
+  bool SortedValid = false;       // SortedX / SortedIds hold the queried range
+  bool Valid = false;             // the table matches the identity above
+  bool SortedBuckets = false;     // each bucket's entries ascend in Lo.x
+  bool RoiUsed = false;           // hashed only where partners could reach
+  bool VertexMode = false;        // the partner vertices are hashed, not the tets (VLevels)
   bool SlotsArePositions = false; // slots are positions in cluster order (ClusterTet)
+  // Only the object's own vertices, all of them, query this table (dense
+  // self-collision): each lies in a hashed AABB of its own tets, so Near
+  // is one marked cell instead of the hashed tets' boxes.
+  bool OwnVerticesOnly = false;
 };
 
 double Orient(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& p)
@@ -2351,6 +2359,13 @@ void DetectorImpl::FindLevels(ObjectTable& tab, double uniformSize) const
 
 void DetectorImpl::MarkNear(ObjectTable& tab)
 {
+  if (tab.OwnVerticesOnly)
+  {
+    // A vertex whose tets are all degenerate is looked up in vain: still exact.
+    tab.Near.Reset(tab.Bounds, std::numeric_limits<double>::infinity());
+    tab.Near.MarkAll();
+    return;
+  }
   // The cells of a grid over the hashed tets (NearCellShare) that some tet
   // AABB covers: a vertex in another cell looks nothing up.
   tab.Near.Reset(tab.Bounds,
@@ -2808,9 +2823,9 @@ void DetectorImpl::QueryVertices(const std::vector<Object>& objects, int b)
       }
       else
       {
-        li = static_cast<size_t>(std::lower_bound(tb.VLevels.begin(), tb.VLevels.end(), level,
-                                   [](const ObjectTable::VertexLevel& x, int l)
-                                   { return x.Level < l; }) -
+        li = static_cast<size_t>(
+          std::lower_bound(tb.VLevels.begin(), tb.VLevels.end(), level,
+            [](const ObjectTable::VertexLevel& x, int l) { return x.Level < l; }) -
           tb.VLevels.begin());
       }
       const ObjectTable::VertexLevel& vl = tb.VLevels[li];
@@ -3324,6 +3339,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
       qe == obj.NumberOfPoints &&
       std::find(reaching[o].begin(), reaching[o].end(), o) != reaching[o].end();
     const bool useRoi = changedHashing && !allReached;
+    tab.OwnVerticesOnly = allReached && reaching[o].size() == 1;
     if (useRoi)
     {
       // An empty region covers nothing.

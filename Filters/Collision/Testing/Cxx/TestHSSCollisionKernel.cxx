@@ -217,6 +217,30 @@ TEST_F(CollisionKernel, LargeTables)
   CheckAllMethods(meshes, false, "large tables", 1000);
 }
 
+/// One object alone with self-collision, its mesh folded onto itself (two
+/// overlapping cubes in one point and tet array), plus a vertex of no tet
+/// and a flat tet: only its own vertices query its table (the dense path of
+/// self-collision), and every method must equal brute force.
+TEST_F(CollisionKernel, OneObjectFoldedOntoItself)
+{
+  std::mt19937_64 rng(2020);
+  Mesh m = hss::test::CubeMesh(6, 1.0);
+  Mesh fold = hss::test::CubeMesh(5, 0.8);
+  hss::test::RandomRigid(fold, rng, 1.0, 0.3);
+  const auto offset = m.NumberOfPoints();
+  m.Points.insert(m.Points.end(), fold.Points.begin(), fold.Points.end());
+  for (const std::int64_t id : fold.Tets)
+  {
+    m.Tets.push_back(id + offset);
+  }
+  // A vertex inside the first cube in no tet, then a flat tet (z = 0.53).
+  const auto lone = m.NumberOfPoints();
+  m.Points.insert(m.Points.end(),
+    { 0.45, 0.45, 0.45, 0.51, 0.52, 0.53, 0.61, 0.52, 0.53, 0.51, 0.62, 0.53, 0.56, 0.57, 0.53 });
+  m.Tets.insert(m.Tets.end(), { lone + 1, lone + 2, lone + 3, lone + 4 });
+  CheckAllMethods({ m }, true, "one object folded onto itself", 20);
+}
+
 /// A unit cube mesh of 8^3 points stretched 16 times along `axis`, then
 /// moved by `shift`.
 Mesh Bar(int axis, const double shift[3])
