@@ -880,6 +880,9 @@ constexpr double ReachedCellShare = 0.4;
 /// lets a vertex elsewhere skip every lookup: at 0.5 against 1, scene A's
 /// step runs 1.4 % fewer instructions for either method.
 constexpr double NearCellShare = 0.5;
+/// A table remade every step marks that grid only when its partner vertices
+/// times its levels are at least this many times its hashed tets (MarkNear).
+constexpr std::uint64_t NearWorth = 2;
 
 /// A typical tet AABB side of an object: 1.5 (box volume / tets)^(1/3).
 double TypicalTetSide(const Box& b, std::int64_t tets)
@@ -1035,8 +1038,9 @@ struct ObjectTable
   bool SlotsArePositions = false; // slots are positions in cluster order (ClusterTet)
   // Only the object's own vertices, all of them, query this table (dense
   // self-collision): each lies in a hashed AABB of its own tets, so Near
-  // is one marked cell instead of the hashed tets' boxes.
+  // can skip no lookup.
   bool OwnVerticesOnly = false;
+  bool NearSkipped = false; // Near is one marked cell (MarkNear)
 };
 
 double Orient(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& p)
@@ -1402,8 +1406,9 @@ public:
   std::uint64_t ListHashed(ObjectTable& tab, const Selection& sel) const;
   /// The hashed tets' bounds, the levels and their bounds, the fixed-point query.
   void FindLevels(ObjectTable& tab, double uniformSize) const;
-  /// The near grid: the cells some hashed tet's AABB covers.
-  static void MarkNear(ObjectTable& tab);
+  /// The near grid: the cells some hashed tet's AABB covers, or (unless
+  /// `full`) one marked cell where it would cost more than it saves.
+  static void MarkNear(ObjectTable& tab, bool full);
   /// The table's size (a prime) and its time stamp.
   void SizeTable(ObjectTable& tab, std::uint64_t total) const;
   /// Pass 2: every entry's bucket and quantised box.
@@ -2032,7 +2037,7 @@ Status DetectorImpl::Build(const Object& obj, ObjectTable& tab, double uniformSi
     tab.Entries.Resize(0);
     return {};
   }
-  MarkNear(tab);
+  MarkNear(tab, sortBuckets);
   this->SizeTable(tab, total);
   this->WriteEntries(tab, ugrid, clustered, total);
   tab.SortedBuckets = sortBuckets;
@@ -2047,6 +2052,7 @@ void DetectorImpl::ClearTable(ObjectTable& tab)
   tab.Entries.Resize(0);
   EmptyBox(tab.Bounds);
   tab.Near.Reset(tab.Bounds, 0); // an empty region covers nothing
+  tab.NearSkipped = false;
   tab.Hashed.clear();
   tab.HashedStart.assign(1, 0);
   tab.Levels.clear();
@@ -2357,11 +2363,19 @@ void DetectorImpl::FindLevels(ObjectTable& tab, double uniformSize) const
   }
 }
 
-void DetectorImpl::MarkNear(ObjectTable& tab)
+void DetectorImpl::MarkNear(ObjectTable& tab, bool full)
 {
-  if (tab.OwnVerticesOnly)
+  // Marking costs about one level lookup per hashed tet (MarkBox) and can
+  // save at most one lookup per level for each partner vertex: a table
+  // remade every step marks one cell (a vertex is then looked up in vain,
+  // still exact) when the vertices times the levels are fewer than
+  // NearWorth times the hashed tets. A kept table gets the full grid
+  // (below, and when it is kept: Detect).
+  const auto levels = static_cast<std::uint64_t>(std::max<size_t>(tab.Levels.size(), 1));
+  tab.NearSkipped = !full &&
+    (tab.OwnVerticesOnly || tab.PartnerPoints.size() * levels < NearWorth * tab.Hashed.size());
+  if (tab.NearSkipped)
   {
-    // A vertex whose tets are all degenerate is looked up in vain: still exact.
     tab.Near.Reset(tab.Bounds, std::numeric_limits<double>::infinity());
     tab.Near.MarkAll();
     return;
@@ -3320,6 +3334,10 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
     }
     if (unchanged[o] && sameSettings && roiCovered && !tab.VertexMode)
     {
+      if (tab.NearSkipped)
+      {
+        DetectorImpl::MarkNear(tab, true); // kept from now on
+      }
       return;
     }
     // An object that changed is hashed only where it can be reached (the
