@@ -68,6 +68,7 @@
 #include <cstring>
 #include <limits>
 #include <numeric>
+#include <type_traits>
 #include <unordered_map>
 
 namespace hss::collision
@@ -690,6 +691,8 @@ struct Occupancy
   int N[3] = { 1, 1, 1 };
   Box Region = { { 0, 0, 0 }, { -1, -1, -1 } };
   std::uint64_t Rows[Max * Max] = {}; // bit x of row y + N[1] z
+  std::vector<std::uint64_t> Pairs;   // Pair(): rows OR-ed along y, z and both
+  bool Paired = false;
   // Lo, Inv and N - 1 for the six ends of a box (Lo[3], Hi[3]): BoxCells.
   alignas(16) double Lo6[6] = {};
   alignas(16) double Inv6[6] = {};
@@ -718,6 +721,7 @@ struct Occupancy
       this->Top6[i] = static_cast<double>(this->N[i % 3] - 1);
     }
     std::fill(this->Rows, this->Rows + this->N[1] * this->N[2], 0U);
+    this->Paired = false;
   }
   int Cell(int k, double x) const
   {
@@ -861,8 +865,46 @@ struct Occupancy
     this->BoxCells(b, c);
     return this->AnyIn(c, c + 3);
   }
+  /// Makes the paired rows AnyIn reads; Mark and MarkBox must not follow.
+  void Pair()
+  {
+    const int n1 = this->N[1];
+    const size_t n = static_cast<size_t>(n1) * static_cast<size_t>(this->N[2]);
+    this->Pairs.resize(3 * n);
+    std::uint64_t* y = this->Pairs.data(); // rows y and y + 1
+    std::uint64_t* z = y + n;              // rows of layers z and z + 1
+    std::uint64_t* yz = z + n;             // both
+    for (size_t i = 0; i < n; ++i)
+    {
+      const bool lastY = static_cast<int>(i % static_cast<size_t>(n1)) == n1 - 1;
+      y[i] = this->Rows[i] | (lastY ? 0 : this->Rows[i + 1]);
+    }
+    for (size_t i = 0; i < n; ++i)
+    {
+      const bool lastZ = i + static_cast<size_t>(n1) >= n;
+      z[i] = this->Rows[i] | (lastZ ? 0 : this->Rows[i + static_cast<size_t>(n1)]);
+      yz[i] = y[i] | (lastZ ? 0 : y[i + static_cast<size_t>(n1)]);
+    }
+    this->Paired = true;
+  }
   bool AnyIn(const int lo[3], const int hi[3]) const
   {
+    if (this->Paired && hi[1] - lo[1] <= 3 && hi[2] - lo[2] <= 3)
+    {
+      // Rows y0 and y1 - 1 of the rows paired along y cover y0..y1 (at
+      // most four rows), row y0 alone when y1 = y0; the same along z: the
+      // same rows as ForRows reads.
+      const int n1 = this->N[1];
+      const size_t n = static_cast<size_t>(n1) * static_cast<size_t>(this->N[2]);
+      const unsigned pick =
+        static_cast<unsigned>(hi[1] > lo[1]) | (static_cast<unsigned>(hi[2] > lo[2]) << 1);
+      const std::uint64_t* t = pick == 0 ? this->Rows : this->Pairs.data() + (pick - 1) * n;
+      const int ya = std::max(hi[1] - 1, lo[1]);
+      const int za = std::max(hi[2] - 1, lo[2]);
+      const std::uint64_t any =
+        t[n1 * lo[2] + lo[1]] | t[n1 * lo[2] + ya] | t[n1 * za + lo[1]] | t[n1 * za + ya];
+      return (any & RowMask(lo[0], hi[0])) != 0;
+    }
     std::uint64_t any = 0;
     ForRows(this->Rows, this->N[1], lo[1], hi[1], lo[2], hi[2],
       [&any](std::uint64_t row) { any |= row; });
@@ -2151,85 +2193,99 @@ Status DetectorImpl::MeasureTets(const Object& obj, ObjectTable& tab, const Sele
   // atomic, not a thread-local: constructing one of those asks the system for
   // its CPU count, a file read on every step.
   std::atomic<std::int64_t> firstBad{ nt };
+  // Compiled twice: with the region tests (outcodes or clusters) and
+  // without (every tet reached: dense self-collision, no region).
+  const auto measure = [&](auto regionTag, std::int64_t b, std::int64_t e)
+  {
+    constexpr bool region = decltype(regionTag)::value;
+    for (std::int64_t j = b; j < e; ++j)
+    {
+      const auto ts = static_cast<size_t>(considered ? considered[j] : j); // the slot
+      std::int64_t t = j;
+      std::int64_t tet[4];
+      if (region && clustered)
+      {
+        t = tab.ClusterTet[ts];
+        for (int i = 0; i < 4; ++i)
+        {
+          tet[i] = tab.ClusterConn[4 * ts + static_cast<size_t>(i)];
+        }
+      }
+      else
+      {
+        std::copy(obj.Tets + 4 * t, obj.Tets + 4 * t + 4, tet);
+      }
+      bool outside = false;
+      if (region && outcode)
+      {
+        const std::uint32_t c[4] = { outcode[tet[0]], outcode[tet[1]], outcode[tet[2]],
+          outcode[tet[3]] };
+        outside = ((c[0] & c[1] & c[2] & c[3]) & 0xffU) != 0;
+        if (!outside && occupied)
+        {
+          // A point outside the region counts as its nearest region cell
+          // (what Cell() clamps to), keeping the range conservative.
+          std::uint32_t cc[4];
+          for (int i = 0; i < 4; ++i)
+          {
+            cc[i] = (c[i] & 0xffU) == 0 ? c[i] >> 8 : occupied->Packed(obj.Points + 3 * tet[i]);
+          }
+          outside = !occupied->Any(cc);
+        }
+      }
+      if (outside)
+      {
+        // Outside the region other objects' vertices can reach: neither
+        // hashed nor checked, it cannot contain any queried vertex. (Of a
+        // tet that is not hashed, only these two flags are read.)
+        tab.TetDegenerate[ts] = 0;
+        tab.TetCells[ts] = 0;
+        continue;
+      }
+      const double* pa = obj.Points + 3 * tet[0];
+      const double* pb = obj.Points + 3 * tet[1];
+      const double* pc = obj.Points + 3 * tet[2];
+      const double* pd = obj.Points + 3 * tet[3];
+      const Box& box = tab.TetBoxes[ts] = TetBox(pa, pb, pc, pd);
+      tab.TetCells[ts] = 0;
+      if (region && clustered && !(Overlap(box, *roi) && (!occupied || occupied->AnyBox(box))))
+      {
+        tab.TetDegenerate[ts] = 0; // as above, tested by its AABB
+        continue;
+      }
+      const double side = LongestSide(box);
+      const double vol6 = Volume6(pa, pb, pc, pd);
+      const bool degenerate = Degenerate(vol6, side);
+      tab.TetDegenerate[ts] = degenerate ? 1 : 0;
+      tab.TetPositive[static_cast<size_t>(t)] = vol6 > 0 ? 1 : 0;
+      std::uint32_t cells = 0;
+      if (!degenerate && !brute)
+      {
+        const int level = uniform ? UniformLevel : LevelOf(side);
+        tab.TetLevel[ts] = static_cast<std::int16_t>(level);
+        const Grid g = uniform ? ugrid : LevelGrid(level, 0);
+        cells = CountCells(box, g, tab.TetSpans[ts]);
+        if (cells == 0)
+        {
+          std::int64_t seen = firstBad.load(std::memory_order_relaxed);
+          while (t < seen && !firstBad.compare_exchange_weak(seen, t, std::memory_order_relaxed))
+          {
+          }
+        }
+      }
+      tab.TetCells[ts] = cells;
+    }
+  };
   ForRange(this->Config.Threaded, nc, 1024,
     [&](std::int64_t b, std::int64_t e)
     {
-      for (std::int64_t j = b; j < e; ++j)
+      if (outcode || clustered)
       {
-        const auto ts = static_cast<size_t>(considered ? considered[j] : j); // the slot
-        std::int64_t t = j;
-        std::int64_t tet[4];
-        if (clustered)
-        {
-          t = tab.ClusterTet[ts];
-          for (int i = 0; i < 4; ++i)
-          {
-            tet[i] = tab.ClusterConn[4 * ts + static_cast<size_t>(i)];
-          }
-        }
-        else
-        {
-          std::copy(obj.Tets + 4 * t, obj.Tets + 4 * t + 4, tet);
-        }
-        bool outside = false;
-        if (outcode)
-        {
-          const std::uint32_t c[4] = { outcode[tet[0]], outcode[tet[1]], outcode[tet[2]],
-            outcode[tet[3]] };
-          outside = ((c[0] & c[1] & c[2] & c[3]) & 0xffU) != 0;
-          if (!outside && occupied)
-          {
-            // A point outside the region counts as its nearest region cell
-            // (what Cell() clamps to), keeping the range conservative.
-            std::uint32_t cc[4];
-            for (int i = 0; i < 4; ++i)
-            {
-              cc[i] = (c[i] & 0xffU) == 0 ? c[i] >> 8 : occupied->Packed(obj.Points + 3 * tet[i]);
-            }
-            outside = !occupied->Any(cc);
-          }
-        }
-        if (outside)
-        {
-          // Outside the region other objects' vertices can reach: neither
-          // hashed nor checked, it cannot contain any queried vertex. (Of a
-          // tet that is not hashed, only these two flags are read.)
-          tab.TetDegenerate[ts] = 0;
-          tab.TetCells[ts] = 0;
-          continue;
-        }
-        const double* pa = obj.Points + 3 * tet[0];
-        const double* pb = obj.Points + 3 * tet[1];
-        const double* pc = obj.Points + 3 * tet[2];
-        const double* pd = obj.Points + 3 * tet[3];
-        const Box& box = tab.TetBoxes[ts] = TetBox(pa, pb, pc, pd);
-        tab.TetCells[ts] = 0;
-        if (clustered && !(Overlap(box, *roi) && (!occupied || occupied->AnyBox(box))))
-        {
-          tab.TetDegenerate[ts] = 0; // as above, tested by its AABB
-          continue;
-        }
-        const double side = LongestSide(box);
-        const double vol6 = Volume6(pa, pb, pc, pd);
-        const bool degenerate = Degenerate(vol6, side);
-        tab.TetDegenerate[ts] = degenerate ? 1 : 0;
-        tab.TetPositive[static_cast<size_t>(t)] = vol6 > 0 ? 1 : 0;
-        std::uint32_t cells = 0;
-        if (!degenerate && !brute)
-        {
-          const int level = uniform ? UniformLevel : LevelOf(side);
-          tab.TetLevel[ts] = static_cast<std::int16_t>(level);
-          const Grid g = uniform ? ugrid : LevelGrid(level, 0);
-          cells = CountCells(box, g, tab.TetSpans[ts]);
-          if (cells == 0)
-          {
-            std::int64_t seen = firstBad.load(std::memory_order_relaxed);
-            while (t < seen && !firstBad.compare_exchange_weak(seen, t, std::memory_order_relaxed))
-            {
-            }
-          }
-        }
-        tab.TetCells[ts] = cells;
+        measure(std::true_type{}, b, e);
+      }
+      else
+      {
+        measure(std::false_type{}, b, e);
       }
     });
   if (const std::int64_t t = firstBad.load(); t < nt)
@@ -3366,6 +3422,7 @@ Status Detector::Detect(const std::vector<Object>& objects, std::vector<Contact>
       {
         tab.Reached.Mark(p);
       }
+      tab.Reached.Pair();
     }
     tab.Valid = false;
     tab.RoiUsed = false;
