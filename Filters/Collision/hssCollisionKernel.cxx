@@ -621,27 +621,50 @@ struct TetSpan
 /// (CellAndQuant's, exactly).
 HSS_COLLISION_INLINE std::uint32_t CountCells(const Box& b, const Grid& g, TetSpan& span)
 {
-  double slo[3];
-  double shi[3];
-  double most = 0; // the largest |scaled| (points are finite: Validate)
+  double scaled[6]; // of Lo[0..2], Hi[0..2]
+  double most = 0;  // the largest |scaled| (points are finite: Validate)
   for (int k = 0; k < 3; ++k)
   {
-    slo[k] = g.Scaled(b.Lo[k]);
-    shi[k] = g.Scaled(b.Hi[k]);
-    most = std::max(most, std::max(std::abs(slo[k]), std::abs(shi[k])));
+    scaled[k] = g.Scaled(b.Lo[k]);
+    scaled[3 + k] = g.Scaled(b.Hi[k]);
+    most = std::max(most, std::max(std::abs(scaled[k]), std::abs(scaled[3 + k])));
   }
   if (!(most < 0x1p52))
   {
     span.Two = TetSpan::General;
     return CellCount(b, g, nullptr);
   }
+  std::int64_t f[6]; // floor(256 scaled)
+#if HSS_COLLISION_SSE2
+  if (most < 0x1p22)
+  {
+    // |256 scaled| < 2^30: truncated in 32 bits two at a time, less one
+    // where that rounded up (FloorToInt's steps, lane by lane).
+    for (int i = 0; i < 6; i += 2)
+    {
+      const __m128d v = _mm_mul_pd(_mm_loadu_pd(scaled + i), _mm_set1_pd(256.0));
+      const __m128i t = _mm_cvttpd_epi32(v);
+      const __m128i up = _mm_castpd_si128(_mm_cmpgt_pd(_mm_cvtepi32_pd(t), v));
+      const __m128i fl = _mm_add_epi32(t, _mm_shuffle_epi32(up, _MM_SHUFFLE(3, 3, 2, 0)));
+      f[i] = _mm_cvtsi128_si32(fl);
+      f[i + 1] = _mm_cvtsi128_si32(_mm_shuffle_epi32(fl, 1));
+    }
+  }
+  else
+#endif
+  {
+    for (int i = 0; i < 6; ++i)
+    {
+      f[i] = Grid::FloorToInt(scaled[i] * 256.0);
+    }
+  }
   std::int64_t n[3]; // cells per axis, less one (>= 0: Hi >= Lo, Quant monotone)
   unsigned two = 0;
   std::uint64_t wide = 0; // non-zero when an axis has more than two cells
   for (int k = 0; k < 3; ++k)
   {
-    const std::int64_t fl = Grid::FloorToInt(slo[k] * 256.0);
-    const std::int64_t fh = Grid::FloorToInt(shi[k] * 256.0);
+    const std::int64_t fl = f[k];
+    const std::int64_t fh = f[3 + k];
     const std::int64_t lo = fl >> 8;
     n[k] = (fh >> 8) - lo;
     span.Lo[k] = lo;
@@ -3014,7 +3037,7 @@ HSS_COLLISION_INLINE void DetectorImpl::Probe(const std::vector<Object>& objects
     }
     return;
   }
-  if (!tb.Near.Covers(p))
+  if (!tb.NearSkipped && !tb.Near.Covers(p))
   {
     return;
   }
