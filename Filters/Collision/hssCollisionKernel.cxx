@@ -912,11 +912,11 @@ struct Occupancy
   }
   bool AnyIn(const int lo[3], const int hi[3]) const
   {
-    if (this->Paired && hi[1] - lo[1] <= 3 && hi[2] - lo[2] <= 3)
+    if (this->Paired)
     {
-      // Rows y0 and y1 - 1 of the rows paired along y cover y0..y1 (at
-      // most four rows), row y0 alone when y1 = y0; the same along z: the
-      // same rows as ForRows reads.
+      // Rows y0, y0 + 2, ... and y1 - 1 of the rows paired along y cover
+      // y0..y1, row y0 alone when y1 = y0; the same along z: the same rows
+      // as ForRows reads. At most four rows a side: four words, no loop.
       const int n1 = this->N[1];
       const size_t n = static_cast<size_t>(n1) * static_cast<size_t>(this->N[2]);
       const unsigned pick =
@@ -924,8 +924,27 @@ struct Occupancy
       const std::uint64_t* t = pick == 0 ? this->Rows : this->Pairs.data() + (pick - 1) * n;
       const int ya = std::max(hi[1] - 1, lo[1]);
       const int za = std::max(hi[2] - 1, lo[2]);
-      const std::uint64_t any =
+      std::uint64_t any =
         t[n1 * lo[2] + lo[1]] | t[n1 * lo[2] + ya] | t[n1 * za + lo[1]] | t[n1 * za + ya];
+      if (hi[1] - lo[1] > 3 || hi[2] - lo[2] > 3)
+      {
+        for (int z = lo[2];; z += 2)
+        {
+          const std::uint64_t* row = t + n1 * std::min(z, za);
+          for (int y = lo[1];; y += 2)
+          {
+            any |= row[std::min(y, ya)];
+            if (y >= ya)
+            {
+              break;
+            }
+          }
+          if (z >= za)
+          {
+            break;
+          }
+        }
+      }
       return (any & RowMask(lo[0], hi[0])) != 0;
     }
     std::uint64_t any = 0;
