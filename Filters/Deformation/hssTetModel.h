@@ -37,7 +37,7 @@
 #define hssTetModel_h
 
 #include "hssFemElement.h"
-#include "hssXpbdFemBatch.h"
+#include "hssXpbdKernels.h"
 
 #include <glm/vec3.hpp>
 
@@ -356,16 +356,6 @@ private:
   /// Per group, how many FEM entries from its start are in batches of
   /// xpbd::FemLanes vertex-disjoint tets (hssXpbdFemBatch.h).
   xpbd::Groups FemBatched{};
-  /// The batches' packed copies (hssXpbdFemBatch.h), group by group: group
-  /// g's first at FemBatchAt[g]. Packed again in full after ScheduleXPBD
-  /// (FemBatchesPacked false), batch by batch for the packed entries an
-  /// edit rewrote (FemStale, by SyncTet), before the next sweep.
-  std::vector<xpbd::FemBatch> FemBatchData;
-  xpbd::Groups FemBatchAt{};
-  std::vector<std::int32_t> FemStale;
-  bool FemBatchesPacked = false;
-  /// Brings FemBatchData up to date with HotFems.
-  void RefreshFemBatches();
   /// The packed constraints' ids are sweep slots, not vertex ids: ScheduleXPBD
   /// numbers the vertices part by part (part 0, part 1, the rest), so that
   /// the two threads of a parallel sweep write disjoint ranges of SlotX

@@ -822,8 +822,6 @@ void TetModel::SyncTet(size_t c)
         t.InvRest6, t.Compliance };
     },
     [&](size_t h, const HotTet& p) { return this->FitsPart(h, this->TetGroups, p.V, 4); });
-  // The batch copies of the entry's old and new place are packed again.
-  this->FemStale.push_back(this->TetFem[c]);
   SyncPacked(
     this->HotFems, this->HotFemOf, this->TetFem, this->FemGroups, c, this->FemMovable(c),
     xpbd::FemTetHole(),
@@ -834,12 +832,6 @@ void TetModel::SyncTet(size_t c)
         1 + 0.75 * t.Fem.Mu / t.Fem.Lambda, t.Fem };
     },
     [&](size_t h, const HotFem& p) { return this->FitsFem(h, p.V); });
-  this->FemStale.push_back(this->TetFem[c]);
-  if (this->FemStale.size() > 64 + this->HotFems.size() / xpbd::FemLanes)
-  {
-    this->FemBatchesPacked = false; // (many edits without a sweep) all again
-    this->FemStale.clear();
-  }
   // Holes dropped from the serial end may have shortened its batches.
   const size_t serial = this->HotFems.size() - this->FemGroups[xpbd::Parts];
   this->FemBatched[xpbd::Parts] =

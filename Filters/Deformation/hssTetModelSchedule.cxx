@@ -4,7 +4,6 @@
 #include "hssTetModel.h"
 #include "hssXpbdFemBatch.h"
 
-#include <algorithm>
 #include <string>
 
 namespace hss::deform
@@ -125,23 +124,6 @@ bool TetModel::CheckXpbdSchedule(std::string* why) const
         return fail("FEM tet " + std::to_string(h) + " shares a vertex with its batch");
       }
     }
-    // The batches' packed copies, where packed and not waiting for a refresh.
-    for (size_t b = 0; this->FemBatchesPacked && b < this->FemBatched[g] / xpbd::FemLanes; ++b)
-    {
-      const size_t h0 = start + b * xpbd::FemLanes;
-      const bool stale = std::any_of(this->FemStale.begin(), this->FemStale.end(),
-        [&](std::int32_t h) {
-          return h >= 0 && static_cast<size_t>(h) >= h0 &&
-            static_cast<size_t>(h) < h0 + xpbd::FemLanes;
-        });
-      if (!stale &&
-        (this->FemBatchAt[g] + b >= this->FemBatchData.size() ||
-          !xpbd::SameFemBatch(
-            this->HotFems.data() + h0, this->FemBatchData[this->FemBatchAt[g] + b])))
-      {
-        return fail("FEM batch at " + std::to_string(h0) + " differs from its packed copy");
-      }
-    }
   }
   return check(
            "edge", this->EdgeGroups, this->HotEdges.size(), this->HotEdgeOf, this->EdgeHot,
@@ -155,43 +137,6 @@ bool TetModel::CheckXpbdSchedule(std::string* why) const
     check(
       "FEM tet", this->FemGroups, this->HotFems.size(), this->HotFemOf, this->TetFem,
       [&](size_t h) { return this->HotFems[h].V; }, 4);
-}
-
-void TetModel::RefreshFemBatches()
-{
-  if (!this->FemBatchesPacked)
-  {
-    size_t batches = 0;
-    for (int g = 0; g <= xpbd::Parts; ++g)
-    {
-      this->FemBatchAt[g] = batches;
-      batches += this->FemBatched[g] / xpbd::FemLanes;
-    }
-    this->FemBatchData.resize(batches);
-    for (int g = 0; g <= xpbd::Parts; ++g)
-    {
-      xpbd::PackFemBatches(this->HotFems.data(), this->FemGroups[g],
-        this->FemGroups[g] + this->FemBatched[g], this->FemBatchData.data() + this->FemBatchAt[g]);
-    }
-    this->FemStale.clear();
-    this->FemBatchesPacked = true;
-    return;
-  }
-  for (const std::int32_t h : this->FemStale)
-  {
-    for (int g = 0; g <= xpbd::Parts; ++g)
-    {
-      const size_t start = this->FemGroups[g];
-      if (h >= 0 && static_cast<size_t>(h) >= start &&
-        static_cast<size_t>(h) < start + this->FemBatched[g])
-      {
-        const size_t b = (static_cast<size_t>(h) - start) / xpbd::FemLanes;
-        xpbd::PackFemBatches(this->HotFems.data(), start + b * xpbd::FemLanes,
-          start + (b + 1) * xpbd::FemLanes, this->FemBatchData.data() + this->FemBatchAt[g] + b);
-      }
-    }
-  }
-  this->FemStale.clear();
 }
 
 bool TetModel::FitsPart(std::size_t h, const xpbd::Groups& g, const std::int32_t* v, int k) const
@@ -346,7 +291,6 @@ void TetModel::ScheduleXPBD()
     this->FemBatched[g] = xpbd::BatchFemTets(ids, order, this->FemGroups[g], end);
   }
   Permute(this->HotFems, this->HotFemOf, this->TetFem, order);
-  this->FemBatchesPacked = false;
   this->EdgeStepH = 0; // the edge factors follow the new order at the next step
 }
 } // namespace hss::deform

@@ -136,46 +136,45 @@ typedef std::int64_t IntLanes __attribute__((vector_size(FemLanes * sizeof(std::
 // AVX-512 clone would change the ABI.
 #define HSS_DOT(a, b) ((a)[0] * (b)[0] + (a)[1] * (b)[1] + (a)[2] * (b)[2])
 
-/// One batch at t[0..FemLanes), its packed copy b: the lanes that are
-/// neo-Hookean tets, at once.
+/// One batch at t[0..FemLanes): the lanes that are neo-Hookean tets, at once.
 __attribute__((always_inline)) inline void ProjectBatch(
-  const FemTet* t, const FemBatch& b, double invH2, double* lambda, dvec3* x, const double* w)
+  const FemTet* t, double invH2, double* lambda, dvec3* x, const double* w)
 {
   bool on[FemLanes];
   for (std::size_t l = 0; l < FemLanes; ++l)
   {
-    on[l] = b.NeoHookean[l] != 0;
-    if (b.V[0][l] >= 0 && !on[l])
+    on[l] = t[l].V[0] >= 0 && t[l].E.Model == MaterialModel::NeoHookean;
+    if (t[l].V[0] >= 0 && !on[l])
     {
       ProjectFemTet(t[l], invH2, lambda[l], x, w); // its vertices are its own
     }
   }
-  // Gather: positions and inverse masses per lane (off lanes: 0); the rest
-  // data are the batch's rows.
+  // Gather: positions, inverse masses and rest data per lane (off lanes: 0).
   Lanes p[4][3], wv[4], dm[3][3], vol, mu, lam, alpha, lambdaC;
   for (std::size_t l = 0; l < FemLanes; ++l)
   {
+    const FemTet& r = t[l];
     for (int k = 0; k < 4; ++k)
     {
-      const dvec3 q = on[l] ? x[b.V[k][l]] : dvec3(0.0);
+      const dvec3 q = on[l] ? x[r.V[k]] : dvec3(0.0);
       p[k][0][l] = q.x;
       p[k][1][l] = q.y;
       p[k][2][l] = q.z;
-      wv[k][l] = on[l] ? w[b.V[k][l]] : 0.0;
+      wv[k][l] = on[l] ? w[r.V[k]] : 0.0;
     }
-  }
-  for (int i = 0; i < 3; ++i)
-  {
-    for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i)
     {
-      std::memcpy(&dm[i][j], b.DmInv[i][j], sizeof(Lanes));
+      for (int j = 0; j < 3; ++j)
+      {
+        dm[i][j][l] = r.E.DmInv[i][j];
+      }
     }
+    vol[l] = r.E.Volume;
+    mu[l] = r.E.Mu;
+    lam[l] = r.E.Lambda;
+    alpha[l] = r.Alpha;
+    lambdaC[l] = lambda[l];
   }
-  std::memcpy(&vol, b.Volume, sizeof(Lanes));
-  std::memcpy(&mu, b.Mu, sizeof(Lanes));
-  std::memcpy(&lam, b.Lambda, sizeof(Lanes));
-  std::memcpy(&alpha, b.Alpha, sizeof(Lanes));
-  std::memcpy(&lambdaC, lambda, sizeof(Lanes));
   // fem::NeoHookeanForces: F = Ds DmInv (column j: sum over k of Ds_k DmInv[j][k]).
   Lanes ds[3][3];
   for (int j = 0; j < 3; ++j)
@@ -269,7 +268,7 @@ __attribute__((always_inline)) inline void ProjectBatch(
     for (int k = 0; k < 4; ++k)
     {
       const double ws = wv[k][l] * s[l];
-      dvec3& y = x[b.V[k][l]];
+      dvec3& y = x[t[l].V[k]];
       y.x -= ws * f[k][0][l];
       y.y -= ws * f[k][1][l];
       y.z -= ws * f[k][2][l];
@@ -278,15 +277,15 @@ __attribute__((always_inline)) inline void ProjectBatch(
 }
 
 using Kernel = void (*)(
-  const FemTet*, const FemBatch*, double, double*, std::size_t, std::size_t, dvec3*, const double*);
+  const FemTet*, double, double*, std::size_t, std::size_t, dvec3*, const double*);
 
 #define HSS_FEM_BATCHES(name, attributes)                                                          \
-  attributes void name(const FemTet* tets, const FemBatch* batches, double invH2, double* lambda,  \
-    std::size_t begin, std::size_t end, dvec3* x, const double* w)                                 \
+  attributes void name(const FemTet* tets, double invH2, double* lambda, std::size_t begin,        \
+    std::size_t end, dvec3* x, const double* w)                                                    \
   {                                                                                                \
-    for (std::size_t c = begin; c + FemLanes <= end; c += FemLanes, ++batches)                     \
+    for (std::size_t c = begin; c + FemLanes <= end; c += FemLanes)                                \
     {                                                                                              \
-      ProjectBatch(tets + c, *batches, invH2, lambda + c, x, w);                                   \
+      ProjectBatch(tets + c, invH2, lambda + c, x, w);                                             \
     }                                                                                              \
   }
 HSS_FEM_BATCHES(BatchesAvx512, __attribute__((target("avx512f,avx512dq,avx512vl"))))
@@ -330,63 +329,21 @@ Kernel PickKernel()
 }
 } // namespace
 
-void PackFemBatches(const FemTet* tets, std::size_t begin, std::size_t end, FemBatch* out)
-{
-  for (std::size_t c = begin; c + FemLanes <= end; c += FemLanes, ++out)
-  {
-    FemBatch& b = *out;
-    for (std::size_t l = 0; l < FemLanes; ++l)
-    {
-      const FemTet& r = tets[c + l];
-      for (int k = 0; k < 4; ++k)
-      {
-        b.V[k][l] = r.V[k];
-      }
-      for (int i = 0; i < 3; ++i)
-      {
-        for (int j = 0; j < 3; ++j)
-        {
-          b.DmInv[i][j][l] = r.E.DmInv[i][j];
-        }
-      }
-      b.Volume[l] = r.E.Volume;
-      b.Mu[l] = r.E.Mu;
-      b.Lambda[l] = r.E.Lambda;
-      b.Alpha[l] = r.Alpha;
-      b.NeoHookean[l] = r.V[0] >= 0 && r.E.Model == MaterialModel::NeoHookean;
-    }
-  }
-}
-
-bool SameFemBatch(const FemTet* tets, const FemBatch& b)
-{
-  FemBatch fresh;
-  PackFemBatches(tets, 0, FemLanes, &fresh);
-  // Field by field: the padding need not match.
-  return std::memcmp(fresh.DmInv, b.DmInv, sizeof(b.DmInv)) == 0 &&
-    std::memcmp(fresh.Volume, b.Volume, sizeof(b.Volume)) == 0 &&
-    std::memcmp(fresh.Mu, b.Mu, sizeof(b.Mu)) == 0 &&
-    std::memcmp(fresh.Lambda, b.Lambda, sizeof(b.Lambda)) == 0 &&
-    std::memcmp(fresh.Alpha, b.Alpha, sizeof(b.Alpha)) == 0 &&
-    std::memcmp(fresh.V, b.V, sizeof(b.V)) == 0 &&
-    std::memcmp(fresh.NeoHookean, b.NeoHookean, sizeof(b.NeoHookean)) == 0;
-}
-
-void ProjectFemBatches(const FemTet* tets, const FemBatch* batches, double invH2, double* lambda,
-  std::size_t begin, std::size_t end, dvec3* x, const double* w)
+void ProjectFemBatches(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
+  std::size_t end, dvec3* x, const double* w)
 {
   static const Kernel kernel = PickKernel();
-  kernel(tets, batches, invH2, lambda, begin, end, x, w);
+  kernel(tets, invH2, lambda, begin, end, x, w);
 }
 
-bool ProjectFemBatchesWith(FemBatchIsa isa, const FemTet* tets, const FemBatch* batches,
-  double invH2, double* lambda, std::size_t begin, std::size_t end, dvec3* x, const double* w)
+bool ProjectFemBatchesWith(FemBatchIsa isa, const FemTet* tets, double invH2, double* lambda,
+  std::size_t begin, std::size_t end, dvec3* x, const double* w)
 {
   if (!Supports(isa))
   {
     return false;
   }
-  KernelOf(isa)(tets, batches, invH2, lambda, begin, end, x, w);
+  KernelOf(isa)(tets, invH2, lambda, begin, end, x, w);
   return true;
 }
 } // namespace hss::deform::xpbd

@@ -36,31 +36,10 @@ std::size_t BatchFemTets(const std::vector<std::int32_t>& ids, std::vector<std::
 /// share no vertex with v[0..3] (batches start at `begin`; holes skipped).
 bool FitsFemBatch(const FemTet* tets, std::size_t begin, std::size_t h, const std::int32_t* v);
 
-/// One batch's ids and rest data lane by lane (structure of arrays), as the
-/// batched kernel loads them: a copy of FemLanes consecutive packed FemTets,
-/// made by PackFemBatches and kept in step with them by their owner.
-struct alignas(64) FemBatch
-{
-  double DmInv[3][3][FemLanes];
-  double Volume[FemLanes];
-  double Mu[FemLanes];
-  double Lambda[FemLanes];
-  double Alpha[FemLanes];
-  std::int32_t V[4][FemLanes];
-  std::uint8_t NeoHookean[FemLanes]; ///< a neo-Hookean tet (not a hole, not another law)
-};
-
-/// The batches of tets[begin, end) (end - begin a multiple of FemLanes):
-/// out[i] copies tets[begin + i FemLanes, begin + (i + 1) FemLanes).
-void PackFemBatches(const FemTet* tets, std::size_t begin, std::size_t end, FemBatch* out);
-/// True when `b` is the batch PackFemBatches makes of tets[0, FemLanes).
-bool SameFemBatch(const FemTet* tets, const FemBatch& b);
-
-/// Projects the batches in [begin, end) (end - begin a multiple of FemLanes);
-/// batches[i] is the packed copy of tets[begin + i FemLanes, ...). Holes are
-/// skipped; a tet of another law runs ProjectFemTets' scalar code.
-void ProjectFemBatches(const FemTet* tets, const FemBatch* batches, double invH2, double* lambda,
-  std::size_t begin, std::size_t end, glm::dvec3* x, const double* w);
+/// Projects the batches in [begin, end) (end - begin a multiple of FemLanes).
+/// Holes are skipped; a tet of another law runs ProjectFemTets' scalar code.
+void ProjectFemBatches(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
+  std::size_t end, glm::dvec3* x, const double* w);
 
 /// The instruction sets ProjectFemBatches is compiled for (it takes the
 /// widest the machine has).
@@ -72,8 +51,8 @@ enum class FemBatchIsa
 };
 /// ProjectFemBatches on a given instruction set (tests compare them); false,
 /// and nothing done, when the machine lacks it.
-bool ProjectFemBatchesWith(FemBatchIsa isa, const FemTet* tets, const FemBatch* batches,
-  double invH2, double* lambda, std::size_t begin, std::size_t end, glm::dvec3* x, const double* w);
+bool ProjectFemBatchesWith(FemBatchIsa isa, const FemTet* tets, double invH2, double* lambda,
+  std::size_t begin, std::size_t end, glm::dvec3* x, const double* w);
 } // namespace hss::deform::xpbd
 
 #endif

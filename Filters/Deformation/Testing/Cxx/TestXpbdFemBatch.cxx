@@ -146,12 +146,9 @@ TEST(XpbdFemBatch, OneSweepEqualsTheScalarKernelInBatchOrder)
     lambdaA[i] = lambdaB[i] = -1e-9 * static_cast<double>(i % 5); // a warm start
   }
   std::vector<glm::dvec3> xA = f.X, xB = f.X;
-  std::vector<xpbd::FemBatch> batches(batched / xpbd::FemLanes);
-  xpbd::PackFemBatches(tets.data(), 0, batched, batches.data());
   for (int sweep = 0; sweep < 2; ++sweep)
   {
-    xpbd::ProjectFemBatches(
-      tets.data(), batches.data(), invH2, lambdaA.data(), 0, batched, xA.data(), f.W.data());
+    xpbd::ProjectFemBatches(tets.data(), invH2, lambdaA.data(), 0, batched, xA.data(), f.W.data());
     xpbd::ProjectFemTets(tets.data(), invH2, lambdaA.data(), batched, n, xA.data(), f.W.data());
     xpbd::ProjectFemTets(tets.data(), invH2, lambdaB.data(), 0, n, xB.data(), f.W.data());
   }
@@ -182,8 +179,6 @@ TEST(XpbdFemBatch, EveryInstructionSetGivesTheScalarBits)
   std::vector<double> lambdaRef(n, 0.0);
   std::vector<glm::dvec3> xRef = f.X;
   xpbd::ProjectFemTets(tets.data(), invH2, lambdaRef.data(), 0, n, xRef.data(), f.W.data());
-  std::vector<xpbd::FemBatch> batches(batched / xpbd::FemLanes);
-  xpbd::PackFemBatches(tets.data(), 0, batched, batches.data());
   int ran = 0;
   for (auto isa :
     { xpbd::FemBatchIsa::Baseline, xpbd::FemBatchIsa::Avx2, xpbd::FemBatchIsa::Avx512 })
@@ -191,7 +186,7 @@ TEST(XpbdFemBatch, EveryInstructionSetGivesTheScalarBits)
     std::vector<double> lambda(n, 0.0);
     std::vector<glm::dvec3> x = f.X;
     if (!xpbd::ProjectFemBatchesWith(
-          isa, tets.data(), batches.data(), invH2, lambda.data(), 0, batched, x.data(), f.W.data()))
+          isa, tets.data(), invH2, lambda.data(), 0, batched, x.data(), f.W.data()))
     {
       continue; // not on this machine
     }
@@ -203,38 +198,6 @@ TEST(XpbdFemBatch, EveryInstructionSetGivesTheScalarBits)
       << "multipliers, instruction set " << static_cast<int>(isa);
   }
   EXPECT_GE(ran, 1);
-}
-TEST(XpbdFemBatch, APackedBatchCopiesItsTetsLaneByLane)
-{
-  Fixture f = MakeFixture();
-  std::size_t batched = 0;
-  std::vector<xpbd::FemTet> tets = InBatchOrder(f, batched);
-  tets[1] = xpbd::FemTetHole();
-  ASSERT_TRUE(fem::SetMaterial(tets[2].E, MaterialModel::Corotational, 13.9e3, 0.45));
-  xpbd::FemBatch b;
-  xpbd::PackFemBatches(tets.data(), 0, xpbd::FemLanes, &b);
-  for (std::size_t l = 0; l < xpbd::FemLanes; ++l)
-  {
-    for (int k = 0; k < 4; ++k)
-    {
-      EXPECT_EQ(b.V[k][l], tets[l].V[k]);
-    }
-    for (int i = 0; i < 3; ++i)
-    {
-      for (int j = 0; j < 3; ++j)
-      {
-        EXPECT_EQ(b.DmInv[i][j][l], tets[l].E.DmInv[i][j]);
-      }
-    }
-    EXPECT_EQ(b.Volume[l], tets[l].E.Volume);
-    EXPECT_EQ(b.Mu[l], tets[l].E.Mu);
-    EXPECT_EQ(b.Lambda[l], tets[l].E.Lambda);
-    EXPECT_EQ(b.Alpha[l], tets[l].Alpha);
-    EXPECT_EQ(b.NeoHookean[l] != 0, l != 1 && l != 2) << "lane " << l;
-  }
-  EXPECT_TRUE(xpbd::SameFemBatch(tets.data(), b));
-  tets[5].E.Volume *= 1 + 1e-15;
-  EXPECT_FALSE(xpbd::SameFemBatch(tets.data(), b));
 }
 /// Units in the last place between a and b (finite doubles of one sign).
 double Ulps(double a, double b)
