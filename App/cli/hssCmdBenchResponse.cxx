@@ -36,6 +36,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -814,8 +815,11 @@ Json::Value BenchScaling(const Options& o)
     return out;
   }
   const std::string dir = dirTemplate;
+  // (links to the absolute paths: a relative --data would dangle from /tmp)
+  std::error_code ec;
+  const std::string data = std::filesystem::absolute(o.Data, ec).string();
   for (const char* name : { "tumour", "tool", "kidney", "kidney_fine" })
-    ::symlink((o.Data + "/" + name + ".vtu").c_str(), (dir + "/" + name + ".vtu").c_str());
+    ::symlink((data + "/" + name + ".vtu").c_str(), (dir + "/" + name + ".vtu").c_str());
   // Refinements: kidney x8, kidney_fine x8, kidney x64.
   struct Mesh
   {
