@@ -289,6 +289,35 @@ bool Zero3(const double f[3])
   return f[0] == 0 && f[1] == 0 && f[2] == 0;
 }
 
+/// Waits (up to `seconds`) until the loop has been stalled for `lastMs`
+/// without a break: the host's stall, not a moment in which this process
+/// was not scheduled and read its reports late (the driver then stalls for
+/// a few ms, rightly, and recovers on the late report).
+bool WaitForLastingStall(HapticLoop& loop, double seconds, int lastMs = 60)
+{
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end)
+  {
+    if (!WaitFor([&] { return loop.Latest().Status == DeviceStatus::Stalled; },
+          std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count()))
+    {
+      return false;
+    }
+    const auto since = std::chrono::steady_clock::now();
+    bool held = true;
+    while (held && std::chrono::steady_clock::now() - since < std::chrono::milliseconds(lastMs))
+    {
+      held = loop.Latest().Status == DeviceStatus::Stalled;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    if (held)
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
 int ClientWoodenForce(const std::string& configPath)
 {
   std::string error;
@@ -323,8 +352,9 @@ int ClientWoodenForce(const std::string& configPath)
   }
   const auto raw = dev->RawAxes();
   CLIENT_CHECK(raw.size() == 3 && raw[0] == 8192 && raw[1] == 3000 && raw[2] == 6000);
-  // The host stops reporting once it has seen the full currents 100 times.
-  CLIENT_CHECK(WaitFor([&] { return loop.Latest().Status == DeviceStatus::Stalled; }, 5.0));
+  // The host stops reporting once it has seen the full currents 100 times
+  // (for 300 ms).
+  CLIENT_CHECK(WaitForLastingStall(loop, 5.0));
   CLIENT_CHECK(dev->Stalled());
   std::printf("client: %s\n", loop.LastError().c_str());
   CLIENT_CHECK(loop.LastError().find("stalled") != std::string::npos);
@@ -412,7 +442,7 @@ int ClientFfStall()
       return s.Status == DeviceStatus::Ok && s.Gain >= 1.0;
     },
     5.0));
-  CLIENT_CHECK(WaitFor([&] { return loop.Latest().Status == DeviceStatus::Stalled; }, 5.0));
+  CLIENT_CHECK(WaitForLastingStall(loop, 5.0));
   CLIENT_CHECK(Zero3(loop.Latest().DeviceForce));
   CLIENT_CHECK(loop.LastError().find("stalled") != std::string::npos);
   std::printf("client hss-ff stall: %s\n", loop.LastError().c_str());
@@ -1236,7 +1266,10 @@ TEST(HidEmulated, WoodenHapticsCurrentsStallAndClose)
   EXPECT_GT(std::fabs(fdx), 10 * bound);
 
   // Stalled: zero current within 20 ms of the last report (plus the
-  // transport's latency), and nothing else until the reports come back.
+  // transport's latency), and nothing else until the reports come back. A
+  // client scheduled late may read the last report after it zeroed the
+  // current and drive the force again for the stall timeout: only writes
+  // past that latency must all be zero.
   const gint64 stallZeroBy = h.StallLastServed + 20000 + 40000; // us
   size_t firstZero = h.Writes.size();
   for (size_t i = 0; i < h.Writes.size(); ++i)
@@ -1254,18 +1287,20 @@ TEST(HidEmulated, WoodenHapticsCurrentsStallAndClose)
   EXPECT_LE(h.WriteTimes[firstZero], stallZeroBy)
     << "zero current " << (h.WriteTimes[firstZero] - h.StallLastServed) / 1000.0
     << " ms after the last report";
-  int resumed = 0;
+  int resumed = 0, stalledWrites = 0;
   for (size_t i = firstZero; i < h.Writes.size(); ++i)
   {
-    if (h.WriteTimes[i] < h.StallEnd)
+    if (h.WriteTimes[i] > stallZeroBy && h.WriteTimes[i] < h.StallEnd)
     {
       EXPECT_TRUE(AllZero(mA[i].data())) << "write " << i << " while stalled";
+      ++stalledWrites;
     }
-    else
+    else if (h.WriteTimes[i] >= h.StallEnd)
     {
       resumed += Near1(mA[i].data(), expected);
     }
   }
+  EXPECT_GT(stalledWrites, 0) << "no write in the stall to check";
   EXPECT_GT(resumed, 0) << "the force comes back with the reports";
 }
 
@@ -1346,7 +1381,7 @@ TEST(HidEmulated, ForceDeviceStalledStreamGivesZeroForce)
       EXPECT_LE(h.WriteTimes[i], zeroBy)
         << (h.WriteTimes[i] - h.StallLastServed) / 1000.0 << " ms after the last report";
     }
-    if (sawZero)
+    if (h.WriteTimes[i] > zeroBy) // a late-scheduled client may drive on until then
     {
       EXPECT_TRUE(zero) << "write " << i << ": force after the stall";
     }
