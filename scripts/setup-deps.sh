@@ -9,6 +9,7 @@ pkgs=(
   libbenchmark-dev libgtest-dev
   xvfb xauth x11-apps imagemagick
   libcgal-demo
+  python3-numpy
   umockdev libumockdev-dev
 )
 missing=()
