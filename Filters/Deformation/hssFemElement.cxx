@@ -164,6 +164,23 @@ bool SetMaterial(Element& e, MaterialModel model, double E, double nu)
   return true;
 }
 
+double SmallestHeight(const Element& e)
+{
+  const dmat3& d = e.DmInv;
+  dvec3 r[4];
+  for (int j = 0; j < 3; ++j)
+  {
+    r[j] = dvec3(d[0][j], d[1][j], d[2][j]); // row j: vertex j + 1
+  }
+  r[3] = -(r[0] + r[1] + r[2]);
+  double g = 0;
+  for (const dvec3& v : r)
+  {
+    g = std::max(g, glm::dot(v, v));
+  }
+  return g > 0 ? 1 / std::sqrt(g) : 0.0;
+}
+
 dmat3 DeformationGradient(const Element& e, const dvec3 x[4])
 {
   return EdgeMatrix(x) * e.DmInv;

@@ -64,6 +64,10 @@ struct Element
   double Mu = 0;           ///< the law's own shear parameter (mu' for neo-Hookean), Pa
   double Lambda = 0;       ///< the law's own bulk parameter (lambda'), Pa
   MaterialModel Model = MaterialModel::Corotational;
+  /// XPBD's trust region: when > 0, one projection of the element moves no
+  /// vertex by more than this (m). Set on the tets a topology edit made,
+  /// which can be slivers (TetModel::SyncTet); 0 (none) otherwise.
+  float MaxStep = 0;
 };
 
 /// Rest data from the rest positions; false when the tet is flat (|det Dm| <= 0).
@@ -72,6 +76,9 @@ bool MakeElement(const glm::dvec3 x[4], Element& e);
 /// or a model that is not an FEM one.
 bool SetMaterial(Element& e, MaterialModel model, double youngsModulus, double poissonRatio);
 
+/// The rest shape's smallest height (m): 1 / the largest norm of the
+/// barycentric gradients (the rows of DmInv and minus their sum).
+double SmallestHeight(const Element& e);
 /// Deformation gradient of the element at x.
 glm::dmat3 DeformationGradient(const Element& e, const glm::dvec3 x[4]);
 /// Rotation of F (det +1), closest to F for det F > 0.

@@ -355,6 +355,14 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
     t.Body = body;
     const dvec3 xs[4] = { this->X0[t.V[0]], this->X0[t.V[1]], this->X0[t.V[2]], this->X0[t.V[3]] };
     fem::MakeElement(xs, t.Fem);
+    // A tet an edit made can be a sliver (dihedral angles down to the cut's
+    // minimum): the linearisation of its projection holds over a small part
+    // of its height only, and a full step can throw a light vertex through
+    // the opposite face, back and forth from step to step, faster each time
+    // (seen on a cut kidney_local pulled by the grasper: 1000 m/s). Such tets
+    // take a trust region, a quarter of their smallest height per
+    // projection, on the scalar path (never batched).
+    t.Fem.MaxStep = static_cast<float>(0.25 * fem::SmallestHeight(t.Fem));
     return t;
   };
   std::vector<std::int64_t> dropTets;
@@ -831,7 +839,7 @@ void TetModel::SyncTet(size_t c)
                        this->Slot[t.V[3]] },
         1 + 0.75 * t.Fem.Mu / t.Fem.Lambda, t.Fem };
     },
-    [&](size_t h, const HotFem& p) { return this->FitsFem(h, p.V); });
+    [&](size_t h, const HotFem& p) { return this->FitsFem(h, p.V, !(p.E.MaxStep > 0)); });
   // Holes dropped from the serial end may have shortened its batches.
   const size_t serial = this->HotFems.size() - this->FemGroups[xpbd::Parts];
   this->FemBatched[xpbd::Parts] =

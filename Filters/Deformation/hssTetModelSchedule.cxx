@@ -4,6 +4,7 @@
 #include "hssTetModel.h"
 #include "hssXpbdFemBatch.h"
 
+#include <algorithm>
 #include <string>
 
 namespace hss::deform
@@ -119,7 +120,12 @@ bool TetModel::CheckXpbdSchedule(std::string* why) const
     }
     for (size_t h = start; h < start + this->FemBatched[g]; ++h)
     {
-      if (this->HotFems[h].V[0] >= 0 && !this->FitsFem(h, this->HotFems[h].V))
+      const xpbd::FemTet& t = this->HotFems[h];
+      if (t.V[0] >= 0 && t.E.MaxStep > 0)
+      {
+        return fail("FEM tet " + std::to_string(h) + " has a trust region but is batched");
+      }
+      if (t.V[0] >= 0 && !this->FitsFem(h, t.V, true))
       {
         return fail("FEM tet " + std::to_string(h) + " shares a vertex with its batch");
       }
@@ -157,7 +163,7 @@ bool TetModel::FitsPart(std::size_t h, const xpbd::Groups& g, const std::int32_t
   return true;
 }
 
-bool TetModel::FitsFem(std::size_t h, const std::int32_t* v) const
+bool TetModel::FitsFem(std::size_t h, const std::int32_t* v, bool batchable) const
 {
   if (!this->FitsPart(h, this->FemGroups, v, 4))
   {
@@ -165,7 +171,8 @@ bool TetModel::FitsFem(std::size_t h, const std::int32_t* v) const
   }
   const int g = xpbd::GroupOf(this->FemGroups, h);
   const size_t start = this->FemGroups[g];
-  return h >= start + this->FemBatched[g] || xpbd::FitsFemBatch(this->HotFems.data(), start, h, v);
+  return h >= start + this->FemBatched[g] ||
+    (batchable && xpbd::FitsFemBatch(this->HotFems.data(), start, h, v));
 }
 
 void TetModel::ScheduleXPBD()
@@ -287,8 +294,13 @@ void TetModel::ScheduleXPBD()
   xpbd::Schedule(ids, 4, this->VertexPart, order, this->FemGroups);
   for (int g = 0; g <= xpbd::Parts; ++g)
   {
+    // Tets with a trust region (made by edits) are not batched: they go
+    // to the end of their group, in order.
     const size_t end = g < xpbd::Parts ? this->FemGroups[g + 1] : order.size();
-    this->FemBatched[g] = xpbd::BatchFemTets(ids, order, this->FemGroups[g], end);
+    const auto batchable = std::stable_partition(order.begin() + this->FemGroups[g],
+      order.begin() + end, [&](std::int32_t c) { return !(this->HotFems[c].E.MaxStep > 0); });
+    this->FemBatched[g] =
+      xpbd::BatchFemTets(ids, order, this->FemGroups[g], batchable - order.begin());
   }
   Permute(this->HotFems, this->HotFemOf, this->TetFem, order);
   this->EdgeStepH = 0; // the edge factors follow the new order at the next step

@@ -26,6 +26,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -126,10 +127,23 @@ inline void ProjectFemTet(
   const double denom = (w0 * glm::dot(f[0], f[0]) + w1 * glm::dot(f[1], f[1]) +
                          w2 * glm::dot(f[2], f[2]) + w3 * glm::dot(f[3], f[3])) /
     (C * C);
-  const double dl = (-C - invH2 * lambda) / (denom + invH2);
+  double dl = (-C - invH2 * lambda) / (denom + invH2);
   if (!std::isfinite(dl))
   {
     return;
+  }
+  if (t.E.MaxStep > 0)
+  {
+    // The trust region: the largest vertex move |dl / C| w_i |f_i| at most
+    // MaxStep.
+    const double m2 =
+      std::max(std::max(w0 * w0 * glm::dot(f[0], f[0]), w1 * w1 * glm::dot(f[1], f[1])),
+        std::max(w2 * w2 * glm::dot(f[2], f[2]), w3 * w3 * glm::dot(f[3], f[3])));
+    const double move = std::fabs(dl / C) * std::sqrt(m2), cap = t.E.MaxStep;
+    if (move > cap)
+    {
+      dl *= cap / move;
+    }
   }
   lambda += dl;
   const double s = dl / C;

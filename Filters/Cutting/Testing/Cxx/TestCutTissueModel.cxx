@@ -1,7 +1,7 @@
 // A cut applied to the tissue model incrementally (TetModel::EditBody)
 // against the same cut mesh built from scratch: masses, surface, energy and
 // elastic forces must agree, for both material families; and the two sides
-// of a through cut move apart.
+// of a through cut move apart; and slivers a partial cut leaves do not run away.
 #include "hssCutTestMesh.h"
 #include "hssTetCut.h"
 #include "hssTetModel.h"
@@ -42,6 +42,15 @@ void Apply(
   e.Changed = r.ChangedTets;
   std::string err;
   ASSERT_TRUE(model.EditBody(0, e, &err)) << err;
+}
+
+/// The block's points at x = 0, held.
+std::vector<std::uint8_t> HeldAtXZero(const Mesh& m)
+{
+  std::vector<std::uint8_t> fixed(m.Points.size() / 3, 0);
+  for (std::size_t i = 0; i < fixed.size(); ++i)
+    fixed[i] = m.Points[3 * i] < 1e-12 ? 1 : 0;
+  return fixed;
 }
 
 void CompareWithRebuild(
@@ -247,9 +256,7 @@ TEST(CutTissueModel, ThroughCutLetsTheSidesSeparate)
   const Mesh m = Block(4, 0.04);
   const auto np = static_cast<std::int64_t>(m.Points.size() / 3);
   const auto nt = static_cast<std::int64_t>(m.Tets.size() / 4);
-  std::vector<std::uint8_t> fixed(np, 0);
-  for (std::int64_t i = 0; i < np; ++i)
-    fixed[i] = m.Points[3 * i] < 1e-12 ? 1 : 0; // x = 0 held
+  const std::vector<std::uint8_t> fixed = HeldAtXZero(m);
   hss::deform::TetModel model;
   model.AddBody(m.Points.data(), np, m.Tets.data(), nt, hss::deform::Material(), fixed.data());
   model.ReserveBodyPoints(0, 2000);
@@ -288,4 +295,86 @@ TEST(CutTissueModel, ThroughCutLetsTheSidesSeparate)
   }
   EXPECT_LT(held, 1e-6);
   EXPECT_GT(freeMin, 1e-3);
+}
+
+namespace
+{
+// Cut tets can be slivers with light vertices. A block of the scenes'
+// kidney law (neo-Hookean, E = 13.9 kPa, nu = 0.45; one XPBD iteration, as
+// in the scenes) held at x = 0, cut part way by an oblique stroke, then its
+// free top corner pulled hard (8 N, the grasper's limit) for 1 s. The
+// fastest vertex must stay as fast as in the same pull on the uncut block.
+// Without the trust region on cut-made tets (TetModel::EditBody) a light
+// vertex of a sliver flips through the opposite face and back, step after
+// step: 7-13 m/s here against 4.5 m/s uncut (and 1000 m/s on a cut kidney).
+double FastestVertexUnderAPull(const Mesh& m, bool cut, double offset)
+{
+  const auto np = static_cast<std::int64_t>(m.Points.size() / 3);
+  const auto nt = static_cast<std::int64_t>(m.Tets.size() / 4);
+  const std::vector<std::uint8_t> fixed = HeldAtXZero(m);
+  hss::deform::Material mat;
+  mat.Model = hss::deform::MaterialModel::NeoHookean;
+  mat.YoungsModulus = 13.9e3;
+  mat.PoissonRatio = 0.45;
+  hss::deform::TetModel model;
+  model.AddBody(m.Points.data(), np, m.Tets.data(), nt, mat, fixed.data());
+  model.ReserveBodyPoints(0, 4000);
+  std::string err;
+  EXPECT_TRUE(model.Finalize(&err)) << err;
+  hss::deform::IntegratorSettings it;
+  it.Method = hss::deform::Integrator::XPBD;
+  it.Iterations = 1;
+  model.SetSettings(it);
+  hss::cut::TetCutter c;
+  EXPECT_TRUE(c.SetMesh(m.Points.data(), nullptr, np, m.Tets.data(), nt, &err)) << err;
+  c.SetFixed(fixed);
+  // The stroke: a plane tilted in x against z and y, from above the block
+  // down to 25 mm below its top (40 % of its height).
+  auto bx = [&](double z, double y) { return 0.0305 + offset + 0.13 * (0.065 - z) + 0.037 * y; };
+  for (int k = 0; cut && k < 24; ++k)
+  {
+    const double z0 = 0.065 - 0.04 * k / 24, z1 = 0.065 - 0.04 * (k + 1) / 24;
+    const hss::cut::Blade a{ { bx(z0, -0.01), -0.01, z0 }, { bx(z0, 0.07), 0.07, z0 } };
+    const hss::cut::Blade b{ { bx(z1, -0.01), -0.01, z1 }, { bx(z1, 0.07), 0.07, z1 } };
+    const auto r = c.Cut(a, b);
+    EXPECT_TRUE(r.Ok) << r.Error;
+    Apply(model, c, r);
+  }
+  if (cut)
+  {
+    EXPECT_GT(c.GetNumberOfTets(), nt);
+    EXPECT_EQ(c.Pieces(nullptr), 1);
+    EXPECT_TRUE(model.CheckXpbdSchedule(&err)) << err;
+  }
+  const auto& x0 = c.RestPositions();
+  auto pulled = [&](std::int64_t i) { return x0[i].x > 0.045 && x0[i].z > 0.045; };
+  int n = 0;
+  for (std::int64_t i = 0; i < c.GetNumberOfPoints(); ++i)
+    n += pulled(i) ? 1 : 0;
+  std::vector<glm::dvec3> f(model.GetNumberOfPoints(), glm::dvec3(0.0));
+  for (std::int64_t i = 0; i < c.GetNumberOfPoints(); ++i)
+    if (pulled(i))
+      f[i] = glm::dvec3(4.0, 0, 7.0) / static_cast<double>(n); // 8.06 N in all
+  double vmax = 0;
+  for (int s = 0; s < 1000; ++s)
+  {
+    model.Step(1e-3, f.data());
+    for (std::int64_t i = 0; i < c.GetNumberOfPoints(); ++i)
+      vmax = std::max(vmax, glm::length(model.Velocities()[i]));
+  }
+  EXPECT_TRUE(model.IsFinite());
+  return vmax;
+}
+} // namespace
+
+TEST(CutTissueModel, SliversOfAPartialCutStayAsFastAsTheUncutBlock)
+{
+  const Mesh m = Block(6, 0.06); // cells of 10 mm
+  const double uncut = FastestVertexUnderAPull(m, false, 0.0);
+  ASSERT_GT(uncut, 1.0);
+  for (double offset : { 0.0, 0.0004, 0.0011, -0.0007, 0.0023 })
+  {
+    SCOPED_TRACE("blade offset " + std::to_string(offset) + " m");
+    EXPECT_LT(FastestVertexUnderAPull(m, true, offset), 1.1 * uncut);
+  }
 }

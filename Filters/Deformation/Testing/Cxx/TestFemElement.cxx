@@ -79,6 +79,39 @@ TEST(FemElement, LameParametersAndNames)
   EXPECT_FALSE(fem::SetMaterial(e, MaterialModel::Teschner, 1e3, 0.3));
 }
 
+// fem::SmallestHeight against the heights from volume and face areas
+// (h_i = 3 V / A_i) on random tets, slivers among them.
+TEST(FemElement, SmallestHeightIsTheShortestVertexToFaceDistance)
+{
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.01, 0.01);
+  for (int n = 0; n < 200; ++n)
+  {
+    dvec3 x[4];
+    for (auto& p : x)
+      p = dvec3(u(rng), u(rng), u(rng));
+    if (n % 4 == 0)
+      x[3] =
+        (x[0] + x[1] + x[2]) / 3.0 + 1e-5 * glm::normalize(glm::cross(x[1] - x[0], x[2] - x[0]));
+    const double v6 = glm::dot(glm::cross(x[1] - x[0], x[2] - x[0]), x[3] - x[0]);
+    if (v6 < 0)
+      std::swap(x[1], x[2]);
+    fem::Element e;
+    if (!fem::MakeElement(x, e))
+      continue;
+    const double vol = std::fabs(v6) / 6;
+    double h = 1e300;
+    for (int i = 0; i < 4; ++i)
+    {
+      const dvec3& a = x[(i + 1) % 4];
+      const dvec3& b = x[(i + 2) % 4];
+      const dvec3& c = x[(i + 3) % 4];
+      h = std::min(h, 3 * vol / (0.5 * glm::length(glm::cross(b - a, c - a))));
+    }
+    EXPECT_NEAR(fem::SmallestHeight(e), h, 1e-9 * h) << "tet " << n;
+  }
+}
+
 TEST(FemElement, RotationIsThePolarFactor)
 {
   std::mt19937 rng(3);

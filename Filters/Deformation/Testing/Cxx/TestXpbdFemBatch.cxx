@@ -3,7 +3,8 @@
 // force), and one sweep of the batched kernel gives what the scalar kernel
 // gives applied one tet after the other in the batch order, with a hole and
 // a corotational tet among the batches; and each instruction set's clone
-// gives the scalar kernel's bits. fem::Log, which both use, against std::log.
+// gives the scalar kernel's bits; the scalar kernel's trust region (cut-made
+// tets). fem::Log, which both use, against std::log.
 #include "hssTestMeshes.h"
 #include "hssXpbdFemBatch.h"
 
@@ -205,6 +206,66 @@ double Ulps(double a, double b)
   const double u =
     std::nextafter(std::fabs(b), std::numeric_limits<double>::infinity()) - std::fabs(b);
   return std::fabs(a - b) / u;
+}
+
+// The trust region of a cut-made tet (fem::Element::MaxStep): one scalar
+// projection of a sliver whose light vertex has been pushed through the
+// opposite face moves no vertex further than MaxStep, and moves each vertex
+// along the unbounded projection's direction, all shortened by one factor
+// (the step's multiplier is scaled, not the moves clipped one by one).
+TEST(XpbdFemBatch, TrustRegionBoundsTheScalarProjection)
+{
+  // A sliver: vertex 3 is 0.4 mm above the base triangle's plane (edges 5 mm).
+  const glm::dvec3 rest[4] = { { 0, 0, 0 }, { 0.005, 0, 0 }, { 0.001, 0.005, 0 },
+    { 0.002, 0.0015, 0.0004 } };
+  xpbd::FemTet t{};
+  for (int k = 0; k < 4; ++k)
+    t.V[k] = k;
+  ASSERT_TRUE(fem::MakeElement(rest, t.E));
+  ASSERT_TRUE(fem::SetMaterial(t.E, MaterialModel::NeoHookean, 13.9e3, 0.45));
+  t.Alpha = 1 + 0.75 * t.E.Mu / t.E.Lambda;
+  const double height = fem::SmallestHeight(t.E);
+  ASSERT_NEAR(height, 0.0004, 1e-12);       // vertex 3 above the base plane z = 0
+  const double w[4] = { 20, 20, 20, 2000 }; // vertex 3 light
+  std::vector<glm::dvec3> x0(rest, rest + 4);
+  x0[3].z = -0.0006; // through the opposite face: inverted
+  auto project = [&](float maxStep, double& lambda)
+  {
+    xpbd::FemTet u = t;
+    u.E.MaxStep = maxStep;
+    std::vector<glm::dvec3> x = x0;
+    lambda = 0;
+    xpbd::ProjectFemTet(u, 1e6, lambda, x.data(), w);
+    for (int k = 0; k < 4; ++k)
+      x[k] -= x0[k];
+    return x;
+  };
+  double lFree = 0, lCap = 0;
+  const auto free = project(0.0F, lFree);
+  const float cap = static_cast<float>(0.25 * height);
+  const auto capped = project(cap, lCap);
+  double freeMax = 0, capMax = 0;
+  for (int k = 0; k < 4; ++k)
+  {
+    freeMax = std::max(freeMax, glm::length(free[k]));
+    capMax = std::max(capMax, glm::length(capped[k]));
+  }
+  ASSERT_GT(freeMax, 2.0 * cap) << "the unbounded step must exceed the region for the test to bite";
+  EXPECT_NEAR(capMax, cap, 1e-6 * cap);
+  const double ratio = cap / freeMax;
+  for (int k = 0; k < 4; ++k)
+  {
+    EXPECT_NEAR(glm::length(capped[k] - ratio * free[k]), 0.0, 1e-9 * cap) << "vertex " << k;
+  }
+  EXPECT_NEAR(lCap, ratio * lFree, 1e-9 * std::fabs(lFree));
+  // Inside the region nothing changes: the same projection, bit for bit.
+  double lBig = 0;
+  const auto big = project(static_cast<float>(10 * freeMax), lBig);
+  for (int k = 0; k < 4; ++k)
+  {
+    EXPECT_EQ(big[k], free[k]) << "vertex " << k;
+  }
+  EXPECT_EQ(lBig, lFree);
 }
 
 TEST(FemLog, WithinOneUlpOfStdLogAndStdLogsValuesOutsideTheNormalRange)
