@@ -173,6 +173,8 @@ int hssCmdSimulate(int argc, char** argv)
   double maxPen = 0, emax = sim.GetEnergy(), fmax = 0, dmax = 0, maxDisp = 0;
   double nominalMax = sim.GetNominalEnergy();
   bool diverged = false;
+  long divergedAt = -1;
+  std::string divergence;
   const double e0 = sim.GetEnergy();
   // Cutting (cut.enabled): the steps that changed a mesh, their cost, the
   // largest resistance, and each cut organ's size before and after.
@@ -197,6 +199,12 @@ int hssCmdSimulate(int argc, char** argv)
     // A diverged model is contained (state of the step before, zero force)
     // and stops; `finite` is about what the simulation hands out.
     sim.Step(dt);
+    if (!diverged && sim.HasDiverged())
+    {
+      divergedAt = s;
+      divergence = sim.GetLastError(); // later steps only say "diverged earlier"
+      std::fprintf(stderr, "hss simulate: step %ld: %s\n", s, divergence.c_str());
+    }
     diverged = diverged || sim.HasDiverged();
     ms.push_back(
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
@@ -295,6 +303,11 @@ int hssCmdSimulate(int argc, char** argv)
     : "kinetic + nominal elastic";
   r["energy_nominal_max_J"] = nominalMax;
   r["diverged"] = diverged;
+  if (diverged)
+  {
+    r["diverged_at_step"] = static_cast<Json::Int64>(divergedAt);
+    r["divergence"] = divergence;
+  }
   r["work_done_J"] = sim.GetWorkDone();
   r["feedback_force_max_N"] = fmax;
   r["device_force_max_N"] = dmax;

@@ -779,7 +779,8 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
   this->CurrentBlade(blade);
   if (this->S.Cut.Enabled &&
     (next != this->ToolPos || blade[0] != this->BladeEnds[0] || blade[1] != this->BladeEnds[1]))
-    this->CutStep(this->ToolPos, next, blade); // the blade's sweep, before the step's state is saved
+    this->CutStep(
+      this->ToolPos, next, blade); // the blade's sweep, before the step's state is saved
   this->BladeEnds[0] = blade[0];
   this->BladeEnds[1] = blade[1];
   this->SafeX = this->Model.Positions(); // restored if the step diverges
@@ -1099,6 +1100,17 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
       this->Error =
         "the model diverged (not finite, beyond 100 scene sizes or kinetic energy above "
         "10x the energy put in): restored the state before the step, stopped";
+      const hss::deform::Material& m = this->S.Tissue;
+      if (this->S.Integrator.Method == hss::deform::Integrator::XPBD &&
+        m.Model == hss::deform::MaterialModel::NeoHookean && m.PoissonRatio >= 0.495)
+      {
+        // Measured: Filters/Deformation/README.md, Solvers.
+        char nu[32];
+        std::snprintf(nu, sizeof(nu), "%g", m.PoissonRatio);
+        this->Error += std::string("; neo-Hookean tissue with poisson_ratio ") + nu +
+          " (at least 0.495) is beyond XPBD's one-constraint FEM: use integrator implicit or "
+          "tissue.model corotational";
+      }
       X = this->SafeX;
       V = this->SafeV;
       this->Work = workBefore;

@@ -10,7 +10,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <set>
+#include <tuple>
 
 using namespace hss::response;
 using glm::dvec3;
@@ -253,8 +255,8 @@ TEST(Simulation, TumourStiffnessFactorScalesEveryLaw)
     const auto lump = hss::test::CubeOfTets(2, 0.003, 0.02, 0.02, 0.0);
     sim.AddOrgan("tumour", lump.Points, lump.Tets, {});
     ASSERT_NO_FATAL_FAILURE(InitializeWith(sim,
-      { { "tissue.model", law }, { "tissue.youngs_modulus", "13900" }, { "tissue.stiffness", "2000" },
-        { "tumour.stiffness_factor", "3" } }));
+      { { "tissue.model", law }, { "tissue.youngs_modulus", "13900" },
+        { "tissue.stiffness", "2000" }, { "tumour.stiffness_factor", "3" } }));
     const auto& kidney = sim.GetModel().GetBodyMaterial(0);
     const auto& tumour = sim.GetModel().GetBodyMaterial(1);
     EXPECT_EQ(kidney.YoungsModulus, 13900) << law;
@@ -570,7 +572,8 @@ TEST(Simulation, PenaltyForceIsTheSpringsNotTheDamping)
       const std::vector<dvec3>& reported = sim.GetContactForces();
       for (size_t v = 0; v < X.size(); ++v)
       {
-        EXPECT_NEAR(glm::length(reported[v] - expected[v]), 0.0, 1e-9 * (1 + glm::length(expected[v])))
+        EXPECT_NEAR(
+          glm::length(reported[v] - expected[v]), 0.0, 1e-9 * (1 + glm::length(expected[v])))
           << "damping " << damping << " step " << s << " vertex " << v;
         largest = std::max(largest, glm::length(expected[v]));
       }
@@ -610,6 +613,38 @@ TEST(Simulation, ExplicitDivergenceIsContained)
   sim.Reset();
   EXPECT_FALSE(sim.HasDiverged());
   EXPECT_EQ(sim.GetMaxDisplacement(), 0.0);
+}
+
+// Near-incompressible neo-Hookean tissue under XPBD's one constraint per
+// tet grows from rounding at rest until the divergence check stops it
+// (Filters/Deformation/README.md, Solvers): the message says what to use
+// instead, and both alternatives, and the scenes' Poisson ratio, stay at rest.
+TEST(Simulation, NearIncompressibleNeoHookeanXpbdNamesTheFix)
+{
+  auto run = [](const char* model, const char* nu, const char* integrator, int steps)
+  {
+    auto sim = std::make_unique<Simulation>();
+    MakeScene(*sim);
+    InitializeWith(*sim,
+      { { "tissue.model", model }, { "tissue.youngs_modulus", "13900" },
+        { "tissue.poisson_ratio", nu }, { "integrator", integrator },
+        { "integrator.iterations", "1" } });
+    for (int s = 0; s < steps && !sim->HasDiverged(); ++s)
+      sim->Step(0.001);
+    return sim;
+  };
+  const auto nh = run("neohookean", "0.499", "xpbd", 6000);
+  ASSERT_TRUE(nh->HasDiverged());
+  EXPECT_NE(nh->GetLastError().find("use integrator implicit or tissue.model corotational"),
+    std::string::npos)
+    << nh->GetLastError();
+  EXPECT_TRUE(nh->IsFinite());
+  for (const auto& [model, nu, integrator] :
+    { std::tuple{ "corotational", "0.499", "xpbd" }, std::tuple{ "neohookean", "0.45", "xpbd" } })
+  {
+    const auto ok = run(model, nu, integrator, 6000);
+    EXPECT_FALSE(ok->HasDiverged()) << model << " " << nu << ": " << ok->GetLastError();
+  }
 }
 
 TEST(Simulation, Extremes)
@@ -685,7 +720,6 @@ TEST(Simulation, DegenerateInput)
   EXPECT_LT(r.DisplacementMax, 0.05);
   EXPECT_LE(r.DeviceMax, 2.0);
 }
-
 
 namespace
 {
