@@ -121,9 +121,10 @@ bool TetModel::CheckXpbdSchedule(std::string* why) const
     for (size_t h = start; h < start + this->FemBatched[g]; ++h)
     {
       const xpbd::FemTet& t = this->HotFems[h];
-      if (t.V[0] >= 0 && t.E.MaxStep > 0)
+      if (t.V[0] >= 0 && xpbd::ScalarOnly(t.E))
       {
-        return fail("FEM tet " + std::to_string(h) + " has a trust region but is batched");
+        return fail("FEM tet " + std::to_string(h) +
+          " is projected one by one (trust region or stiff volume) but is batched");
       }
       if (t.V[0] >= 0 && !this->FitsFem(h, t.V, true))
       {
@@ -294,11 +295,12 @@ void TetModel::ScheduleXPBD()
   xpbd::Schedule(ids, 4, this->VertexPart, order, this->FemGroups);
   for (int g = 0; g <= xpbd::Parts; ++g)
   {
-    // Tets with a trust region (made by edits) are not batched: they go
-    // to the end of their group, in order.
+    // Tets projected one by one (xpbd::ScalarOnly: a trust region, or
+    // the stiff-volume bound) are not batched: they go to the end of
+    // their group, in order.
     const size_t end = g < xpbd::Parts ? this->FemGroups[g + 1] : order.size();
     const auto batchable = std::stable_partition(order.begin() + this->FemGroups[g],
-      order.begin() + end, [&](std::int32_t c) { return !(this->HotFems[c].E.MaxStep > 0); });
+      order.begin() + end, [&](std::int32_t c) { return !xpbd::ScalarOnly(this->HotFems[c].E); });
     this->FemBatched[g] =
       xpbd::BatchFemTets(ids, order, this->FemGroups[g], batchable - order.begin());
   }

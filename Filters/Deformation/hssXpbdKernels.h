@@ -104,6 +104,21 @@ void ProjectTris(const Tri* tris, double invH2, double* lambda, std::size_t begi
 void ProjectFemTets(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
   std::size_t end, glm::dvec3* x, const double* w);
 
+/// A neo-Hookean tet whose bulk parameter is this many times its shear one
+/// or more (Poisson's ratio about 0.49 and above) takes the stiff-volume
+/// bound in ProjectFemTet.
+constexpr double StiffVolumeRatio = 15.0;
+inline bool StiffVolume(const fem::Element& e)
+{
+  return e.Model == MaterialModel::NeoHookean && e.Lambda > StiffVolumeRatio * e.Mu;
+}
+/// Projected one by one (ProjectFemTet), never in batches: the tets with a
+/// trust region or the stiff-volume bound, which the batched kernel lacks.
+inline bool ScalarOnly(const fem::Element& e)
+{
+  return e.MaxStep > 0 || StiffVolume(e);
+}
+
 /// One FEM tet's projection (ProjectFemTets' body; a hole does nothing).
 inline void ProjectFemTet(
   const FemTet& t, double invH2, double& lambda, glm::dvec3* x, const double* w)
@@ -143,6 +158,23 @@ inline void ProjectFemTet(
     if (move > cap)
     {
       dl *= cap / move;
+    }
+  }
+  if (StiffVolume(t.E))
+  {
+    // The stiff-volume bound: one scalar C linearises the stiff volumetric
+    // and the soft deviatoric directions alike, so a small volume change
+    // beside a larger shear is overshot by about lambda' / mu' and grows
+    // step by step. No vertex takes a step w_i s k past what the stiffest
+    // mode allows, k = V (mu' + 2 lambda') / hmin^2 (an upper bound of the
+    // element stiffness at a vertex near rest).
+    const double hmin = fem::SmallestHeight(t.E);
+    const double k = t.E.Volume * (t.E.Mu + 2 * t.E.Lambda) / (hmin * hmin);
+    const double wmax = std::max(std::max(w0, w1), std::max(w2, w3));
+    const double smax = 1.0 / (wmax * k);
+    if (std::fabs(dl / C) > smax)
+    {
+      dl = std::copysign(smax * C, dl);
     }
   }
   lambda += dl;

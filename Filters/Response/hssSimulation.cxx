@@ -1100,17 +1100,6 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
       this->Error =
         "the model diverged (not finite, beyond 100 scene sizes or kinetic energy above "
         "10x the energy put in): restored the state before the step, stopped";
-      const hss::deform::Material& m = this->S.Tissue;
-      if (this->S.Integrator.Method == hss::deform::Integrator::XPBD &&
-        m.Model == hss::deform::MaterialModel::NeoHookean && m.PoissonRatio >= 0.495)
-      {
-        // Measured: Filters/Deformation/README.md, Solvers.
-        char nu[32];
-        std::snprintf(nu, sizeof(nu), "%g", m.PoissonRatio);
-        this->Error += std::string("; neo-Hookean tissue with poisson_ratio ") + nu +
-          " (at least 0.495) is beyond XPBD's one-constraint FEM: use integrator implicit or "
-          "tissue.model corotational";
-      }
       X = this->SafeX;
       V = this->SafeV;
       this->Work = workBefore;

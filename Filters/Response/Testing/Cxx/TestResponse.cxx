@@ -12,7 +12,6 @@
 #include <cmath>
 #include <memory>
 #include <set>
-#include <tuple>
 
 using namespace hss::response;
 using glm::dvec3;
@@ -615,35 +614,32 @@ TEST(Simulation, ExplicitDivergenceIsContained)
   EXPECT_EQ(sim.GetMaxDisplacement(), 0.0);
 }
 
-// Near-incompressible neo-Hookean tissue under XPBD's one constraint per
-// tet grows from rounding at rest until the divergence check stops it
-// (Filters/Deformation/README.md, Solvers): the message says what to use
-// instead, and both alternatives, and the scenes' Poisson ratio, stay at rest.
-TEST(Simulation, NearIncompressibleNeoHookeanXpbdNamesTheFix)
+// Near-incompressible neo-Hookean tissue under XPBD, the tool pressing
+// 6 mm in: without the stiff-volume bound (hssXpbdKernels.h) a motion grew
+// from rounding step by step until the divergence check stopped the model
+// (the block at 0.499 within 6 s). With it the model runs 6 s at 0.49 and
+// 0.499, as at the scenes' 0.45, no vertex further than the tool's travel
+// and twice the tool's size from rest.
+TEST(Simulation, NearIncompressibleNeoHookeanXpbdStaysBounded)
 {
-  auto run = [](const char* model, const char* nu, const char* integrator, int steps)
+  for (const char* nu : { "0.499", "0.49", "0.45" })
   {
-    auto sim = std::make_unique<Simulation>();
-    MakeScene(*sim);
-    InitializeWith(*sim,
-      { { "tissue.model", model }, { "tissue.youngs_modulus", "13900" },
-        { "tissue.poisson_ratio", nu }, { "integrator", integrator },
+    Simulation sim;
+    MakeScene(sim);
+    InitializeWith(sim,
+      { { "tissue.model", "neohookean" }, { "tissue.youngs_modulus", "13900" },
+        { "tissue.poisson_ratio", nu }, { "integrator", "xpbd" },
         { "integrator.iterations", "1" } });
-    for (int s = 0; s < steps && !sim->HasDiverged(); ++s)
-      sim->Step(0.001);
-    return sim;
-  };
-  const auto nh = run("neohookean", "0.499", "xpbd", 6000);
-  ASSERT_TRUE(nh->HasDiverged());
-  EXPECT_NE(nh->GetLastError().find("use integrator implicit or tissue.model corotational"),
-    std::string::npos)
-    << nh->GetLastError();
-  EXPECT_TRUE(nh->IsFinite());
-  for (const auto& [model, nu, integrator] :
-    { std::tuple{ "corotational", "0.499", "xpbd" }, std::tuple{ "neohookean", "0.45", "xpbd" } })
-  {
-    const auto ok = run(model, nu, integrator, 6000);
-    EXPECT_FALSE(ok->HasDiverged()) << model << " " << nu << ": " << ok->GetLastError();
+    std::string why;
+    EXPECT_TRUE(sim.GetModel().CheckXpbdSchedule(&why)) << nu << ": " << why;
+    double moved = 0;
+    for (int s = 0; s < 6000 && !sim.HasDiverged(); ++s)
+    {
+      sim.Step(0.001);
+      moved = std::max(moved, sim.GetMaxDisplacement());
+    }
+    EXPECT_FALSE(sim.HasDiverged()) << nu << ": " << sim.GetLastError();
+    EXPECT_LT(moved, 0.006 + 0.008) << nu;
   }
 }
 
