@@ -172,8 +172,7 @@ int hssCmdSimulate(int argc, char** argv)
   int contactUnconverged = 0;
   double maxPen = 0, emax = sim.GetEnergy(), fmax = 0, dmax = 0, maxDisp = 0;
   double nominalMax = sim.GetNominalEnergy();
-  bool diverged = false;
-  long divergedAt = -1;
+  long divergedAt = -1; // the first step that diverged
   std::string divergence;
   const double e0 = sim.GetEnergy();
   // Cutting (cut.enabled): the steps that changed a mesh, their cost, the
@@ -199,13 +198,12 @@ int hssCmdSimulate(int argc, char** argv)
     // A diverged model is contained (state of the step before, zero force)
     // and stops; `finite` is about what the simulation hands out.
     sim.Step(dt);
-    if (!diverged && sim.HasDiverged())
+    if (divergedAt < 0 && sim.HasDiverged())
     {
       divergedAt = s;
       divergence = sim.GetLastError(); // later steps only say "diverged earlier"
       std::fprintf(stderr, "hss simulate: step %ld: %s\n", s, divergence.c_str());
     }
-    diverged = diverged || sim.HasDiverged();
     ms.push_back(
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     finite = finite && sim.IsFinite();
@@ -302,6 +300,7 @@ int hssCmdSimulate(int argc, char** argv)
     ? "kinetic + XPBD force energy"
     : "kinetic + nominal elastic";
   r["energy_nominal_max_J"] = nominalMax;
+  const bool diverged = divergedAt >= 0;
   r["diverged"] = diverged;
   if (diverged)
   {

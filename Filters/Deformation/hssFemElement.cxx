@@ -164,7 +164,7 @@ bool SetMaterial(Element& e, MaterialModel model, double E, double nu)
   return true;
 }
 
-double SmallestHeight(const Element& e)
+double MaxGradient2(const Element& e)
 {
   const dmat3& d = e.DmInv;
   dvec3 r[4];
@@ -178,6 +178,12 @@ double SmallestHeight(const Element& e)
   {
     g = std::max(g, glm::dot(v, v));
   }
+  return g;
+}
+
+double SmallestHeight(const Element& e)
+{
+  const double g = MaxGradient2(e);
   return g > 0 ? 1 / std::sqrt(g) : 0.0;
 }
 

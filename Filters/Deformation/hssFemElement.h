@@ -66,7 +66,7 @@ struct Element
   MaterialModel Model = MaterialModel::Corotational;
   /// XPBD's trust region: when > 0, one projection of the element moves no
   /// vertex by more than this (m). Set on the tets a topology edit made,
-  /// which can be slivers (TetModel::SyncTet); 0 (none) otherwise.
+  /// which can be slivers (TetModel::EditBody); 0 (none) otherwise.
   float MaxStep = 0;
 };
 
@@ -76,8 +76,10 @@ bool MakeElement(const glm::dvec3 x[4], Element& e);
 /// or a model that is not an FEM one.
 bool SetMaterial(Element& e, MaterialModel model, double youngsModulus, double poissonRatio);
 
-/// The rest shape's smallest height (m): 1 / the largest norm of the
-/// barycentric gradients (the rows of DmInv and minus their sum).
+/// The largest squared norm of the barycentric gradients (the rows of DmInv
+/// and minus their sum), 1 / m^2: 1 / the smallest height squared.
+double MaxGradient2(const Element& e);
+/// The rest shape's smallest height (m): 1 / sqrt(MaxGradient2).
 double SmallestHeight(const Element& e);
 /// Deformation gradient of the element at x.
 glm::dmat3 DeformationGradient(const Element& e, const glm::dvec3 x[4]);

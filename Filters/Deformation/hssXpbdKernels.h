@@ -147,18 +147,16 @@ inline void ProjectFemTet(
   {
     return;
   }
+  // Bounds on the step s = dl / C (each vertex moves by w_i s |f_i|); the
+  // tightest applies, so the moves keep their direction.
+  double sMax = HUGE_VAL;
   if (t.E.MaxStep > 0)
   {
-    // The trust region: the largest vertex move |dl / C| w_i |f_i| at most
-    // MaxStep.
+    // The trust region: the largest vertex move at most MaxStep.
     const double m2 =
       std::max(std::max(w0 * w0 * glm::dot(f[0], f[0]), w1 * w1 * glm::dot(f[1], f[1])),
         std::max(w2 * w2 * glm::dot(f[2], f[2]), w3 * w3 * glm::dot(f[3], f[3])));
-    const double move = std::fabs(dl / C) * std::sqrt(m2), cap = t.E.MaxStep;
-    if (move > cap)
-    {
-      dl *= cap / move;
-    }
+    sMax = t.E.MaxStep / std::sqrt(m2);
   }
   if (StiffVolume(t.E))
   {
@@ -168,14 +166,13 @@ inline void ProjectFemTet(
     // step by step. No vertex takes a step w_i s k past what the stiffest
     // mode allows, k = V (mu' + 2 lambda') / hmin^2 (an upper bound of the
     // element stiffness at a vertex near rest).
-    const double hmin = fem::SmallestHeight(t.E);
-    const double k = t.E.Volume * (t.E.Mu + 2 * t.E.Lambda) / (hmin * hmin);
+    const double k = t.E.Volume * (t.E.Mu + 2 * t.E.Lambda) * fem::MaxGradient2(t.E);
     const double wmax = std::max(std::max(w0, w1), std::max(w2, w3));
-    const double smax = 1.0 / (wmax * k);
-    if (std::fabs(dl / C) > smax)
-    {
-      dl = std::copysign(smax * C, dl);
-    }
+    sMax = std::min(sMax, 1.0 / (wmax * k));
+  }
+  if (std::fabs(dl / C) > sMax)
+  {
+    dl = std::copysign(sMax * C, dl);
   }
   lambda += dl;
   const double s = dl / C;

@@ -779,8 +779,7 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
   this->CurrentBlade(blade);
   if (this->S.Cut.Enabled &&
     (next != this->ToolPos || blade[0] != this->BladeEnds[0] || blade[1] != this->BladeEnds[1]))
-    this->CutStep(
-      this->ToolPos, next, blade); // the blade's sweep, before the step's state is saved
+    this->CutStep(this->ToolPos, next, blade); // the blade's sweep, before the step's state is saved
   this->BladeEnds[0] = blade[0];
   this->BladeEnds[1] = blade[1];
   this->SafeX = this->Model.Positions(); // restored if the step diverges
