@@ -652,6 +652,8 @@ void TetModel::UpdateStiffness()
   this->HotFems.clear();
   this->EdgeGroups = this->TetGroups = this->TriGroups = this->FemGroups = xpbd::Groups{};
   this->FemBatched = xpbd::Groups{};
+  this->FemRest.clear();
+  this->FemRestBase = xpbd::Groups{};
   this->HotEdgeOf.clear();
   this->HotTetOf.clear();
   this->HotFemOf.clear();
@@ -1062,19 +1064,21 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   dvec3* const xs = this->SlotX.data();
   const double* const ws = this->SlotW.data();
   auto sweep = [&](size_t e0, size_t e1, size_t t0, size_t t1, size_t f0, size_t f1, size_t m0,
-                 size_t mb, size_t m1)
+                 size_t mb, size_t m1, const xpbd::FemBatchRest* rest)
   {
     xpbd::ProjectEdges(edges, ef, lambdaE, e0, e1, xs, ws);
     xpbd::ProjectTets(tets, invH2, lambdaT, t0, t1, xs, ws);
     xpbd::ProjectTris(tris, invH2, lambdaF, f0, f1, xs, ws);
-    xpbd::ProjectFemBatches(fems, invH2, lambdaFem, m0, mb, xs, ws);
+    xpbd::ProjectFemBatches(fems, rest, invH2, lambdaFem, m0, mb, xs, ws);
     xpbd::ProjectFemTets(fems, invH2, lambdaFem, mb, m1, xs, ws);
   };
+  const xpbd::FemBatchRest* const rest = this->FemRest.data();
   auto sweepPart = [&](int p)
   {
     sweep(this->EdgeGroups[p], this->EdgeGroups[p + 1], this->TetGroups[p], this->TetGroups[p + 1],
       this->TriGroups[p], this->TriGroups[p + 1], this->FemGroups[p],
-      this->FemGroups[p] + this->FemBatched[p], this->FemGroups[p + 1]);
+      this->FemGroups[p] + this->FemBatched[p], this->FemGroups[p + 1],
+      rest + this->FemRestBase[p]);
   };
   const size_t inParts = this->EdgeGroups[xpbd::Parts] + this->TetGroups[xpbd::Parts] +
     this->TriGroups[xpbd::Parts] + this->FemGroups[xpbd::Parts];
@@ -1107,7 +1111,8 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
     }
     sweep(this->EdgeGroups[xpbd::Parts], ne, this->TetGroups[xpbd::Parts], nt,
       this->TriGroups[xpbd::Parts], nf, this->FemGroups[xpbd::Parts],
-      this->FemGroups[xpbd::Parts] + this->FemBatched[xpbd::Parts], nfem);
+      this->FemGroups[xpbd::Parts] + this->FemBatched[xpbd::Parts], nfem,
+      rest + this->FemRestBase[xpbd::Parts]);
     for (size_t s = 0; s < slots; ++s)
     {
       x[this->SlotVertex[s]] = xs[s];

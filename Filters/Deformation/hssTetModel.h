@@ -37,6 +37,7 @@
 #define hssTetModel_h
 
 #include "hssFemElement.h"
+#include "hssXpbdFemBatch.h"
 #include "hssXpbdKernels.h"
 
 #include <glm/vec3.hpp>
@@ -356,6 +357,14 @@ private:
   /// Per group, how many FEM entries from its start are in batches of
   /// xpbd::FemLanes vertex-disjoint tets (hssXpbdFemBatch.h).
   xpbd::Groups FemBatched{};
+  /// The batches' packed rest data (xpbd::FemBatchRest), group by group:
+  /// group g's batch b is FemRest[FemRestBase[g] + b]. Kept equal to the
+  /// entries by ScheduleXPBD() and SyncTet() (CheckXpbdSchedule checks it).
+  std::vector<xpbd::FemBatchRest> FemRest;
+  xpbd::Groups FemRestBase{};
+  void PackFemRest();
+  /// Re-packs the lane of packed FEM entry h, if it is batched.
+  void RepackFemLane(std::int32_t h);
   /// The packed constraints' ids are sweep slots, not vertex ids: ScheduleXPBD
   /// numbers the vertices part by part (part 0, part 1, the rest), so that
   /// the two threads of a parallel sweep write disjoint ranges of SlotX

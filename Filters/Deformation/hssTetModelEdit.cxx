@@ -830,6 +830,7 @@ void TetModel::SyncTet(size_t c)
         t.InvRest6, t.Compliance };
     },
     [&](size_t h, const HotTet& p) { return this->FitsPart(h, this->TetGroups, p.V, 4); });
+  const std::int32_t was = c < this->TetFem.size() ? this->TetFem[c] : -1;
   SyncPacked(
     this->HotFems, this->HotFemOf, this->TetFem, this->FemGroups, c, this->FemMovable(c),
     xpbd::FemTetHole(),
@@ -844,6 +845,28 @@ void TetModel::SyncTet(size_t c)
   const size_t serial = this->HotFems.size() - this->FemGroups[xpbd::Parts];
   this->FemBatched[xpbd::Parts] =
     std::min(this->FemBatched[xpbd::Parts], serial / xpbd::FemLanes * xpbd::FemLanes);
+  // The batches' packed copy: the lane the entry left and the one it took.
+  this->RepackFemLane(was);
+  this->RepackFemLane(this->TetFem[c]);
+}
+
+void TetModel::RepackFemLane(std::int32_t h)
+{
+  if (h < 0 || static_cast<size_t>(h) >= this->HotFems.size())
+  {
+    return;
+  }
+  const int g = xpbd::GroupOf(this->FemGroups, static_cast<size_t>(h));
+  const size_t at = static_cast<size_t>(h) - this->FemGroups[g];
+  if (at >= this->FemBatched[g])
+  {
+    return;
+  }
+  const size_t b = this->FemRestBase[g] + at / xpbd::FemLanes;
+  if (b < this->FemRest.size())
+  {
+    xpbd::PackFemLane(this->HotFems[h], at % xpbd::FemLanes, this->FemRest[b]);
+  }
 }
 
 void TetModel::SyncTri(size_t c)

@@ -118,6 +118,17 @@ bool TetModel::CheckXpbdSchedule(std::string* why) const
     {
       return fail("FEM batches of group " + std::to_string(g) + " do not fit it");
     }
+    for (size_t b = 0; b < this->FemBatched[g] / xpbd::FemLanes; ++b)
+    {
+      xpbd::FemBatchRest packed{};
+      xpbd::PackFemBatch(this->HotFems.data() + start + b * xpbd::FemLanes, packed);
+      const size_t at = this->FemRestBase[g] + b;
+      if (at >= this->FemRest.size() || !xpbd::SameFemBatch(this->FemRest[at], packed))
+      {
+        return fail("FEM batch " + std::to_string(b) + " of group " + std::to_string(g) +
+          ": its packed rest data differs from its entries");
+      }
+    }
     for (size_t h = start; h < start + this->FemBatched[g]; ++h)
     {
       const xpbd::FemTet& t = this->HotFems[h];
@@ -305,6 +316,26 @@ void TetModel::ScheduleXPBD()
       xpbd::BatchFemTets(ids, order, this->FemGroups[g], batchable - order.begin());
   }
   Permute(this->HotFems, this->HotFemOf, this->TetFem, order);
+  this->PackFemRest();
   this->EdgeStepH = 0; // the edge factors follow the new order at the next step
+}
+
+void TetModel::PackFemRest()
+{
+  size_t batches = 0;
+  for (int g = 0; g <= xpbd::Parts; ++g)
+  {
+    this->FemRestBase[g] = batches;
+    batches += this->FemBatched[g] / xpbd::FemLanes;
+  }
+  this->FemRest.resize(batches);
+  for (int g = 0; g <= xpbd::Parts; ++g)
+  {
+    for (size_t b = 0; b < this->FemBatched[g] / xpbd::FemLanes; ++b)
+    {
+      xpbd::PackFemBatch(this->HotFems.data() + this->FemGroups[g] + b * xpbd::FemLanes,
+        this->FemRest[this->FemRestBase[g] + b]);
+    }
+  }
 }
 } // namespace hss::deform

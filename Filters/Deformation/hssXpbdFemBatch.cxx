@@ -127,6 +127,45 @@ bool FitsFemBatch(const FemTet* tets, std::size_t begin, std::size_t h, const st
   return true;
 }
 
+void PackFemLane(const FemTet& t, std::size_t l, FemBatchRest& out)
+{
+  const bool hole = t.V[0] < 0;
+  for (int i = 0; i < 3; ++i)
+  {
+    for (int j = 0; j < 3; ++j)
+    {
+      out.DmInv[i][j][l] = hole ? 0.0 : t.E.DmInv[i][j];
+    }
+  }
+  out.Volume[l] = hole ? 0.0 : t.E.Volume;
+  out.Mu[l] = hole ? 0.0 : t.E.Mu;
+  out.Lambda[l] = hole ? 0.0 : t.E.Lambda;
+  out.Alpha[l] = hole ? 0.0 : t.Alpha;
+  for (int k = 0; k < 4; ++k)
+  {
+    out.V[k][l] = hole ? 0 : t.V[k];
+  }
+  out.Kind[l] = hole ? 0 : (t.E.Model == MaterialModel::NeoHookean ? 1 : 2);
+}
+
+void PackFemBatch(const FemTet* t, FemBatchRest& out)
+{
+  for (std::size_t l = 0; l < FemLanes; ++l)
+  {
+    PackFemLane(t[l], l, out);
+  }
+}
+
+bool SameFemBatch(const FemBatchRest& a, const FemBatchRest& b)
+{
+  return std::memcmp(a.DmInv, b.DmInv, sizeof(a.DmInv)) == 0 &&
+    std::memcmp(a.Volume, b.Volume, sizeof(a.Volume)) == 0 &&
+    std::memcmp(a.Mu, b.Mu, sizeof(a.Mu)) == 0 &&
+    std::memcmp(a.Lambda, b.Lambda, sizeof(a.Lambda)) == 0 &&
+    std::memcmp(a.Alpha, b.Alpha, sizeof(a.Alpha)) == 0 &&
+    std::memcmp(a.V, b.V, sizeof(a.V)) == 0 && std::memcmp(a.Kind, b.Kind, sizeof(a.Kind)) == 0;
+}
+
 namespace
 {
 typedef double Lanes __attribute__((vector_size(FemLanes * sizeof(double))));
@@ -136,44 +175,45 @@ typedef std::int64_t IntLanes __attribute__((vector_size(FemLanes * sizeof(std::
 // AVX-512 clone would change the ABI.
 #define HSS_DOT(a, b) ((a)[0] * (b)[0] + (a)[1] * (b)[1] + (a)[2] * (b)[2])
 
-/// One batch at t[0..FemLanes): the lanes that are neo-Hookean tets, at once.
+/// One batch: entries t[0..FemLanes), their packed form r; the lanes that
+/// are neo-Hookean tets at once.
 __attribute__((always_inline)) inline void ProjectBatch(
-  const FemTet* t, double invH2, double* lambda, dvec3* x, const double* w)
+  const FemTet* t, const FemBatchRest& r, double invH2, double* lambda, dvec3* x, const double* w)
 {
   bool on[FemLanes];
   for (std::size_t l = 0; l < FemLanes; ++l)
   {
-    on[l] = t[l].V[0] >= 0 && t[l].E.Model == MaterialModel::NeoHookean;
-    if (t[l].V[0] >= 0 && !on[l])
+    on[l] = r.Kind[l] == 1;
+    if (r.Kind[l] == 2)
     {
       ProjectFemTet(t[l], invH2, lambda[l], x, w); // its vertices are its own
     }
   }
-  // Gather: positions, inverse masses and rest data per lane (off lanes: 0).
+  // Rest data: aligned loads of the packed batch (holes: 0); positions and
+  // inverse masses gathered per lane (off lanes: 0).
   Lanes p[4][3], wv[4], dm[3][3], vol, mu, lam, alpha, lambdaC;
+  for (int i = 0; i < 3; ++i)
+  {
+    for (int j = 0; j < 3; ++j)
+    {
+      std::memcpy(&dm[i][j], r.DmInv[i][j], sizeof(Lanes));
+    }
+  }
+  std::memcpy(&vol, r.Volume, sizeof(Lanes));
+  std::memcpy(&mu, r.Mu, sizeof(Lanes));
+  std::memcpy(&lam, r.Lambda, sizeof(Lanes));
+  std::memcpy(&alpha, r.Alpha, sizeof(Lanes));
+  std::memcpy(&lambdaC, lambda, sizeof(Lanes));
   for (std::size_t l = 0; l < FemLanes; ++l)
   {
-    const FemTet& r = t[l];
     for (int k = 0; k < 4; ++k)
     {
-      const dvec3 q = on[l] ? x[r.V[k]] : dvec3(0.0);
+      const dvec3 q = on[l] ? x[r.V[k][l]] : dvec3(0.0);
       p[k][0][l] = q.x;
       p[k][1][l] = q.y;
       p[k][2][l] = q.z;
-      wv[k][l] = on[l] ? w[r.V[k]] : 0.0;
+      wv[k][l] = on[l] ? w[r.V[k][l]] : 0.0;
     }
-    for (int i = 0; i < 3; ++i)
-    {
-      for (int j = 0; j < 3; ++j)
-      {
-        dm[i][j][l] = r.E.DmInv[i][j];
-      }
-    }
-    vol[l] = r.E.Volume;
-    mu[l] = r.E.Mu;
-    lam[l] = r.E.Lambda;
-    alpha[l] = r.Alpha;
-    lambdaC[l] = lambda[l];
   }
   // fem::NeoHookeanForces: F = Ds DmInv (column j: sum over k of Ds_k DmInv[j][k]).
   Lanes ds[3][3];
@@ -268,7 +308,7 @@ __attribute__((always_inline)) inline void ProjectBatch(
     for (int k = 0; k < 4; ++k)
     {
       const double ws = wv[k][l] * s[l];
-      dvec3& y = x[t[l].V[k]];
+      dvec3& y = x[r.V[k][l]];
       y.x -= ws * f[k][0][l];
       y.y -= ws * f[k][1][l];
       y.z -= ws * f[k][2][l];
@@ -276,16 +316,18 @@ __attribute__((always_inline)) inline void ProjectBatch(
   }
 }
 
-using Kernel = void (*)(
-  const FemTet*, double, double*, std::size_t, std::size_t, dvec3*, const double*);
+using Kernel = void (*)(const FemTet*, const FemBatchRest*, double, double*, std::size_t,
+  std::size_t, dvec3*, const double*);
 
 #define HSS_FEM_BATCHES(name, attributes)                                                          \
-  attributes void name(const FemTet* tets, double invH2, double* lambda, std::size_t begin,        \
-    std::size_t end, dvec3* x, const double* w)                                                    \
+  attributes void name(const FemTet* tets, const FemBatchRest* rest, double invH2, double* lambda, \
+    std::size_t begin, std::size_t end, dvec3* x, const double* w)                                 \
   {                                                                                                \
-    for (std::size_t c = begin; c + FemLanes <= end; c += FemLanes)                                \
+    for (std::size_t c = begin, b = 0; c + FemLanes <= end; c += FemLanes, ++b)                    \
     {                                                                                              \
-      ProjectBatch(tets + c, invH2, lambda + c, x, w);                                             \
+      for (std::size_t o = 0; o < sizeof(FemBatchRest); o += 64)                                   \
+        __builtin_prefetch(reinterpret_cast<const char*>(rest + b + 2) + o);                       \
+      ProjectBatch(tets + c, rest[b], invH2, lambda + c, x, w);                                    \
     }                                                                                              \
   }
 HSS_FEM_BATCHES(BatchesAvx512, __attribute__((target("avx512f,avx512dq,avx512vl"))))
@@ -327,13 +369,30 @@ Kernel PickKernel()
   }
   return BatchesBaseline;
 }
+
+std::vector<FemBatchRest> Packed(const FemTet* tets, std::size_t begin, std::size_t end)
+{
+  std::vector<FemBatchRest> rest(end > begin ? (end - begin) / FemLanes : 0);
+  for (std::size_t b = 0; b < rest.size(); ++b)
+  {
+    PackFemBatch(tets + begin + b * FemLanes, rest[b]);
+  }
+  return rest;
+}
 } // namespace
+
+void ProjectFemBatches(const FemTet* tets, const FemBatchRest* rest, double invH2, double* lambda,
+  std::size_t begin, std::size_t end, dvec3* x, const double* w)
+{
+  static const Kernel kernel = PickKernel();
+  kernel(tets, rest, invH2, lambda, begin, end, x, w);
+}
 
 void ProjectFemBatches(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
   std::size_t end, dvec3* x, const double* w)
 {
-  static const Kernel kernel = PickKernel();
-  kernel(tets, invH2, lambda, begin, end, x, w);
+  const std::vector<FemBatchRest> rest = Packed(tets, begin, end);
+  ProjectFemBatches(tets, rest.data(), invH2, lambda, begin, end, x, w);
 }
 
 bool ProjectFemBatchesWith(FemBatchIsa isa, const FemTet* tets, double invH2, double* lambda,
@@ -343,7 +402,8 @@ bool ProjectFemBatchesWith(FemBatchIsa isa, const FemTet* tets, double invH2, do
   {
     return false;
   }
-  KernelOf(isa)(tets, invH2, lambda, begin, end, x, w);
+  const std::vector<FemBatchRest> rest = Packed(tets, begin, end);
+  KernelOf(isa)(tets, rest.data(), invH2, lambda, begin, end, x, w);
   return true;
 }
 } // namespace hss::deform::xpbd

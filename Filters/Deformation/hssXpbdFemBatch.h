@@ -36,8 +36,36 @@ std::size_t BatchFemTets(const std::vector<std::int32_t>& ids, std::vector<std::
 /// share no vertex with v[0..3] (batches start at `begin`; holes skipped).
 bool FitsFemBatch(const FemTet* tets, std::size_t begin, std::size_t h, const std::int32_t* v);
 
-/// Projects the batches in [begin, end) (end - begin a multiple of FemLanes).
-/// Holes are skipped; a tet of another law runs ProjectFemTets' scalar code.
+/// One batch's ids and rest data as structure of arrays (lane l of every
+/// field is the batch's entry l): what the batched kernel reads, with aligned
+/// vector loads, instead of gathering them from the entries' records.
+/// TetModel keeps one per batch of its schedule beside the packed entries.
+struct alignas(64) FemBatchRest
+{
+  double DmInv[3][3][FemLanes];
+  double Volume[FemLanes];
+  double Mu[FemLanes];
+  double Lambda[FemLanes];
+  double Alpha[FemLanes];
+  std::int32_t V[4][FemLanes];
+  /// 0: a hole; 1: a neo-Hookean tet (the lanes' arithmetic); 2: another law
+  /// (its own entry's scalar projection).
+  std::uint8_t Kind[FemLanes];
+};
+/// Lane `lane` of `out` from entry t.
+void PackFemLane(const FemTet& t, std::size_t lane, FemBatchRest& out);
+/// The batch t[0..FemLanes).
+void PackFemBatch(const FemTet* t, FemBatchRest& out);
+/// True when `a` holds what PackFemBatch gives for the same entries (`b`).
+bool SameFemBatch(const FemBatchRest& a, const FemBatchRest& b);
+
+/// Projects the batches in [begin, end) (end - begin a multiple of FemLanes),
+/// reading ids and rest data from rest[0 .. (end - begin) / FemLanes), the
+/// packed form of those entries. Holes are skipped; a tet of another law runs
+/// ProjectFemTets' scalar code on its entry.
+void ProjectFemBatches(const FemTet* tets, const FemBatchRest* rest, double invH2, double* lambda,
+  std::size_t begin, std::size_t end, glm::dvec3* x, const double* w);
+/// The same, packing the batches first (tests and one-off sweeps).
 void ProjectFemBatches(const FemTet* tets, double invH2, double* lambda, std::size_t begin,
   std::size_t end, glm::dvec3* x, const double* w);
 
