@@ -379,7 +379,7 @@ private:
   void ScheduleXPBD();
   bool FitsPart(std::size_t h, const xpbd::Groups& g, const std::int32_t* v, int k) const;
   /// FitsPart for an FEM entry, and no vertex shared with its batch.
-  bool FitsFem(std::size_t h, const std::int32_t* v, bool batchable) const;
+  bool FitsFem(std::size_t h, const std::int32_t* v) const;
   std::vector<HotEdge> HotEdges;
   std::vector<HotTet> HotTets;
   std::vector<HotTri> HotTris;

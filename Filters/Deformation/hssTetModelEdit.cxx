@@ -840,7 +840,7 @@ void TetModel::SyncTet(size_t c)
                        this->Slot[t.V[3]] },
         1 + 0.75 * t.Fem.Mu / t.Fem.Lambda, t.Fem };
     },
-    [&](size_t h, const HotFem& p) { return this->FitsFem(h, p.V, !xpbd::ScalarOnly(p.E)); });
+    [&](size_t h, const HotFem& p) { return this->FitsFem(h, p.V); });
   // Holes dropped from the serial end may have shortened its batches.
   const size_t serial = this->HotFems.size() - this->FemGroups[xpbd::Parts];
   this->FemBatched[xpbd::Parts] =

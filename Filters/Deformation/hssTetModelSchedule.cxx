@@ -132,12 +132,7 @@ bool TetModel::CheckXpbdSchedule(std::string* why) const
     for (size_t h = start; h < start + this->FemBatched[g]; ++h)
     {
       const xpbd::FemTet& t = this->HotFems[h];
-      if (t.V[0] >= 0 && xpbd::ScalarOnly(t.E))
-      {
-        return fail("FEM tet " + std::to_string(h) +
-          " is projected one by one (trust region or stiff volume) but is batched");
-      }
-      if (t.V[0] >= 0 && !this->FitsFem(h, t.V, true))
+      if (t.V[0] >= 0 && !this->FitsFem(h, t.V))
       {
         return fail("FEM tet " + std::to_string(h) + " shares a vertex with its batch");
       }
@@ -175,7 +170,7 @@ bool TetModel::FitsPart(std::size_t h, const xpbd::Groups& g, const std::int32_t
   return true;
 }
 
-bool TetModel::FitsFem(std::size_t h, const std::int32_t* v, bool batchable) const
+bool TetModel::FitsFem(std::size_t h, const std::int32_t* v) const
 {
   if (!this->FitsPart(h, this->FemGroups, v, 4))
   {
@@ -183,8 +178,7 @@ bool TetModel::FitsFem(std::size_t h, const std::int32_t* v, bool batchable) con
   }
   const int g = xpbd::GroupOf(this->FemGroups, h);
   const size_t start = this->FemGroups[g];
-  return h >= start + this->FemBatched[g] ||
-    (batchable && xpbd::FitsFemBatch(this->HotFems.data(), start, h, v));
+  return h >= start + this->FemBatched[g] || xpbd::FitsFemBatch(this->HotFems.data(), start, h, v);
 }
 
 void TetModel::ScheduleXPBD()
@@ -306,14 +300,8 @@ void TetModel::ScheduleXPBD()
   xpbd::Schedule(ids, 4, this->VertexPart, order, this->FemGroups);
   for (int g = 0; g <= xpbd::Parts; ++g)
   {
-    // Tets projected one by one (xpbd::ScalarOnly: a trust region, or
-    // the stiff-volume bound) are not batched: they go to the end of
-    // their group, in order.
     const size_t end = g < xpbd::Parts ? this->FemGroups[g + 1] : order.size();
-    const auto batchable = std::stable_partition(order.begin() + this->FemGroups[g],
-      order.begin() + end, [&](std::int32_t c) { return !xpbd::ScalarOnly(this->HotFems[c].E); });
-    this->FemBatched[g] =
-      xpbd::BatchFemTets(ids, order, this->FemGroups[g], batchable - order.begin());
+    this->FemBatched[g] = xpbd::BatchFemTets(ids, order, this->FemGroups[g], end);
   }
   Permute(this->HotFems, this->HotFemOf, this->TetFem, order);
   this->PackFemRest();

@@ -47,11 +47,19 @@ struct alignas(64) FemBatchRest
   double Mu[FemLanes];
   double Lambda[FemLanes];
   double Alpha[FemLanes];
+  /// ProjectFemTet's bounds on the step: the trust region (fem::Element::
+  /// MaxStep, 0: none) and the stiff-volume stiffness k (xpbd::StiffVolume
+  /// tets; 0: none).
+  double MaxStep[FemLanes];
+  double StiffK[FemLanes];
   std::int32_t V[4][FemLanes];
   /// 0: a hole; 1: a neo-Hookean tet (the lanes' arithmetic); 2: another law
   /// (its own entry's scalar projection).
   std::uint8_t Kind[FemLanes];
 };
+/// The stiffness of ProjectFemTet's stiff-volume bound, k = V (mu' + 2
+/// lambda') / hmin^2, for a tet with xpbd::StiffVolume; 0 otherwise.
+double StiffVolumeStiffness(const fem::Element& e);
 /// Lane `lane` of `out` from entry t.
 void PackFemLane(const FemTet& t, std::size_t lane, FemBatchRest& out);
 /// The batch t[0..FemLanes).

@@ -112,12 +112,6 @@ inline bool StiffVolume(const fem::Element& e)
 {
   return e.Model == MaterialModel::NeoHookean && e.Lambda > StiffVolumeRatio * e.Mu;
 }
-/// Projected one by one (ProjectFemTet), never in batches: the tets with a
-/// trust region or the stiff-volume bound, which the batched kernel lacks.
-inline bool ScalarOnly(const fem::Element& e)
-{
-  return e.MaxStep > 0 || StiffVolume(e);
-}
 
 /// One FEM tet's projection (ProjectFemTets' body; a hole does nothing).
 inline void ProjectFemTet(

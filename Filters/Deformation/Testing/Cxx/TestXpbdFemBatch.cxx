@@ -86,6 +86,35 @@ std::vector<xpbd::FemTet> InBatchOrder(const Fixture& f, std::size_t& batched)
   return tets;
 }
 
+/// Batches [0, batched) on every instruction set the machine has, then the
+/// rest one by one: each must give positions xRef and multipliers lambdaRef
+/// bit for bit (the scalar sweep's).
+void ExpectEveryInstructionSetGives(const Fixture& f, const std::vector<xpbd::FemTet>& tets,
+  std::size_t batched, double invH2, const std::vector<glm::dvec3>& xRef,
+  const std::vector<double>& lambdaRef)
+{
+  const std::size_t n = tets.size();
+  int ran = 0;
+  for (auto isa :
+    { xpbd::FemBatchIsa::Baseline, xpbd::FemBatchIsa::Avx2, xpbd::FemBatchIsa::Avx512 })
+  {
+    std::vector<double> lambda(n, 0.0);
+    std::vector<glm::dvec3> x = f.X;
+    if (!xpbd::ProjectFemBatchesWith(
+          isa, tets.data(), invH2, lambda.data(), 0, batched, x.data(), f.W.data()))
+    {
+      continue; // not on this machine
+    }
+    ++ran;
+    xpbd::ProjectFemTets(tets.data(), invH2, lambda.data(), batched, n, x.data(), f.W.data());
+    EXPECT_EQ(0, std::memcmp(x.data(), xRef.data(), x.size() * sizeof(glm::dvec3)))
+      << "positions, instruction set " << static_cast<int>(isa);
+    EXPECT_EQ(0, std::memcmp(lambda.data(), lambdaRef.data(), n * sizeof(double)))
+      << "multipliers, instruction set " << static_cast<int>(isa);
+  }
+  EXPECT_GE(ran, 1);
+}
+
 TEST(XpbdFemBatch, BatchesArePermutationsOfDisjointTets)
 {
   const Fixture f = MakeFixture();
@@ -180,25 +209,7 @@ TEST(XpbdFemBatch, EveryInstructionSetGivesTheScalarBits)
   std::vector<double> lambdaRef(n, 0.0);
   std::vector<glm::dvec3> xRef = f.X;
   xpbd::ProjectFemTets(tets.data(), invH2, lambdaRef.data(), 0, n, xRef.data(), f.W.data());
-  int ran = 0;
-  for (auto isa :
-    { xpbd::FemBatchIsa::Baseline, xpbd::FemBatchIsa::Avx2, xpbd::FemBatchIsa::Avx512 })
-  {
-    std::vector<double> lambda(n, 0.0);
-    std::vector<glm::dvec3> x = f.X;
-    if (!xpbd::ProjectFemBatchesWith(
-          isa, tets.data(), invH2, lambda.data(), 0, batched, x.data(), f.W.data()))
-    {
-      continue; // not on this machine
-    }
-    ++ran;
-    xpbd::ProjectFemTets(tets.data(), invH2, lambda.data(), batched, n, x.data(), f.W.data());
-    EXPECT_EQ(0, std::memcmp(x.data(), xRef.data(), x.size() * sizeof(glm::dvec3)))
-      << "positions, instruction set " << static_cast<int>(isa);
-    EXPECT_EQ(0, std::memcmp(lambda.data(), lambdaRef.data(), n * sizeof(double)))
-      << "multipliers, instruction set " << static_cast<int>(isa);
-  }
-  EXPECT_GE(ran, 1);
+  ExpectEveryInstructionSetGives(f, tets, batched, invH2, xRef, lambdaRef);
 }
 /// Units in the last place between a and b (finite doubles of one sign).
 double Ulps(double a, double b)
@@ -206,6 +217,64 @@ double Ulps(double a, double b)
   const double u =
     std::nextafter(std::fabs(b), std::numeric_limits<double>::infinity()) - std::fabs(b);
   return std::fabs(a - b) / u;
+}
+
+// The batched kernel applies ProjectFemTet's two bounds (the trust region of
+// cut-made tets, the stiff-volume bound of near-incompressible neo-Hookean
+// tets) lane by lane with the scalar code's bits, so those tets are batched
+// too. Half the tets get a trust region of a tenth of their smallest height
+// and a third are at nu = 0.499, over a jittered block squeezed by 30 %: the
+// bounds must bite (the unbounded sweep differs), and every instruction set
+// must give the scalar sweep's positions and multipliers bit for bit.
+TEST(XpbdFemBatch, BoundedTetsBatchWithTheScalarBits)
+{
+  Fixture f = MakeFixture();
+  const std::size_t n = f.Tets.size();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    xpbd::FemTet& t = f.Tets[i];
+    if (i % 3 == 0)
+    {
+      ASSERT_TRUE(fem::SetMaterial(t.E, MaterialModel::NeoHookean, 13.9e3, 0.499));
+      t.Alpha = 1 + 0.75 * t.E.Mu / t.E.Lambda;
+      ASSERT_TRUE(xpbd::StiffVolume(t.E));
+    }
+    if (i % 2 == 0)
+    {
+      t.E.MaxStep = static_cast<float>(0.1 * fem::SmallestHeight(t.E));
+    }
+  }
+  for (glm::dvec3& p : f.X)
+  {
+    p.z *= 0.7;
+  }
+  std::size_t batched = 0;
+  const std::vector<xpbd::FemTet> tets = InBatchOrder(f, batched);
+  ASSERT_GE(batched, 9 * n / 10);
+  const double invH2 = 1e6;
+  auto scalarSweep = [&](const std::vector<xpbd::FemTet>& ts, std::vector<glm::dvec3>& x,
+                       std::vector<double>& lambda)
+  {
+    x = f.X;
+    lambda.assign(n, 0.0);
+    xpbd::ProjectFemTets(ts.data(), invH2, lambda.data(), 0, n, x.data(), f.W.data());
+  };
+  std::vector<glm::dvec3> xRef, xFree;
+  std::vector<double> lambdaRef, lambdaFree;
+  scalarSweep(tets, xRef, lambdaRef);
+  std::vector<xpbd::FemTet> unbounded = tets;
+  for (xpbd::FemTet& t : unbounded)
+  {
+    t.E.MaxStep = 0;
+  }
+  scalarSweep(unbounded, xFree, lambdaFree);
+  double bite = 0;
+  for (std::size_t v = 0; v < f.X.size(); ++v)
+  {
+    bite = std::max(bite, glm::length(xRef[v] - xFree[v]));
+  }
+  ASSERT_GT(bite, 1e-6) << "the trust region must change the sweep for the test to bite";
+  ExpectEveryInstructionSetGives(f, tets, batched, invH2, xRef, lambdaRef);
 }
 
 // The trust region of a cut-made tet (fem::Element::MaxStep): one scalar
