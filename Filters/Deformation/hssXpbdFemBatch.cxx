@@ -148,6 +148,11 @@ void PackFemLane(const FemTet& t, std::size_t l, FemBatchRest& out)
     out.V[k][l] = hole ? 0 : t.V[k];
   }
   out.Kind[l] = hole ? 0 : (t.E.Model == MaterialModel::NeoHookean ? 1 : 2);
+  out.Bounded = 0;
+  for (std::size_t k = 0; k < FemLanes; ++k)
+  {
+    out.Bounded |= out.MaxStep[k] > 0 || out.StiffK[k] > 0 ? 1 : 0;
+  }
 }
 
 double StiffVolumeStiffness(const fem::Element& e)
@@ -172,7 +177,8 @@ bool SameFemBatch(const FemBatchRest& a, const FemBatchRest& b)
     std::memcmp(a.Alpha, b.Alpha, sizeof(a.Alpha)) == 0 &&
     std::memcmp(a.MaxStep, b.MaxStep, sizeof(a.MaxStep)) == 0 &&
     std::memcmp(a.StiffK, b.StiffK, sizeof(a.StiffK)) == 0 &&
-    std::memcmp(a.V, b.V, sizeof(a.V)) == 0 && std::memcmp(a.Kind, b.Kind, sizeof(a.Kind)) == 0;
+    std::memcmp(a.V, b.V, sizeof(a.V)) == 0 && std::memcmp(a.Kind, b.Kind, sizeof(a.Kind)) == 0 &&
+    a.Bounded == b.Bounded;
 }
 
 namespace
@@ -307,41 +313,42 @@ __attribute__((always_inline)) inline void ProjectBatch(
     (C * C);
   Lanes dl = (-C - invH2 * lambdaC) / (denom + invH2);
   Lanes s = dl / C;
+  for (std::size_t l = 0; r.Bounded && l < FemLanes; ++l)
+  {
+    if (!on[l] || !(r.MaxStep[l] > 0 || r.StiffK[l] > 0))
+    {
+      continue;
+    }
+    // ProjectFemTet's bounds on s = dl / C, operation for operation.
+    const double w0 = wv[0][l], w1 = wv[1][l], w2 = wv[2][l], w3 = wv[3][l];
+    double sMax = HUGE_VAL;
+    if (r.MaxStep[l] > 0)
+    {
+      double d[4];
+      for (int k = 0; k < 4; ++k)
+      {
+        d[k] = f[k][0][l] * f[k][0][l] + f[k][1][l] * f[k][1][l] + f[k][2][l] * f[k][2][l];
+      }
+      const double m2 = std::max(
+        std::max(w0 * w0 * d[0], w1 * w1 * d[1]), std::max(w2 * w2 * d[2], w3 * w3 * d[3]));
+      sMax = r.MaxStep[l] / std::sqrt(m2);
+    }
+    if (r.StiffK[l] > 0)
+    {
+      const double wmax = std::max(std::max(w0, w1), std::max(w2, w3));
+      sMax = std::min(sMax, 1.0 / (wmax * r.StiffK[l]));
+    }
+    if (std::fabs(dl[l] / C[l]) > sMax)
+    {
+      dl[l] = std::copysign(sMax * C[l], dl[l]);
+      s[l] = dl[l] / C[l];
+    }
+  }
   for (std::size_t l = 0; l < FemLanes; ++l)
   {
     if (!on[l] || !(energy[l] > 1e-300) || !std::isfinite(dl[l]))
     {
       continue;
-    }
-    if (r.MaxStep[l] > 0 || r.StiffK[l] > 0)
-    {
-      // ProjectFemTet's bounds on s = dl / C, operation for operation.
-      const double w0 = wv[0][l], w1 = wv[1][l], w2 = wv[2][l], w3 = wv[3][l];
-      double sMax = HUGE_VAL;
-      if (r.MaxStep[l] > 0)
-      {
-        const double d0 =
-          f[0][0][l] * f[0][0][l] + f[0][1][l] * f[0][1][l] + f[0][2][l] * f[0][2][l];
-        const double d1 =
-          f[1][0][l] * f[1][0][l] + f[1][1][l] * f[1][1][l] + f[1][2][l] * f[1][2][l];
-        const double d2 =
-          f[2][0][l] * f[2][0][l] + f[2][1][l] * f[2][1][l] + f[2][2][l] * f[2][2][l];
-        const double d3 =
-          f[3][0][l] * f[3][0][l] + f[3][1][l] * f[3][1][l] + f[3][2][l] * f[3][2][l];
-        const double m2 =
-          std::max(std::max(w0 * w0 * d0, w1 * w1 * d1), std::max(w2 * w2 * d2, w3 * w3 * d3));
-        sMax = r.MaxStep[l] / std::sqrt(m2);
-      }
-      if (r.StiffK[l] > 0)
-      {
-        const double wmax = std::max(std::max(w0, w1), std::max(w2, w3));
-        sMax = std::min(sMax, 1.0 / (wmax * r.StiffK[l]));
-      }
-      if (std::fabs(dl[l] / C[l]) > sMax)
-      {
-        dl[l] = std::copysign(sMax * C[l], dl[l]);
-        s[l] = dl[l] / C[l];
-      }
     }
     lambda[l] += dl[l];
     for (int k = 0; k < 4; ++k)

@@ -56,6 +56,9 @@ struct alignas(64) FemBatchRest
   /// 0: a hole; 1: a neo-Hookean tet (the lanes' arithmetic); 2: another law
   /// (its own entry's scalar projection).
   std::uint8_t Kind[FemLanes];
+  /// 1 when a lane has a bound (MaxStep or StiffK): only such batches run
+  /// the bounds' code.
+  std::uint8_t Bounded;
 };
 /// The stiffness of ProjectFemTet's stiff-volume bound, k = V (mu' + 2
 /// lambda') / hmin^2, for a tet with xpbd::StiffVolume; 0 otherwise.
