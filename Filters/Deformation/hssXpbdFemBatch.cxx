@@ -155,11 +155,6 @@ void PackFemLane(const FemTet& t, std::size_t l, FemBatchRest& out)
   }
 }
 
-double StiffVolumeStiffness(const fem::Element& e)
-{
-  return StiffVolume(e) ? e.Volume * (e.Mu + 2 * e.Lambda) * fem::MaxGradient2(e) : 0.0;
-}
-
 void PackFemBatch(const FemTet* t, FemBatchRest& out)
 {
   for (std::size_t l = 0; l < FemLanes; ++l)
@@ -308,36 +303,24 @@ __attribute__((always_inline)) inline void ProjectBatch(
   {
     C[l] = __builtin_sqrt(2 * energy[l]);
   }
-  const Lanes denom = (wv[0] * HSS_DOT(f[0], f[0]) + wv[1] * HSS_DOT(f[1], f[1]) +
-                        wv[2] * HSS_DOT(f[2], f[2]) + wv[3] * HSS_DOT(f[3], f[3])) /
-    (C * C);
+  Lanes f2[4];
+  for (int k = 0; k < 4; ++k)
+  {
+    f2[k] = HSS_DOT(f[k], f[k]);
+  }
+  const Lanes denom = (wv[0] * f2[0] + wv[1] * f2[1] + wv[2] * f2[2] + wv[3] * f2[3]) / (C * C);
   Lanes dl = (-C - invH2 * lambdaC) / (denom + invH2);
   Lanes s = dl / C;
   for (std::size_t l = 0; r.Bounded && l < FemLanes; ++l)
   {
-    if (!on[l] || !(r.MaxStep[l] > 0 || r.StiffK[l] > 0))
+    if (!on[l])
     {
       continue;
     }
-    // ProjectFemTet's bounds on s = dl / C, operation for operation.
-    const double w0 = wv[0][l], w1 = wv[1][l], w2 = wv[2][l], w3 = wv[3][l];
-    double sMax = HUGE_VAL;
-    if (r.MaxStep[l] > 0)
-    {
-      double d[4];
-      for (int k = 0; k < 4; ++k)
-      {
-        d[k] = f[k][0][l] * f[k][0][l] + f[k][1][l] * f[k][1][l] + f[k][2][l] * f[k][2][l];
-      }
-      const double m2 = std::max(
-        std::max(w0 * w0 * d[0], w1 * w1 * d[1]), std::max(w2 * w2 * d[2], w3 * w3 * d[3]));
-      sMax = r.MaxStep[l] / std::sqrt(m2);
-    }
-    if (r.StiffK[l] > 0)
-    {
-      const double wmax = std::max(std::max(w0, w1), std::max(w2, w3));
-      sMax = std::min(sMax, 1.0 / (wmax * r.StiffK[l]));
-    }
+    // ProjectFemTet's bound on s = dl / C (HUGE_VAL on an unbounded lane).
+    const double wl[4] = { wv[0][l], wv[1][l], wv[2][l], wv[3][l] };
+    const double fl[4] = { f2[0][l], f2[1][l], f2[2][l], f2[3][l] };
+    const double sMax = StepBound(r.MaxStep[l], r.StiffK[l], wl, fl);
     if (std::fabs(dl[l] / C[l]) > sMax)
     {
       dl[l] = std::copysign(sMax * C[l], dl[l]);

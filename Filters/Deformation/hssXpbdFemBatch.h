@@ -60,9 +60,6 @@ struct alignas(64) FemBatchRest
   /// the bounds' code.
   std::uint8_t Bounded;
 };
-/// The stiffness of ProjectFemTet's stiff-volume bound, k = V (mu' + 2
-/// lambda') / hmin^2, for a tet with xpbd::StiffVolume; 0 otherwise.
-double StiffVolumeStiffness(const fem::Element& e);
 /// Lane `lane` of `out` from entry t.
 void PackFemLane(const FemTet& t, std::size_t lane, FemBatchRest& out);
 /// The batch t[0..FemLanes).

@@ -113,6 +113,41 @@ inline bool StiffVolume(const fem::Element& e)
   return e.Model == MaterialModel::NeoHookean && e.Lambda > StiffVolumeRatio * e.Mu;
 }
 
+/// The stiffness of the stiff-volume bound, k = V (mu' + 2 lambda') / hmin^2
+/// (an upper bound of the element stiffness at a vertex near rest), for a
+/// StiffVolume tet; 0 otherwise.
+inline double StiffVolumeStiffness(const fem::Element& e)
+{
+  return StiffVolume(e) ? e.Volume * (e.Mu + 2 * e.Lambda) * fem::MaxGradient2(e) : 0.0;
+}
+
+/// The bound on an FEM projection's step s = dl / C (vertex i moves by
+/// w[i] |s| |f_i|, f2[i] = |f_i|^2); the tightest applies, so the moves keep
+/// their direction; HUGE_VAL when there is none.
+/// - The trust region (maxStep > 0, cut-made tets): the largest move at most
+///   maxStep.
+/// - The stiff-volume bound (stiffK > 0): one scalar C linearises the stiff
+///   volumetric and the soft deviatoric directions alike, so a small volume
+///   change beside a larger shear is overshot by about lambda' / mu' and
+///   grows step by step; no vertex takes a step w_i |s| k past what the
+///   stiffest mode allows.
+inline double StepBound(double maxStep, double stiffK, const double w[4], const double f2[4])
+{
+  double sMax = HUGE_VAL;
+  if (maxStep > 0)
+  {
+    const double m2 = std::max(std::max(w[0] * w[0] * f2[0], w[1] * w[1] * f2[1]),
+      std::max(w[2] * w[2] * f2[2], w[3] * w[3] * f2[3]));
+    sMax = maxStep / std::sqrt(m2);
+  }
+  if (stiffK > 0)
+  {
+    const double wmax = std::max(std::max(w[0], w[1]), std::max(w[2], w[3]));
+    sMax = std::min(sMax, 1.0 / (wmax * stiffK));
+  }
+  return sMax;
+}
+
 /// One FEM tet's projection (ProjectFemTets' body; a hole does nothing).
 inline void ProjectFemTet(
   const FemTet& t, double invH2, double& lambda, glm::dvec3* x, const double* w)
@@ -133,37 +168,16 @@ inline void ProjectFemTet(
   }
   const double C = std::sqrt(2 * energy);
   const double w0 = w[t.V[0]], w1 = w[t.V[1]], w2 = w[t.V[2]], w3 = w[t.V[3]];
-  const double denom = (w0 * glm::dot(f[0], f[0]) + w1 * glm::dot(f[1], f[1]) +
-                         w2 * glm::dot(f[2], f[2]) + w3 * glm::dot(f[3], f[3])) /
-    (C * C);
+  const double ws[4] = { w0, w1, w2, w3 };
+  const double f2[4] = { glm::dot(f[0], f[0]), glm::dot(f[1], f[1]), glm::dot(f[2], f[2]),
+    glm::dot(f[3], f[3]) };
+  const double denom = (w0 * f2[0] + w1 * f2[1] + w2 * f2[2] + w3 * f2[3]) / (C * C);
   double dl = (-C - invH2 * lambda) / (denom + invH2);
   if (!std::isfinite(dl))
   {
     return;
   }
-  // Bounds on the step s = dl / C (each vertex moves by w_i s |f_i|); the
-  // tightest applies, so the moves keep their direction.
-  double sMax = HUGE_VAL;
-  if (t.E.MaxStep > 0)
-  {
-    // The trust region: the largest vertex move at most MaxStep.
-    const double m2 =
-      std::max(std::max(w0 * w0 * glm::dot(f[0], f[0]), w1 * w1 * glm::dot(f[1], f[1])),
-        std::max(w2 * w2 * glm::dot(f[2], f[2]), w3 * w3 * glm::dot(f[3], f[3])));
-    sMax = t.E.MaxStep / std::sqrt(m2);
-  }
-  if (StiffVolume(t.E))
-  {
-    // The stiff-volume bound: one scalar C linearises the stiff volumetric
-    // and the soft deviatoric directions alike, so a small volume change
-    // beside a larger shear is overshot by about lambda' / mu' and grows
-    // step by step. No vertex takes a step w_i s k past what the stiffest
-    // mode allows, k = V (mu' + 2 lambda') / hmin^2 (an upper bound of the
-    // element stiffness at a vertex near rest).
-    const double k = t.E.Volume * (t.E.Mu + 2 * t.E.Lambda) * fem::MaxGradient2(t.E);
-    const double wmax = std::max(std::max(w0, w1), std::max(w2, w3));
-    sMax = std::min(sMax, 1.0 / (wmax * k));
-  }
+  const double sMax = StepBound(t.E.MaxStep, StiffVolumeStiffness(t.E), ws, f2);
   if (std::fabs(dl / C) > sMax)
   {
     dl = std::copysign(sMax * C, dl);
