@@ -274,6 +274,9 @@ public:
   /// The XPBD schedule (hssXpbdKernels.h): packed constraints in the two
   /// parallel parts and in the serial group (holes left by edits included).
   void GetXpbdSchedule(std::size_t& parallel, std::size_t& serial) const;
+  /// FEM entries (holes not counted) in vertex-disjoint batches of
+  /// xpbd::FemLanes, and those projected one by one.
+  void GetXpbdFemBatching(std::size_t& batched, std::size_t& single) const;
   /// The invariant the parallel sweep rests on: every constraint in part p
   /// has all its vertices in part p (so the parts share no vertex), and the
   /// packed <-> element maps agree. False with the first violation named.
@@ -365,6 +368,13 @@ private:
   void PackFemRest();
   /// Re-packs the lane of packed FEM entry h, if it is batched.
   void RepackFemLane(std::int32_t h);
+  /// Edits append the FEM entries they make or move to the serial group,
+  /// unbatched. Once that tail has grown to FemTailBatchAt entries and to
+  /// twice what the last call left unbatched, its live entries are batched
+  /// (BatchFemTets) after the group's batches, holes dropped.
+  void BatchFemTail();
+  static constexpr std::size_t FemTailBatchAt = 8 * xpbd::FemLanes;
+  std::size_t FemTailLeft = 0; ///< entries BatchFemTail() left unbatched
   /// The packed constraints' ids are sweep slots, not vertex ids: ScheduleXPBD
   /// numbers the vertices part by part (part 0, part 1, the rest), so that
   /// the two threads of a parallel sweep write disjoint ranges of SlotX

@@ -41,6 +41,23 @@ void TetModel::GetXpbdSchedule(std::size_t& parallel, std::size_t& serial) const
     this->HotFems.size() - parallel;
 }
 
+void TetModel::GetXpbdFemBatching(std::size_t& batched, std::size_t& single) const
+{
+  batched = single = 0;
+  for (int g = 0; g <= xpbd::Parts; ++g)
+  {
+    const size_t start = this->FemGroups[g];
+    const size_t end = g < xpbd::Parts ? this->FemGroups[g + 1] : this->HotFems.size();
+    for (size_t h = start; h < end; ++h)
+    {
+      if (this->HotFems[h].V[0] >= 0)
+      {
+        (h < start + this->FemBatched[g] ? batched : single) += 1;
+      }
+    }
+  }
+}
+
 bool TetModel::CheckXpbdSchedule(std::string* why) const
 {
   auto fail = [&](const std::string& m)
@@ -305,6 +322,7 @@ void TetModel::ScheduleXPBD()
   }
   Permute(this->HotFems, this->HotFemOf, this->TetFem, order);
   this->PackFemRest();
+  this->FemTailLeft = 0;
   this->EdgeStepH = 0; // the edge factors follow the new order at the next step
 }
 

@@ -53,20 +53,27 @@ std::vector<std::uint8_t> HeldAtXZero(const Mesh& m)
   return fixed;
 }
 
-void CompareWithRebuild(
-  hss::deform::TetModel& model, const hss::cut::TetCutter& c, const hss::deform::Material& mat)
+/// The cutter's mesh as a model built from scratch.
+bool Rebuild(
+  const hss::cut::TetCutter& c, const hss::deform::Material& mat, hss::deform::TetModel& ref)
 {
-  // The same cut mesh from scratch.
   std::vector<double> rest;
   for (const auto& p : c.RestPositions())
     rest.insert(rest.end(), { p.x, p.y, p.z });
   std::vector<std::int64_t> flat;
   for (const auto& t : c.Tets())
     flat.insert(flat.end(), t.begin(), t.end());
-  hss::deform::TetModel ref;
   ref.AddBody(rest.data(), c.GetNumberOfPoints(), flat.data(), c.GetNumberOfTets(), mat);
   std::string err;
-  ASSERT_TRUE(ref.Finalize(&err)) << err;
+  EXPECT_TRUE(ref.Finalize(&err)) << err;
+  return err.empty();
+}
+
+void CompareWithRebuild(
+  hss::deform::TetModel& model, const hss::cut::TetCutter& c, const hss::deform::Material& mat)
+{
+  hss::deform::TetModel ref;
+  ASSERT_TRUE(Rebuild(c, mat, ref));
   const std::int64_t n = c.GetNumberOfPoints();
   ASSERT_EQ(model.BodyNumberOfPoints(0), n);
   // Masses.
@@ -131,6 +138,8 @@ void CompareWithRebuild(
   }
   ASSERT_GT(moved, 0.0);
   EXPECT_LT(diff, 1e-6 * moved) << "XPBD on the edited model differs from the rebuilt one";
+  std::string why;
+  EXPECT_TRUE(model.CheckXpbdSchedule(&why)) << why;
   for (std::int64_t i = 0; i < n; ++i)
   {
     model.Positions()[i] = c.RestPositions()[i];
@@ -142,8 +151,8 @@ void CompareWithRebuild(
 TEST(CutTissueModel, IncrementalEditEqualsRebuild)
 {
   const Mesh m = Block(4, 0.04);
-  for (auto law :
-    { hss::deform::MaterialModel::Teschner, hss::deform::MaterialModel::Corotational })
+  for (auto law : { hss::deform::MaterialModel::Teschner, hss::deform::MaterialModel::Corotational,
+         hss::deform::MaterialModel::NeoHookean })
   {
     for (auto mode : { hss::cut::Mode::Split, hss::cut::Mode::Remove })
     {
@@ -249,6 +258,57 @@ TEST(CutTissueModel, CutsAroundANodeOutgrowItsIndexRange)
   }
   const std::int64_t after = incidences(centre);
   EXPECT_GT(after, before + 8 + before / 3) << before << " -> " << after;
+}
+
+// The FEM entries a cut makes join the serial group unbatched; once they
+// add up, TetModel batches them (BatchFemTail). Three through cuts of a
+// neo-Hookean block of 10^3 cells: afterwards the edited model projects
+// about as few of its tets one by one as the same mesh scheduled from
+// scratch, although the cuts made far more entries than that, and its
+// sweep still equals the rebuilt model's (CompareWithRebuild).
+TEST(CutTissueModel, CutMadeFemTetsAreBatched)
+{
+  const Mesh m = Block(10, 0.05);
+  const auto np = static_cast<std::int64_t>(m.Points.size() / 3);
+  const auto nt = static_cast<std::int64_t>(m.Tets.size() / 4);
+  hss::deform::Material mat;
+  mat.Model = hss::deform::MaterialModel::NeoHookean;
+  hss::deform::TetModel model;
+  model.AddBody(m.Points.data(), np, m.Tets.data(), nt, mat);
+  model.ReserveBodyPoints(0, 4000);
+  std::string err;
+  ASSERT_TRUE(model.Finalize(&err)) << err;
+  std::size_t batched0 = 0, single0 = 0;
+  model.GetXpbdFemBatching(batched0, single0);
+  ASSERT_EQ(batched0 + single0, static_cast<std::size_t>(nt));
+  hss::cut::TetCutter c;
+  ASSERT_TRUE(c.SetMesh(m.Points.data(), nullptr, np, m.Tets.data(), nt, &err)) << err;
+  for (double x : { 0.0122, 0.0253, 0.0371 })
+  {
+    for (int k = 0; k < 20; ++k)
+    {
+      const double z0 = 0.055 - 0.06 * k / 20, z1 = 0.055 - 0.06 * (k + 1) / 20;
+      const auto r = c.Cut({ { x, -0.01, z0 }, { x + 0.003, 0.06, z0 } },
+        { { x, -0.01, z1 }, { x + 0.003, 0.06, z1 } });
+      ASSERT_TRUE(r.Ok) << r.Error;
+      Apply(model, c, r);
+    }
+    c.EndStroke();
+  }
+  // The entries the cuts made or moved: more than the tail ever holds.
+  const auto made = static_cast<std::size_t>(c.GetNumberOfTets() - nt);
+  ASSERT_GT(made, std::size_t(600));
+  std::size_t batched = 0, single = 0;
+  model.GetXpbdFemBatching(batched, single);
+  EXPECT_EQ(batched + single, static_cast<std::size_t>(c.GetNumberOfTets()));
+  // The same cut mesh scheduled from scratch.
+  hss::deform::TetModel ref;
+  ASSERT_TRUE(Rebuild(c, mat, ref));
+  std::size_t refBatched = 0, refSingle = 0;
+  ref.GetXpbdFemBatching(refBatched, refSingle);
+  EXPECT_LE(single, refSingle + 128)
+    << "of " << batched + single << " entries, " << made << " made by the cuts";
+  CompareWithRebuild(model, c, mat);
 }
 
 TEST(CutTissueModel, ThroughCutLetsTheSidesSeparate)
