@@ -818,13 +818,17 @@ double TetModel::ForceEnergy() const
 double TetModel::KineticEnergy() const
 {
   double e = 0;
-  for (size_t i = 0; i < this->X.size(); ++i)
-  {
-    if (!this->Fixed[i])
+  this->ForLiveVertices(
+    [&](size_t begin, size_t end)
     {
-      e += 0.5 * this->Mass[i] * glm::dot(this->V[i], this->V[i]);
-    }
-  }
+      for (size_t i = begin; i < end; ++i)
+      {
+        if (!this->Fixed[i])
+        {
+          e += 0.5 * this->Mass[i] * glm::dot(this->V[i], this->V[i]);
+        }
+      }
+    });
   return e;
 }
 
@@ -948,20 +952,31 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   const size_t n = this->X.size();
   dvec3* const x = this->X.data();
   const double* const w = this->InvMass.data();
-  this->Xp = this->X;
-  for (size_t i = 0; i < n; ++i)
+  // The cut reserve's vertices are fixed and at rest: the per-vertex loops
+  // skip them (LiveVertices, LiveSlots).
+  if (this->LiveFor != n)
   {
-    if (w[i] == 0)
+    this->UpdateLiveRanges();
+  }
+  this->Xp.resize(n);
+  for (const LiveRange& r : this->LiveVertices)
+  {
+    std::copy(x + r.Begin, x + r.End, this->Xp.begin() + static_cast<std::ptrdiff_t>(r.Begin));
+    const double damping = r.Body >= 0 ? this->Bodies[r.Body].Mat.Damping : 0.0;
+    for (size_t i = r.Begin; i < r.End; ++i)
     {
-      this->V[i] = dvec3(0.0);
-      continue;
+      if (w[i] == 0)
+      {
+        this->V[i] = dvec3(0.0);
+        continue;
+      }
+      this->V[i] /= (1.0 + h * (r.Body >= 0 ? damping : this->VertexDamping(i)));
+      if (external)
+      {
+        this->V[i] += h * w[i] * external[i];
+      }
+      x[i] += h * this->V[i];
     }
-    this->V[i] /= (1.0 + h * this->VertexDamping(i));
-    if (external)
-    {
-      this->V[i] += h * w[i] * external[i];
-    }
-    x[i] += h * this->V[i];
   }
   // The packed, movable-only constraint arrays (see UpdateStiffness).
   const size_t ne = this->HotEdges.size(), nt = this->HotTets.size(), nf = this->HotTris.size();
@@ -1057,9 +1072,12 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   const size_t slots = this->SlotVertex.size();
   this->SlotX.resize(slots);
   this->SlotW.resize(slots);
-  for (size_t s = 0; s < slots; ++s)
+  for (const LiveRange& r : this->LiveSlots)
   {
-    this->SlotW[s] = w[this->SlotVertex[s]];
+    for (size_t s = r.Begin; s < r.End; ++s)
+    {
+      this->SlotW[s] = w[this->SlotVertex[s]];
+    }
   }
   dvec3* const xs = this->SlotX.data();
   const double* const ws = this->SlotW.data();
@@ -1087,9 +1105,12 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   for (int it = 0; it < std::max(1, this->Settings.Iterations); ++it)
   {
     projectAnchors();
-    for (size_t s = 0; s < slots; ++s)
+    for (const LiveRange& r : this->LiveSlots)
     {
-      xs[s] = x[this->SlotVertex[s]];
+      for (size_t s = r.Begin; s < r.End; ++s)
+      {
+        xs[s] = x[this->SlotVertex[s]];
+      }
     }
     if (parallel)
     {
@@ -1113,16 +1134,22 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
       this->TriGroups[xpbd::Parts], nf, this->FemGroups[xpbd::Parts],
       this->FemGroups[xpbd::Parts] + this->FemBatched[xpbd::Parts], nfem,
       rest + this->FemRestBase[xpbd::Parts]);
-    for (size_t s = 0; s < slots; ++s)
+    for (const LiveRange& r : this->LiveSlots)
     {
-      x[this->SlotVertex[s]] = xs[s];
+      for (size_t s = r.Begin; s < r.End; ++s)
+      {
+        x[this->SlotVertex[s]] = xs[s];
+      }
     }
   }
   this->LambdaH = h;
   const double invH = 1.0 / h;
-  for (size_t i = 0; i < n; ++i)
+  for (const LiveRange& r : this->LiveVertices)
   {
-    this->V[i] = (x[i] - this->Xp[i]) * invH;
+    for (size_t i = r.Begin; i < r.End; ++i)
+    {
+      this->V[i] = (x[i] - this->Xp[i]) * invH;
+    }
   }
   // Penalty damping along the contact normal (implicit, unconditionally stable).
   for (const Anchor& a : this->Anchors)

@@ -274,6 +274,30 @@ public:
   /// The XPBD schedule (hssXpbdKernels.h): packed constraints in the two
   /// parallel parts and in the serial group (holes left by edits included).
   void GetXpbdSchedule(std::size_t& parallel, std::size_t& serial) const;
+  /// The vertices that are not cut reserve (placeholders that are fixed,
+  /// at rest and in no element), as ranges [Begin, End) of one body each
+  /// (Body -1: one range of all vertices, when the bodies do not tile them).
+  /// A step's per-vertex loops run over these only; they are kept by
+  /// ScheduleXPBD() and EditBody().
+  struct LiveRange
+  {
+    std::size_t Begin, End;
+    int Body;
+  };
+  /// Calls f(begin, end) for each range of non-reserve vertices, in order.
+  template<class F>
+  void ForLiveVertices(F&& f) const
+  {
+    if (this->LiveFor != this->X.size())
+    {
+      f(std::size_t(0), this->X.size());
+      return;
+    }
+    for (const LiveRange& r : this->LiveVertices)
+    {
+      f(r.Begin, r.End);
+    }
+  }
   /// FEM entries (holes not counted) in vertex-disjoint batches of
   /// xpbd::FemLanes, and those projected one by one.
   void GetXpbdFemBatching(std::size_t& batched, std::size_t& single) const;
@@ -419,6 +443,10 @@ private:
   void StiffnessDiagonal(std::vector<double>& diag) const;
   double AnchorEnergy() const;
   double VertexDamping(std::int64_t i) const;
+  /// The sweep slots that are not cut reserve (see LiveVertices).
+  std::vector<LiveRange> LiveVertices, LiveSlots;
+  std::size_t LiveFor = 0; ///< the vertex count the ranges were made for
+  void UpdateLiveRanges();
 
   IntegratorSettings Settings;
   std::vector<Body> Bodies;

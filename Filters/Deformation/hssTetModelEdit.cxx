@@ -696,6 +696,7 @@ bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)
     }
   }
   this->BatchFemTail();
+  this->UpdateLiveRanges();
   this->LambdaH = 0; // the multipliers belong to the old constraints
   return true;
 }

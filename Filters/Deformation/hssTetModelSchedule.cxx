@@ -323,7 +323,65 @@ void TetModel::ScheduleXPBD()
   Permute(this->HotFems, this->HotFemOf, this->TetFem, order);
   this->PackFemRest();
   this->FemTailLeft = 0;
+  this->UpdateLiveRanges();
   this->EdgeStepH = 0; // the edge factors follow the new order at the next step
+}
+
+void TetModel::UpdateLiveRanges()
+{
+  const size_t n = this->X.size();
+  this->LiveVertices.clear();
+  this->LiveSlots.clear();
+  this->LiveFor = n;
+  std::vector<std::pair<size_t, size_t>> skipSlots;
+  size_t at = 0;
+  for (size_t b = 0; b < this->Bodies.size(); ++b)
+  {
+    const Body& body = this->Bodies[b];
+    const auto begin = static_cast<size_t>(body.Offset);
+    const size_t live = begin + static_cast<size_t>(body.NumberOfPoints);
+    const size_t end = live + static_cast<size_t>(body.Reserve);
+    if (begin != at || end > n)
+    {
+      this->LiveVertices.assign(1, LiveRange{ 0, n, -1 });
+      this->LiveSlots.assign(1, LiveRange{ 0, this->SlotVertex.size(), -1 });
+      return;
+    }
+    this->LiveVertices.push_back(LiveRange{ begin, live, static_cast<int>(b) });
+    at = end;
+    // The reserve's slots, when they are one run of serial slots: the serial
+    // slots number their vertices in order, so a run as long as the reserve
+    // from its first vertex's slot to its last's holds exactly the reserve.
+    if (end > live && this->Slot.size() == n && this->VertexPart.size() == n)
+    {
+      const auto s0 = static_cast<size_t>(this->Slot[live]);
+      const auto s1 = static_cast<size_t>(this->Slot[end - 1]);
+      if (s1 >= s0 && s1 - s0 == end - 1 - live && this->VertexPart[s0] < 0)
+      {
+        skipSlots.emplace_back(s0, s1 + 1);
+      }
+    }
+  }
+  if (at != n)
+  {
+    this->LiveVertices.assign(1, LiveRange{ 0, n, -1 });
+    this->LiveSlots.assign(1, LiveRange{ 0, this->SlotVertex.size(), -1 });
+    return;
+  }
+  std::sort(skipSlots.begin(), skipSlots.end());
+  size_t s = 0;
+  for (const auto& [s0, s1] : skipSlots)
+  {
+    if (s0 > s)
+    {
+      this->LiveSlots.push_back(LiveRange{ s, s0, -1 });
+    }
+    s = s1;
+  }
+  if (this->SlotVertex.size() > s)
+  {
+    this->LiveSlots.push_back(LiveRange{ s, this->SlotVertex.size(), -1 });
+  }
 }
 
 void TetModel::PackFemRest()

@@ -415,13 +415,18 @@ double Simulation::NearMotion()
 {
   if (this->NearMoved < 0)
   {
+    // The cut reserve does not move (placeholders in no element).
     const auto& X = this->Model.Positions();
     double moved2 = 0;
-    for (size_t v = 0; v < X.size(); ++v)
-    {
-      const dvec3 d = X[v] - this->NearX[v];
-      moved2 = std::max(moved2, glm::dot(d, d));
-    }
+    this->Model.ForLiveVertices(
+      [&](size_t begin, size_t end)
+      {
+        for (size_t v = begin; v < end; ++v)
+        {
+          const dvec3 d = X[v] - this->NearX[v];
+          moved2 = std::max(moved2, glm::dot(d, d));
+        }
+      });
     this->NearMoved = std::sqrt(moved2);
   }
   return this->NearMoved;
@@ -779,7 +784,8 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
   this->CurrentBlade(blade);
   if (this->S.Cut.Enabled &&
     (next != this->ToolPos || blade[0] != this->BladeEnds[0] || blade[1] != this->BladeEnds[1]))
-    this->CutStep(this->ToolPos, next, blade); // the blade's sweep, before the step's state is saved
+    this->CutStep(
+      this->ToolPos, next, blade); // the blade's sweep, before the step's state is saved
   this->BladeEnds[0] = blade[0];
   this->BladeEnds[1] = blade[1];
   this->SafeX = this->Model.Positions(); // restored if the step diverges

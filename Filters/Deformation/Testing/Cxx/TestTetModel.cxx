@@ -460,3 +460,87 @@ TEST(TetModel, VtkFilterNamesInvertedTetsAndReportsItsCost)
   EXPECT_GE(cost->GetComponent(0, 0), 0.0);
   EXPECT_TRUE(std::isfinite(cost->GetComponent(0, 0)));
 }
+
+// The cut reserve (placeholder points a cut takes) changes nothing a step
+// computes: two bodies of neo-Hookean and Teschner tissue, each followed by
+// a reserve, step with the bits of the same bodies without one, and the
+// reserve stays where it was put, at rest. The step's per-vertex loops skip
+// the reserve (TetModel::LiveVertices): this checks they skip nothing else.
+TEST(TetModel, CutReserveChangesNoStep)
+{
+  const auto a = hss::test::CubeOfTets(6, 0.005);
+  const auto b = hss::test::CubeOfTets(4, 0.005, 0.04, 0.0, 0.0);
+  Material neo = Stiff(3e3);
+  neo.Model = MaterialModel::NeoHookean;
+  neo.YoungsModulus = 13.9e3;
+  neo.PoissonRatio = 0.45;
+  const Material teschner = Stiff(3e3);
+  auto make = [&](TetModel& m, std::int64_t reserve)
+  {
+    auto held = [](const hss::test::TetMesh& mesh)
+    {
+      std::vector<std::uint8_t> f(mesh.NumberOfPoints(), 0);
+      for (std::int64_t i = 0; i < mesh.NumberOfPoints(); ++i)
+        f[i] = mesh.Points[3 * i + 2] == 0.0;
+      return f;
+    };
+    const auto fa = held(a), fb = held(b);
+    m.AddBody(a.Points.data(), a.NumberOfPoints(), a.Tets.data(), a.NumberOfTets(), neo, fa.data());
+    if (reserve)
+      m.ReserveBodyPoints(0, reserve);
+    m.AddBody(
+      b.Points.data(), b.NumberOfPoints(), b.Tets.data(), b.NumberOfTets(), teschner, fb.data());
+    if (reserve)
+      m.ReserveBodyPoints(1, reserve / 2);
+    std::string error;
+    ASSERT_TRUE(m.Finalize(&error)) << error;
+    IntegratorSettings s;
+    s.Method = Integrator::XPBD;
+    s.Iterations = 2;
+    m.SetSettings(s);
+  };
+  TetModel plain, reserved;
+  make(plain, 0);
+  make(reserved, 300);
+  ASSERT_EQ(reserved.GetNumberOfPoints(), plain.GetNumberOfPoints() + 450);
+  const std::vector<glm::dvec3> reserveAt(
+    reserved.Positions().begin() + a.NumberOfPoints(), reserved.Positions().end());
+  // Push both blocks' tops sideways and down for 200 steps.
+  std::vector<glm::dvec3> fp(plain.GetNumberOfPoints(), glm::dvec3(0.0));
+  std::vector<glm::dvec3> fr(reserved.GetNumberOfPoints(), glm::dvec3(0.0));
+  for (int body = 0; body < 2; ++body)
+  {
+    const auto& mesh = body ? b : a;
+    for (std::int64_t i = 0; i < mesh.NumberOfPoints(); ++i)
+      if (mesh.Points[3 * i + 2] > 0.019)
+      {
+        fp[plain.BodyOffset(body) + i] = glm::dvec3(0.02, 0.01, -0.03);
+        fr[reserved.BodyOffset(body) + i] = glm::dvec3(0.02, 0.01, -0.03);
+      }
+  }
+  for (int step = 0; step < 200; ++step)
+  {
+    plain.Step(1e-3, fp.data());
+    reserved.Step(1e-3, fr.data());
+  }
+  double moved = 0;
+  for (int body = 0; body < 2; ++body)
+    for (std::int64_t i = 0; i < plain.BodyNumberOfPoints(body); ++i)
+    {
+      const glm::dvec3 p = plain.Positions()[plain.BodyOffset(body) + i];
+      const glm::dvec3 r = reserved.Positions()[reserved.BodyOffset(body) + i];
+      ASSERT_EQ(p, r) << "body " << body << " vertex " << i;
+      ASSERT_EQ(plain.Velocities()[plain.BodyOffset(body) + i],
+        reserved.Velocities()[reserved.BodyOffset(body) + i]);
+      moved = std::max(moved, glm::length(p - plain.RestPositions()[plain.BodyOffset(body) + i]));
+    }
+  EXPECT_GT(moved, 1e-3);
+  EXPECT_EQ(plain.KineticEnergy(), reserved.KineticEnergy());
+  for (int body = 0; body < 2; ++body)
+    for (std::int64_t k = 0; k < reserved.BodyReserve(body); ++k)
+    {
+      const std::int64_t v = reserved.BodyOffset(body) + reserved.BodyNumberOfPoints(body) + k;
+      ASSERT_EQ(reserved.Positions()[v], reserveAt[v - a.NumberOfPoints()]);
+      ASSERT_EQ(reserved.Velocities()[v], glm::dvec3(0.0));
+    }
+}
