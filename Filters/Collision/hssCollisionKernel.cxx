@@ -1644,20 +1644,39 @@ Status DetectorImpl::Validate(const Object& obj, size_t o, ObjectTable& table)
     {
       return { false, name + ": more than 2^31 tets" };
     }
+    // One pass without an exit (x - x is 0 exactly when x is finite); the
+    // offending point is looked for only on failure.
     EmptyBox(bounds);
+    double lo[3] = { bounds.Lo[0], bounds.Lo[1], bounds.Lo[2] };
+    double hi[3] = { bounds.Hi[0], bounds.Hi[1], bounds.Hi[2] };
+    bool finite = true;
+    const double* const p = obj.Points;
     for (std::int64_t v = 0; v < obj.NumberOfPoints; ++v)
     {
       for (int k = 0; k < 3; ++k)
       {
-        const double x = obj.Points[3 * v + k];
-        if (!std::isfinite(x))
+        const double x = p[3 * v + k];
+        finite &= (x - x == 0.0);
+        lo[k] = std::min(lo[k], x);
+        hi[k] = std::max(hi[k], x);
+      }
+    }
+    if (!finite)
+    {
+      for (std::int64_t v = 0; v < obj.NumberOfPoints; ++v)
+      {
+        if (!std::isfinite(p[3 * v]) || !std::isfinite(p[3 * v + 1]) ||
+          !std::isfinite(p[3 * v + 2]))
         {
           return { false,
             name + ": point " + std::to_string(v) + " has a NaN or infinite coordinate" };
         }
-        bounds.Lo[k] = std::min(bounds.Lo[k], x);
-        bounds.Hi[k] = std::max(bounds.Hi[k], x);
       }
+    }
+    for (int k = 0; k < 3; ++k)
+    {
+      bounds.Lo[k] = lo[k];
+      bounds.Hi[k] = hi[k];
     }
     const bool topologyKnown = obj.TopologyVersion != 0 &&
       table.CheckedTopology == obj.TopologyVersion && table.CheckedTets == obj.Tets &&

@@ -295,21 +295,28 @@ void Simulation::Preprocess()
   // to the tool, along a segment that meets the tool's swept box.
   if (this->S.Preprocessing)
   {
+    // (The cut reserve is fixed: skipped; ApplyCut sets a new point's free
+    // position.)
     const double reach2 = 0.25 * this->ToolEdge * this->ToolEdge;
-    for (std::int64_t v = 0; v < nv; ++v)
-    {
-      if (this->OrganHit[v] || invm[v] == 0)
-        continue;
-      const dvec3 rel = X[v] - this->ToolPos;
-      const dvec3 m = this->OrganFree[v] - rel;
-      if (glm::dot(m, m) <= reach2)
-        continue;
-      const dvec3 a = this->OrganFree[v] + this->ToolPos, b = X[v];
-      const dvec3 sl = glm::min(a, b), sh = glm::max(a, b);
-      if (sl.x > hi.x || sh.x < lo.x || sl.y > hi.y || sh.y < lo.y || sl.z > hi.z || sh.z < lo.z)
-        continue;
-      organContact(v, true);
-    }
+    this->Model.ForLiveVertices(
+      [&](size_t begin, size_t end)
+      {
+        for (auto v = static_cast<std::int64_t>(begin); v < static_cast<std::int64_t>(end); ++v)
+        {
+          if (this->OrganHit[v] || invm[v] == 0)
+            continue;
+          const dvec3 rel = X[v] - this->ToolPos;
+          const dvec3 m = this->OrganFree[v] - rel;
+          if (glm::dot(m, m) <= reach2)
+            continue;
+          const dvec3 a = this->OrganFree[v] + this->ToolPos, b = X[v];
+          const dvec3 sl = glm::min(a, b), sh = glm::max(a, b);
+          if (sl.x > hi.x || sh.x < lo.x || sl.y > hi.y || sh.y < lo.y || sl.z > hi.z ||
+            sh.z < lo.z)
+            continue;
+          organContact(v, true);
+        }
+      });
   }
   auto toolContact = [&](std::int64_t u, bool tunnelOnly)
   {
@@ -388,9 +395,13 @@ void Simulation::Preprocess()
   }
   // Last collision-free positions: every vertex the detector did not find
   // inside (a tunnelled vertex is outside again: its contact lasts one step).
-  for (std::int64_t v = 0; v < nv; ++v)
-    if (!this->OrganHit[v])
-      this->OrganFree[v] = X[v] - this->ToolPos;
+  this->Model.ForLiveVertices(
+    [&](size_t begin, size_t end)
+    {
+      for (size_t v = begin; v < end; ++v)
+        if (!this->OrganHit[v])
+          this->OrganFree[v] = X[v] - this->ToolPos;
+    });
   for (std::int64_t u = 0; u < nu; ++u)
     if (!this->ToolHit[u])
       this->ToolFree[u] = this->ToolWorld[u];
@@ -466,6 +477,7 @@ void Simulation::UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi)
     o.NearTets.clear();
     o.NearGlobalTets.clear();
     o.NearTetIds.clear();
+    o.NearClustersValid = false;
     for (size_t t = 0; t + 3 < o.Tets.size(); t += 4)
     {
       dvec3 a = X[off + o.Tets[t]], b = a;
@@ -788,8 +800,20 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
       this->ToolPos, next, blade); // the blade's sweep, before the step's state is saved
   this->BladeEnds[0] = blade[0];
   this->BladeEnds[1] = blade[1];
-  this->SafeX = this->Model.Positions(); // restored if the step diverges
-  this->SafeV = this->Model.Velocities();
+  // Restored if the step diverges (the cut reserve, which the step leaves
+  // alone, is not copied).
+  {
+    const auto& X = this->Model.Positions();
+    const auto& V = this->Model.Velocities();
+    this->SafeX.resize(X.size());
+    this->SafeV.resize(V.size());
+    this->Model.ForLiveVertices(
+      [&](size_t begin, size_t end)
+      {
+        std::copy(X.begin() + begin, X.begin() + end, this->SafeX.begin() + begin);
+        std::copy(V.begin() + begin, V.begin() + end, this->SafeV.begin() + begin);
+      });
+  }
   const double workBefore = this->Work;
   this->Time += dt;
   this->ToolPrev = this->ToolPos;
@@ -1090,13 +1114,20 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
     auto& V = this->Model.Velocities();
     const auto& X0 = this->Model.RestPositions();
     const double limit2 = 1e4 * this->SceneSize * this->SceneSize;
+    // One pass without an exit (it vectorises): a NaN fails both tests.
     bool ok = true;
-    for (size_t i = 0; i < X.size() && ok; ++i)
-    {
-      const dvec3 d = X[i] - X0[i];
-      const double d2 = glm::dot(d, d);
-      ok = d2 <= limit2 && std::isfinite(V[i].x + V[i].y + V[i].z);
-    }
+    this->Model.ForLiveVertices(
+      [&](size_t begin, size_t end)
+      {
+        bool all = true;
+        for (size_t i = begin; i < end; ++i)
+        {
+          const dvec3 d = X[i] - X0[i];
+          const double s = V[i].x + V[i].y + V[i].z;
+          all &= (glm::dot(d, d) <= limit2) & (s - s == 0.0);
+        }
+        ok = ok && all;
+      });
     // (above a rounding floor: all mass moving at 1e-6 scene sizes per second)
     const double floor = 0.5 * this->TotalMass * 1e-12 * this->SceneSize * this->SceneSize;
     ok = ok && !(this->Model.KineticEnergy() > 10 * (this->InitialEnergy + this->Work) + floor);
@@ -1105,8 +1136,12 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
       this->Error =
         "the model diverged (not finite, beyond 100 scene sizes or kinetic energy above "
         "10x the energy put in): restored the state before the step, stopped";
-      X = this->SafeX;
-      V = this->SafeV;
+      this->Model.ForLiveVertices(
+        [&](size_t begin, size_t end)
+        {
+          std::copy(this->SafeX.begin() + begin, this->SafeX.begin() + end, X.begin() + begin);
+          std::copy(this->SafeV.begin() + begin, this->SafeV.begin() + end, V.begin() + begin);
+        });
       this->Work = workBefore;
       for (std::int64_t v : this->ForceTouched)
         this->ContactForce[v] = dvec3(0.0);

@@ -405,6 +405,12 @@ private:
     std::vector<std::int64_t> NearTetIds; ///< the near tets' indices (local)
     std::vector<std::array<std::int64_t, 3>> NearSurface;
     std::vector<std::uint8_t> NearMask;
+    /// The near tets in runs of NearCluster (NearTetIds' order), each run's
+    /// box from the positions NearX (made when first needed after a rebuild
+    /// or a cut), and the near tets a cut step hands the cutter (NearSeeds).
+    std::vector<std::array<glm::dvec3, 2>> NearClusterBox;
+    bool NearClustersValid = false;
+    std::vector<std::int64_t> NearSeeds;
     std::unique_ptr<hss::cut::TetCutter> Cutter; ///< cut.enabled and this organ is cut
     std::uint64_t TopologyVersion = 0;           ///< cut steps that changed its tets
     std::vector<std::int64_t> InputTets;         ///< the tets as loaded (Reset undoes cuts)
@@ -431,6 +437,12 @@ private:
   glm::dvec3 BladeEnds[2] = { glm::dvec3(0.0), glm::dvec3(0.0) }; ///< as the last step left it
   void ApplyCut(Organ& o, const hss::cut::StepResult& r);
   void PatchNearRegion(Organ& o, const hss::cut::StepResult& r);
+  /// The near tets of organ o that can meet the box [lo, hi], which holds
+  /// the blade's sweep grown by NearMotion(): whole runs of NearTetIds whose
+  /// box at NearX meets it (each tet is within NearMotion() of its place
+  /// there), in NearTetIds' order. A cut step's cutter tests these alone.
+  const std::vector<std::int64_t>& NearSeeds(Organ& o, const glm::dvec3& lo, const glm::dvec3& hi);
+  static constexpr std::size_t NearCluster = 16;
   void UndoCuts();
   void RecordEdit(Organ& o, const hss::cut::StepResult* r);
   // The instrument through its port (hssSimulationInstrument.cxx).

@@ -122,10 +122,10 @@ void Simulation::CutStep(const dvec3& from, const dvec3& to, const glm::dvec3 (&
   // their points are handed over, so a cut step costs the region, not the
   // organ. Else every point goes over and the cutter walks or scans.
   bool local = this->NearValid && this->S.Cut.Local;
+  dvec3 lo = glm::min(glm::min(before.A, before.B), glm::min(after.A, after.B));
+  dvec3 hi = glm::max(glm::max(before.A, before.B), glm::max(after.A, after.B));
   if (local)
   {
-    dvec3 lo = glm::min(glm::min(before.A, before.B), glm::min(after.A, after.B));
-    dvec3 hi = glm::max(glm::max(before.A, before.B), glm::max(after.A, after.B));
     const dvec3 m(this->NearMotion());
     lo -= m;
     hi += m;
@@ -154,8 +154,9 @@ void Simulation::CutStep(const dvec3& from, const dvec3& to, const glm::dvec3 (&
     {
       std::copy(X.begin() + off, X.begin() + off + n, cx.begin());
     }
-    const hss::cut::StepResult r =
-      local ? o.Cutter->Cut(before, after, &o.NearTetIds, true) : o.Cutter->Cut(before, after);
+    const hss::cut::StepResult r = local
+      ? o.Cutter->Cut(before, after, &this->NearSeeds(o, lo, hi), true)
+      : o.Cutter->Cut(before, after);
     this->Stats.CutLocal = local;
     if (!r.Ok)
     {
@@ -280,8 +281,51 @@ void Simulation::ApplyCut(Organ& o, const hss::cut::StepResult& r)
   this->Stats.CutTetsChanged += static_cast<int>(r.ChangedTets.size());
 }
 
+const std::vector<std::int64_t>& Simulation::NearSeeds(
+  Organ& o, const glm::dvec3& lo, const glm::dvec3& hi)
+{
+  const auto& ids = o.NearTetIds;
+  const std::int64_t off = this->Model.BodyOffset(o.Body);
+  if (!o.NearClustersValid)
+  {
+    o.NearClusterBox.resize((ids.size() + NearCluster - 1) / NearCluster);
+    for (size_t c = 0; c < o.NearClusterBox.size(); ++c)
+    {
+      dvec3 a(1e300), b(-1e300);
+      for (size_t i = c * NearCluster; i < std::min(ids.size(), (c + 1) * NearCluster); ++i)
+      {
+        for (int k = 0; k < 4; ++k)
+        {
+          const dvec3& p = this->NearX[off + o.NearTets[4 * i + k]];
+          a = glm::min(a, p);
+          b = glm::max(b, p);
+        }
+      }
+      o.NearClusterBox[c] = { a, b };
+    }
+    o.NearClustersValid = true;
+  }
+  // Rounding of NearMotion() and the cutter's own pad: a margin far above both.
+  const dvec3 pad(1e-6 * this->OrganEdge);
+  const dvec3 L = lo - pad, H = hi + pad;
+  o.NearSeeds.clear();
+  for (size_t c = 0; c < o.NearClusterBox.size(); ++c)
+  {
+    const dvec3& a = o.NearClusterBox[c][0];
+    const dvec3& b = o.NearClusterBox[c][1];
+    if (a.x <= H.x && b.x >= L.x && a.y <= H.y && b.y >= L.y && a.z <= H.z && b.z >= L.z)
+    {
+      o.NearSeeds.insert(o.NearSeeds.end(),
+        ids.begin() + static_cast<std::ptrdiff_t>(c * NearCluster),
+        ids.begin() + static_cast<std::ptrdiff_t>(std::min(ids.size(), (c + 1) * NearCluster)));
+    }
+  }
+  return o.NearSeeds;
+}
+
 void Simulation::PatchNearRegion(Organ& o, const hss::cut::StepResult& r)
 {
+  o.NearClustersValid = false;
   // The near-tool lists (UpdateNearRegion) after a cut, from what the cut
   // changed alone: every element outside the region at its last rebuild
   // still is (a changed tet is tested again now, a new point's reference

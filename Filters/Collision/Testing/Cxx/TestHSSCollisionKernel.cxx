@@ -919,6 +919,16 @@ TEST_F(CollisionKernel, BadInput)
   Status st = d.Detect(Views({ m, nan }), c);
   EXPECT_TRUE(!st.Ok && st.Message.find("NaN") != std::string::npos)
     << "NaN point is an error: " << st.Message;
+  EXPECT_NE(st.Message.find("object 1: point 1 "), std::string::npos) << st.Message;
+  for (double bad : { HUGE_VAL, -HUGE_VAL })
+  {
+    Mesh inf = m;
+    inf.Points[3 * 17 + 1] = bad;
+    st = d.Detect(Views({ inf, m }), c);
+    EXPECT_TRUE(
+      !st.Ok && st.Message.find("object 0: point 17 has a NaN or infinite") != std::string::npos)
+      << st.Message;
+  }
   Mesh bad = m;
   bad.Tets[7] = 1000;
   st = d.Detect(Views({ m, bad }), c);
