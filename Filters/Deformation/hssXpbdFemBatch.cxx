@@ -327,6 +327,19 @@ __attribute__((always_inline)) inline void ProjectBatch(
       s[l] = dl[l] / C[l];
     }
   }
+  // The new positions on all lanes at once (a batch's tets share no
+  // vertex, so each lane's gathered position is the one it updates: the
+  // same operations as updating it in place), stored on the lanes that
+  // take the step.
+  Lanes q[4][3];
+  for (int k = 0; k < 4; ++k)
+  {
+    const Lanes ws = wv[k] * s;
+    for (int d = 0; d < 3; ++d)
+    {
+      q[k][d] = p[k][d] - ws * f[k][d];
+    }
+  }
   for (std::size_t l = 0; l < FemLanes; ++l)
   {
     if (!on[l] || !(energy[l] > 1e-300) || !std::isfinite(dl[l]))
@@ -336,11 +349,7 @@ __attribute__((always_inline)) inline void ProjectBatch(
     lambda[l] += dl[l];
     for (int k = 0; k < 4; ++k)
     {
-      const double ws = wv[k][l] * s[l];
-      dvec3& y = x[r.V[k][l]];
-      y.x -= ws * f[k][0][l];
-      y.y -= ws * f[k][1][l];
-      y.z -= ws * f[k][2][l];
+      x[r.V[k][l]] = dvec3(q[k][0][l], q[k][1][l], q[k][2][l]);
     }
   }
 }
