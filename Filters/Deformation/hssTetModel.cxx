@@ -959,10 +959,11 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
     this->UpdateLiveRanges();
   }
   this->Xp.resize(n);
-  for (const LiveRange& r : this->LiveVertices)
+  for (size_t b = 0; b < this->LiveVertices.size(); ++b)
   {
+    const LiveRange& r = this->LiveVertices[b];
     std::copy(x + r.Begin, x + r.End, this->Xp.begin() + static_cast<std::ptrdiff_t>(r.Begin));
-    const double damping = r.Body >= 0 ? this->Bodies[r.Body].Mat.Damping : 0.0;
+    const double damping = this->Bodies[b].Mat.Damping; // VertexDamping(i)
     for (size_t i = r.Begin; i < r.End; ++i)
     {
       if (w[i] == 0)
@@ -970,7 +971,7 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
         this->V[i] = dvec3(0.0);
         continue;
       }
-      this->V[i] /= (1.0 + h * (r.Body >= 0 ? damping : this->VertexDamping(i)));
+      this->V[i] /= (1.0 + h * damping);
       if (external)
       {
         this->V[i] += h * w[i] * external[i];

@@ -275,14 +275,12 @@ public:
   /// parallel parts and in the serial group (holes left by edits included).
   void GetXpbdSchedule(std::size_t& parallel, std::size_t& serial) const;
   /// The vertices that are not cut reserve (placeholders that are fixed,
-  /// at rest and in no element), as ranges [Begin, End) of one body each
-  /// (Body -1: one range of all vertices, when the bodies do not tile them).
+  /// at rest and in no element), as ranges [Begin, End), body b's the b-th.
   /// A step's per-vertex loops run over these only; they are kept by
   /// ScheduleXPBD() and EditBody().
   struct LiveRange
   {
     std::size_t Begin, End;
-    int Body;
   };
   /// Calls f(begin, end) for each range of non-reserve vertices, in order.
   template<class F>
@@ -443,7 +441,8 @@ private:
   void StiffnessDiagonal(std::vector<double>& diag) const;
   double AnchorEnergy() const;
   double VertexDamping(std::int64_t i) const;
-  /// The sweep slots that are not cut reserve (see LiveVertices).
+  /// Body by body, its vertices that are not cut reserve; the sweep slots
+  /// that are not (ForLiveVertices).
   std::vector<LiveRange> LiveVertices, LiveSlots;
   std::size_t LiveFor = 0; ///< the vertex count the ranges were made for
   void UpdateLiveRanges();

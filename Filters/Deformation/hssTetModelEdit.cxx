@@ -871,52 +871,6 @@ void TetModel::RepackFemLane(std::int32_t h)
   }
 }
 
-void TetModel::BatchFemTail()
-{
-  const int g = xpbd::Parts;
-  const size_t start = this->FemGroups[g] + this->FemBatched[g];
-  const size_t end = this->HotFems.size();
-  if (end < start + std::max(FemTailBatchAt, 2 * this->FemTailLeft))
-  {
-    return;
-  }
-  // The tail's live entries (holes dropped), their ids, and their batch order.
-  std::vector<HotFem> live;
-  std::vector<std::int32_t> liveOf, ids, order;
-  live.reserve(end - start);
-  for (size_t h = start; h < end; ++h)
-  {
-    if (this->HotFems[h].V[0] >= 0)
-    {
-      order.push_back(static_cast<std::int32_t>(live.size()));
-      live.push_back(this->HotFems[h]);
-      liveOf.push_back(this->HotFemOf[h]);
-      ids.insert(ids.end(), live.back().V, live.back().V + 4);
-    }
-  }
-  const size_t batched = xpbd::BatchFemTets(ids, order, 0, order.size());
-  this->HotFems.resize(start + live.size());
-  this->HotFemOf.resize(start + live.size());
-  for (size_t i = 0; i < order.size(); ++i)
-  {
-    const size_t h = start + i;
-    this->HotFems[h] = live[order[i]];
-    this->HotFemOf[h] = liveOf[order[i]];
-    this->TetFem[this->HotFemOf[h]] = static_cast<std::int32_t>(h);
-  }
-  // The new batches' packed rest data, after the group's others.
-  const size_t first = this->FemRestBase[g] + this->FemBatched[g] / xpbd::FemLanes;
-  this->FemBatched[g] += batched;
-  this->FemRest.resize(this->FemRestBase[g] + this->FemBatched[g] / xpbd::FemLanes);
-  for (size_t b = first; b < this->FemRest.size(); ++b)
-  {
-    xpbd::PackFemBatch(
-      this->HotFems.data() + this->FemGroups[g] + (b - this->FemRestBase[g]) * xpbd::FemLanes,
-      this->FemRest[b]);
-  }
-  this->FemTailLeft = live.size() - batched;
-}
-
 void TetModel::SyncTri(size_t c)
 {
   const Tri& t = this->Tris[c];

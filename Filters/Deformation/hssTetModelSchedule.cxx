@@ -11,25 +11,29 @@ namespace hss::deform
 {
 namespace
 {
-/// Reorders packed array `hot` (and its packed -> element map `of`, and the
-/// element -> packed map `at`) by `order`.
+/// Reorders packed array `hot` from `begin` on (and its packed -> element
+/// map `of`, and the element -> packed map `at`): entry begin + i becomes
+/// the old begin + order[i]; the array ends after them (the entries `order`
+/// leaves out are dropped).
 template<class Hot>
 void Permute(std::vector<Hot>& hot, std::vector<std::int32_t>& of, std::vector<std::int32_t>& at,
-  const std::vector<std::int32_t>& order)
+  const std::vector<std::int32_t>& order, size_t begin = 0)
 {
-  std::vector<Hot> h(hot.size());
-  std::vector<std::int32_t> o(of.size());
+  std::vector<Hot> h(order.size());
+  std::vector<std::int32_t> o(order.size());
   for (size_t i = 0; i < order.size(); ++i)
   {
-    h[i] = hot[order[i]];
-    o[i] = of[order[i]];
+    h[i] = hot[begin + order[i]];
+    o[i] = of[begin + order[i]];
     if (o[i] >= 0)
     {
-      at[o[i]] = static_cast<std::int32_t>(i);
+      at[o[i]] = static_cast<std::int32_t>(begin + i);
     }
   }
-  hot.swap(h);
-  of.swap(o);
+  hot.resize(begin);
+  of.resize(begin);
+  hot.insert(hot.end(), h.begin(), h.end());
+  of.insert(of.end(), o.begin(), o.end());
 }
 } // namespace
 
@@ -327,28 +331,54 @@ void TetModel::ScheduleXPBD()
   this->EdgeStepH = 0; // the edge factors follow the new order at the next step
 }
 
+void TetModel::BatchFemTail()
+{
+  const int g = xpbd::Parts;
+  const size_t start = this->FemGroups[g] + this->FemBatched[g];
+  const size_t end = this->HotFems.size();
+  if (end < start + std::max(FemTailBatchAt, 2 * this->FemTailLeft))
+  {
+    return;
+  }
+  // The tail's live entries (holes dropped) in batch order.
+  std::vector<std::int32_t> ids, order;
+  for (size_t h = start; h < end; ++h)
+  {
+    ids.insert(ids.end(), this->HotFems[h].V, this->HotFems[h].V + 4);
+    if (this->HotFems[h].V[0] >= 0)
+    {
+      order.push_back(static_cast<std::int32_t>(h - start));
+    }
+  }
+  const size_t batched = xpbd::BatchFemTets(ids, order, 0, order.size());
+  Permute(this->HotFems, this->HotFemOf, this->TetFem, order, start);
+  // The new batches' packed rest data, after the group's others.
+  const size_t first = this->FemBatched[g] / xpbd::FemLanes;
+  this->FemBatched[g] += batched;
+  this->FemRest.resize(this->FemRestBase[g] + this->FemBatched[g] / xpbd::FemLanes);
+  for (size_t b = first; b < this->FemBatched[g] / xpbd::FemLanes; ++b)
+  {
+    xpbd::PackFemBatch(this->HotFems.data() + this->FemGroups[g] + b * xpbd::FemLanes,
+      this->FemRest[this->FemRestBase[g] + b]);
+  }
+  this->FemTailLeft = order.size() - batched;
+}
+
 void TetModel::UpdateLiveRanges()
 {
   const size_t n = this->X.size();
   this->LiveVertices.clear();
   this->LiveSlots.clear();
   this->LiveFor = n;
+  // The bodies tile the vertices, each its points then its reserve
+  // (AddBody appends, ReserveBodyPoints grows the body added last).
   std::vector<std::pair<size_t, size_t>> skipSlots;
-  size_t at = 0;
-  for (size_t b = 0; b < this->Bodies.size(); ++b)
+  for (const Body& body : this->Bodies)
   {
-    const Body& body = this->Bodies[b];
     const auto begin = static_cast<size_t>(body.Offset);
     const size_t live = begin + static_cast<size_t>(body.NumberOfPoints);
     const size_t end = live + static_cast<size_t>(body.Reserve);
-    if (begin != at || end > n)
-    {
-      this->LiveVertices.assign(1, LiveRange{ 0, n, -1 });
-      this->LiveSlots.assign(1, LiveRange{ 0, this->SlotVertex.size(), -1 });
-      return;
-    }
-    this->LiveVertices.push_back(LiveRange{ begin, live, static_cast<int>(b) });
-    at = end;
+    this->LiveVertices.push_back(LiveRange{ begin, live });
     // The reserve's slots, when they are one run of serial slots: the serial
     // slots number their vertices in order, so a run as long as the reserve
     // from its first vertex's slot to its last's holds exactly the reserve.
@@ -362,25 +392,19 @@ void TetModel::UpdateLiveRanges()
       }
     }
   }
-  if (at != n)
-  {
-    this->LiveVertices.assign(1, LiveRange{ 0, n, -1 });
-    this->LiveSlots.assign(1, LiveRange{ 0, this->SlotVertex.size(), -1 });
-    return;
-  }
-  std::sort(skipSlots.begin(), skipSlots.end());
+  // (Ascending: serial slots follow the vertices, and so do the bodies.)
   size_t s = 0;
   for (const auto& [s0, s1] : skipSlots)
   {
     if (s0 > s)
     {
-      this->LiveSlots.push_back(LiveRange{ s, s0, -1 });
+      this->LiveSlots.push_back(LiveRange{ s, s0 });
     }
     s = s1;
   }
   if (this->SlotVertex.size() > s)
   {
-    this->LiveSlots.push_back(LiveRange{ s, this->SlotVertex.size(), -1 });
+    this->LiveSlots.push_back(LiveRange{ s, this->SlotVertex.size() });
   }
 }
 

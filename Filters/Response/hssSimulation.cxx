@@ -160,7 +160,6 @@ void Simulation::Preprocess()
   const int no = static_cast<int>(this->Organs.size());
   const auto& X = this->Model.Positions();
   const auto& invm = this->Model.InverseMasses();
-  const std::int64_t nv = this->Model.GetNumberOfPoints();
   const std::int64_t nu = static_cast<std::int64_t>(this->ToolWorld.size());
   // Region of interest: the tool's swept box and the last collision-free
   // positions of its vertices (where their backtracking starts), grown by
@@ -446,7 +445,6 @@ double Simulation::NearMotion()
 void Simulation::UpdateNearRegion(const glm::dvec3& lo, const glm::dvec3& hi)
 {
   const auto& X = this->Model.Positions();
-  const std::int64_t nv = this->Model.GetNumberOfPoints();
   this->Stats.NearRegionRebuilt = false;
   if (this->NearValid)
   {
@@ -796,8 +794,10 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
   this->CurrentBlade(blade);
   if (this->S.Cut.Enabled &&
     (next != this->ToolPos || blade[0] != this->BladeEnds[0] || blade[1] != this->BladeEnds[1]))
-    this->CutStep(
-      this->ToolPos, next, blade); // the blade's sweep, before the step's state is saved
+  {
+    // The blade's sweep, before the step's state is saved.
+    this->CutStep(this->ToolPos, next, blade);
+  }
   this->BladeEnds[0] = blade[0];
   this->BladeEnds[1] = blade[1];
   // Restored if the step diverges (the cut reserve, which the step leaves
