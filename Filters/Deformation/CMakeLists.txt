@@ -4,6 +4,7 @@ vtk_module_add_module(HSS::FiltersDeformation
   SOURCES
     hssFemElement.cxx
     hssFemValidation.cxx
+    hssSweepPartner.cxx
     hssTetModel.cxx
     hssTetModelEdit.cxx
     hssTetModelSchedule.cxx
@@ -13,10 +14,12 @@ vtk_module_add_module(HSS::FiltersDeformation
     hssFemElement.h
     hssFemLog.h
     hssFemValidation.h
+    hssSweepPartner.h
     hssTetModel.h
     hssXpbdFemBatch.h
     hssXpbdKernels.h)
-vtk_module_link(HSS::FiltersDeformation PUBLIC glm::glm)
+find_package(Threads REQUIRED)
+vtk_module_link(HSS::FiltersDeformation PUBLIC glm::glm PRIVATE Threads::Threads)
 # The batched FEM kernel gives the scalar kernel's bits lane by lane: no
 # contraction into FMA (its AVX2 and AVX-512 clones could), and sqrt without
 # errno so that it vectorises; its log is hssFemLog.h's, as the scalar code's.

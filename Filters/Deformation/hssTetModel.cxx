@@ -1,8 +1,6 @@
 #include "hssTetModel.h"
 #include "hssXpbdFemBatch.h"
 
-#include "vtkSMPTools.h"
-
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -11,6 +9,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <thread>
 
 namespace hss::deform
 {
@@ -945,6 +944,33 @@ void TetModel::StepVerlet(double h, const glm::dvec3* external)
   }
 }
 
+bool TetModel::SweepsInParallel() const
+{
+  static const bool cpus = std::thread::hardware_concurrency() > 1;
+  const size_t inParts = this->EdgeGroups[xpbd::Parts] + this->TetGroups[xpbd::Parts] +
+    this->TriGroups[xpbd::Parts] + this->FemGroups[xpbd::Parts];
+  return this->Settings.Threads != 1 && this->Settings.Method == Integrator::XPBD && cpus &&
+    inParts >= 2048;
+}
+
+void TetModel::PrepareStep()
+{
+  if (this->Partner.P && this->SweepsInParallel())
+  {
+    this->Partner.P->Wake();
+  }
+}
+
+std::uint64_t TetModel::GetSweepsShared() const
+{
+  return this->Partner.P ? this->Partner.P->GetShared() : 0;
+}
+
+std::uint64_t TetModel::GetSweepsAlone() const
+{
+  return this->Partner.P ? this->Partner.P->GetAlone() : 0;
+}
+
 void TetModel::StepXPBD(double h, const glm::dvec3* external)
 {
   // Gauss-Seidel over the constraints, each written out with its constant
@@ -1099,10 +1125,12 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
       this->FemGroups[p] + this->FemBatched[p], this->FemGroups[p + 1],
       rest + this->FemRestBase[p]);
   };
-  const size_t inParts = this->EdgeGroups[xpbd::Parts] + this->TetGroups[xpbd::Parts] +
-    this->TriGroups[xpbd::Parts] + this->FemGroups[xpbd::Parts];
-  const bool parallel = this->Settings.Threads != 1 && inParts >= 2048 &&
-    vtkSMPTools::GetEstimatedNumberOfThreads() > 1;
+  const bool parallel = this->SweepsInParallel();
+  if (parallel && !this->Partner.P)
+  {
+    this->Partner.P = std::make_unique<SweepPartner>();
+  }
+  auto part = [&](int p) { sweepPart(p); };
   for (int it = 0; it < std::max(1, this->Settings.Iterations); ++it)
   {
     projectAnchors();
@@ -1115,14 +1143,8 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
     }
     if (parallel)
     {
-      vtkSMPTools::For(0, xpbd::Parts, 1,
-        [&](vtkIdType p0, vtkIdType p1)
-        {
-          for (vtkIdType p = p0; p < p1; ++p)
-          {
-            sweepPart(static_cast<int>(p));
-          }
-        });
+      static_assert(xpbd::Parts == 2, "the partner runs part 1");
+      this->Partner.P->Run(part);
     }
     else
     {

@@ -30,13 +30,14 @@
 // included) lives in the element records (Tet), so that removing or adding
 // tets only has to update those records.
 //
-// Plain C++ with GLM (vtkSMPTools for the XPBD sweep's two parts); no
+// Plain C++ with GLM (a SweepPartner thread for the XPBD sweep's two parts); no
 // allocation inside Step() after the first call of a given size. Not
 // thread-safe: one model per thread.
 #ifndef hssTetModel_h
 #define hssTetModel_h
 
 #include "hssFemElement.h"
+#include "hssSweepPartner.h"
 #include "hssXpbdFemBatch.h"
 #include "hssXpbdKernels.h"
 
@@ -85,13 +86,11 @@ struct IntegratorSettings
   /// times the first one.
   int NewtonIterations = 1;
   double NewtonTolerance = 1e-6;
-  /// XPBD: threads of the constraint sweep (1: serial; 0: as many as
-  /// vtkSMPTools runs, at most xpbd::Parts). The result is the same bit for
-  /// bit whatever the count (hssXpbdKernels.h). Default 1: on two cores the
-  /// two-part sweep measured slower than one thread (the palpation scene,
-  /// 14.7k tets: 1.25 against 0.84 ms median a step; kidney_fine, 26k tets:
-  /// 1.90 against 1.31 ms), the hand-off to the second thread at every
-  /// iteration costing more than half the sweep.
+  /// XPBD: threads of the constraint sweep (1: serial; any other value: its
+  /// two parts on two threads, the second a SweepPartner, where the machine
+  /// has two CPUs or more and the parts hold 2048 constraints or more). The
+  /// result is the same bit for bit whatever the count (hssXpbdKernels.h).
+  /// Default 1: in the app the second CPU renders.
   int Threads = 1;
 };
 
@@ -157,6 +156,14 @@ public:
   /// Advances by dt. `external` (optional) holds NumberOfPoints forces (N);
   /// anchors set with SetAnchors() act during the step.
   void Step(double dt, const glm::dvec3* external = nullptr);
+  /// A Step() is coming: with a two-thread XPBD sweep, the second thread
+  /// wakes now, so that its wake-up overlaps the caller's work before the
+  /// step (the cut, the contacts) instead of delaying the sweep.
+  void PrepareStep();
+  /// Sweeps whose second part ran on the second thread, and those the
+  /// calling thread ran whole because that thread was late.
+  std::uint64_t GetSweepsShared() const;
+  std::uint64_t GetSweepsAlone() const;
   void SetAnchors(const std::vector<Anchor>& anchors);
   const std::vector<Anchor>& GetAnchors() const { return this->Anchors; }
   /// Force (on the material point) of anchor i at the current state (a
@@ -421,6 +428,18 @@ private:
   double EdgeStepH = 0;
   void UpdateStiffness();
   void StepXPBD(double dt, const glm::dvec3* external);
+  /// Whether StepXPBD sweeps its two parts on two threads.
+  bool SweepsInParallel() const;
+  /// The second thread of the sweep; a copied model starts without one.
+  struct PartnerHolder
+  {
+    PartnerHolder() = default;
+    PartnerHolder(const PartnerHolder&) {}
+    PartnerHolder& operator=(const PartnerHolder&) { return *this; }
+    PartnerHolder(PartnerHolder&&) noexcept = default;
+    PartnerHolder& operator=(PartnerHolder&&) noexcept = default;
+    std::unique_ptr<SweepPartner> P;
+  } Partner;
   void StepImplicit(double dt, const glm::dvec3* external);
   void StepVerlet(double dt, const glm::dvec3* external);
   void AddForces(std::vector<glm::dvec3>& f, const glm::dvec3* external, bool anchors) const;

@@ -50,8 +50,21 @@ struct TetModel::EditIndex
     int Count = 0;
     std::int64_t Edge = -1; ///< index into Edges, or -1 (degenerate: none)
   };
+  /// A face by its sorted vertex ids. Hashed, not ordered: nothing walks
+  /// the map in order, and each of a cut's hundred-odd lookups walked some
+  /// 16 levels of a tree of 50k faces (kidney_fine).
+  struct FaceHash
+  {
+    std::size_t operator()(const std::array<std::int64_t, 3>& k) const
+    {
+      std::uint64_t h = static_cast<std::uint64_t>(k[0]) * 0x9e3779b97f4a7c15ull;
+      h ^= static_cast<std::uint64_t>(k[1]) * 0xc2b2ae3d27d4eb4full + (h << 6) + (h >> 2);
+      h ^= static_cast<std::uint64_t>(k[2]) * 0x165667b19e3779f9ull + (h << 6) + (h >> 2);
+      return static_cast<std::size_t>(h ^ (h >> 29));
+    }
+  };
   std::unordered_map<std::uint64_t, EdgeUse> Edges;
-  std::map<std::array<std::int64_t, 3>, FaceUse> Faces;
+  std::unordered_map<std::array<std::int64_t, 3>, FaceUse, FaceHash> Faces;
   std::vector<std::int64_t> SlotTet; ///< local tet slot -> index into Tets
 };
 
@@ -81,6 +94,7 @@ void TetModel::BuildEditIndex(int body)
   }
   auto idx = std::make_shared<EditIndex>();
   const Body& b = this->Bodies[body];
+  idx->Faces.reserve(3 * b.LocalTets.size() / 4 + 64); // about two faces a tet, room for cuts
   for (size_t t = 0; t < this->Tets.size(); ++t)
   {
     if (this->Tets[t].Body == body)
@@ -171,6 +185,7 @@ void TetModel::BuildEditIndex(int body)
   grow(this->HotTriOf);
   grow(idx->SlotTet);
   idx->Edges.reserve(idx->Edges.size() + idx->Edges.size() / 2 + 64);
+  idx->Faces.reserve(idx->Faces.size() + idx->Faces.size() / 2 + 64);
 }
 
 bool TetModel::EditBody(int body, const BodyEdit& e, std::string* error)

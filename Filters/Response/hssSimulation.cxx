@@ -772,6 +772,7 @@ bool Simulation::StepOnce(double dt, const glm::dvec3& target)
   }
   const auto t0 = Clock::now();
   const double cpu0 = ThreadCpuMs();
+  this->Model.PrepareStep(); // the sweep's second thread wakes during the cut and the contacts
   const dvec3 next = this->S.ScriptedTool ? this->ToolStart +
       this->ToolDir * std::min(this->S.ToolSpeed * (this->Time + dt), this->S.ToolTravel)
                                           : target;

@@ -346,12 +346,28 @@ void Simulation::PatchNearRegion(Organ& o, const hss::cut::StepResult& r)
   { return p.x >= L.x && p.x <= H.x && p.y >= L.y && p.y <= H.y && p.z >= L.z && p.z <= H.z; };
   // Tets: the changed slots and those past the new count leave the list,
   // the changed ones that meet the region come back with their new nodes.
+  // The kept entries are compacted in place with their node lists (an
+  // unchanged slot holds the nodes it had), not gathered again from the
+  // organ's tets: random reads over the whole organ, most of a cut's
+  // near-region patch on kidney_fine.
   const auto& changed = r.ChangedTets; // sorted
   auto& ids = o.NearTetIds;
-  ids.erase(std::remove_if(ids.begin(), ids.end(),
-              [&](std::int64_t t)
-              { return t >= nt || std::binary_search(changed.begin(), changed.end(), t); }),
-    ids.end());
+  size_t kept = 0;
+  for (size_t i = 0; i < ids.size(); ++i)
+  {
+    const std::int64_t t = ids[i];
+    if (t >= nt || std::binary_search(changed.begin(), changed.end(), t))
+    {
+      continue;
+    }
+    ids[kept] = t;
+    std::copy_n(o.NearTets.begin() + 4 * i, 4, o.NearTets.begin() + 4 * kept);
+    std::copy_n(o.NearGlobalTets.begin() + 4 * i, 4, o.NearGlobalTets.begin() + 4 * kept);
+    ++kept;
+  }
+  ids.resize(kept);
+  o.NearTets.resize(4 * kept);
+  o.NearGlobalTets.resize(4 * kept);
   for (std::int64_t t : changed)
   {
     dvec3 a = X[off + o.Tets[4 * t]], b = a;
@@ -363,16 +379,11 @@ void Simulation::PatchNearRegion(Organ& o, const hss::cut::StepResult& r)
     if (meets(a, b))
     {
       ids.push_back(t);
-    }
-  }
-  o.NearTets.resize(4 * ids.size());
-  o.NearGlobalTets.resize(4 * ids.size());
-  for (size_t i = 0; i < ids.size(); ++i)
-  {
-    for (int k = 0; k < 4; ++k)
-    {
-      o.NearTets[4 * i + k] = o.Tets[4 * ids[i] + k];
-      o.NearGlobalTets[4 * i + k] = off + o.Tets[4 * ids[i] + k];
+      for (int k = 0; k < 4; ++k)
+      {
+        o.NearTets.push_back(o.Tets[4 * t + k]);
+        o.NearGlobalTets.push_back(off + o.Tets[4 * t + k]);
+      }
     }
   }
   // Surface: a near triangle whose nodes are all on changed tets may have

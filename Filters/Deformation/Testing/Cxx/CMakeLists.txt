@@ -16,11 +16,9 @@ add_executable(hssXpbdParallelTest TestXpbdParallel.cxx)
 target_include_directories(hssXpbdParallelTest PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(hssXpbdParallelTest PRIVATE HSS::FiltersDeformation GTest::gtest_main)
 add_test(NAME hss.deformation.XpbdParallel COMMAND hssXpbdParallelTest)
-# vtkSMPTools' STDThread backend: ThreadSanitizer sees its locking (TBB's
-# inlined partitioner reports false races, and scripts/test.sh runs the
-# others sequentially), so the TSan pass checks the two parts for real.
-set_tests_properties(hss.deformation.XpbdParallel PROPERTIES LABELS "threads"
-  ENVIRONMENT "VTK_SMP_BACKEND_IN_USE=STDThread")
+# The sweep's second thread is its own (SweepPartner), so the TSan pass
+# checks the two parts for real.
+set_tests_properties(hss.deformation.XpbdParallel PROPERTIES LABELS "threads")
 
 add_executable(hssXpbdFemBatchTest TestXpbdFemBatch.cxx)
 target_include_directories(hssXpbdFemBatchTest PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -1,8 +1,8 @@
 // XPBD's two-part sweep (hssXpbdKernels.h): two threads give the same
 // result as one, bit for bit, before and after topology edits; the parts
 // hold most of the constraints and share no vertex (CheckXpbdSchedule: why
-// the two threads cannot race). Label threads; CMake runs it on vtkSMPTools'
-// STDThread backend, whose locking ThreadSanitizer sees.
+// the two threads cannot race). The second thread (SweepPartner) hands
+// every part over exactly once. Label threads: the TSan pass runs it.
 #include "hssTestMeshes.h"
 #include "hssTetModel.h"
 
@@ -10,9 +10,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace
@@ -133,10 +135,19 @@ void TwoThreadsGiveTheBitsOfOne(MaterialModel law)
   std::string why;
   EXPECT_TRUE(two.CheckXpbdSchedule(&why)) << why;
   Push(one, 120, 0.004);
+  two.PrepareStep(); // wakes the second thread (made by the first parallel sweep)
   Push(two, 120, 0.004);
   ASSERT_TRUE(one.IsFinite());
   EXPECT_GT(one.MaxDisplacement(), 1e-3); // it did deform
   ExpectSameBits(one, two);
+  // Every sweep ran both parts; on two CPUs the second thread took part of
+  // them (it spins between back-to-back steps).
+  EXPECT_EQ(one.GetSweepsShared() + one.GetSweepsAlone(), 0u);
+  if (std::thread::hardware_concurrency() > 1)
+  {
+    EXPECT_EQ(two.GetSweepsShared() + two.GetSweepsAlone(), 120u * 3u);
+    EXPECT_GT(two.GetSweepsShared(), 0u);
+  }
 }
 
 void EditedModelTwoThreadsGiveTheBitsOfOne(MaterialModel law)
@@ -236,6 +247,60 @@ TEST(XpbdParallel, EditedModelTwoThreadsGiveTheBitsOfOne)
   {
     SCOPED_TRACE(hss::deform::MaterialModelName(law));
     EditedModelTwoThreadsGiveTheBitsOfOne(law);
+  }
+}
+
+TEST(SweepPartner, EveryPartRunsOnceAndTheCallerNeverWaitsForASleepingPartner)
+{
+  // Jobs back to back (the partner spinning), after a wake, and after a
+  // pause longer than its spin (the partner asleep: the caller runs both
+  // parts, or the partner wakes and takes part 1). Each part of each job
+  // runs exactly once, the partner's part finished when Run returns.
+  for (double spin : { 1e-3, 1e-6 })
+  {
+    SCOPED_TRACE(spin);
+    hss::deform::SweepPartner partner(spin, spin);
+    constexpr int Jobs = 3000;
+    std::vector<int> runs(2 * Jobs, 0);
+    for (int j = 0; j < Jobs; ++j)
+    {
+      if (j % 100 == 50)
+      {
+        partner.Wake();
+      }
+      if (j % 500 == 250)
+      {
+        std::this_thread::sleep_for(std::chrono::milliseconds(3));
+      }
+      auto part = [&](int p) { ++runs[2 * j + p]; };
+      partner.Run(part);
+      ASSERT_EQ(runs[2 * j], 1) << "job " << j;
+      ASSERT_EQ(runs[2 * j + 1], 1) << "job " << j;
+    }
+    EXPECT_EQ(partner.GetShared() + partner.GetAlone(), static_cast<std::uint64_t>(Jobs));
+  }
+  // Made and destroyed at once, and destroyed while asleep: no hang.
+  {
+    hss::deform::SweepPartner fresh;
+  }
+  {
+    hss::deform::SweepPartner sleeper(1e-6, 1e-6);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+TEST(SweepPartner, ACopiedModelGetsItsOwnSecondThread)
+{
+  TetModel two;
+  MakeScene(two, 2, 0);
+  Push(two, 5, 0.004);
+  TetModel copy = two;
+  Push(copy, 5, 0.004);
+  Push(two, 5, 0.004);
+  ExpectSameBits(two, copy);
+  if (std::thread::hardware_concurrency() > 1)
+  {
+    EXPECT_EQ(copy.GetSweepsShared() + copy.GetSweepsAlone(), 5u * 3u);
   }
 }
 
