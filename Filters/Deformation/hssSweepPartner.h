@@ -8,12 +8,13 @@
 // partner is told at the start of a physics step that a sweep is coming
 // (Wake), so that its wake-up overlaps the cut and the contact
 // preprocessing; it then spins until the job arrives and for a short while
-// after each one (the next iteration's). The caller runs part 0, then takes part 1 itself if the
-// partner has not claimed it yet: a late or descheduled partner costs the
-// one-thread time, never a wait. The partner takes the scheduling policy
-// and priority of the thread that hands it work (in the app the physics
-// thread's SCHED_FIFO 60: above the GUI, below the haptic loop's 80, so its
-// spinning never holds off the haptic loop).
+// after each one (the next iteration's). The caller runs part 0, then
+// takes part 1 itself if the partner has not claimed it yet: a late or
+// descheduled partner costs the one-thread time, never a wait. The partner
+// takes the scheduling policy and priority of the thread that hands it work
+// (in the app the physics thread's SCHED_FIFO 60: above the GUI, below the
+// haptic loop's 80, so its spinning never holds off the haptic loop) and
+// keeps off the CPUs that thread is pinned to.
 //
 // Plain C++ (std::thread, atomics); one caller at a time.
 #ifndef hssSweepPartner_h
