@@ -83,15 +83,22 @@ void SweepPartner::FollowCaller()
 #endif
 }
 
-void SweepPartner::Wake()
+void SweepPartner::Ring()
 {
-  this->FollowCaller();
-  this->Wakes.fetch_add(1);
+  // After the store that ends the partner's wait (sequentially consistent):
+  // either it sees that store, or this sees it asleep and notifies.
   if (this->Sleeping.load())
   {
     std::lock_guard<std::mutex> lock(this->Mutex);
     this->Bell.notify_one();
   }
+}
+
+void SweepPartner::Wake()
+{
+  this->FollowCaller();
+  this->Wakes.fetch_add(1);
+  this->Ring();
 }
 
 void SweepPartner::RunJob(Job job, void* context)
@@ -100,12 +107,8 @@ void SweepPartner::RunJob(Job job, void* context)
   const std::uint64_t seq = this->Posted.load(std::memory_order_relaxed) + 1;
   this->Function.store(job, std::memory_order_relaxed);
   this->Context.store(context, std::memory_order_relaxed);
-  this->Posted.store(seq); // publishes the job (sequentially consistent, read before Sleeping)
-  if (this->Sleeping.load())
-  {
-    std::lock_guard<std::mutex> lock(this->Mutex);
-    this->Bell.notify_one();
-  }
+  this->Posted.store(seq); // publishes the job
+  this->Ring();
   job(context, 0);
   std::uint64_t expected = seq - 1;
   if (this->Claimed.compare_exchange_strong(expected, seq, std::memory_order_acq_rel))

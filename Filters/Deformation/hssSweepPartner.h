@@ -66,6 +66,7 @@ private:
   void RunJob(Job job, void* context);
   void Loop();
   void FollowCaller();
+  void Ring(); ///< wakes a sleeping partner
 
   const double WakeSpin, JobSpin;          ///< s
   std::atomic<std::uint64_t> Posted{ 0 };  ///< sequence number of the newest job

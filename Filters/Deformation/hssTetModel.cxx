@@ -989,7 +989,7 @@ void TetModel::StepXPBD(double h, const glm::dvec3* external)
   {
     const LiveRange& r = this->LiveVertices[b];
     std::copy(x + r.Begin, x + r.End, this->Xp.begin() + static_cast<std::ptrdiff_t>(r.Begin));
-    const double damping = this->Bodies[b].Mat.Damping; // VertexDamping(i)
+    const double damping = this->Bodies[b].Mat.Damping; // VertexDamping(i) of its vertices
     for (size_t i = r.Begin; i < r.End; ++i)
     {
       if (w[i] == 0)
